@@ -1,0 +1,5 @@
+#include <GeographicLib/Config.h>
+
+#include "suma/geo/version.hpp"
+
+std::string suma::geo::geographiclibVersion() { return GEOGRAPHICLIB_VERSION_STRING; }

@@ -1,0 +1,62 @@
+#pragma once
+// A storage buffer with its own memory allocation. Buffers are few and large in suma (point lists,
+// images, the surfel map), so one allocation per buffer is fine.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace suma::gpu {
+
+class Context;
+
+enum class MemoryUsage {
+  DeviceLocal,  ///< fastest for the GPU; mapped directly where also host-visible (lavapipe, ReBAR)
+  HostUpload,   ///< host-visible, coherent: written by the CPU every frame
+  HostReadback  ///< host-visible, coherent, cached where possible: read by the CPU
+};
+
+class Buffer {
+ public:
+  Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const std::string& name);
+  ~Buffer();
+  Buffer(Buffer&& other) noexcept;
+  Buffer& operator=(Buffer&& other) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  const std::string& name() const { return name_; }
+  bool hostVisible() const { return mapped_ != nullptr; }
+
+  /// Copies host data in (directly when mapped, else through a staging buffer and a blocking copy).
+  void upload(const void* data, VkDeviceSize bytes, VkDeviceSize offset = 0);
+  /// Copies device data out; the GPU work that wrote it must have completed.
+  void download(void* data, VkDeviceSize bytes, VkDeviceSize offset = 0) const;
+
+  template <typename T>
+  void uploadVector(const std::vector<T>& v) {
+    upload(v.data(), sizeof(T) * v.size());
+  }
+  template <typename T>
+  std::vector<T> downloadVector(std::size_t count) const {
+    std::vector<T> v(count);
+    download(v.data(), sizeof(T) * count);
+    return v;
+  }
+
+ private:
+  void release();
+  void checkRange(VkDeviceSize bytes, VkDeviceSize offset, const char* what) const;
+
+  const Context* ctx_ = nullptr;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+  std::string name_;
+};
+
+}  // namespace suma::gpu

@@ -1,0 +1,32 @@
+#pragma once
+// Paper step 2a on the GPU: points -> per-pixel (range, index) keys, nearest point wins.
+#include <cstdint>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/sensor.hpp"
+#include "suma/gpu/pipeline.hpp"
+
+namespace suma::gpu {
+class Buffer;
+class CommandBuffer;
+class Context;
+}  // namespace suma::gpu
+
+namespace suma::preprocess {
+
+class ProjectionPass {
+ public:
+  explicit ProjectionPass(const gpu::Context& ctx);
+
+  /// Records: clear `keys` (W*H uint64) to ~0, barrier, project `num_points` vec4 points of `points`
+  /// after moving them by T_view_sensor.
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
+              gpu::Buffer& keys, const SensorGeometry& geometry,
+              const Eigen::Isometry3d& T_view_sensor = Eigen::Isometry3d::Identity()) const;
+
+ private:
+  gpu::ComputePipeline pipeline_;
+};
+
+}  // namespace suma::preprocess

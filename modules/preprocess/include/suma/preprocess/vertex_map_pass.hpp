@@ -1,0 +1,30 @@
+#pragma once
+// Paper step 2b on the GPU: per-pixel keys -> vertex map (x, y, z, range) and index map.
+#include <cstdint>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/sensor.hpp"
+#include "suma/gpu/pipeline.hpp"
+
+namespace suma::gpu {
+class Buffer;
+class CommandBuffer;
+class Context;
+}  // namespace suma::gpu
+
+namespace suma::preprocess {
+
+class VertexMapPass {
+ public:
+  explicit VertexMapPass(const gpu::Context& ctx);
+
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
+              gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,
+              const Eigen::Isometry3d& T_view_sensor = Eigen::Isometry3d::Identity()) const;
+
+ private:
+  gpu::ComputePipeline pipeline_;
+};
+
+}  // namespace suma::preprocess

@@ -1,0 +1,71 @@
+#include "suma/preprocess/preprocess_cpu.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "suma/preprocess/gpu_geometry.hpp"
+
+namespace suma::preprocess {
+
+std::optional<PixelHit> projectPoint(const Eigen::Vector3f& p, const SensorGeometry& geometry) {
+  const shaders::glsl::ImageGeometry g = toGpu(geometry);  // the shader's float parameters
+  constexpr float kPi = 3.14159265358979323846f;
+  const float range = std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z());
+  if (!(range >= g.min_range_m && range <= g.max_range_m)) return std::nullopt;
+  const float yaw = std::atan2(p.y(), p.x());
+  const float pitch = std::asin(std::fmax(-1.0f, std::fmin(1.0f, p.z() / range)));
+  const float u = 0.5f * (1.0f - yaw / kPi) * static_cast<float>(g.width);
+  const float v = (g.fov_up_rad - pitch) / g.fov_rad * static_cast<float>(g.height);
+  if (!(v >= 0.0f && v < static_cast<float>(g.height))) return std::nullopt;
+  const int w = static_cast<int>(g.width), h = static_cast<int>(g.height);
+  const int iu = std::min(std::max(static_cast<int>(std::floor(u)), 0), w - 1);
+  const int iv = std::min(std::max(static_cast<int>(std::floor(v)), 0), h - 1);
+  return PixelHit{iu, iv, range};
+}
+
+void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out) {
+  out.resize(g.width, g.height);
+  std::vector<float> best(static_cast<std::size_t>(g.width) * g.height, INFINITY);
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Point& pt = scan.points[i];
+    const auto hit = projectPoint({pt.x, pt.y, pt.z}, g);
+    if (!hit) continue;
+    const std::size_t pix = out.pixel(hit->u, hit->v);
+    // Same order as the GPU key (range bits, index): strictly smaller range wins, ties keep the
+    // lower index because points are visited in index order.
+    if (hit->range_m < best[pix]) {
+      best[pix] = hit->range_m;
+      out.vertices[pix] = {pt.x, pt.y, pt.z, hit->range_m};
+      out.indices[pix] = static_cast<std::uint32_t>(i);
+    }
+  }
+}
+
+void normalsCpu(RangeImage& img) {
+  const int w = img.width, h = img.height;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      Eigen::Vector4f& n = img.normals[img.pixel(u, v)];
+      n.setZero();
+      const Eigen::Vector4f& c = img.vertices[img.pixel(u, v)];
+      if (c.w() <= 0.0f || v + 1 >= h) continue;
+      const Eigen::Vector4f& r = img.vertices[img.pixel((u + 1) % w, v)];
+      const Eigen::Vector4f& d = img.vertices[img.pixel(u, v + 1)];
+      if (r.w() <= 0.0f || d.w() <= 0.0f) continue;
+      const Eigen::Vector3f cr = (d.head<3>() - c.head<3>()).cross(r.head<3>() - c.head<3>());
+      const float len = cr.norm();
+      if (!(len > 1e-12f)) continue;
+      n = Eigen::Vector4f(cr.x() / len, cr.y() / len, cr.z() / len, 1.0f);
+    }
+  }
+}
+
+RangeImage preprocessCpu(const Scan& scan, const SensorGeometry& g) {
+  RangeImage img;
+  projectCpu(scan, g, img);
+  normalsCpu(img);
+  return img;
+}
+
+}  // namespace suma::preprocess

@@ -1,0 +1,26 @@
+#include "suma/preprocess/projection_pass.hpp"
+
+#include "suma/gpu/buffer.hpp"
+#include "suma/gpu/commands.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
+
+namespace suma::preprocess {
+
+using shaders::glsl::ProjectParams;
+
+ProjectionPass::ProjectionPass(const gpu::Context& ctx)
+    : pipeline_(ctx, "preprocess/project", 2, sizeof(ProjectParams)) {}
+
+void ProjectionPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
+                            gpu::Buffer& keys, const SensorGeometry& geometry,
+                            const Eigen::Isometry3d& T_view_sensor) const {
+  ProjectParams p{};
+  p.T_view_sensor = toGpu(T_view_sensor);
+  p.image = toGpu(geometry);
+  p.num_points = num_points;
+  cmd.fill(keys, 0xFFFFFFFFu);
+  cmd.barrier();
+  pipeline_.dispatch(cmd, {&points, &keys}, p, gpu::ComputePipeline::groups(num_points, SUMA_WG_1D));
+}
+
+}  // namespace suma::preprocess

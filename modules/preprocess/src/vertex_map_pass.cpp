@@ -1,0 +1,25 @@
+#include "suma/preprocess/vertex_map_pass.hpp"
+
+#include "suma/gpu/buffer.hpp"
+#include "suma/gpu/commands.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
+
+namespace suma::preprocess {
+
+using shaders::glsl::ProjectParams;
+
+VertexMapPass::VertexMapPass(const gpu::Context& ctx)
+    : pipeline_(ctx, "preprocess/vertex_map", 4, sizeof(ProjectParams)) {}
+
+void VertexMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
+                           gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,
+                           const Eigen::Isometry3d& T_view_sensor) const {
+  ProjectParams p{};
+  p.T_view_sensor = toGpu(T_view_sensor);
+  p.image = toGpu(geometry);
+  pipeline_.dispatch(cmd, {&points, &keys, &vertices, &indices}, p,
+                     gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
+                     gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));
+}
+
+}  // namespace suma::preprocess

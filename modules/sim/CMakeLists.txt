@@ -1,0 +1,3 @@
+suma_add_module(sim
+  SOURCES src/analytic_scene.cpp
+  PUBLIC_DEPS suma::core)

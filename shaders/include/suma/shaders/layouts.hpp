@@ -1,0 +1,29 @@
+#pragma once
+// C++ view of shaders/include/suma/shaders/layouts.h with the std430 layout checked at compile time.
+#include <cstddef>
+
+#include "suma/shaders/layouts.h"
+
+namespace suma::shaders::glsl {
+
+static_assert(sizeof(vec4) == 16 && alignof(vec4) == 16);
+static_assert(sizeof(mat4) == 64 && alignof(mat4) == 16);
+
+static_assert(sizeof(ImageGeometry) == 32);
+static_assert(offsetof(ImageGeometry, width) == 0);
+static_assert(offsetof(ImageGeometry, height) == 4);
+static_assert(offsetof(ImageGeometry, fov_up_rad) == 8);
+static_assert(offsetof(ImageGeometry, fov_rad) == 12);
+static_assert(offsetof(ImageGeometry, min_range_m) == 16);
+static_assert(offsetof(ImageGeometry, max_range_m) == 20);
+
+static_assert(sizeof(ProjectParams) == 112);
+static_assert(offsetof(ProjectParams, T_view_sensor) == 0);
+static_assert(offsetof(ProjectParams, image) == 64);
+static_assert(offsetof(ProjectParams, num_points) == 96);
+static_assert(sizeof(ProjectParams) <= 128, "push constants: 128 bytes is the guaranteed minimum");
+
+static_assert(sizeof(PixelParams) == 32);
+static_assert(offsetof(PixelParams, image) == 0);
+
+}  // namespace suma::shaders::glsl

@@ -1,0 +1,28 @@
+#version 460
+// Paper step 2a: project every scan point into the W x H image; the nearest point wins its pixel.
+// Depth test and winner in one 64-bit atomicMin on (range bits << 32 | point index): positive
+// IEEE floats order like their bit patterns, and ties go to the lower index (deterministic).
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/projection.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+
+layout(push_constant) uniform Push { ProjectParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= pc.p.num_points) return;
+  vec3 q = (pc.p.T_view_sensor * vec4(points[i].xyz, 1.0)).xyz;
+  uvec2 px;
+  float range_m;
+  if (!sumaProject(q, pc.p.image, px, range_m)) return;
+  uint64_t key = (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i);
+  atomicMin(keys[px.y * pc.p.image.width + px.x], key);
+}

@@ -1,0 +1,46 @@
+# Tests: one GoogleTest binary per module, plus command-line tests of the `suma` binary.
+# Every GPU test runs with the Khronos validation layer on and fails on any message.
+include(GoogleTest)
+
+set(SUMA_DATA_DIR "$ENV{SUMA_DATA_DIR}" CACHE PATH "Folder of the KITTI archives (default ../shared/data)")
+if(NOT SUMA_DATA_DIR)
+  get_filename_component(SUMA_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+endif()
+set(SUMA_TEST_DATA_DIR ${CMAKE_BINARY_DIR}/testdata)
+
+# The archives are read-only and outside the project: unpack them into the build tree once.
+add_test(NAME unpack_kitti_data
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/unpack-data.sh ${SUMA_DATA_DIR} ${SUMA_TEST_DATA_DIR})
+set_tests_properties(unpack_kitti_data PROPERTIES FIXTURES_SETUP kitti_data)
+
+add_library(suma_test_support STATIC support/test_data.cpp support/gpu_test.cpp)
+target_include_directories(suma_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(suma_test_support PUBLIC suma::gpu GTest::gtest)
+target_compile_definitions(suma_test_support PRIVATE SUMA_TEST_DATA_DIR="${SUMA_TEST_DATA_DIR}")
+suma_set_warnings(suma_test_support)
+
+function(suma_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE suma_test_support GTest::gtest_main ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE SUMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  suma_set_warnings(${name})
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 30
+    PROPERTIES
+      ENVIRONMENT SUMA_VK_VALIDATION=1
+      FIXTURES_REQUIRED kitti_data
+      TIMEOUT 300)
+endfunction()
+
+suma_add_test(test_core SOURCES core/test_sensor.cpp core/test_png.cpp LIBS suma::core)
+suma_add_test(test_config SOURCES config/test_sensor_yaml.cpp LIBS suma::config)
+suma_add_test(test_gpu SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_validation.cpp
+              LIBS suma::gpu)
+suma_add_test(test_preprocess
+  SOURCES preprocess/test_synthetic.cpp preprocess/test_kitti.cpp preprocess/test_edge_cases.cpp
+  LIBS suma::preprocess suma::sim suma::io)
+suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
+suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
+
+add_subdirectory(cli)

@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "suma/config/sensor_yaml.hpp"
+#include "suma/core/errors.hpp"
+
+namespace suma::config {
+
+namespace {
+std::string writeYaml(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "suma_test_config";
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expectConfigError(const std::string& path, const std::string& needle) {
+  try {
+    loadSensorYaml(path);
+    FAIL() << "expected ConfigError for " << path;
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find(needle), std::string::npos) << what;
+  }
+}
+}  // namespace
+
+TEST(SensorYaml, EveryShippedFileEqualsItsPreset) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(shippedSensorDir())) {
+    if (e.path().extension() != ".yaml") continue;
+    ++files;
+    const SensorGeometry y = loadSensorYaml(e.path().string());
+    const SensorGeometry p = SensorGeometry::preset(e.path().stem().string());
+    EXPECT_EQ(y.name, p.name);
+    EXPECT_EQ(y.width, p.width) << e.path();
+    EXPECT_EQ(y.height, p.height) << e.path();
+    EXPECT_DOUBLE_EQ(y.fov_up_deg, p.fov_up_deg) << e.path();
+    EXPECT_DOUBLE_EQ(y.fov_down_deg, p.fov_down_deg) << e.path();
+    EXPECT_DOUBLE_EQ(y.min_range_m, p.min_range_m) << e.path();
+    EXPECT_DOUBLE_EQ(y.max_range_m, p.max_range_m) << e.path();
+  }
+  EXPECT_EQ(files, static_cast<int>(SensorGeometry::presetNames().size()));
+}
+
+TEST(SensorYaml, OverlaysOnlyTheGivenKeys) {
+  const auto path = writeYaml("overlay.yaml", "sensor:\n  preset: os1_64\n  max_range_m: 50\n");
+  const SensorGeometry g = loadSensorYaml(path);
+  EXPECT_EQ(g.width, 1024);
+  EXPECT_DOUBLE_EQ(g.max_range_m, 50.0);
+  EXPECT_DOUBLE_EQ(g.fov_up_deg, SensorGeometry::preset("os1_64").fov_up_deg);
+}
+
+TEST(SensorYaml, ResolveAcceptsPresetOrPath) {
+  EXPECT_EQ(resolveSensor("vlp16").height, 16);
+  const auto path = writeYaml("res.yaml", "sensor:\n  height: 32\n");
+  EXPECT_EQ(resolveSensor(path).height, 32);
+  EXPECT_THROW(resolveSensor("no_such_sensor"), ConfigError);
+}
+
+TEST(SensorYaml, UnknownKeyIsAnErrorWithItsLine) {
+  expectConfigError(writeYaml("typo.yaml", "sensor:\n  width: 900\n  fov_upp_deg: 3\n"), "fov_upp_deg");
+  expectConfigError(writeYaml("typo.yaml", "sensor:\n  width: 900\n  fov_upp_deg: 3\n"), "line 3");
+  expectConfigError(writeYaml("top.yaml", "sensors:\n  width: 900\n"), "sensors");
+}
+
+TEST(SensorYaml, WrongTypeAndInvalidGeometryAreErrors) {
+  expectConfigError(writeYaml("type.yaml", "sensor:\n  width: wide\n"), "sensor.width");
+  expectConfigError(writeYaml("geom.yaml", "sensor:\n  fov_up_deg: -30\n"), "fov_up_deg");
+  expectConfigError(writeYaml("syntax.yaml", "sensor: [1, 2\n"), "syntax");
+  expectConfigError((std::filesystem::temp_directory_path() / "suma_missing.yaml").string(), "cannot open");
+}
+
+}  // namespace suma::config

@@ -1,0 +1,30 @@
+#pragma once
+// Real KITTI data for tests: unpacked from ../shared/data (or $SUMA_DATA_DIR) into the build tree by
+// the ctest fixture `unpack_kitti_data`. Absent data skips a test locally and fails it when CI=true.
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace suma::test {
+
+/// Root of the unpacked data ($SUMA_TEST_DATA_DIR, else the build tree's testdata/).
+std::string testDataDir();
+
+/// Path of a KITTI raw drive directory, e.g. "2011_09_26_drive_0048_sync", or "" if absent.
+std::string kittiRawDrive(const std::string& drive);
+
+/// True when running in CI (CI=true): missing data is then a failure, not a skip.
+bool inCi();
+
+}  // namespace suma::test
+
+/// Sets `var` to the drive's path, or skips (locally) / fails (CI) the current test.
+#define SUMA_REQUIRE_KITTI_DRIVE(var, drive)                                                         \
+  const std::string var = ::suma::test::kittiRawDrive(drive);                                        \
+  if (var.empty()) {                                                                                 \
+    const std::string why_ = std::string("KITTI drive ") + drive + " not found under " +             \
+                             ::suma::test::testDataDir() +                                           \
+                             " (put the archives in ../shared/data or set SUMA_DATA_DIR, then rerun)"; \
+    if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                   \
+    GTEST_SKIP() << why_;                                                                            \
+  }

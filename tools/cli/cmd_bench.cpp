@@ -1,0 +1,114 @@
+// suma bench: commands that print performance figures (docs/benchmarks.md). Correctness first:
+// each benchmark checks its first result against the CPU reference before timing.
+#include <iomanip>
+#include <iostream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "gpu_options.hpp"
+#include "scan_input.hpp"
+#include "stats.hpp"
+#include "suma/config/sensor_yaml.hpp"
+#include "suma/preprocess/compare.hpp"
+#include "suma/preprocess/preprocess_cpu.hpp"
+#include "suma/preprocess/preprocessor.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+const char* kHelp = R"(usage: suma bench preprocess INPUT [options]
+
+Times paper step 2 (projection, vertex map, normal map) per scan on the GPU: per-pass GPU time from
+timestamp queries and the wall time of upload + dispatch + wait. INPUT as for 'suma preprocess'.
+Scans are read before timing; the first scan is checked against the CPU reference first.
+
+  --sensor S       sensor preset or YAML file (default kitti_hdl64)
+  --repeat N       passes over the scans (default 3)
+  --warmup N       untimed runs first (default 3; the first dispatch compiles the shaders)
+  --max-scans N    use at most N scans of INPUT (default all)
+  --device D       Vulkan device (default lavapipe, or SUMA_VK_DEVICE)
+  --validation     enable the validation layer (slows everything; for debugging)
+)";
+
+void printRow(const std::string& name, const std::vector<double>& v) {
+  std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
+            << " median " << std::setw(8) << quantile(v, 0.5) << " ms   p5 " << std::setw(8) << quantile(v, 0.05)
+            << "   p95 " << std::setw(8) << quantile(v, 0.95) << "   max " << std::setw(8) << quantile(v, 1.0)
+            << "\n";
+}
+
+int benchPreprocess(const Args& args) {
+  if (args.positionals().size() != 2) throw UsageError("expected: suma bench preprocess INPUT");
+  const SensorGeometry geometry = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  const ScanInput input(args.positionals()[1], geometry);
+  const int repeat = args.intValue("--repeat", 3);
+  const int warmup = args.intValue("--warmup", 3);
+  const int max_scans = args.intValue("--max-scans", static_cast<int>(input.size()));
+  if (repeat < 1 || warmup < 0 || max_scans < 1) throw UsageError("--repeat and --max-scans must be >= 1");
+  std::vector<Scan> scans;
+  std::size_t points = 0;
+  for (std::size_t i = 0; i < input.size() && scans.size() < static_cast<std::size_t>(max_scans); ++i) {
+    scans.push_back(input.read(i));
+    points += scans.back().points.size();
+  }
+
+  gpu::Context ctx(gpuOptions(args));
+  preprocess::Preprocessor pre(ctx, geometry);
+  pre.run(scans.front());
+  const auto agreement = preprocess::compareImages(pre.download(), preprocess::preprocessCpu(scans.front(), geometry));
+  if (agreement.indexAgreement() < 0.999) {
+    std::cerr << "GPU result differs from the CPU reference: " << agreement.summary() << "\n";
+    return 1;
+  }
+  for (int i = 0; i < warmup; ++i) pre.run(scans[static_cast<std::size_t>(i) % scans.size()]);
+
+  std::vector<std::pair<std::string, std::vector<double>>> gpu;  // in recording order
+  std::vector<double> gpu_total, wall;
+  for (int r = 0; r < repeat; ++r) {
+    for (const Scan& s : scans) {
+      preprocess::PreprocessTiming t;
+      pre.run(s, &t);
+      double sum = 0.0;
+      if (gpu.empty()) {
+        for (const auto& scope : t.gpu_ms) gpu.push_back({scope.first, {}});
+      }
+      for (std::size_t k = 0; k < t.gpu_ms.size() && k < gpu.size(); ++k) {
+        gpu[k].second.push_back(t.gpu_ms[k].second);
+        sum += t.gpu_ms[k].second;
+      }
+      gpu_total.push_back(sum);
+      wall.push_back(t.wall_ms);
+    }
+  }
+  std::cout << "bench preprocess\n"
+            << "  input        " << input.describe() << ", " << scans.size() << " scans used, "
+            << points / scans.size() << " points per scan on average\n"
+            << "  sensor       " << geometry.name << " " << geometry.width << " x " << geometry.height << "\n"
+            << "  device       " << ctx.info().name << " (" << ctx.info().driver_name << ", "
+            << ctx.info().driver_info << ")\n"
+            << "  runs         " << wall.size() << " timed (" << repeat << " x " << scans.size() << "), "
+            << warmup << " warm-up\n"
+            << "  check        first scan vs CPU reference: " << std::fixed << std::setprecision(3)
+            << 100.0 * agreement.indexAgreement() << " % same winner per pixel\n"
+            << "GPU time per pass (timestamp queries):\n";
+  for (const auto& [name, v] : gpu) printRow(name, v);
+  printRow("gpu total", gpu_total);
+  std::cout << "wall time per scan (upload + record + submit + wait):\n";
+  printRow("wall", wall);
+  return ctx.validationMessageCount() == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int cmdBench(const std::vector<std::string>& argv) {
+  Args args(argv, {"--sensor", "--repeat", "--warmup", "--max-scans", "--device"}, {"--validation", "--help"});
+  if (args.flag("--help") || args.positionals().empty()) {
+    std::cout << kHelp;
+    return args.flag("--help") ? 0 : 2;
+  }
+  if (args.positionals()[0] == "preprocess") return benchPreprocess(args);
+  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess)");
+}
+
+}  // namespace suma::cli

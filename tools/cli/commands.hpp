@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace suma::cli {
+
+// Each subcommand: arguments after its name; returns the process exit code.
+int cmdInfo(const std::vector<std::string>& args);
+int cmdPreprocess(const std::vector<std::string>& args);
+int cmdBench(const std::vector<std::string>& args);
+
+}  // namespace suma::cli
