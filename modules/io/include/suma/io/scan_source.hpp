@@ -1,0 +1,58 @@
+#pragma once
+// One interface for every offline scan source (KITTI odometry, KITTI raw, MRPT rawlogs). Sources
+// stream: scan i is read from disk when asked for; nothing holds a whole sequence in memory.
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/gnss.hpp"
+#include "suma/core/scan.hpp"
+#include "suma/core/trajectory.hpp"
+
+namespace suma::io {
+
+struct SourceOptions {
+  /// MRPT rawlogs: the sensor label of the LiDAR to use; empty picks the only one (several: error).
+  std::string sensor_label;
+  /// KITTI: raise every point's elevation by 0.205 deg (the intrinsic correction several KITTI
+  /// evaluations apply). Off by default: docs/io.md.
+  bool kitti_vertical_correction = false;
+  /// KITTI odometry: ground-truth pose file; empty looks for <seq>/../../poses/<seq>.txt.
+  std::string kitti_poses_file;
+};
+
+class ScanSource {
+ public:
+  virtual ~ScanSource() = default;
+
+  /// Number of scans.
+  virtual std::size_t size() const = 0;
+  /// Scan i with its timestamp (and per-point times where the source has them). Throws InputError
+  /// naming the file and frame i for a bad scan (truncated, NaN/Inf, empty). Not thread-safe: one
+  /// reader at a time (the Prefetcher's thread).
+  virtual Scan read(std::size_t i) const = 0;
+  /// Timestamp of scan i in seconds, without reading it.
+  virtual double timestamp(std::size_t i) const = 0;
+  /// Sensor label ("velodyne" for KITTI; the observation's label for rawlogs).
+  virtual std::string sensorLabel() const = 0;
+  /// One line: format, path, number of scans.
+  virtual std::string describe() const = 0;
+
+  /// Ground-truth references in the sensor frame, one pose per scan; the first is the default.
+  virtual std::vector<GroundTruth> groundTruth() const { return {}; }
+  /// GNSS fixes of the recording (KITTI raw OXTS, rawlog CObservationGPS).
+  virtual std::vector<GnssFix> gnss() const { return {}; }
+  /// Tr: maps velodyne points into the cam0 frame, when a KITTI calibration is known.
+  virtual std::optional<Eigen::Isometry3d> T_cam0_velo() const { return std::nullopt; }
+};
+
+/// Opens `path` by its layout: a KITTI odometry sequence directory (velodyne/, times.txt,
+/// calib.txt), a KITTI raw drive directory (velodyne_points/, oxts/, calib files one level up), or an
+/// MRPT rawlog (.rawlog, gzip or plain). Throws InputError naming the path and what is wrong.
+std::unique_ptr<ScanSource> openSource(const std::string& path, const SourceOptions& options = {});
+
+}  // namespace suma::io
