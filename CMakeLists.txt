@@ -45,6 +45,7 @@ add_subdirectory(modules/ipc)
 add_subdirectory(modules/graph)
 add_subdirectory(modules/geo)
 add_subdirectory(modules/sim)
+add_subdirectory(modules/eval)
 
 add_subdirectory(tools)
 

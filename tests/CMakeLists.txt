@@ -41,6 +41,9 @@ suma_add_test(test_preprocess
   SOURCES preprocess/test_synthetic.cpp preprocess/test_kitti.cpp preprocess/test_edge_cases.cpp
   LIBS suma::preprocess suma::sim suma::io)
 suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
+suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp LIBS suma::io)
+suma_add_test(test_rawlog SOURCES io/test_rawlog.cpp LIBS suma::io)
+suma_add_test(test_eval SOURCES eval/test_eval.cpp LIBS suma::eval suma::io)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 
 add_subdirectory(cli)

@@ -59,7 +59,9 @@ TEST(LcmScan, RealKittiScanRoundTripsBitExact) {
 }
 
 TEST(LcmScan, InconsistentMessageIsAnInputError) {
-  suma::scan_t m = toMessage(Scan{{}, {{1, 2, 3, 4}}}, 9, "velodyne");
+  Scan one;
+  one.points = {{1, 2, 3, 4}};
+  suma::scan_t m = toMessage(one, 9, "velodyne");
   m.num_points = 2;  // lies about its size
   try {
     fromMessage(m);

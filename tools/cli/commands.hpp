@@ -8,5 +8,7 @@ namespace suma::cli {
 int cmdInfo(const std::vector<std::string>& args);
 int cmdPreprocess(const std::vector<std::string>& args);
 int cmdBench(const std::vector<std::string>& args);
+int cmdConvert(const std::vector<std::string>& args);
+int cmdEval(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

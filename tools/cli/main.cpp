@@ -19,6 +19,8 @@ commands:
   info         version, Vulkan devices and driver, library versions
   preprocess   project one scan into vertex / normal maps on the GPU (paper step 2)
   bench        benchmarks that print figures (bench preprocess DIR)
+  convert      KITTI raw / odometry -> MRPT rawlog
+  eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
     if (command == "info") return suma::cli::cmdInfo(args);
     if (command == "preprocess") return suma::cli::cmdPreprocess(args);
     if (command == "bench") return suma::cli::cmdBench(args);
+    if (command == "convert") return suma::cli::cmdConvert(args);
+    if (command == "eval") return suma::cli::cmdEval(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

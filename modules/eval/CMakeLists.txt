@@ -1,0 +1,3 @@
+suma_add_module(eval
+  SOURCES src/placeholder.cpp
+  PUBLIC_DEPS suma::core)

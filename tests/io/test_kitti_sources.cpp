@@ -1,0 +1,2 @@
+// placeholder: being written (issue 3)
+#include <gtest/gtest.h>

@@ -1,0 +1,9 @@
+// placeholder: being written (issue 3)
+#include <iostream>
+
+#include "commands.hpp"
+
+int suma::cli::cmdConvert(const std::vector<std::string>&) {
+  std::cerr << "not implemented yet\n";
+  return 1;
+}
