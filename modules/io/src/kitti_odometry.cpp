@@ -1,7 +1,111 @@
-// placeholder: being written (issue 3)
+// KITTI odometry layout: sequences/XX/{velodyne/*.bin, times.txt, calib.txt}, poses/XX.txt.
+#include <filesystem>
+
+#include "kitti_common.hpp"
 #include "sources.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/io/kitti_bin.hpp"
 
-std::unique_ptr<suma::io::ScanSource> suma::io::detail::openKittiOdometry(const std::string& path, const SourceOptions&) {
-  throw InputError(path, InputError::kNoFrame, "not supported yet");
+namespace suma::io::detail {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class KittiOdometrySource : public ScanSource {
+ public:
+  KittiOdometrySource(const std::string& dir, const SourceOptions& options);
+
+  std::size_t size() const override { return files_.size(); }
+  Scan read(std::size_t i) const override {
+    return readSourceScan(files_.at(i), i, times_.at(i), options_.kitti_vertical_correction);
+  }
+  double timestamp(std::size_t i) const override { return times_.at(i); }
+  std::string sensorLabel() const override { return "velodyne"; }
+  std::string describe() const override {
+    return "KITTI odometry sequence " + dir_ + " (" + std::to_string(files_.size()) + " scans" +
+           (gt_.empty() ? ", no ground truth)" : ", ground truth " + gt_file_ + ")");
+  }
+  std::vector<GroundTruth> groundTruth() const override { return gt_; }
+  std::optional<Eigen::Isometry3d> T_cam0_velo() const override { return Tr_; }
+
+ private:
+  void loadPoses(const std::string& path);
+
+  std::string dir_;
+  SourceOptions options_;
+  std::vector<std::string> files_;
+  std::vector<double> times_;
+  Eigen::Isometry3d Tr_ = Eigen::Isometry3d::Identity();
+  std::vector<GroundTruth> gt_;
+  std::string gt_file_;
+};
+
+KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOptions& options)
+    : dir_(dir), options_(options) {
+  files_ = listKittiBins((fs::path(dir) / "velodyne").string());
+  if (files_.empty()) throw InputError(dir + "/velodyne", InputError::kNoFrame, "no .bin scans");
+
+  const std::string times_path = (fs::path(dir) / "times.txt").string();
+  const auto lines = readLines(times_path, "times.txt (one time in seconds per scan)");
+  if (lines.size() != files_.size()) {
+    throw InputError(times_path, InputError::kNoFrame,
+                     std::to_string(lines.size()) + " timestamps for " + std::to_string(files_.size()) +
+                         " scans in velodyne/: they must match one to one");
+  }
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto v = parseNumbers(lines[i], times_path, i);
+    if (v.size() != 1) throw InputError(times_path, static_cast<std::int64_t>(i), "expected one number per line");
+    times_.push_back(v[0]);
+  }
+  checkMonotonic(times_, times_path);
+
+  const std::string calib = (fs::path(dir) / "calib.txt").string();
+  if (!fs::exists(calib)) {
+    throw InputError(calib, InputError::kNoFrame,
+                     "missing calibration file: KITTI odometry sequences need calib.txt with the 'Tr:' line "
+                     "(velodyne -> cam0)");
+  }
+  Tr_ = isometryFrom3x4(calibValues(calib, "Tr", 12), calib, 0);
+
+  std::string poses = options.kitti_poses_file;
+  if (poses.empty()) {
+    const fs::path seq = fs::path(dir).lexically_normal();
+    const std::string name = seq.has_filename() ? seq.filename().string() : seq.parent_path().filename().string();
+    const fs::path candidate = seq.parent_path().parent_path() / "poses" / (name + ".txt");
+    if (fs::exists(candidate)) poses = candidate.string();
+  } else if (!fs::exists(poses)) {
+    throw InputError(poses, InputError::kNoFrame, "ground-truth pose file not found");
+  }
+  if (!poses.empty()) loadPoses(poses);
 }
+
+void KittiOdometrySource::loadPoses(const std::string& path) {
+  const auto lines = readLines(path, "ground-truth poses (KITTI 3x4)");
+  if (lines.size() != files_.size()) {
+    throw InputError(path, InputError::kNoFrame,
+                     std::to_string(lines.size()) + " poses for " + std::to_string(files_.size()) +
+                         " scans: a KITTI pose file has one line per scan");
+  }
+  GroundTruth gt{"kitti_poses", "KITTI odometry ground truth (" + path + "), moved to the velodyne frame", {}};
+  const Eigen::Isometry3d Tr_inv = Tr_.inverse();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto v = parseNumbers(lines[i], path, i);
+    if (v.size() != 12) {
+      throw InputError(path, static_cast<std::int64_t>(i),
+                       "line " + std::to_string(i + 1) + " has " + std::to_string(v.size()) + " values, expected 12");
+    }
+    // Poses are of cam0 in the first cam0 frame: P_velo = Tr^-1 P_cam Tr.
+    gt.poses.push_back({times_[i], Tr_inv * isometryFrom3x4(v, path, i) * Tr_});
+  }
+  gt_.push_back(std::move(gt));
+  gt_file_ = path;
+}
+
+}  // namespace
+
+std::unique_ptr<ScanSource> openKittiOdometry(const std::string& dir, const SourceOptions& options) {
+  return std::make_unique<KittiOdometrySource>(dir, options);
+}
+
+}  // namespace suma::io::detail

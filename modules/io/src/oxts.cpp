@@ -1,0 +1,115 @@
+#include "oxts.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "kitti_common.hpp"
+#include "suma/core/errors.hpp"
+
+namespace suma::io::detail {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kEarthRadius_m = 6378137.0;  // KITTI raw devkit
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix3d oxtsRotation(const OxtsRecord& r) {
+  return (Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(r.pitch_rad, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(r.roll_rad, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Eigen::Vector3d mercator(const OxtsRecord& r, double scale) {
+  return {scale * kEarthRadius_m * r.lon_deg * kDeg,
+          scale * kEarthRadius_m * std::log(std::tan((90.0 + r.lat_deg) * M_PI / 360.0)), r.alt_m};
+}
+
+}  // namespace
+
+std::vector<OxtsRecord> readOxts(const std::string& oxts_dir) {
+  const std::string times_path = (fs::path(oxts_dir) / "timestamps.txt").string();
+  const auto times = readLines(times_path, "OXTS timestamps");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(oxts_dir) / "data")) {
+    if (e.path().extension() == ".txt") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.size() != times.size()) {
+    throw InputError(times_path, InputError::kNoFrame,
+                     std::to_string(times.size()) + " OXTS timestamps for " + std::to_string(files.size()) +
+                         " files in oxts/data");
+  }
+  std::vector<OxtsRecord> out;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const auto lines = readLines(files[i], "OXTS record");
+    if (lines.empty()) throw InputError(files[i], static_cast<std::int64_t>(i), "empty OXTS record");
+    const auto v = parseNumbers(lines[0], files[i], 0);
+    if (v.size() != 30) {
+      throw InputError(files[i], static_cast<std::int64_t>(i),
+                       std::to_string(v.size()) + " values, an OXTS record has 30 (oxts/dataformat.txt)");
+    }
+    OxtsRecord r;
+    r.timestamp_s = parseKittiRawTime(times[i], times_path, i);
+    r.lat_deg = v[0];
+    r.lon_deg = v[1];
+    r.alt_m = v[2];
+    r.roll_rad = v[3];
+    r.pitch_rad = v[4];
+    r.yaw_rad = v[5];
+    r.vn = v[6];
+    r.ve = v[7];
+    r.vu = v[10];
+    r.pos_accuracy_m = v[23];
+    r.num_sats = static_cast<int>(v[26]);
+    r.pos_mode = static_cast<int>(v[27]);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<Eigen::Isometry3d> oxtsGpsPoses(const std::vector<OxtsRecord>& r) {
+  std::vector<Eigen::Isometry3d> out;
+  if (r.empty()) return out;
+  const double scale = std::cos(r.front().lat_deg * kDeg);
+  for (const OxtsRecord& x : r) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = oxtsRotation(x);
+    T.translation() = mercator(x, scale);
+    out.push_back(T);
+  }
+  return out;
+}
+
+std::vector<Eigen::Isometry3d> oxtsInsPoses(const std::vector<OxtsRecord>& r) {
+  std::vector<Eigen::Isometry3d> out;
+  if (r.empty()) return out;
+  Eigen::Vector3d p = mercator(r.front(), std::cos(r.front().lat_deg * kDeg));
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (i > 0) {
+      const double dt = r[i].timestamp_s - r[i - 1].timestamp_s;
+      const Eigen::Vector3d v0(r[i - 1].ve, r[i - 1].vn, r[i - 1].vu), v1(r[i].ve, r[i].vn, r[i].vu);
+      p += 0.5 * (v0 + v1) * dt;
+    }
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = oxtsRotation(r[i]);
+    T.translation() = p;
+    out.push_back(T);
+  }
+  return out;
+}
+
+GnssFix toGnssFix(const OxtsRecord& r) {
+  GnssFix f;
+  f.timestamp_s = r.timestamp_s;
+  f.latitude_deg = r.lat_deg;
+  f.longitude_deg = r.lon_deg;
+  f.altitude_m = r.alt_m;
+  f.horizontal_accuracy_m = r.pos_accuracy_m;
+  f.num_satellites = r.num_sats;
+  f.fix_mode = r.pos_mode;
+  return f;
+}
+
+}  // namespace suma::io::detail
