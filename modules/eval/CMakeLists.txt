@@ -1,3 +1,6 @@
+# Trajectory evaluation: the KITTI odometry metric, ATE, end drift, reports (docs/eval.md).
 suma_add_module(eval
-  SOURCES src/placeholder.cpp
+  SOURCES
+    src/segment_metric.cpp src/alignment.cpp src/ate.cpp src/drift.cpp src/association.cpp
+    src/evaluate.cpp src/report_table.cpp src/report_json.cpp src/svg_plot.cpp
   PUBLIC_DEPS suma::core)
