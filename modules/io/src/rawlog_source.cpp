@@ -1,7 +1,475 @@
-// placeholder: being written (issue 3)
+// MRPT rawlog input: observation-only and sensory-frame rawlogs, gzip or plain. Opening reads the
+// file once to index the LiDAR observations and GNSS fixes; read(i) then deserializes forward from
+// an open stream (reopened for an earlier i), so no more than one object is in memory.
+// Decisions (intensity scaling, rotating-scan geometry, gzip checks): docs/io-rawlog.md.
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/lazy_load_path.h>
+#include <mrpt/maps/CPointsMapXYZI.h>
+#include <mrpt/obs/CObservationGPS.h>
+#include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/obs/CObservationRotatingScan.h>
+#include <mrpt/obs/CObservationVelodyneScan.h>
+#include <mrpt/obs/CRawlog.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
 #include "sources.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/io/rawlog_writer.hpp"
 
-std::unique_ptr<suma::io::ScanSource> suma::io::detail::openRawlog(const std::string& path, const SourceOptions&) {
-  throw InputError(path, InputError::kNoFrame, "MRPT rawlogs are not supported yet");
+namespace suma::io {
+
+namespace {
+
+using mrpt::obs::CObservation;
+using mrpt::serialization::CSerializable;
+constexpr std::int64_t kNoFrame = InputError::kNoFrame;
+
+std::uint32_t crc32Update(std::uint32_t crc, const unsigned char* p, std::size_t n) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
 }
+
+/// The root cause of an MRPT exception (its innermost "Message:" line, no backtrace), with the class
+/// being parsed where MRPT names one; else the first line of what().
+std::string mrptMessage(const std::exception& e) {
+  std::istringstream in(e.what());
+  std::string line, cause, object;
+  while (std::getline(in, line)) {
+    const auto at = line.find("Message:");
+    if (at == std::string::npos) continue;
+    const auto text = line.find_first_not_of(' ', at + 8);
+    if (text != std::string::npos) cause = line.substr(text);
+    const auto typed = line.find("typed object '");
+    if (typed != std::string::npos && object.empty()) {
+      object = line.substr(typed + 14, line.find('\'', typed + 14) - typed - 14);
+    }
+  }
+  if (cause.empty()) {
+    const std::string what = e.what();
+    return what.substr(0, what.find('\n'));
+  }
+  return object.empty() ? cause : object + ": " + cause;
+}
+
+/// A CFileGZInputStream that counts the decompressed bytes, keeps their CRC-32 and turns gzread's
+/// error return (-1, which MRPT passes on as SIZE_MAX) into a flag.
+class CountingInput {
+ public:
+  std::size_t Read(void* buf, std::size_t n) {
+    const std::size_t got = file.Read(buf, n);
+    if (got > n) {
+      gz_error = true;
+      return 0;
+    }
+    bytes += got;
+    crc = crc32Update(crc, static_cast<const unsigned char*>(buf), got);
+    return got;
+  }
+  std::size_t Write(const void*, std::size_t) { return 0; }
+  std::string getStreamDescription() const { return file.getStreamDescription(); }
+
+  mrpt::io::CFileGZInputStream file;
+  std::uint64_t bytes = 0;
+  std::uint32_t crc = 0;
+  bool gz_error = false;
+};
+
+/// Reads the top-level objects of a rawlog one by one.
+class RawlogReader {
+ public:
+  explicit RawlogReader(const std::string& path) : path_(path) {
+    std::string err;
+    bool opened = false;
+    try {
+      opened = in_.file.open(path, err);
+    } catch (const std::exception& e) {
+      err = mrptMessage(e);
+    }
+    if (!opened) {
+      throw InputError(path, kNoFrame, "cannot open the rawlog: " + (err.empty() ? "no such file" : err));
+    }
+  }
+
+  /// The next object, or nullptr at the end of the file. `frame` names the scan in errors.
+  CSerializable::Ptr next(std::int64_t frame) {
+    const std::uint64_t start = in_.bytes;
+    try {
+      CSerializable::Ptr obj = archive_.ReadObject();
+      ++objects_;
+      return obj;
+    } catch (const mrpt::serialization::CExceptionEOF&) {
+      if (!in_.gz_error && in_.bytes == start) return nullptr;  // clean end between objects
+      fail(frame, "the file ends inside it");
+    } catch (const std::exception& e) {
+      fail(frame, mrptMessage(e));
+    }
+    return nullptr;
+  }
+
+  /// Index of the object next() reads next.
+  std::uint64_t objectIndex() const { return objects_; }
+
+  /// At the end of a gzip file: the decompressed data must match the gzip trailer (CRC-32, size).
+  void verifyGzipTrailer() const {
+    std::ifstream f(path_, std::ios::binary);
+    unsigned char head[2] = {0, 0}, tail[8] = {};
+    f.read(reinterpret_cast<char*>(head), 2);
+    if (!f || head[0] != 0x1F || head[1] != 0x8B) return;  // plain rawlog: no checksum to check
+    f.seekg(-8, std::ios::end);
+    f.read(reinterpret_cast<char*>(tail), 8);
+    const auto le32 = [](const unsigned char* p) {
+      return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
+             std::uint32_t{p[3]} << 24;
+    };
+    if (!f || le32(tail) != in_.crc || le32(tail + 4) != static_cast<std::uint32_t>(in_.bytes)) {
+      throw InputError(path_, kNoFrame,
+                       "gzip checksum or length mismatch after " + std::to_string(objects_) +
+                           " objects. The file is truncated or corrupt: copy or download it again (several "
+                           "gzip files joined into one are not read: decompress and compress it again)");
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(std::int64_t frame, const std::string& why) const {
+    throw InputError(path_, frame,
+                     "cannot read rawlog object " + std::to_string(objects_) + " (decompressed byte " +
+                         std::to_string(in_.bytes) + "): " + (in_.gz_error ? "gzip data error" : why) +
+                         ". The file is truncated or corrupt: copy or download it again");
+  }
+
+  std::string path_;
+  CountingInput in_;
+  mrpt::serialization::CArchiveStreamBase<CountingInput> archive_{in_};
+  std::uint64_t objects_ = 0;
+};
+
+/// Calls f(observation, index in its sensory frame) for the observations of one top-level object;
+/// actions (CActionCollection) and other objects carry none.
+template <class F>
+void forEachObservation(const CSerializable::Ptr& obj, F&& f) {
+  if (auto obs = std::dynamic_pointer_cast<CObservation>(obj)) {
+    f(obs, 0);
+  } else if (auto sf = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(obj)) {
+    for (std::size_t k = 0; k < sf->size(); ++k) f(sf->getObservationByIndex(k), k);
+  }
+}
+
+bool isLidar(const CObservation& o) {
+  return dynamic_cast<const mrpt::obs::CObservationPointCloud*>(&o) ||
+         dynamic_cast<const mrpt::obs::CObservationVelodyneScan*>(&o) ||
+         dynamic_cast<const mrpt::obs::CObservationRotatingScan*>(&o);
+}
+
+/// The message of type M, or nullptr (CObservationGPS::getMsgByClassPtr() const does not compile in
+/// MRPT 2.5.8, and getMsgByType() throws for a missing one).
+template <class M>
+const M* message(const mrpt::obs::CObservationGPS& o) {
+  const auto type = static_cast<mrpt::obs::gnss::gnss_message_type_t>(M::msg_type);
+  return o.hasMsgType(type) ? dynamic_cast<const M*>(o.getMsgByType(type)) : nullptr;
+}
+
+std::optional<GnssFix> gnssFix(const mrpt::obs::CObservationGPS& o) {
+  namespace gnss = mrpt::obs::gnss;
+  GnssFix fix;
+  fix.timestamp_s = mrpt::Clock::toDouble(o.timestamp);
+  const auto* bestpos = message<gnss::Message_NV_OEM6_BESTPOS>(o);
+  if (const auto* gga = message<gnss::Message_NMEA_GGA>(o)) {
+    fix.latitude_deg = gga->fields.latitude_degrees;
+    fix.longitude_deg = gga->fields.longitude_degrees;
+    fix.altitude_m = gga->fields.altitude_meters;
+    fix.num_satellites = static_cast<int>(gga->fields.satellitesUsed);
+    fix.fix_mode = gga->fields.fix_quality;
+  } else if (bestpos) {
+    fix.latitude_deg = bestpos->fields.lat;
+    fix.longitude_deg = bestpos->fields.lon;
+    fix.altitude_m = bestpos->fields.hgt;
+    fix.num_satellites = bestpos->fields.num_sats_sol;
+    fix.fix_mode = static_cast<int>(bestpos->fields.position_type);
+  } else {
+    return std::nullopt;
+  }
+  if (bestpos) {  // the one MRPT message with metric 1-sigma errors
+    const double lat = bestpos->fields.lat_sigma, lon = bestpos->fields.lon_sigma;
+    fix.horizontal_accuracy_m = std::sqrt(0.5 * (lat * lat + lon * lon));
+    fix.vertical_accuracy_m = bestpos->fields.hgt_sigma;
+  }
+  return fix;
+}
+
+struct ScanRef {
+  std::uint64_t object;  ///< top-level object index in the file
+  std::uint32_t sub;     ///< observation index inside a sensory frame (0 otherwise)
+  double timestamp_s;
+};
+
+struct RawlogIndex {
+  std::map<std::string, std::vector<ScanRef>> lidar;  ///< by sensor label
+  std::vector<RawlogGnssFix> gnss;
+  std::map<std::string, std::size_t> others;  ///< class name -> count, for error messages
+  std::uint64_t objects = 0;
+};
+
+std::string className(const CSerializable& obj) {
+  const std::string name = obj.GetRuntimeClass()->className;
+  return name.substr(name.rfind(':') == std::string::npos ? 0 : name.rfind(':') + 1);
+}
+
+RawlogIndex buildIndex(const std::string& path) {
+  RawlogIndex index;
+  RawlogReader reader(path);
+  while (const CSerializable::Ptr obj = reader.next(kNoFrame)) {
+    const std::uint64_t object = reader.objectIndex() - 1;
+    if (!std::dynamic_pointer_cast<CObservation>(obj) &&
+        !std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(obj)) {
+      ++index.others[className(*obj)];  // e.g. CActionCollection
+    }
+    forEachObservation(obj, [&](const CObservation::Ptr& o, std::size_t sub) {
+      if (o && !isLidar(*o)) {
+        ++index.others[className(*o)];
+        const auto gps = std::dynamic_pointer_cast<mrpt::obs::CObservationGPS>(o);
+        const auto fix = gps ? gnssFix(*gps) : std::nullopt;
+        if (fix) index.gnss.push_back({gps->sensorLabel, *fix});
+      } else if (o) {
+        auto& scans = index.lidar[o->sensorLabel];
+        if (o->timestamp == INVALID_TIMESTAMP) {
+          throw InputError(path, static_cast<std::int64_t>(scans.size()),
+                           "LiDAR observation '" + o->sensorLabel + "' has no timestamp");
+        }
+        scans.push_back({object, static_cast<std::uint32_t>(sub), mrpt::Clock::toDouble(o->timestamp)});
+      }
+    });
+  }
+  reader.verifyGzipTrailer();
+  index.objects = reader.objectIndex();
+  std::stable_sort(index.gnss.begin(), index.gnss.end(), [](const RawlogGnssFix& a, const RawlogGnssFix& b) {
+    return a.fix.timestamp_s < b.fix.timestamp_s;
+  });
+  return index;
+}
+
+std::string listLabels(const RawlogIndex& index) {
+  std::string out;
+  for (const auto& [label, scans] : index.lidar) {
+    out += (out.empty() ? "'" : ", '") + label + "' (" + std::to_string(scans.size()) + " scans)";
+  }
+  return out;
+}
+
+std::string chooseLabel(const RawlogIndex& index, const std::string& wanted, const std::string& path) {
+  if (index.lidar.empty()) {
+    std::string found;
+    for (const auto& [name, n] : index.others) {
+      found += (found.empty() ? "" : ", ") + name + " x" + std::to_string(n);
+    }
+    throw InputError(path, kNoFrame,
+                     "no LiDAR observations (CObservationPointCloud, CObservationVelodyneScan, "
+                     "CObservationRotatingScan) in its " + std::to_string(index.objects) +
+                         " objects; it holds: " + (found.empty() ? "nothing" : found));
+  }
+  if (!wanted.empty()) {
+    if (index.lidar.count(wanted)) return wanted;
+    throw InputError(path, kNoFrame,
+                     "no LiDAR with sensor label '" + wanted + "'; the LiDAR labels are: " +
+                         listLabels(index));
+  }
+  if (index.lidar.size() == 1) return index.lidar.begin()->first;
+  throw InputError(path, kNoFrame,
+                   "several LiDARs: " + listLabels(index) +
+                       "; choose one by its sensor label (--sensor-label)");
+}
+
+// ---- observations -> scans ----
+
+/// MRPT's own decoding (generatePointCloud(), default filters), with per-point times.
+void fromVelodyne(mrpt::obs::CObservationVelodyneScan& o, Scan& scan) {
+  mrpt::obs::CObservationVelodyneScan::TGeneratePointCloudParameters params;
+  params.generatePerPointTimestamp = true;
+  o.generatePointCloud(params);
+  const auto& pc = o.point_cloud;
+  scan.points.resize(pc.size());
+  scan.time_offset_s.resize(pc.timestamp.size() == pc.size() ? pc.size() : 0);
+  for (std::size_t i = 0; i < pc.size(); ++i) {
+    scan.points[i] = {pc.x[i], pc.y[i], pc.z[i], static_cast<float>(pc.intensity[i]) / 255.0f};
+  }
+  for (std::size_t i = 0; i < scan.time_offset_s.size(); ++i) {
+    scan.time_offset_s[i] = static_cast<float>(mrpt::Clock::toDouble(pc.timestamp[i]) - scan.timestamp_s);
+  }
+  o.point_cloud.clear_deep();
+}
+
+void fromPointCloud(const mrpt::obs::CObservationPointCloud& o, const std::string& path, Scan& scan) {
+  if (o.isExternallyStored()) {
+    const std::string previous = mrpt::io::getLazyLoadPathBase();
+    mrpt::io::setLazyLoadPathBase(mrpt::obs::CRawlog::detectImagesDirectory(path));
+    try {
+      o.load();
+    } catch (...) {
+      mrpt::io::setLazyLoadPathBase(previous);
+      throw;
+    }
+    mrpt::io::setLazyLoadPathBase(previous);
+  }
+  if (!o.pointcloud) return;
+  const auto& xs = o.pointcloud->getPointsBufferRef_x();
+  const auto& ys = o.pointcloud->getPointsBufferRef_y();
+  const auto& zs = o.pointcloud->getPointsBufferRef_z();
+  const auto* xyzi = dynamic_cast<const mrpt::maps::CPointsMapXYZI*>(o.pointcloud.get());
+  scan.points.resize(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    scan.points[i] = {xs[i], ys[i], zs[i], xyzi ? xyzi->getPointIntensity_fast(i) : 0.0f};
+  }
+  if (o.isExternallyStored()) o.unload();
+}
+
+/// Beam elevation of VLP-16 laser id k (the row of MRPT's fromVelodyne() range images): -15, 1, -13,
+/// 3, ... 15 deg, as in the VLP-16 manual and MRPT's default VLP-16 calibration.
+double vlp16ElevationRad(int k) { return (k % 2 == 0 ? -15.0 + k : static_cast<double>(k)) * M_PI / 180.0; }
+
+void fromRotatingScan(const mrpt::obs::CObservationRotatingScan& o, const std::string& path,
+                      std::int64_t frame, Scan& scan) {
+  const int rows = o.rangeImage.rows(), cols = o.rangeImage.cols();
+  if (o.lidarModel != "VLP-16" || rows != 16) {
+    throw InputError(path, frame,
+                     "CObservationRotatingScan of lidarModel '" + o.lidarModel + "' with " +
+                         std::to_string(rows) + " rows: MRPT 2.5 stores no beam elevations and suma knows "
+                         "them for VLP-16 (16 rows) only; store the scans as CObservationPointCloud or "
+                         "CObservationVelodyneScan");
+  }
+  // One column per firing, evenly spaced over the sweep. MRPT 2.5's fromVelodyne() allocates `rows`
+  // times as many columns as there are firings and fills only the first 1/rows of them.
+  int firings = cols;
+  if (cols % rows == 0 && (o.rangeImage.asEigen().rightCols(cols - cols / rows).array() == 0).all()) {
+    firings = cols / rows;
+  }
+  const bool has_intensity = o.intensityImage.rows() == rows && o.intensityImage.cols() == cols;
+  for (int c = 0; c < firings; ++c) {
+    // Velodyne azimuths grow clockwise: yaw = -azimuth, as MRPT's own Velodyne decoding gives.
+    const double yaw = -(o.startAzimuth + o.azimuthSpan * c / firings);
+    for (int r = 0; r < rows; ++r) {
+      const double range = o.rangeImage(r, c) * o.rangeResolution;
+      if (o.rangeImage(r, c) == 0 || range < o.minRange || range > o.maxRange) continue;
+      const double elev = vlp16ElevationRad(r);
+      const float intensity = has_intensity ? o.intensityImage(r, c) / 255.0f : 0.0f;
+      scan.points.push_back({static_cast<float>(range * std::cos(elev) * std::cos(yaw)),
+                             static_cast<float>(range * std::cos(elev) * std::sin(yaw)),
+                             static_cast<float>(range * std::sin(elev)), intensity});
+      scan.time_offset_s.push_back(static_cast<float>(o.sweepDuration * c / firings));
+    }
+  }
+}
+
+void validate(const Scan& scan, const std::string& path, std::int64_t frame) {
+  if (scan.points.empty()) throw InputError(path, frame, "the LiDAR observation has no points");
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Point& p = scan.points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.intensity)) {
+      throw InputError(path, frame, "point " + std::to_string(i) + " has a NaN or infinite value");
+    }
+  }
+}
+
+Scan toScan(CObservation& obs, const std::string& path, std::int64_t frame) {
+  Scan scan;
+  scan.timestamp_s = mrpt::Clock::toDouble(obs.timestamp);
+  try {
+    if (auto* pc = dynamic_cast<mrpt::obs::CObservationPointCloud*>(&obs)) fromPointCloud(*pc, path, scan);
+    if (auto* velo = dynamic_cast<mrpt::obs::CObservationVelodyneScan*>(&obs)) fromVelodyne(*velo, scan);
+    if (auto* rot = dynamic_cast<mrpt::obs::CObservationRotatingScan*>(&obs)) {
+      fromRotatingScan(*rot, path, frame, scan);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, frame, "cannot decode " + className(obs) + ": " + mrptMessage(e));
+  }
+  validate(scan, path, frame);
+  return scan;
+}
+
+// ---- the source ----
+
+class RawlogSource final : public ScanSource {
+ public:
+  RawlogSource(std::string path, std::string label, std::vector<ScanRef> scans,
+               const std::vector<RawlogGnssFix>& gnss)
+      : path_(std::move(path)), label_(std::move(label)), scans_(std::move(scans)) {
+    for (const auto& g : gnss) gnss_.push_back(g.fix);
+  }
+
+  std::size_t size() const override { return scans_.size(); }
+  double timestamp(std::size_t i) const override { return scans_.at(i).timestamp_s; }
+  std::string sensorLabel() const override { return label_; }
+  std::vector<GnssFix> gnss() const override { return gnss_; }
+  std::string describe() const override {
+    return "MRPT rawlog " + path_ + ", LiDAR '" + label_ + "', " + std::to_string(scans_.size()) +
+           " scans, " + std::to_string(gnss_.size()) + " GNSS fixes";
+  }
+
+  Scan read(std::size_t i) const override {
+    if (i >= scans_.size()) {
+      throw InputError(path_, static_cast<std::int64_t>(i),
+                       "no such scan: the rawlog has " + std::to_string(scans_.size()) + " scans of '" +
+                           label_ + "'");
+    }
+    const auto frame = static_cast<std::int64_t>(i);
+    const ScanRef& ref = scans_[i];
+    if (!cached_ || cached_object_ != ref.object) seekTo(ref.object, frame);
+    CObservation::Ptr obs;
+    forEachObservation(cached_, [&](const CObservation::Ptr& o, std::size_t sub) {
+      if (sub == ref.sub) obs = o;
+    });
+    if (!obs || !isLidar(*obs) || obs->sensorLabel != label_) {
+      throw InputError(path_, frame, "the rawlog changed since it was opened; open it again");
+    }
+    return toScan(*obs, path_, frame);
+  }
+
+ private:
+  /// Leaves object `object` in cached_, reading forward (or from the start when it lies behind).
+  void seekTo(std::uint64_t object, std::int64_t frame) const {
+    cached_.reset();
+    if (!reader_ || reader_->objectIndex() > object) reader_ = std::make_unique<RawlogReader>(path_);
+    while (reader_->objectIndex() <= object) {
+      cached_ = reader_->next(frame);
+      if (!cached_) throw InputError(path_, frame, "the rawlog ends early: it changed since it was opened");
+    }
+    cached_object_ = object;
+  }
+
+  std::string path_, label_;
+  std::vector<ScanRef> scans_;
+  std::vector<GnssFix> gnss_;
+  mutable std::unique_ptr<RawlogReader> reader_;
+  mutable CSerializable::Ptr cached_;
+  mutable std::uint64_t cached_object_ = 0;
+};
+
+}  // namespace
+
+std::vector<RawlogGnssFix> readRawlogGnss(const std::string& path) { return buildIndex(path).gnss; }
+
+std::unique_ptr<ScanSource> detail::openRawlog(const std::string& path, const SourceOptions& options) {
+  RawlogIndex index = buildIndex(path);
+  std::string label = chooseLabel(index, options.sensor_label, path);
+  return std::make_unique<RawlogSource>(path, label, std::move(index.lidar[label]), index.gnss);
+}
+
+}  // namespace suma::io
