@@ -37,7 +37,6 @@ add_subdirectory(shaders)
 
 # Modules, bottom to top (dependencies point one way; docs/architecture.md).
 add_subdirectory(modules/core)
-add_subdirectory(modules/config)
 add_subdirectory(modules/gpu)
 add_subdirectory(modules/preprocess)
 add_subdirectory(modules/io)
@@ -46,6 +45,10 @@ add_subdirectory(modules/graph)
 add_subdirectory(modules/geo)
 add_subdirectory(modules/sim)
 add_subdirectory(modules/eval)
+add_subdirectory(modules/mapping)
+add_subdirectory(modules/odometry)
+add_subdirectory(modules/pipeline)
+add_subdirectory(modules/config)
 
 add_subdirectory(tools)
 

@@ -4,5 +4,16 @@ suma_add_shader_library(suma_shaders
   SHADERS
     preprocess/project.comp
     preprocess/vertex_map.comp
-    preprocess/normal_map.comp)
+    preprocess/normal_map.comp
+    mapping/render.comp
+    mapping/model_resolve.comp
+    mapping/associate.comp
+    mapping/update.comp
+    mapping/create_count.comp
+    mapping/scan_groups.comp
+    mapping/create_write.comp
+    mapping/maintain.comp
+    mapping/compact_count.comp
+    mapping/compact_scatter.comp
+    odometry/icp.comp)
 add_library(suma::shaders ALIAS suma_shaders)

@@ -43,7 +43,10 @@ suma_add_test(test_preprocess
 suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
 suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp LIBS suma::io)
 suma_add_test(test_rawlog SOURCES io/test_rawlog.cpp LIBS suma::io)
-suma_add_test(test_eval SOURCES eval/test_eval.cpp LIBS suma::eval suma::io)
+suma_add_test(test_eval SOURCES eval/test_eval.cpp eval/test_trajectory_io.cpp LIBS suma::eval suma::io)
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval/evo.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)
+suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry suma::sim suma::io)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 
 add_subdirectory(cli)

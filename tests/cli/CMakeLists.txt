@@ -1,6 +1,7 @@
 # The `suma` binary as a user runs it: exit codes and messages.
 set(SUMA_BIN $<TARGET_FILE:suma>)
 set(_env "SUMA_VK_VALIDATION=1")
+include(${CMAKE_CURRENT_SOURCE_DIR}/convert.cmake)
 
 add_test(NAME cli.help COMMAND ${SUMA_BIN} --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: suma <command>")

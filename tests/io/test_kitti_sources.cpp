@@ -9,6 +9,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "suma/core/errors.hpp"
 #include "suma/io/kitti_bin.hpp"
 #include "suma/io/prefetcher.hpp"
@@ -21,8 +23,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// One directory per test and process: ctest runs tests in parallel processes.
 fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "suma_test_sources" / name;
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() / "suma_test_sources" /
+                     (std::string(test->test_suite_name()) + "." + test->name() + "." + std::to_string(getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

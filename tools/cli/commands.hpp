@@ -10,5 +10,6 @@ int cmdPreprocess(const std::vector<std::string>& args);
 int cmdBench(const std::vector<std::string>& args);
 int cmdConvert(const std::vector<std::string>& args);
 int cmdEval(const std::vector<std::string>& args);
+int cmdRun(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

@@ -17,6 +17,7 @@ Surfel-based LiDAR SLAM (Behley & Stachniss, RSS 2018) on Vulkan compute.
 
 commands:
   info         version, Vulkan devices and driver, library versions
+  run          odometry and mapping over a dataset: poses, map, stats
   preprocess   project one scan into vertex / normal maps on the GPU (paper step 2)
   bench        benchmarks that print figures (bench preprocess DIR)
   convert      KITTI raw / odometry -> MRPT rawlog
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     if (command == "info") return suma::cli::cmdInfo(args);
+    if (command == "run") return suma::cli::cmdRun(args);
     if (command == "preprocess") return suma::cli::cmdPreprocess(args);
     if (command == "bench") return suma::cli::cmdBench(args);
     if (command == "convert") return suma::cli::cmdConvert(args);

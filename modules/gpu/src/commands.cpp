@@ -58,6 +58,11 @@ void CommandBuffer::fill(Buffer& buffer, std::uint32_t value) {
   vkCmdFillBuffer(cmd_, buffer.handle(), 0, VK_WHOLE_SIZE, value);
 }
 
+void CommandBuffer::fill(Buffer& buffer, std::uint32_t value, VkDeviceSize offset, VkDeviceSize bytes) {
+  if (bytes == 0) return;
+  vkCmdFillBuffer(cmd_, buffer.handle(), offset, bytes, value);
+}
+
 void CommandBuffer::copy(const Buffer& src, Buffer& dst, VkDeviceSize bytes, VkDeviceSize src_offset,
                          VkDeviceSize dst_offset) {
   VkBufferCopy region{src_offset, dst_offset, bytes};

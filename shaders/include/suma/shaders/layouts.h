@@ -53,6 +53,94 @@ struct PixelParams {
   ImageGeometry image;
 };
 
+/* ---- Surfel map (paper step 5) ---------------------------------------------------------- */
+
+/* Surfel flags. */
+#define SUMA_SURFEL_ALIVE 1u
+#define SUMA_SURFEL_PENALTY 2u /* contradicted by a measurement this scan */
+
+/* One surfel, stored in the frame of the scan that created it (pose_id), so that a pose-graph
+ * correction moves it by changing poses[pose_id] only. 48 bytes. */
+struct Surfel {
+  vec4 position; /* xyz in the creating scan's frame, w = radius (m) */
+  vec4 normal;   /* xyz unit normal in the creating scan's frame, w = stability (log-odds) */
+  uint pose_id;  /* index into the pose buffer (= index of the creating scan) */
+  uint created;  /* scan index of creation */
+  uint updated;  /* scan index of the last confirming measurement */
+  uint flags;    /* SUMA_SURFEL_* */
+};
+
+/* Per-pixel association result of mapping/associate.comp: a surfel index, or one of these. */
+#define SUMA_ASSOC_NONE 0xFFFFFFFFu   /* no valid measurement */
+#define SUMA_ASSOC_CREATE 0xFFFFFFFEu /* valid measurement that no surfel explains: create one */
+
+/* Which surfels a render pass draws. */
+#define SUMA_RENDER_ACTIVE 0u   /* updated within the active window: tracking, map update */
+#define SUMA_RENDER_INACTIVE 1u /* not updated within the window: loop-closure views */
+#define SUMA_RENDER_ALL 2u
+
+/* Push constants of mapping/render.comp and mapping/model_resolve.comp. */
+struct RenderParams {
+  mat4 T_view_world;
+  ImageGeometry image;
+  uint num_surfels;
+  uint mode;            /* SUMA_RENDER_* */
+  uint active_since;    /* surfels with updated >= active_since are active */
+  uint max_splat_px;    /* half-size cap of a splat window, pixels */
+  float min_stability;  /* draw only surfels at least this stable (log-odds) */
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+/* Push constants of odometry/icp.comp (one Gauss-Newton linearisation, paper step 3). */
+struct IcpParams {
+  mat4 T_model_data;   /* current estimate: data (sensor) frame -> model view frame */
+  ImageGeometry image;
+  float max_distance_m;   /* reject pairs farther apart */
+  float min_normal_cos;   /* reject pairs whose normals differ more (cos of the angle) */
+  float huber_k;          /* Huber threshold on the point-to-plane residual, m */
+  uint pad0;
+};
+
+/* Per-workgroup partial sums of the normal equations: 21 (upper triangle of J^T W J, row-major),
+ * 6 (J^T W r), then sum of w r^2, inliers, valid data pixels, sum of r^2 (unweighted). */
+#define SUMA_ICP_SUMS 32
+
+/* Push constants of the map-update passes (paper step 5). */
+struct UpdateParams {
+  mat4 T_world_view;    /* pose of the current scan */
+  ImageGeometry image;
+  uint scan;            /* index of the current scan (= its pose id) */
+  uint num_surfels;     /* surfels in use before this update */
+  uint capacity;        /* surfels the buffer holds */
+  uint unstable_max_age; /* unstable surfels older than this (scans) are removed */
+};
+
+/* Push constants of the prefix-sum helpers (mapping/scan_groups.comp, compaction). */
+struct ScanParams {
+  uint num_items;   /* items of the per-item passes */
+  uint num_groups;  /* workgroups of those passes (SUMA_WG_1D items each) */
+  uint base;        /* added to every offset (e.g. surfels already in use) */
+  uint pad0;
+};
+
+/* Constants of the map update, in a small storage buffer written once (too many for push constants). */
+struct MapConstants {
+  float max_distance_m;    /* |n_s . (v - p_s)| below this is compatible (0.2 m) */
+  float min_normal_cos;    /* normals within acos of this are compatible (45 deg) */
+  float pixel_angle_rad;   /* angular size of a pixel, for measurement radii */
+  float p_stable;          /* 0.6 */
+  float inv_sigma_angle2;  /* 1 / sigma_a^2 (1/rad^2) */
+  float inv_sigma_dist2;   /* 1 / sigma_d^2 (1/m^2) */
+  float stability_max;     /* log-odds bound, +-stability_max */
+  float stability_stable;  /* at or above: stable */
+  float stability_remove;  /* below: removed */
+  float stability_penalty; /* subtracted when contradicted */
+  float min_radius_m;      /* 0.05 */
+  float max_radius_m;      /* 1.0 */
+};
+
 #ifdef __cplusplus
 } /* namespace suma::shaders::glsl */
 #endif

@@ -26,4 +26,33 @@ static_assert(sizeof(ProjectParams) <= 128, "push constants: 128 bytes is the gu
 static_assert(sizeof(PixelParams) == 32);
 static_assert(offsetof(PixelParams, image) == 0);
 
+static_assert(sizeof(Surfel) == 48);
+static_assert(offsetof(Surfel, position) == 0);
+static_assert(offsetof(Surfel, normal) == 16);
+static_assert(offsetof(Surfel, pose_id) == 32);
+static_assert(offsetof(Surfel, created) == 36);
+static_assert(offsetof(Surfel, updated) == 40);
+static_assert(offsetof(Surfel, flags) == 44);
+
+static_assert(sizeof(RenderParams) == 128);
+static_assert(offsetof(RenderParams, min_stability) == 112);
+static_assert(offsetof(RenderParams, image) == 64);
+static_assert(offsetof(RenderParams, num_surfels) == 96);
+static_assert(offsetof(RenderParams, max_splat_px) == 108);
+
+static_assert(sizeof(IcpParams) == 112);
+static_assert(offsetof(IcpParams, image) == 64);
+static_assert(offsetof(IcpParams, max_distance_m) == 96);
+static_assert(offsetof(IcpParams, huber_k) == 104);
+
+static_assert(sizeof(UpdateParams) == 112);
+static_assert(offsetof(UpdateParams, image) == 64);
+static_assert(offsetof(UpdateParams, scan) == 96);
+static_assert(offsetof(UpdateParams, unstable_max_age) == 108);
+
+static_assert(sizeof(ScanParams) == 16);
+static_assert(sizeof(MapConstants) == 48);
+static_assert(offsetof(MapConstants, stability_penalty) == 36);
+static_assert(offsetof(MapConstants, max_radius_m) == 44);
+
 }  // namespace suma::shaders::glsl

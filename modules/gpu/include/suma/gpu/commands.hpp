@@ -27,6 +27,8 @@ class CommandBuffer {
 
   /// vkCmdFillBuffer over the whole buffer with a 32-bit pattern.
   void fill(Buffer& buffer, std::uint32_t value);
+  /// vkCmdFillBuffer over [offset, offset + bytes) (both multiples of 4; bytes 0 records nothing).
+  void fill(Buffer& buffer, std::uint32_t value, VkDeviceSize offset, VkDeviceSize bytes);
   void copy(const Buffer& src, Buffer& dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0,
             VkDeviceSize dst_offset = 0);
   /// Makes all earlier compute and transfer writes visible to later compute, transfer and host access.

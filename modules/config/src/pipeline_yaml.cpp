@@ -1,0 +1,90 @@
+#include "suma/config/pipeline_yaml.hpp"
+
+#include <functional>
+#include <map>
+
+#include <yaml-cpp/yaml.h>
+
+#include "suma/config/sensor_yaml.hpp"
+#include "suma/core/errors.hpp"
+
+namespace suma::config {
+
+namespace {
+
+using Setter = std::function<void(const YAML::Node&)>;
+
+template <typename T>
+Setter field(T& target) {
+  return [&target](const YAML::Node& n) { target = n.as<T>(); };
+}
+
+void overlaySection(const YAML::Node& section, const std::string& name, const std::map<std::string, Setter>& fields,
+                    const std::string& path) {
+  if (!section.IsMap()) throw ConfigError(path + ": '" + name + "' must be a mapping");
+  for (const auto& kv : section) {
+    const auto key = kv.first.as<std::string>();
+    const auto it = fields.find(key);
+    if (it == fields.end()) {
+      std::string known;
+      for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.first;
+      throw ConfigError(path + ": unknown key '" + name + "." + key + "' (line " +
+                        std::to_string(kv.first.Mark().line + 1) + "; known: " + known + ")");
+    }
+    try {
+      it->second(kv.second);
+    } catch (const YAML::Exception&) {
+      throw ConfigError(path + ": " + name + "." + key + " has the wrong type (line " +
+                        std::to_string(kv.second.Mark().line + 1) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open configuration file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  if (root.IsNull()) return;
+  if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>();
+    if (key != "sensor" && key != "map" && key != "odometry") {
+      throw ConfigError(path + ": unknown top-level key '" + key + "' (known: sensor, map, odometry)");
+    }
+  }
+  if (root["sensor"]) c.sensor = loadSensorYaml(path, c.sensor);
+  auto& m = c.map;
+  if (root["map"]) {
+    overlaySection(root["map"], "map",
+                   {{"capacity", field(m.capacity)}, {"active_window_scans", field(m.active_window_scans)},
+                    {"max_splat_px", field(m.max_splat_px)}, {"model_max_range_m", field(m.model_max_range_m)},
+                    {"max_distance_m", field(m.max_distance_m)}, {"max_normal_angle_deg", field(m.max_normal_angle_deg)},
+                    {"p_stable", field(m.p_stable)}, {"sigma_angle_rad", field(m.sigma_angle_rad)},
+                    {"sigma_distance_m", field(m.sigma_distance_m)}, {"stability_max", field(m.stability_max)},
+                    {"stability_stable", field(m.stability_stable)}, {"stability_remove", field(m.stability_remove)},
+                    {"stability_penalty", field(m.stability_penalty)}, {"unstable_max_age", field(m.unstable_max_age)},
+                    {"min_radius_m", field(m.min_radius_m)}, {"max_radius_m", field(m.max_radius_m)},
+                    {"compact_every", field(m.compact_every)}, {"track_stable_only", field(m.track_stable_only)},
+                    {"bootstrap_scans", field(m.bootstrap_scans)}},
+                   path);
+  }
+  auto& o = c.odometry;
+  if (root["odometry"]) {
+    overlaySection(root["odometry"], "odometry",
+                   {{"max_iterations", field(o.max_iterations)}, {"convergence", field(o.convergence)},
+                    {"max_distance_m", field(o.max_distance_m)}, {"max_normal_angle_deg", field(o.max_normal_angle_deg)},
+                    {"huber_k", field(o.huber_k)}, {"fallback_translation_m", field(o.fallback_translation_m)},
+                    {"fallback_rotation_rad", field(o.fallback_rotation_rad)},
+                    {"min_inlier_ratio", field(o.min_inlier_ratio)}, {"degenerate_ratio", field(o.degenerate_ratio)}},
+                   path);
+  }
+}
+
+}  // namespace suma::config

@@ -1,0 +1,4 @@
+suma_add_module(mapping
+  SOURCES src/surfel_map.cpp src/render_passes.cpp src/update_passes.cpp src/compact_pass.cpp
+          src/group_scan.cpp src/map_updater.cpp src/mapping_cpu.cpp
+  PUBLIC_DEPS suma::core suma::gpu suma::preprocess)

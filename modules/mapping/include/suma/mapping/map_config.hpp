@@ -1,0 +1,31 @@
+#pragma once
+// Parameters of the surfel map (paper step 5), defaults from the method's reference values.
+#include <cstdint>
+
+namespace suma::mapping {
+
+struct MapConfig {
+  std::uint32_t capacity = 1'000'000;     ///< surfels on the GPU (48 bytes each, two buffers)
+  std::uint32_t active_window_scans = 100;  ///< surfels updated within this many scans are active
+  std::uint32_t max_splat_px = 2;         ///< cap of a splat's half-size in pixels (5 x 5 at most)
+  double model_max_range_m = 100.0;       ///< model views render surfels up to this range
+  double max_distance_m = 0.2;            ///< compatibility: point-to-plane distance
+  double max_normal_angle_deg = 45.0;     ///< compatibility: angle between normals
+  double p_stable = 0.6;                  ///< stability log-odds update
+  double sigma_angle_rad = 1.0;
+  double sigma_distance_m = 1.0;
+  double stability_max = 10.0;            ///< log-odds bound
+  double stability_stable = 1.0;          ///< at or above: stable (about 2 confirmations)
+  double stability_remove = -1.0;         ///< below: removed
+  double stability_penalty = 0.405;       ///< subtracted when contradicted (log-odds of 0.6)
+  std::uint32_t unstable_max_age = 3;     ///< unstable surfels older than this (scans) go
+  double min_radius_m = 0.05;
+  double max_radius_m = 1.0;
+  std::uint32_t compact_every = 10;       ///< compaction period (scans)
+  /// Tracking renders only stable surfels (stability >= stability_stable), so that moving objects,
+  /// which never get confirmed, do not pull the odometry; the first bootstrap_scans use all surfels.
+  bool track_stable_only = true;
+  std::uint32_t bootstrap_scans = 3;
+};
+
+}  // namespace suma::mapping

@@ -1,0 +1,82 @@
+#pragma once
+// Paper step 3 (and 5): render the surfel map at a view pose into model vertex, normal and index
+// maps. Two passes: SurfelRenderPass splats surfels into depth/index keys, ModelResolvePass turns
+// the winners into maps.
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/range_image.hpp"
+#include "suma/core/sensor.hpp"
+#include "suma/gpu/buffer.hpp"
+#include "suma/gpu/pipeline.hpp"
+#include "suma/mapping/surfel_map.hpp"
+
+namespace suma::gpu {
+class CommandBuffer;
+}
+
+namespace suma::mapping {
+
+enum class RenderMode : std::uint32_t { Active = SUMA_RENDER_ACTIVE, Inactive = SUMA_RENDER_INACTIVE, All = SUMA_RENDER_ALL };
+
+/// What a render draws and from where.
+struct RenderRequest {
+  Eigen::Isometry3d T_world_view = Eigen::Isometry3d::Identity();
+  RenderMode mode = RenderMode::Active;
+  std::uint32_t active_since = 0;  ///< surfels with updated >= this are active
+  float min_stability = -1e30f;    ///< draw only surfels at least this stable (log-odds)
+};
+
+/// The rendered maps of one view (buffers on the GPU), in the view frame.
+class ModelView {
+ public:
+  ModelView(const gpu::Context& ctx, const SensorGeometry& geometry, const char* name);
+  const SensorGeometry& geometry() const { return geometry_; }
+  gpu::Buffer keys, vertices, normals, indices;
+  gpu::Buffer rays;  ///< unit ray through each pixel centre (constant, filled at construction)
+  RangeImage download() const;
+
+ private:
+  SensorGeometry geometry_;
+};
+
+/// Unit ray (view frame) through the centre of every pixel, row-major, w = 0: the table the render
+/// passes read (and the CPU reference uses).
+std::vector<Eigen::Vector4f> rayTable(const SensorGeometry& geometry);
+
+/// The image geometry of model views: the sensor's, with the model depth range (0 .. max range).
+SensorGeometry modelGeometry(const SensorGeometry& sensor, double max_range_m);
+
+class SurfelRenderPass {
+ public:
+  explicit SurfelRenderPass(const gpu::Context& ctx);
+  /// Clears view.keys and splats the map's surfels into it.
+  void record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req, ModelView& view) const;
+
+ private:
+  gpu::ComputePipeline pipeline_;
+};
+
+class ModelResolvePass {
+ public:
+  explicit ModelResolvePass(const gpu::Context& ctx);
+  void record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req, ModelView& view) const;
+
+ private:
+  gpu::ComputePipeline pipeline_;
+};
+
+/// Both passes with a barrier between: the usual way to get a model view.
+class ModelRenderer {
+ public:
+  explicit ModelRenderer(const gpu::Context& ctx) : render_(ctx), resolve_(ctx) {}
+  void record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req, ModelView& view) const;
+
+ private:
+  SurfelRenderPass render_;
+  ModelResolvePass resolve_;
+};
+
+}  // namespace suma::mapping

@@ -1,0 +1,53 @@
+#pragma once
+// The surfel map on the GPU: surfels in the frame of the scan that created them, and the pose of
+// every scan. A pose-graph correction rewrites poses only; the surfels follow.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/gpu/buffer.hpp"
+#include "suma/mapping/map_config.hpp"
+#include "suma/shaders/layouts.hpp"
+
+namespace suma::mapping {
+
+using GpuSurfel = shaders::glsl::Surfel;
+
+class SurfelMap {
+ public:
+  SurfelMap(const gpu::Context& ctx, const MapConfig& config);
+
+  const MapConfig& config() const { return config_; }
+  std::uint32_t size() const { return count_; }      ///< slots in use (live or awaiting compaction)
+  std::uint32_t capacity() const { return config_.capacity; }
+
+  /// Sets the pose of scan `id` (T_world_scan), growing the pose buffer as needed.
+  void setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan);
+  const Eigen::Isometry3d& pose(std::uint32_t id) const { return poses_.at(id); }
+  std::uint32_t numPoses() const { return static_cast<std::uint32_t>(poses_.size()); }
+
+  gpu::Buffer& surfels() { return *surfels_[current_]; }
+  const gpu::Buffer& surfels() const { return *surfels_[current_]; }
+  gpu::Buffer& spareSurfels() { return *surfels_[1 - current_]; }
+  const gpu::Buffer& poseBuffer() const { return *pose_buffer_; }
+  /// After compaction into spareSurfels(): swap roles and set the new count.
+  void swapAfterCompaction(std::uint32_t count);
+  void setSize(std::uint32_t count) { count_ = count; }
+
+  /// Host copy of the live surfels (for export and tests); positions stay in their scan frames.
+  std::vector<GpuSurfel> download() const;
+
+ private:
+  const gpu::Context* ctx_;
+  MapConfig config_;
+  std::unique_ptr<gpu::Buffer> surfels_[2];
+  int current_ = 0;
+  std::uint32_t count_ = 0;
+  std::vector<Eigen::Isometry3d> poses_;
+  std::unique_ptr<gpu::Buffer> pose_buffer_;
+  std::uint32_t pose_capacity_ = 0;
+};
+
+}  // namespace suma::mapping

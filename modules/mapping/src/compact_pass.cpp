@@ -1,0 +1,34 @@
+#include "suma/gpu/commands.hpp"
+#include "suma/mapping/update_passes.hpp"
+
+namespace suma::mapping {
+
+using shaders::glsl::ScanParams;
+
+CompactPass::CompactPass(const gpu::Context& ctx)
+    : count_(ctx, "mapping/compact_count", 2, sizeof(ScanParams)),
+      scan_(ctx),
+      scatter_(ctx, "mapping/compact_scatter", 3, sizeof(ScanParams)) {}
+
+void CompactPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
+                         UpdateBuffers& work) const {
+  const std::uint32_t groups = gpu::ComputePipeline::groups(count, SUMA_WG_1D);
+  const ScanParams p{count, groups, 0, 0};
+  if (groups == 0) {
+    cmd.fill(work.offsets, 0u, 0, 4);
+    return;
+  }
+  count_.dispatch(cmd, {&src, &work.group_counts}, p, groups);
+  cmd.barrier();
+  scan_.record(cmd, work.group_counts, work.offsets, count, groups, 0);
+  cmd.barrier();
+  scatter_.dispatch(cmd, {&src, &work.offsets, &dst}, p, groups);
+}
+
+std::uint32_t CompactPass::compactedCount(const UpdateBuffers& work, std::uint32_t count) {
+  std::uint32_t total = 0;
+  work.offsets.download(&total, 4, VkDeviceSize(gpu::ComputePipeline::groups(count, SUMA_WG_1D)) * 4);
+  return total;
+}
+
+}  // namespace suma::mapping

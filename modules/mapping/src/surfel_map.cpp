@@ -1,0 +1,52 @@
+#include "suma/mapping/surfel_map.hpp"
+
+#include "suma/core/errors.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
+
+namespace suma::mapping {
+
+SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config) : ctx_(&ctx), config_(config) {
+  if (config.capacity < 1024) throw ConfigError("map.capacity must be at least 1024 surfels");
+  const VkDeviceSize bytes = VkDeviceSize(config.capacity) * sizeof(GpuSurfel);
+  for (int i = 0; i < 2; ++i) {
+    surfels_[i] = std::make_unique<gpu::Buffer>(ctx, bytes, gpu::MemoryUsage::DeviceLocal,
+                                                i == 0 ? "surfels A" : "surfels B");
+  }
+  pose_capacity_ = 1024;
+  pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
+                                               gpu::MemoryUsage::HostUpload, "poses");
+}
+
+void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {
+  if (id >= poses_.size()) poses_.resize(id + 1, Eigen::Isometry3d::Identity());
+  poses_[id] = T_world_scan;
+  if (id >= pose_capacity_) {  // grow geometrically: there is no limit on the number of scans
+    while (pose_capacity_ <= id) pose_capacity_ *= 2;
+    pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_capacity_ * sizeof(shaders::glsl::mat4),
+                                                 gpu::MemoryUsage::HostUpload, "poses");
+    for (std::uint32_t i = 0; i < poses_.size(); ++i) {
+      const auto m = preprocess::toGpu(poses_[i]);
+      pose_buffer_->upload(&m, sizeof(m), VkDeviceSize(i) * sizeof(m));
+    }
+    return;
+  }
+  const auto m = preprocess::toGpu(T_world_scan);
+  pose_buffer_->upload(&m, sizeof(m), VkDeviceSize(id) * sizeof(m));
+}
+
+void SurfelMap::swapAfterCompaction(std::uint32_t count) {
+  current_ = 1 - current_;
+  count_ = count;
+}
+
+std::vector<GpuSurfel> SurfelMap::download() const {
+  std::vector<GpuSurfel> all = surfels().downloadVector<GpuSurfel>(count_);
+  std::vector<GpuSurfel> live;
+  live.reserve(all.size());
+  for (const GpuSurfel& s : all) {
+    if (s.flags & SUMA_SURFEL_ALIVE) live.push_back(s);
+  }
+  return live;
+}
+
+}  // namespace suma::mapping

@@ -1,0 +1,81 @@
+#include "suma/mapping/update_passes.hpp"
+
+#include <algorithm>
+
+#include "suma/gpu/commands.hpp"
+
+namespace suma::mapping {
+
+using shaders::glsl::MapConstants;
+using shaders::glsl::ScanParams;
+
+namespace {
+std::uint32_t pixelCount(const UpdateParams& p) { return p.image.width * p.image.height; }
+std::uint32_t pixelGroups(const UpdateParams& p) { return gpu::ComputePipeline::groups(pixelCount(p), SUMA_WG_1D); }
+}  // namespace
+
+UpdateBuffers::UpdateBuffers(const gpu::Context& ctx, std::size_t pixels, std::uint32_t capacity)
+    : claims(ctx, VkDeviceSize(capacity) * 8, gpu::MemoryUsage::DeviceLocal, "surfel claims"),
+      assoc(ctx, pixels * 4, gpu::MemoryUsage::DeviceLocal, "association"),
+      group_counts(ctx, (std::max<std::size_t>(pixels, capacity) / SUMA_WG_1D + 2) * 4,
+                   gpu::MemoryUsage::DeviceLocal, "group counts"),
+      offsets(ctx, (std::max<std::size_t>(pixels, capacity) / SUMA_WG_1D + 2) * 4,
+              gpu::MemoryUsage::HostReadback, "group offsets"),
+      constants(ctx, sizeof(MapConstants), gpu::MemoryUsage::HostUpload, "map constants") {}
+
+AssociatePass::AssociatePass(const gpu::Context& ctx)
+    : pipeline_(ctx, "mapping/associate", 8, sizeof(UpdateParams)) {}
+
+void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
+                           const gpu::Buffer& data_normals, const gpu::Buffer& model_indices, gpu::Buffer& surfels,
+                           const gpu::Buffer& poses, UpdateBuffers& work) const {
+  cmd.fill(work.claims, 0xFFFFFFFFu, 0, VkDeviceSize(p.num_surfels) * 8);
+  cmd.barrier();
+  pipeline_.dispatch(cmd,
+                     {&data_vertices, &data_normals, &model_indices, &surfels, &poses, &work.claims, &work.assoc,
+                      &work.constants},
+                     p, pixelGroups(p));
+}
+
+SurfelUpdatePass::SurfelUpdatePass(const gpu::Context& ctx)
+    : pipeline_(ctx, "mapping/update", 7, sizeof(UpdateParams)) {}
+
+void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
+                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, const gpu::Buffer& poses,
+                              UpdateBuffers& work) const {
+  pipeline_.dispatch(cmd, {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants},
+                     p, pixelGroups(p));
+}
+
+SurfelCreatePass::SurfelCreatePass(const gpu::Context& ctx)
+    : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams)),
+      scan_(ctx),
+      write_(ctx, "mapping/create_write", 6, sizeof(UpdateParams)) {}
+
+void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
+                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, UpdateBuffers& work) const {
+  const std::uint32_t groups = pixelGroups(p);
+  const ScanParams sp{pixelCount(p), groups, p.num_surfels, 0};
+  count_.dispatch(cmd, {&work.assoc, &work.group_counts}, sp, groups);
+  cmd.barrier();
+  scan_.record(cmd, work.group_counts, work.offsets, sp.num_items, groups, p.num_surfels);
+  cmd.barrier();
+  write_.dispatch(cmd, {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants}, p,
+                  groups);
+}
+
+std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_t pixels) {
+  std::uint32_t total = 0;
+  const std::uint32_t groups = gpu::ComputePipeline::groups(pixels, SUMA_WG_1D);
+  work.offsets.download(&total, 4, VkDeviceSize(groups) * 4);
+  return total;
+}
+
+MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 2, sizeof(UpdateParams)) {}
+
+void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
+                          const UpdateBuffers& work) const {
+  pipeline_.dispatch(cmd, {&surfels, &work.constants}, p, gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
+}
+
+}  // namespace suma::mapping

@@ -1,0 +1,19 @@
+#pragma once
+// Parameters of frame-to-model odometry (paper step 3), defaults from the method's reference values.
+#include <cstdint>
+
+namespace suma::odometry {
+
+struct OdometryConfig {
+  std::uint32_t max_iterations = 10;
+  double convergence = 1e-4;           ///< stop when |delta t| + |delta w| falls below this
+  double max_distance_m = 2.0;         ///< reject pairs farther apart
+  double max_normal_angle_deg = 30.0;  ///< reject pairs whose normals differ more
+  double huber_k = 0.5;                ///< Huber threshold, metres
+  double fallback_translation_m = 0.4; ///< result this far from the prediction: try frame-to-frame
+  double fallback_rotation_rad = 0.1;
+  double min_inlier_ratio = 0.1;       ///< fewer inliers / valid data pixels: tracking lost
+  double degenerate_ratio = 1e-4;      ///< smallest / largest eigenvalue of J^T W J below: degenerate
+};
+
+}  // namespace suma::odometry

@@ -1,0 +1,77 @@
+#include "suma/odometry/gauss_newton.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include "suma/shaders/layouts.h"
+
+namespace suma::odometry {
+
+void NormalEquations::add(const NormalEquations& o) {
+  H += o.H;
+  g += o.g;
+  weighted_sq_error += o.weighted_sq_error;
+  sq_error += o.sq_error;
+  inliers += o.inliers;
+  valid += o.valid;
+}
+
+NormalEquations sumPartials(const float* sums, std::size_t groups) {
+  double acc[SUMA_ICP_SUMS] = {};
+  for (std::size_t g = 0; g < groups; ++g) {
+    for (int k = 0; k < SUMA_ICP_SUMS; ++k) acc[k] += static_cast<double>(sums[g * SUMA_ICP_SUMS + k]);
+  }
+  NormalEquations eq;
+  int k = 0;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = i; j < 6; ++j) {
+      eq.H(i, j) = acc[k];
+      eq.H(j, i) = acc[k];
+      ++k;
+    }
+  }
+  for (int i = 0; i < 6; ++i) eq.g[i] = acc[21 + i];
+  eq.weighted_sq_error = acc[27];
+  eq.inliers = acc[28];
+  eq.valid = acc[29];
+  eq.sq_error = acc[30];
+  return eq;
+}
+
+Eigen::Isometry3d se3Exp(const Vector6d& xi) {
+  const Eigen::Vector3d rho = xi.head<3>(), w = xi.tail<3>();
+  const double theta = w.norm();
+  Eigen::Matrix3d W;
+  W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  Eigen::Matrix3d R, V;
+  if (theta < 1e-10) {
+    R = Eigen::Matrix3d::Identity() + W;
+    V = Eigen::Matrix3d::Identity() + 0.5 * W;
+  } else {
+    const double a = std::sin(theta) / theta;
+    const double b = (1.0 - std::cos(theta)) / (theta * theta);
+    const double c = (1.0 - a) / (theta * theta);
+    R = Eigen::Matrix3d::Identity() + a * W + b * W * W;
+    V = Eigen::Matrix3d::Identity() + b * W + c * W * W;
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = V * rho;
+  return T;
+}
+
+Vector6d solveStep(const NormalEquations& eq) {
+  if (eq.inliers < 6.0) return Vector6d::Zero();
+  const Eigen::LDLT<Matrix6d> ldlt(eq.H);
+  if (ldlt.info() != Eigen::Success) return Vector6d::Zero();
+  Vector6d x = ldlt.solve(-eq.g);
+  if (!x.allFinite()) return Vector6d::Zero();
+  return x;
+}
+
+double conditionRatio(const NormalEquations& eq) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(eq.H, Eigen::EigenvaluesOnly);
+  const auto& ev = es.eigenvalues();
+  return ev[5] > 0.0 ? std::max(ev[0], 0.0) / ev[5] : 0.0;
+}
+
+}  // namespace suma::odometry

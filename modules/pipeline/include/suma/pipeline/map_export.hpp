@@ -1,0 +1,13 @@
+#pragma once
+// The surfel map out: binary little-endian PLY with position, normal, radius, stability and times,
+// in the world frame (each surfel moved by the current pose of the scan that created it).
+#include <string>
+
+#include "suma/mapping/surfel_map.hpp"
+
+namespace suma::pipeline {
+
+/// Writes the live surfels of `map`; returns how many. Throws suma::Error if the file cannot be written.
+std::size_t writeSurfelPly(const std::string& path, const mapping::SurfelMap& map);
+
+}  // namespace suma::pipeline

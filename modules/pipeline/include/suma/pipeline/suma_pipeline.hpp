@@ -1,0 +1,77 @@
+#pragma once
+// The per-scan loop of SuMa (paper steps 2, 3, 5): preprocess, frame-to-model odometry with a
+// frame-to-frame fallback, map update. One instance per sequence.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/scan.hpp"
+#include "suma/gpu/context.hpp"
+#include "suma/mapping/map_updater.hpp"
+#include "suma/odometry/icp_solver.hpp"
+#include "suma/pipeline/pipeline_config.hpp"
+#include "suma/preprocess/preprocessor.hpp"
+
+namespace suma::pipeline {
+
+enum class TrackingStatus { Initialized, Tracking, Degenerate, RecoveredFrameToFrame, Lost, Skipped };
+const char* toString(TrackingStatus s);
+
+/// What happened to one scan: its pose and the figures of every stage.
+struct ScanResult {
+  std::uint32_t index = 0;
+  double timestamp_s = 0.0;
+  Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();
+  TrackingStatus status = TrackingStatus::Initialized;
+  std::uint32_t icp_iterations = 0;
+  double inliers = 0.0;
+  double valid_pixels = 0.0;
+  double rms_residual_m = 0.0;
+  std::uint32_t surfels = 0;          ///< slots in use after the update
+  std::uint32_t surfels_created = 0;
+  std::uint32_t surfels_dropped = 0;  ///< did not fit the capacity
+  /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "map_update", "compact").
+  std::vector<std::pair<std::string, double>> gpu_ms;
+  double wall_ms = 0.0;
+};
+
+class SumaPipeline {
+ public:
+  SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config);
+
+  /// Processes the next scan of the sequence.
+  ScanResult process(const Scan& scan);
+  /// Accounts for a scan that could not be read: its pose is the constant-velocity prediction and
+  /// the map is not updated (status Skipped), so every input scan keeps its line in the outputs.
+  ScanResult skip(double timestamp_s);
+
+  const mapping::SurfelMap& map() const { return map_; }
+  const PipelineConfig& config() const { return config_; }
+  std::uint32_t scansProcessed() const { return next_; }
+
+ private:
+  void runCompactionIfDue(ScanResult& r);
+  Eigen::Isometry3d track(ScanResult& r);
+  void updateMap(ScanResult& r);
+
+  const gpu::Context* ctx_;
+  PipelineConfig config_;
+  preprocess::Preprocessor preprocessor_;
+  mapping::SurfelMap map_;
+  mapping::MapUpdater updater_;
+  mapping::ModelView model_;
+  mapping::ModelView update_view_;
+  odometry::IcpSolver icp_;
+  gpu::Buffer prev_vertices_, prev_normals_;  ///< last scan's data maps, for the frame-to-frame fallback
+  gpu::CommandBuffer cmd_;
+  gpu::GpuTimer timer_;
+  std::uint32_t next_ = 0;
+  Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace suma::pipeline

@@ -1,0 +1,159 @@
+#include "suma/pipeline/suma_pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace suma::pipeline {
+
+using odometry::IcpStatus;
+
+const char* toString(TrackingStatus s) {
+  switch (s) {
+    case TrackingStatus::Initialized: return "initialized";
+    case TrackingStatus::Tracking: return "tracking";
+    case TrackingStatus::Degenerate: return "degenerate";
+    case TrackingStatus::RecoveredFrameToFrame: return "frame_to_frame";
+    case TrackingStatus::Lost: return "lost";
+    case TrackingStatus::Skipped: return "skipped";
+  }
+  return "?";
+}
+
+namespace {
+
+std::size_t pixels(const SensorGeometry& g) { return static_cast<std::size_t>(g.width) * g.height; }
+
+bool jumped(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& result, const odometry::OdometryConfig& c) {
+  const Eigen::Isometry3d d = predicted.inverse() * result;
+  return d.translation().norm() > c.fallback_translation_m ||
+         Eigen::AngleAxisd(d.linear()).angle() > c.fallback_rotation_rad;
+}
+
+}  // namespace
+
+SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config)
+    : ctx_(&ctx),
+      config_(config),
+      preprocessor_(ctx, config.sensor),
+      map_(ctx, config.map),
+      updater_(ctx, config.sensor, config.map),
+      model_(ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m), "model view"),
+      update_view_(ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m), "update view"),
+      icp_(ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m), config.odometry),
+      prev_vertices_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous vertices"),
+      prev_normals_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous normals"),
+      cmd_(ctx),
+      timer_(ctx, 4) {}
+
+ScanResult SumaPipeline::process(const Scan& scan) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ScanResult r;
+  r.index = next_;
+  r.timestamp_s = scan.timestamp_s;
+  runCompactionIfDue(r);
+
+  preprocess::PreprocessTiming pt;
+  preprocessor_.run(scan, &pt);
+  double pre_ms = 0.0;
+  for (const auto& [name, ms] : pt.gpu_ms) pre_ms += ms;
+  r.gpu_ms.emplace_back("preprocess", pre_ms);
+
+  const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : track(r);
+  r.T_world_sensor = T;
+  map_.setPose(next_, T);
+  updateMap(r);
+
+  if (next_ > 0) last_increment_ = last_pose_.inverse() * T;
+  last_pose_ = T;
+  ++next_;
+  r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+ScanResult SumaPipeline::skip(double timestamp_s) {
+  ScanResult r;
+  r.index = next_;
+  r.timestamp_s = timestamp_s;
+  r.status = TrackingStatus::Skipped;
+  r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
+  r.surfels = map_.size();
+  map_.setPose(next_, r.T_world_sensor);
+  last_pose_ = r.T_world_sensor;
+  ++next_;
+  return r;
+}
+
+void SumaPipeline::runCompactionIfDue(ScanResult& r) {
+  cmd_.begin();
+  timer_.reset(cmd_);
+  timer_.begin(cmd_, "compact");
+  updater_.recordCompactionIfDue(cmd_, map_, next_);
+  timer_.end(cmd_);
+  cmd_.end();
+  cmd_.submitAndWait();
+  if (updater_.finish(map_).compacted) r.gpu_ms.emplace_back("compact", timer_.read().front().second);
+}
+
+Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
+  // Model view of the active map at the last pose (paper step 3).
+  mapping::RenderRequest req;
+  req.T_world_view = last_pose_;
+  req.active_since = updater_.activeSince(next_ - 1);
+  if (config_.map.track_stable_only && next_ > config_.map.bootstrap_scans) {
+    req.min_stability = static_cast<float>(config_.map.stability_stable);
+  }
+  cmd_.begin();
+  timer_.reset(cmd_);
+  timer_.begin(cmd_, "render_model");
+  updater_.renderer().record(cmd_, map_, req, model_);
+  cmd_.barrier();
+  timer_.end(cmd_);
+  cmd_.end();
+  cmd_.submitAndWait();
+  r.gpu_ms.emplace_back("render_model", timer_.read().front().second);
+
+  const Eigen::Isometry3d predicted = last_increment_;  // constant velocity
+  odometry::IcpResult res = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), model_.vertices,
+                                       model_.normals, predicted);
+  double icp_ms = res.gpu_ms;
+  r.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
+  if (res.status == IcpStatus::Lost || jumped(predicted, res.T_model_data, config_.odometry)) {
+    // Fall back to frame-to-frame against the previous scan.
+    odometry::IcpResult f2f =
+        icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_, prev_normals_, predicted);
+    icp_ms += f2f.gpu_ms;
+    if (f2f.status != IcpStatus::Lost && !jumped(predicted, f2f.T_model_data, config_.odometry)) {
+      res = f2f;
+      r.status = TrackingStatus::RecoveredFrameToFrame;
+    } else if (res.status == IcpStatus::Lost) {
+      res.T_model_data = predicted;
+      r.status = TrackingStatus::Lost;
+    }
+  }
+  r.gpu_ms.emplace_back("icp", icp_ms);
+  r.icp_iterations = res.iterations;
+  r.inliers = res.inliers;
+  r.valid_pixels = res.valid;
+  r.rms_residual_m = res.rms_residual_m;
+  return last_pose_ * res.T_model_data;
+}
+
+void SumaPipeline::updateMap(ScanResult& r) {
+  cmd_.begin();
+  timer_.reset(cmd_);
+  timer_.begin(cmd_, "map_update");
+  updater_.recordUpdate(cmd_, map_, next_, preprocessor_.vertexMap(), preprocessor_.normalMap(), update_view_);
+  cmd_.copy(preprocessor_.vertexMap(), prev_vertices_, prev_vertices_.size());
+  cmd_.copy(preprocessor_.normalMap(), prev_normals_, prev_normals_.size());
+  cmd_.barrier();
+  timer_.end(cmd_);
+  cmd_.end();
+  cmd_.submitAndWait();
+  r.gpu_ms.emplace_back("map_update", timer_.read().front().second);
+  const mapping::UpdateStats s = updater_.finish(map_);
+  r.surfels = s.surfels_after;
+  r.surfels_created = s.created;
+  r.surfels_dropped = s.dropped_at_capacity;
+}
+
+}  // namespace suma::pipeline

@@ -1,0 +1,20 @@
+#version 460
+// Compaction, part 2: copy live surfels to their new slots, keeping their order.
+#extension GL_GOOGLE_include_directive : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/prefix.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { ScanParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Src { Surfel src[]; };
+layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = 2) writeonly buffer Dst { Surfel dst[]; };
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  bool alive = i < pc.p.num_items && (src[i].flags & SUMA_SURFEL_ALIVE) != 0u;
+  uint slot = offsets[gl_WorkGroupID.x] + sumaExclusivePrefix(alive ? 1u : 0u);
+  if (alive) dst[slot] = src[i];
+}

@@ -1,0 +1,35 @@
+#version 460
+// Paper step 5c, part 2: write the new surfels in pixel order (offsets from scan_groups.comp), in
+// the frame of the current scan (pose_id = scan), up to the capacity.
+#extension GL_GOOGLE_include_directive : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/geometry.glsl"
+#include "suma/shaders/prefix.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { UpdateParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Assoc { uint assoc[]; };
+layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = 2) readonly buffer DataVertices { vec4 data_vertices[]; };
+layout(std430, binding = 3) readonly buffer DataNormals { vec4 data_normals[]; };
+layout(std430, binding = 4) writeonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 5) readonly buffer Constants { MapConstants k; };
+
+void main() {
+  uint pix = gl_GlobalInvocationID.x;
+  bool create = pix < pc.p.image.width * pc.p.image.height && assoc[pix] == SUMA_ASSOC_CREATE;
+  uint slot = offsets[gl_WorkGroupID.x] + sumaExclusivePrefix(create ? 1u : 0u);
+  if (!create || slot >= pc.p.capacity) return;
+  vec3 v = data_vertices[pix].xyz;
+  vec3 n = data_normals[pix].xyz;
+  Surfel s;
+  s.position = vec4(v, sumaMeasurementRadius(v, n, k.pixel_angle_rad, k.min_radius_m, k.max_radius_m));
+  s.normal = vec4(n, log(k.p_stable / (1.0 - k.p_stable)));
+  s.pose_id = pc.p.scan;
+  s.created = pc.p.scan;
+  s.updated = pc.p.scan;
+  s.flags = SUMA_SURFEL_ALIVE;
+  surfels[slot] = s;
+}

@@ -1,0 +1,59 @@
+#version 460
+// Paper step 3/5: splat the surfels (active, inactive or all) at a view pose into a depth/index key
+// image. Each surfel is a disc: every pixel around its centre (at most max_splat_px away) whose ray
+// meets the disc gets the depth of that intersection; the nearest disc wins a pixel via 64-bit
+// atomicMin(depth bits << 32 | surfel index). Rays come from the view's ray table.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/projection.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { RenderParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer Poses { mat4 poses[]; };
+layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
+layout(std430, binding = 3) readonly buffer Rays { vec4 rays[]; };  // unit ray per pixel
+
+bool drawn(Surfel s) {
+  if ((s.flags & SUMA_SURFEL_ALIVE) == 0u || s.normal.w < pc.p.min_stability) return false;
+  if (pc.p.mode == SUMA_RENDER_ALL) return true;
+  bool recent = s.updated >= pc.p.active_since;
+  return (pc.p.mode == SUMA_RENDER_ACTIVE) == recent;
+}
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= pc.p.num_surfels) return;
+  Surfel s = surfels[i];
+  if (!drawn(s)) return;
+  mat4 T = pc.p.T_view_world * poses[s.pose_id];
+  vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
+  vec3 n = mat3(T) * s.normal.xyz;
+  if (dot(n, c) >= 0.0) return;  // seen from behind
+  uvec2 px;
+  float range_m;
+  if (!sumaProject(c, pc.p.image, px, range_m)) return;
+  ImageGeometry g = pc.p.image;
+  float radius = s.position.w;
+  float angle = radius / range_m;
+  int hx = min(int(ceil(angle * float(g.width) / 6.28318531)), int(pc.p.max_splat_px));
+  int hy = min(int(ceil(angle * float(g.height) / g.fov_rad)), int(pc.p.max_splat_px));
+  float nc = dot(n, c);
+  for (int dy = -hy; dy <= hy; ++dy) {
+    int v = int(px.y) + dy;
+    if (v < 0 || v >= int(g.height)) continue;
+    for (int dx = -hx; dx <= hx; ++dx) {
+      uint pix = uint(v) * g.width + uint((int(px.x) + dx + int(g.width)) % int(g.width));
+      vec3 d = rays[pix].xyz;
+      float denom = dot(n, d);
+      if (denom > -1e-3) continue;  // parallel to the disc, or its back side
+      float t = nc / denom;
+      if (t <= 0.0 || distance(t * d, c) > radius) continue;
+      atomicMin(keys[pix], (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i));
+    }
+  }
+}

@@ -1,0 +1,27 @@
+#version 460
+// Exclusive prefix sum of per-workgroup counts in one workgroup: offsets[g] = base + sum of counts
+// before g; offsets[num_groups] = base + total. Fixed order: deterministic.
+#extension GL_GOOGLE_include_directive : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/prefix.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { ScanParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer GroupCounts { uint group_counts[]; };
+layout(std430, binding = 1) writeonly buffer Offsets { uint offsets[]; };
+
+void main() {
+  uint lid = gl_LocalInvocationIndex;
+  uint per = (pc.p.num_groups + SUMA_WG_1D - 1) / SUMA_WG_1D;  // consecutive groups per invocation
+  uint first = lid * per;
+  uint sum = 0u;
+  for (uint g = first; g < min(first + per, pc.p.num_groups); ++g) sum += group_counts[g];
+  uint before = pc.p.base + sumaExclusivePrefix(sum);
+  for (uint g = first; g < min(first + per, pc.p.num_groups); ++g) {
+    offsets[g] = before;
+    before += group_counts[g];
+  }
+  if (lid == SUMA_WG_1D - 1) offsets[pc.p.num_groups] = before;
+}

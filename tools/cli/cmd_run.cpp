@@ -1,0 +1,146 @@
+// suma run: the SuMa pipeline over a dataset (paper steps 2, 3, 5), writing poses, map and stats.
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "gpu_options.hpp"
+#include "run_outputs.hpp"
+#include "stats.hpp"
+#include "suma/config/pipeline_yaml.hpp"
+#include "suma/config/sensor_yaml.hpp"
+#include "suma/core/errors.hpp"
+#include "suma/io/prefetcher.hpp"
+#include "suma/io/scan_source.hpp"
+#include "suma/io/trajectory_io.hpp"
+#include "suma/pipeline/map_export.hpp"
+#include "suma/pipeline/suma_pipeline.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kHelp = R"(usage: suma run INPUT --out DIR [options]
+
+Runs surfel-based odometry and mapping over INPUT: a KITTI odometry sequence directory, a KITTI raw
+drive directory, or an MRPT .rawlog. Writes to DIR:
+  poses_kitti.txt       one 3x4 pose per input scan, velodyne frame, first scan at identity
+  poses_kitti_cam0.txt  the same in the cam0 frame (KITTI devkit convention), when a calibration is known
+  poses_tum.txt         timestamp x y z qx qy qz qw
+  ground_truth_*.txt    the input's ground-truth references (KITTI format, velodyne frame), if any
+  map.ply               surfels (position, normal, radius, stability) in the world frame
+  stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status
+  report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings
+
+  --out DIR                    output directory (created; existing files are replaced)
+  --sensor S                   sensor preset or YAML file (default kitti_hdl64)
+  --config FILE                YAML overlay with sections sensor, map, odometry (docs/configuration.md)
+  --max-scans N                process at most N scans
+  --skip-bad-scans             a scan that cannot be read is skipped with a warning and counted
+                               (default: stop with an error naming the file and frame)
+  --sensor-label L             MRPT rawlogs: which LiDAR
+  --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
+  --device D / --validation    Vulkan device and validation layer (see suma info --help)
+)";
+
+void summarize(RunSummary& s, const pipeline::ScanResult& r) {
+  s.wall_ms.push_back(r.wall_ms);
+  for (const auto& [name, ms] : r.gpu_ms) {
+    auto it = std::find_if(s.gpu_ms.begin(), s.gpu_ms.end(), [&](const auto& e) { return e.first == name; });
+    if (it == s.gpu_ms.end()) {
+      s.gpu_ms.push_back({name, {}});
+      it = s.gpu_ms.end() - 1;
+    }
+    it->second.push_back(ms);
+  }
+  s.lost += r.status == pipeline::TrackingStatus::Lost;
+  s.recovered += r.status == pipeline::TrackingStatus::RecoveredFrameToFrame;
+  s.degenerate += r.status == pipeline::TrackingStatus::Degenerate;
+}
+
+}  // namespace
+
+int cmdRun(const std::vector<std::string>& argv) {
+  Args args(argv, {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device"},
+            {"--skip-bad-scans", "--kitti-vertical-correction", "--validation", "--help"});
+  if (args.flag("--help")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  if (args.positionals().size() != 1) throw UsageError("expected one INPUT (see --help)");
+  const auto out_dir = args.value("--out");
+  if (!out_dir) throw UsageError("--out DIR is required");
+
+  pipeline::PipelineConfig config;
+  config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
+  io::SourceOptions so;
+  so.sensor_label = args.value("--sensor-label", "");
+  so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  const auto source = io::openSource(args.positionals()[0], so);
+  const std::size_t n = std::min<std::size_t>(source->size(), static_cast<std::size_t>(args.intValue(
+                                                                  "--max-scans", static_cast<int>(source->size()))));
+  fs::create_directories(*out_dir);
+
+  gpu::Context ctx(gpuOptions(args));
+  pipeline::SumaPipeline suma(ctx, config);
+  RunSummary summary;
+  summary.input = source->describe();
+  summary.device = ctx.info().name;
+  summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
+  summary.output_dir = *out_dir;
+  StatsCsv stats((fs::path(*out_dir) / "stats.csv").string());
+  Trajectory trajectory;
+  Progress progress(n);
+  io::Prefetcher prefetch(*source, 4, 0, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    pipeline::ScanResult r;
+    try {
+      auto item = prefetch.next();
+      if (!item) break;
+      r = suma.process(item->scan);
+    } catch (const InputError& e) {
+      if (!args.flag("--skip-bad-scans")) throw;
+      summary.warnings.push_back(std::string("skipped: ") + e.what());
+      std::cerr << "\nwarning: skipped " << e.what() << "\n";
+      r = suma.skip(source->timestamp(i));
+      ++summary.skipped;
+    }
+    stats.write(r);
+    summarize(summary, r);
+    trajectory.push_back({r.timestamp_s, r.T_world_sensor});
+    progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
+  }
+  progress.finish();
+  summary.frames = trajectory.size();
+
+  io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti.txt").string(), trajectory);
+  if (const auto Tr = source->T_cam0_velo()) {
+    io::KittiWriteOptions o;
+    o.T_cam0_velo = *Tr;
+    io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti_cam0.txt").string(), trajectory, o);
+  }
+  io::writeTumTrajectory((fs::path(*out_dir) / "poses_tum.txt").string(), trajectory);
+  for (GroundTruth gt : source->groundTruth()) {  // the references, for `suma eval`
+    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
+    io::writeKittiPoses((fs::path(*out_dir) / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
+  }
+  summary.map_surfels = pipeline::writeSurfelPly((fs::path(*out_dir) / "map.ply").string(), suma.map());
+  summary.peak_rss_mib = peakRssMib();
+  if (ctx.validationMessageCount() > 0) {
+    summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
+  }
+  writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
+
+  std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
+            << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
+            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 " << quantile(summary.wall_ms, 0.95)
+            << " ms, peak RSS " << summary.peak_rss_mib << " MiB, " << summary.map_surfels << " surfels\n"
+            << "  outputs in " << *out_dir << "\n";
+  return ctx.validationMessageCount() == 0 ? 0 : 1;
+}
+
+}  // namespace suma::cli

@@ -1,0 +1,110 @@
+#include "run_outputs.hpp"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "stats.hpp"
+#include "suma/core/errors.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+const char* kStages[] = {"preprocess", "render_model", "icp", "map_update", "compact"};
+
+}  // namespace
+
+StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")), path_(path) {
+  if (!f_) throw Error("cannot write '" + path + "'");
+  std::fprintf(f_, "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
+                   "surfels_created,surfels_dropped,wall_ms");
+  for (const char* s : kStages) std::fprintf(f_, ",gpu_%s_ms", s);
+  std::fprintf(f_, "\n");
+}
+
+StatsCsv::~StatsCsv() {
+  if (f_) std::fclose(f_);
+}
+
+void StatsCsv::write(const pipeline::ScanResult& r) {
+  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%.3f", r.index, r.timestamp_s, pipeline::toString(r.status),
+               r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m, r.surfels, r.surfels_created,
+               r.surfels_dropped, r.wall_ms);
+  for (const char* stage : kStages) {
+    double ms = 0.0;
+    for (const auto& [name, v] : r.gpu_ms) {
+      if (name == stage) ms = v;
+    }
+    std::fprintf(f_, ",%.3f", ms);
+  }
+  std::fprintf(f_, "\n");
+  if (std::ferror(f_)) throw Error("write error on '" + path_ + "'");
+}
+
+void writeReportJson(const std::string& path, const RunSummary& s) {
+  std::ostringstream j;
+  j << std::setprecision(6) << "{\n"
+    << "  \"input\": " << jsonString(s.input) << ",\n"
+    << "  \"device\": " << jsonString(s.device) << ",\n"
+    << "  \"driver\": " << jsonString(s.driver) << ",\n"
+    << "  \"frames\": " << s.frames << ",\n"
+    << "  \"skipped_frames\": " << s.skipped << ",\n"
+    << "  \"lost_frames\": " << s.lost << ",\n"
+    << "  \"frame_to_frame_frames\": " << s.recovered << ",\n"
+    << "  \"degenerate_frames\": " << s.degenerate << ",\n"
+    << "  \"median_scan_ms\": " << quantile(s.wall_ms, 0.5) << ",\n"
+    << "  \"p95_scan_ms\": " << quantile(s.wall_ms, 0.95) << ",\n"
+    << "  \"hz\": " << (quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
+    << "  \"peak_rss_mib\": " << s.peak_rss_mib << ",\n"
+    << "  \"map_surfels\": " << s.map_surfels << ",\n"
+    << "  \"median_gpu_ms\": {";
+  for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
+    j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << quantile(s.gpu_ms[i].second, 0.5);
+  }
+  j << "},\n  \"warnings\": [";
+  for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
+  j << "]\n}\n";
+  std::ofstream out(path);
+  out << j.str();
+  if (!out) throw Error("cannot write '" + path + "'");
+}
+
+Progress::Progress(std::size_t total) : total_(total), tty_(isatty(STDERR_FILENO) != 0) {}
+
+void Progress::update(std::size_t done, double hz) {
+  if (!tty_) return;
+  const int width = 30;
+  const int filled = total_ ? static_cast<int>(width * done / total_) : width;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.1f Hz ", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total_, hz);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (tty_) std::fprintf(stderr, "\n");
+}
+
+double peakRssMib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+}  // namespace suma::cli

@@ -1,0 +1,51 @@
+#pragma once
+// The files `suma run` writes, and its progress line.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "suma/pipeline/suma_pipeline.hpp"
+
+namespace suma::cli {
+
+/// stats.csv: one row per input scan.
+class StatsCsv {
+ public:
+  explicit StatsCsv(const std::string& path);
+  ~StatsCsv();
+  void write(const pipeline::ScanResult& r);
+
+ private:
+  std::FILE* f_;
+  std::string path_;
+};
+
+struct RunSummary {
+  std::string input, device, driver, output_dir;
+  std::size_t frames = 0, skipped = 0;
+  std::vector<double> wall_ms;
+  std::vector<std::pair<std::string, std::vector<double>>> gpu_ms;  ///< per stage over scans
+  double peak_rss_mib = 0.0;
+  std::size_t map_surfels = 0;
+  std::vector<std::string> warnings;
+  std::size_t lost = 0, recovered = 0, degenerate = 0;
+};
+
+void writeReportJson(const std::string& path, const RunSummary& s);
+
+/// "[#####.....] 123/4000 12.3 Hz" on stderr when it is a terminal; nothing otherwise.
+class Progress {
+ public:
+  explicit Progress(std::size_t total);
+  void update(std::size_t done, double hz);
+  void finish();
+
+ private:
+  std::size_t total_;
+  bool tty_;
+};
+
+/// Peak resident set size of this process, MiB.
+double peakRssMib();
+
+}  // namespace suma::cli
