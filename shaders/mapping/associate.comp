@@ -18,7 +18,7 @@ layout(std430, binding = 0) readonly buffer DataVertices { vec4 data_vertices[];
 layout(std430, binding = 1) readonly buffer DataNormals { vec4 data_normals[]; };
 layout(std430, binding = 2) readonly buffer ModelIndices { uint model_indices[]; };
 layout(std430, binding = 3) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 4) readonly buffer Poses { mat4 poses[]; };
+layout(std430, binding = 4) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 5) buffer Claims { uint64_t claims[]; };  // cleared to ~0
 layout(std430, binding = 6) writeonly buffer Assoc { uint assoc[]; };
 layout(std430, binding = 7) readonly buffer Constants { MapConstants k; };
@@ -38,7 +38,7 @@ void main() {
     return;
   }
   Surfel s = surfels[si];
-  mat4 T = sumaRigidInverse(pc.p.T_world_view) * poses[s.pose_id];  // surfel frame -> view
+  mat4 T = view_poses[s.pose_id];  // surfel frame -> view
   vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
   vec3 ns = mat3(T) * s.normal.xyz;
   float d = abs(dot(ns, v.xyz - c));

@@ -11,7 +11,7 @@ layout(local_size_x = SUMA_WG_2D_X, local_size_y = SUMA_WG_2D_Y) in;
 layout(push_constant) uniform Push { RenderParams p; } pc;
 
 layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer Poses { mat4 poses[]; };
+layout(std430, binding = 1) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 2) readonly buffer Keys { uint64_t keys[]; };
 layout(std430, binding = 3) writeonly buffer Vertices { vec4 vertices[]; };
 layout(std430, binding = 4) writeonly buffer Normals { vec4 normals[]; };
@@ -32,10 +32,11 @@ void main() {
   }
   uint i = uint(key & 0xFFFFFFFFul);
   Surfel s = surfels[i];
-  mat4 T = pc.p.T_view_world * poses[s.pose_id];
+  mat4 T = view_poses[s.pose_id];
   vec3 n = mat3(T) * s.normal.xyz;
   float t = uintBitsToFloat(uint(key >> 32));
   vec3 x = t * rays[pix].xyz;
+  if (pc.p.points_only != 0u) x = (T * vec4(s.position.xyz, 1.0)).xyz;  // the centre itself
   vertices[pix] = vec4(x, t);
   normals[pix] = vec4(n, 1.0);
   indices[pix] = i;

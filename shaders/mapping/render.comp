@@ -2,7 +2,8 @@
 // Paper step 3/5: splat the surfels (active, inactive or all) at a view pose into a depth/index key
 // image. Each surfel is a disc: every pixel around its centre (at most max_splat_px away) whose ray
 // meets the disc gets the depth of that intersection; the nearest disc wins a pixel via 64-bit
-// atomicMin(depth bits << 32 | surfel index). Rays come from the view's ray table.
+// atomicMin(depth bits << 32 | surfel index). Rays come from the view's ray table. With points_only
+// (the index map of the map update), a surfel covers only the pixel of its centre.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -14,7 +15,7 @@ layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { RenderParams p; } pc;
 
 layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer Poses { mat4 poses[]; };
+layout(std430, binding = 1) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(std430, binding = 3) readonly buffer Rays { vec4 rays[]; };  // unit ray per pixel
 
@@ -30,7 +31,7 @@ void main() {
   if (i >= pc.p.num_surfels) return;
   Surfel s = surfels[i];
   if (!drawn(s)) return;
-  mat4 T = pc.p.T_view_world * poses[s.pose_id];
+  mat4 T = view_poses[s.pose_id];
   vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
   vec3 n = mat3(T) * s.normal.xyz;
   if (dot(n, c) >= 0.0) return;  // seen from behind
@@ -38,6 +39,10 @@ void main() {
   float range_m;
   if (!sumaProject(c, pc.p.image, px, range_m)) return;
   ImageGeometry g = pc.p.image;
+  if (pc.p.points_only != 0u) {
+    atomicMin(keys[px.y * g.width + px.x], (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i));
+    return;
+  }
   float radius = s.position.w;
   float angle = radius / range_m;
   int hx = min(int(ceil(angle * float(g.width) / 6.28318531)), int(pc.p.max_splat_px));

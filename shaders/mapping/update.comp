@@ -17,7 +17,7 @@ layout(std430, binding = 1) readonly buffer DataNormals { vec4 data_normals[]; }
 layout(std430, binding = 2) readonly buffer Assoc { uint assoc[]; };
 layout(std430, binding = 3) readonly buffer Claims { uint64_t claims[]; };
 layout(std430, binding = 4) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 5) readonly buffer Poses { mat4 poses[]; };
+layout(std430, binding = 5) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 6) readonly buffer Constants { MapConstants k; };
 
 float logOdds(float p) { return log(p / (1.0 - p)); }
@@ -29,7 +29,7 @@ void main() {
   if (si >= SUMA_ASSOC_CREATE) return;
   if (uint(claims[si] & 0xFFFFFFFFul) != pix) return;  // another measurement won this surfel
   Surfel s = surfels[si];
-  mat4 T_view_surfel = sumaRigidInverse(pc.p.T_world_view) * poses[s.pose_id];
+  mat4 T_view_surfel = view_poses[s.pose_id];
   mat4 T_surfel_view = sumaRigidInverse(T_view_surfel);
   vec3 v = (T_surfel_view * vec4(data_vertices[pix].xyz, 1.0)).xyz;  // measurement, surfel frame
   vec3 n = normalize(mat3(T_surfel_view) * data_normals[pix].xyz);

@@ -19,7 +19,7 @@ layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };  // cleared to ~0 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_points) return;
-  vec3 q = (pc.p.T_view_sensor * vec4(points[i].xyz, 1.0)).xyz;
+  vec3 q = sumaDeskew(points[i].xyz, pc.p.deskew_v, pc.p.deskew_w);
   uvec2 px;
   float range_m;
   if (!sumaProject(q, pc.p.image, px, range_m)) return;

@@ -5,6 +5,7 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/projection.glsl"
 
 layout(local_size_x = SUMA_WG_2D_X, local_size_y = SUMA_WG_2D_Y) in;
 
@@ -26,7 +27,7 @@ void main() {
     return;
   }
   uint idx = uint(key & 0xFFFFFFFFul);
-  vec3 q = (pc.p.T_view_sensor * vec4(points[idx].xyz, 1.0)).xyz;
+  vec3 q = sumaDeskew(points[idx].xyz, pc.p.deskew_v, pc.p.deskew_w);
   vertices[pix] = vec4(q, uintBitsToFloat(uint(key >> 32)));
   indices[pix] = idx;
 }

@@ -82,7 +82,8 @@ void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
                     {"max_distance_m", field(o.max_distance_m)}, {"max_normal_angle_deg", field(o.max_normal_angle_deg)},
                     {"huber_k", field(o.huber_k)}, {"fallback_translation_m", field(o.fallback_translation_m)},
                     {"fallback_rotation_rad", field(o.fallback_rotation_rad)},
-                    {"min_inlier_ratio", field(o.min_inlier_ratio)}, {"degenerate_ratio", field(o.degenerate_ratio)}},
+                    {"min_inlier_ratio", field(o.min_inlier_ratio)}, {"degenerate_ratio", field(o.degenerate_ratio)},
+                    {"deskew", field(o.deskew)}},
                    path);
   }
 }

@@ -70,6 +70,7 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   req.T_world_view = map.pose(scan);
   req.mode = RenderMode::Active;
   req.active_since = activeSince(scan);
+  req.points_only = true;  // associate each measurement with the surfel whose centre falls in its pixel
   renderer_.record(cmd, map, req, view);
   cmd.barrier();
 
@@ -80,9 +81,9 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.num_surfels = map.size();
   p.capacity = map.capacity();
   p.unstable_max_age = config_.unstable_max_age;
-  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.poseBuffer(), work_);
+  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(), work_);
   cmd.barrier();
-  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.poseBuffer(), work_);
+  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), work_);
   cmd.barrier();
   maintain_.record(cmd, p, map.surfels(), work_);
   cmd.barrier();

@@ -39,9 +39,9 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
   const auto g = preprocess::toGpu(geometry);
   const int W = static_cast<int>(g.width), H = static_cast<int>(g.height);
   std::vector<std::uint64_t> keys(static_cast<std::size_t>(W) * H, ~0ull);
-  const Eigen::Matrix4f T_view_world = gpuMatrix(req.T_world_view.inverse());
-  std::vector<Eigen::Matrix4f> T_view_pose(poses.size());
-  for (std::size_t i = 0; i < poses.size(); ++i) T_view_pose[i] = T_view_world * gpuMatrix(poses[i]);
+  const Eigen::Isometry3d T_view_world = req.T_world_view.inverse();
+  std::vector<Eigen::Matrix4f> T_view_pose(poses.size());  // as SurfelMap::setView: double, then float
+  for (std::size_t i = 0; i < poses.size(); ++i) T_view_pose[i] = gpuMatrix(T_view_world * poses[i]);
 
   auto surfelInView = [&](const GpuSurfel& s, Eigen::Vector3f& c, Eigen::Vector3f& n) {
     const Eigen::Matrix4f& T = T_view_pose.at(s.pose_id);
@@ -58,6 +58,11 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
     if (n.dot(c) >= 0.0f) continue;
     const auto hit = preprocess::projectPoint(c, geometry);
     if (!hit) continue;
+    if (req.points_only) {
+      std::uint64_t& k = keys[static_cast<std::size_t>(hit->v) * W + hit->u];
+      k = std::min(k, (std::uint64_t(bits(hit->range_m)) << 32) | std::uint64_t(i));
+      continue;
+    }
     const float radius = s.position.w;
     const float angle = radius / hit->range_m;
     const int hx = std::min(static_cast<int>(std::ceil(angle * static_cast<float>(W) / 6.28318531f)),
@@ -90,7 +95,7 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
     float t;
     const auto tb = static_cast<std::uint32_t>(keys[pix] >> 32);
     std::memcpy(&t, &tb, 4);
-    const Eigen::Vector3f x = t * rays[pix].head<3>();
+    const Eigen::Vector3f x = req.points_only ? c : Eigen::Vector3f(t * rays[pix].head<3>());
     img.vertices[pix] = Eigen::Vector4f(x.x(), x.y(), x.z(), t);
     img.normals[pix] = Eigen::Vector4f(n.x(), n.y(), n.z(), 1.0f);
     img.indices[pix] = i;

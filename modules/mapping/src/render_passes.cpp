@@ -22,6 +22,7 @@ RenderParams params(const SurfelMap& map, const RenderRequest& req, const Sensor
   p.active_since = req.active_since;
   p.max_splat_px = map.config().max_splat_px;
   p.min_stability = req.min_stability;
+  p.points_only = req.points_only ? 1u : 0u;
   return p;
 }
 
@@ -74,10 +75,11 @@ SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
+  map.setView(req.T_world_view);
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  pipeline_.dispatch(cmd, {&map.surfels(), &map.poseBuffer(), &view.keys, &view.rays}, p,
+  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays}, p,
                      gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
 }
 
@@ -88,7 +90,7 @@ void ModelResolvePass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
                               ModelView& view) const {
   const RenderParams p = params(map, req, view.geometry());
   pipeline_.dispatch(cmd,
-                     {&map.surfels(), &map.poseBuffer(), &view.keys, &view.vertices, &view.normals, &view.indices,
+                     {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.vertices, &view.normals, &view.indices,
                       &view.rays},
                      p, gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));

@@ -15,6 +15,19 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config) : ctx_(&c
   pose_capacity_ = 1024;
   pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
                                                gpu::MemoryUsage::HostUpload, "poses");
+  view_pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
+                                                    gpu::MemoryUsage::HostUpload, "view poses");
+}
+
+void SurfelMap::setView(const Eigen::Isometry3d& T_world_view) const {
+  if (view_pose_buffer_->size() < pose_buffer_->size()) {
+    view_pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_buffer_->size(), gpu::MemoryUsage::HostUpload,
+                                                      "view poses");
+  }
+  const Eigen::Isometry3d T_view_world = T_world_view.inverse();
+  view_poses_.resize(poses_.size());
+  for (std::size_t i = 0; i < poses_.size(); ++i) view_poses_[i] = preprocess::toGpu(T_view_world * poses_[i]);
+  if (!view_poses_.empty()) view_pose_buffer_->upload(view_poses_.data(), view_poses_.size() * sizeof(view_poses_[0]));
 }
 
 void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {

@@ -59,6 +59,13 @@ Eigen::Isometry3d se3Exp(const Vector6d& xi) {
   return T;
 }
 
+Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+  out.translation() = T.translation();
+  return out;
+}
+
 Vector6d solveStep(const NormalEquations& eq) {
   if (eq.inliers < 6.0) return Vector6d::Zero();
   const Eigen::LDLT<Matrix6d> ldlt(eq.H);

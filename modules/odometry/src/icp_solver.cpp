@@ -53,7 +53,7 @@ IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const g
       break;
     }
     const Vector6d xi = solveStep(eq);
-    res.T_model_data = se3Exp(xi) * res.T_model_data;
+    res.T_model_data = orthonormalized(se3Exp(xi) * res.T_model_data);
     if (xi.head<3>().norm() + xi.tail<3>().norm() < config_.convergence) {
       res.status = IcpStatus::Converged;
       break;

@@ -53,17 +53,24 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   runCompactionIfDue(r);
 
   preprocess::PreprocessTiming pt;
-  preprocessor_.run(scan, &pt);
+  preprocess::Deskew deskew;
+  if (config_.odometry.deskew && next_ >= 2) {  // needs a velocity
+    const Eigen::AngleAxisd aa(last_increment_.linear());
+    deskew.enabled = true;
+    deskew.translation_m = last_increment_.translation();
+    deskew.rotation_rad = aa.axis() * aa.angle();
+  }
+  preprocessor_.run(scan, &pt, deskew);
   double pre_ms = 0.0;
   for (const auto& [name, ms] : pt.gpu_ms) pre_ms += ms;
   r.gpu_ms.emplace_back("preprocess", pre_ms);
 
-  const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : track(r);
+  const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
   r.T_world_sensor = T;
   map_.setPose(next_, T);
   updateMap(r);
 
-  if (next_ > 0) last_increment_ = last_pose_.inverse() * T;
+  if (next_ > 0) last_increment_ = odometry::orthonormalized(last_pose_.inverse() * T);
   last_pose_ = T;
   ++next_;
   r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -117,15 +124,18 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
                                        model_.normals, predicted);
   double icp_ms = res.gpu_ms;
   r.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
-  if (res.status == IcpStatus::Lost || jumped(predicted, res.T_model_data, config_.odometry)) {
-    // Fall back to frame-to-frame against the previous scan.
+  // The jump test needs a velocity: the second scan has none (its prediction is "no motion").
+  const bool check_jump = next_ >= 2;
+  if (res.status == IcpStatus::Lost || (check_jump && jumped(predicted, res.T_model_data, config_.odometry))) {
+    // Fall back to frame-to-frame against the previous scan. A car cannot change its motion by
+    // more than the jump thresholds within one scan, so when that jumps too, keep the prediction.
     odometry::IcpResult f2f =
         icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_, prev_normals_, predicted);
     icp_ms += f2f.gpu_ms;
-    if (f2f.status != IcpStatus::Lost && !jumped(predicted, f2f.T_model_data, config_.odometry)) {
+    if (f2f.status != IcpStatus::Lost && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {
       res = f2f;
       r.status = TrackingStatus::RecoveredFrameToFrame;
-    } else if (res.status == IcpStatus::Lost) {
+    } else {
       res.T_model_data = predicted;
       r.status = TrackingStatus::Lost;
     }

@@ -24,19 +24,27 @@ std::optional<PixelHit> projectPoint(const Eigen::Vector3f& p, const SensorGeome
   return PixelHit{iu, iv, range};
 }
 
-void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out) {
+Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d) {
+  if (!d.enabled) return p;
+  const Eigen::Vector3f v = d.translation_m.cast<float>(), w = d.rotation_rad.cast<float>();
+  const float s = -std::atan2(p.y(), p.x()) / (2.0f * 3.14159265358979323846f);
+  return p + s * (w.cross(p) + v);
+}
+
+void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, const Deskew& deskew) {
   out.resize(g.width, g.height);
   std::vector<float> best(static_cast<std::size_t>(g.width) * g.height, INFINITY);
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const Point& pt = scan.points[i];
-    const auto hit = projectPoint({pt.x, pt.y, pt.z}, g);
+    const Eigen::Vector3f q = deskewPoint({pt.x, pt.y, pt.z}, deskew);
+    const auto hit = projectPoint(q, g);
     if (!hit) continue;
     const std::size_t pix = out.pixel(hit->u, hit->v);
     // Same order as the GPU key (range bits, index): strictly smaller range wins, ties keep the
     // lower index because points are visited in index order.
     if (hit->range_m < best[pix]) {
       best[pix] = hit->range_m;
-      out.vertices[pix] = {pt.x, pt.y, pt.z, hit->range_m};
+      out.vertices[pix] = {q.x(), q.y(), q.z(), hit->range_m};
       out.indices[pix] = static_cast<std::uint32_t>(i);
     }
   }
@@ -61,9 +69,9 @@ void normalsCpu(RangeImage& img) {
   }
 }
 
-RangeImage preprocessCpu(const Scan& scan, const SensorGeometry& g) {
+RangeImage preprocessCpu(const Scan& scan, const SensorGeometry& g, const Deskew& deskew) {
   RangeImage img;
-  projectCpu(scan, g, img);
+  projectCpu(scan, g, img, deskew);
   normalsCpu(img);
   return img;
 }

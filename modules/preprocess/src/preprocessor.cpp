@@ -32,7 +32,7 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const SensorGeometry& geomet
                                           gpu::MemoryUsage::HostUpload, "scan points");
 }
 
-void Preprocessor::run(const Scan& scan, PreprocessTiming* timing) {
+void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew& deskew) {
   const auto t0 = std::chrono::steady_clock::now();
   if (scan.points.size() > 0xFFFFFFFEu) throw Error("scan has more than 2^32 - 2 points");
   const auto n = static_cast<std::uint32_t>(scan.points.size());
@@ -46,11 +46,11 @@ void Preprocessor::run(const Scan& scan, PreprocessTiming* timing) {
   cmd_.begin();
   timer_.reset(cmd_);
   timer_.begin(cmd_, "project");
-  project_.record(cmd_, *points_, n, keys_, geometry_);
+  project_.record(cmd_, *points_, n, keys_, geometry_, deskew);
   cmd_.barrier();
   timer_.end(cmd_);
   timer_.begin(cmd_, "vertex_map");
-  vertex_.record(cmd_, *points_, keys_, vertices_, indices_, geometry_);
+  vertex_.record(cmd_, *points_, keys_, vertices_, indices_, geometry_, deskew);
   cmd_.barrier();
   timer_.end(cmd_);
   timer_.begin(cmd_, "normal_map");

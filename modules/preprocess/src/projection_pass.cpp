@@ -13,9 +13,9 @@ ProjectionPass::ProjectionPass(const gpu::Context& ctx)
 
 void ProjectionPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
                             gpu::Buffer& keys, const SensorGeometry& geometry,
-                            const Eigen::Isometry3d& T_view_sensor) const {
+                            const Deskew& deskew) const {
   ProjectParams p{};
-  p.T_view_sensor = toGpu(T_view_sensor);
+  setDeskew(p, deskew);
   p.image = toGpu(geometry);
   p.num_points = num_points;
   cmd.fill(keys, 0xFFFFFFFFu);

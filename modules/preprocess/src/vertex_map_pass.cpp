@@ -13,9 +13,9 @@ VertexMapPass::VertexMapPass(const gpu::Context& ctx)
 
 void VertexMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
                            gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,
-                           const Eigen::Isometry3d& T_view_sensor) const {
+                           const Deskew& deskew) const {
   ProjectParams p{};
-  p.T_view_sensor = toGpu(T_view_sensor);
+  setDeskew(p, deskew);
   p.image = toGpu(geometry);
   pipeline_.dispatch(cmd, {&points, &keys, &vertices, &indices}, p,
                      gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),

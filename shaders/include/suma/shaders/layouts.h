@@ -37,10 +37,16 @@ struct ImageGeometry {
   uint pad1;
 };
 
-/* Push constants of preprocess/project.comp. Points are vec4 (x, y, z, intensity) in the sensor
- * frame; T_view_sensor moves them into the view frame before projection (identity for step 2). */
+/* Push constants of preprocess/project.comp and vertex_map.comp. Points are vec4 (x, y, z,
+ * intensity) in the sensor frame. Deskewing (motion compensation within a sweep): a point at
+ * azimuth yaw was measured s = yaw / 2 pi sweeps after the scan's reference time (counter-clockwise
+ * rotation, forward at the reference: KITTI's convention), and is moved by exp(s xi) ~ (I + s [w]x, s v)
+ * with xi = (v, w) the motion over one sweep (constant velocity). deskew_v.w = 1 enables it. */
 struct ProjectParams {
-  mat4 T_view_sensor;
+  vec4 deskew_v;   /* translation per sweep (m), w = enabled */
+  vec4 deskew_w;   /* rotation vector per sweep (rad) */
+  vec4 pad_a;
+  vec4 pad_b;
   ImageGeometry image;
   uint num_points;
   uint pad0;
@@ -88,7 +94,7 @@ struct RenderParams {
   uint active_since;    /* surfels with updated >= active_since are active */
   uint max_splat_px;    /* half-size cap of a splat window, pixels */
   float min_stability;  /* draw only surfels at least this stable (log-odds) */
-  uint pad0;
+  uint points_only;     /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
   uint pad1;
   uint pad2;
 };

@@ -18,7 +18,8 @@ static_assert(offsetof(ImageGeometry, min_range_m) == 16);
 static_assert(offsetof(ImageGeometry, max_range_m) == 20);
 
 static_assert(sizeof(ProjectParams) == 112);
-static_assert(offsetof(ProjectParams, T_view_sensor) == 0);
+static_assert(offsetof(ProjectParams, deskew_v) == 0);
+static_assert(offsetof(ProjectParams, deskew_w) == 16);
 static_assert(offsetof(ProjectParams, image) == 64);
 static_assert(offsetof(ProjectParams, num_points) == 96);
 static_assert(sizeof(ProjectParams) <= 128, "push constants: 128 bytes is the guaranteed minimum");

@@ -20,4 +20,11 @@ bool sumaProject(vec3 p, ImageGeometry g, out uvec2 pixel, out float range_m) {
   return true;
 }
 
+// Motion compensation of one point (see ProjectParams): exp(s xi) p to first order in s.
+vec3 sumaDeskew(vec3 p, vec4 v, vec4 w) {
+  if (v.w == 0.0) return p;
+  float s = -atan(p.y, p.x) / (2.0 * SUMA_PI);
+  return p + s * (cross(w.xyz, p) + v.xyz);
+}
+
 #endif

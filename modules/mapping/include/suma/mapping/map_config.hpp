@@ -7,7 +7,7 @@ namespace suma::mapping {
 struct MapConfig {
   std::uint32_t capacity = 1'000'000;     ///< surfels on the GPU (48 bytes each, two buffers)
   std::uint32_t active_window_scans = 100;  ///< surfels updated within this many scans are active
-  std::uint32_t max_splat_px = 2;         ///< cap of a splat's half-size in pixels (5 x 5 at most)
+  std::uint32_t max_splat_px = 1;         ///< cap of a splat's half-size in pixels (3 x 3 at most)
   double model_max_range_m = 100.0;       ///< model views render surfels up to this range
   double max_distance_m = 0.2;            ///< compatibility: point-to-plane distance
   double max_normal_angle_deg = 45.0;     ///< compatibility: angle between normals

@@ -27,6 +27,7 @@ struct RenderRequest {
   RenderMode mode = RenderMode::Active;
   std::uint32_t active_since = 0;  ///< surfels with updated >= this are active
   float min_stability = -1e30f;    ///< draw only surfels at least this stable (log-odds)
+  bool points_only = false;        ///< surfel centres only, one pixel each (the update's index map)
 };
 
 /// The rendered maps of one view (buffers on the GPU), in the view frame.

@@ -32,6 +32,11 @@ class SurfelMap {
   const gpu::Buffer& surfels() const { return *surfels_[current_]; }
   gpu::Buffer& spareSurfels() { return *surfels_[1 - current_]; }
   const gpu::Buffer& poseBuffer() const { return *pose_buffer_; }
+  /// T_view_scan for every scan, computed in double on the host for one view and uploaded: the
+  /// render and update passes read it (one mat4 per surfel instead of two products in float).
+  /// One view per submission: call before recording, and submit before the next setView().
+  void setView(const Eigen::Isometry3d& T_world_view) const;
+  const gpu::Buffer& viewPoseBuffer() const { return *view_pose_buffer_; }
   /// After compaction into spareSurfels(): swap roles and set the new count.
   void swapAfterCompaction(std::uint32_t count);
   void setSize(std::uint32_t count) { count_ = count; }
@@ -47,6 +52,8 @@ class SurfelMap {
   std::uint32_t count_ = 0;
   std::vector<Eigen::Isometry3d> poses_;
   std::unique_ptr<gpu::Buffer> pose_buffer_;
+  mutable std::unique_ptr<gpu::Buffer> view_pose_buffer_;
+  mutable std::vector<shaders::glsl::mat4> view_poses_;
   std::uint32_t pose_capacity_ = 0;
 };
 

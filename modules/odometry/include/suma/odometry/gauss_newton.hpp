@@ -27,6 +27,10 @@ NormalEquations sumPartials(const float* sums, std::size_t groups);
 /// exp of a twist xi = (t, w) (translation first, rotation vector second) as a rigid transform.
 Eigen::Isometry3d se3Exp(const Vector6d& xi);
 
+/// `T` with its rotation projected back onto SO(3) (products of many updates drift off it, and
+/// Isometry3d::inverse() assumes an exact rotation: without this, errors grow exponentially).
+Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T);
+
 /// The Gauss-Newton step: solves H xi = -g (LDLT); zero when H is singular.
 Vector6d solveStep(const NormalEquations& eq);
 

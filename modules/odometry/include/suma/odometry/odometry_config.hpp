@@ -14,6 +14,9 @@ struct OdometryConfig {
   double fallback_rotation_rad = 0.1;
   double min_inlier_ratio = 0.1;       ///< fewer inliers / valid data pixels: tracking lost
   double degenerate_ratio = 1e-4;      ///< smallest / largest eigenvalue of J^T W J below: degenerate
+  /// Motion-compensate each sweep with the last motion estimate (constant velocity) before
+  /// projection. Azimuth gives each point's time (counter-clockwise, forward at the scan time: KITTI).
+  bool deskew = false;  // KITTI scans are already motion-compensated (docs/decisions.md)
 };
 
 }  // namespace suma::odometry

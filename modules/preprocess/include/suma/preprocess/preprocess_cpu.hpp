@@ -9,6 +9,7 @@
 #include "suma/core/range_image.hpp"
 #include "suma/core/scan.hpp"
 #include "suma/core/sensor.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::preprocess {
 
@@ -20,13 +21,16 @@ struct PixelHit {
 /// Pixel of a point (shaders/include/suma/shaders/projection.glsl); nullopt outside range or FOV.
 std::optional<PixelHit> projectPoint(const Eigen::Vector3f& p, const SensorGeometry& g);
 
+/// The deskewed point (same float formula as sumaDeskew in projection.glsl).
+Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d);
+
 /// Vertex and index maps: nearest point per pixel, ties to the lower index.
-void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out);
+void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, const Deskew& deskew = {});
 
 /// Normal map from the vertex map (cross(down - v, right - v), horizontal wrap).
 void normalsCpu(RangeImage& img);
 
 /// Both steps.
-RangeImage preprocessCpu(const Scan& scan, const SensorGeometry& g);
+RangeImage preprocessCpu(const Scan& scan, const SensorGeometry& g, const Deskew& deskew = {});
 
 }  // namespace suma::preprocess

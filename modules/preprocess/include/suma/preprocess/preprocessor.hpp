@@ -29,7 +29,7 @@ class Preprocessor {
                std::uint32_t initial_point_capacity = 131072);
 
   /// Uploads the scan, runs projection, vertex map and normal map, and waits for the GPU.
-  void run(const Scan& scan, PreprocessTiming* timing = nullptr);
+  void run(const Scan& scan, PreprocessTiming* timing = nullptr, const Deskew& deskew = {});
   /// The maps of the last run, copied to the host.
   RangeImage download() const;
 

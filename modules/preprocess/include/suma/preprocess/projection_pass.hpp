@@ -6,6 +6,7 @@
 
 #include "suma/core/sensor.hpp"
 #include "suma/gpu/pipeline.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::gpu {
 class Buffer;
@@ -20,10 +21,10 @@ class ProjectionPass {
   explicit ProjectionPass(const gpu::Context& ctx);
 
   /// Records: clear `keys` (W*H uint64) to ~0, barrier, project `num_points` vec4 points of `points`
-  /// after moving them by T_view_sensor.
+  /// after deskewing them.
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
               gpu::Buffer& keys, const SensorGeometry& geometry,
-              const Eigen::Isometry3d& T_view_sensor = Eigen::Isometry3d::Identity()) const;
+              const Deskew& deskew = {}) const;
 
  private:
   gpu::ComputePipeline pipeline_;

@@ -6,6 +6,7 @@
 
 #include "suma/core/sensor.hpp"
 #include "suma/gpu/pipeline.hpp"
+#include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::gpu {
 class Buffer;
@@ -21,7 +22,7 @@ class VertexMapPass {
 
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
               gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,
-              const Eigen::Isometry3d& T_view_sensor = Eigen::Isometry3d::Identity()) const;
+              const Deskew& deskew = {}) const;
 
  private:
   gpu::ComputePipeline pipeline_;

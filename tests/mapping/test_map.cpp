@@ -1,0 +1,164 @@
+// Paper steps 3 and 5 on the GPU: rendering against its CPU reference, and the map update's
+// behaviour on scans of known geometry (confirmation, stability, creation, removal, compaction).
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "gpu_test.hpp"
+#include "suma/gpu/commands.hpp"
+#include "suma/mapping/map_updater.hpp"
+#include "suma/mapping/mapping_cpu.hpp"
+#include "suma/preprocess/compare.hpp"
+#include "suma/preprocess/preprocessor.hpp"
+#include "suma/sim/analytic_scene.hpp"
+
+namespace suma::mapping {
+
+namespace {
+
+using test::GpuTest;
+
+Eigen::Isometry3d at(double x, double y, double yaw = 0.0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 1.73);
+  T.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return T;
+}
+
+// Integrates synthetic scans of `scene` taken at `poses` (their true poses) into a map.
+struct MapFixture {
+  MapFixture(gpu::Context& ctx, const MapConfig& config = {})
+      : pre(ctx, geometry), map(ctx, config), updater(ctx, geometry, config),
+        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"), cmd(ctx) {}
+
+  UpdateStats integrate(const sim::AnalyticScene& scene, const Eigen::Isometry3d& T_world_sensor) {
+    pre.run(scene.renderPixelCentres(geometry, T_world_sensor, 120.0));
+    cmd.begin();
+    updater.recordCompactionIfDue(cmd, map, next);
+    cmd.end();
+    cmd.submitAndWait();
+    updater.finish(map);
+    map.setPose(next, T_world_sensor);
+    cmd.begin();
+    updater.recordUpdate(cmd, map, next, pre.vertexMap(), pre.normalMap(), view);
+    cmd.end();
+    cmd.submitAndWait();
+    ++next;
+    return updater.finish(map);
+  }
+
+  std::vector<Eigen::Isometry3d> poses() const {
+    std::vector<Eigen::Isometry3d> out;
+    for (std::uint32_t i = 0; i < map.numPoses(); ++i) out.push_back(map.pose(i));
+    return out;
+  }
+
+  SensorGeometry geometry;
+  preprocess::Preprocessor pre;
+  SurfelMap map;
+  MapUpdater updater;
+  ModelView view;
+  gpu::CommandBuffer cmd;
+  std::uint32_t next = 0;
+};
+
+}  // namespace
+
+TEST_F(GpuTest, RenderMatchesCpuReference) {
+  MapFixture f(ctx());
+  const auto scene = sim::AnalyticScene::courtyard();
+  for (int i = 0; i < 4; ++i) f.integrate(scene, at(0.5 * i, 0.1 * i, 0.01 * i));
+  const auto all = f.map.surfels().downloadVector<GpuSurfel>(f.map.size());
+  for (bool points : {false, true}) {
+    RenderRequest req;
+    req.T_world_view = at(0.8, 0.2, 0.03);
+    req.points_only = points;
+    ModelRenderer renderer(ctx());
+    ModelView view(ctx(), modelGeometry(f.geometry, 100.0), "render test");
+    f.cmd.begin();
+    renderer.record(f.cmd, f.map, req, view);
+    f.cmd.barrier();
+    f.cmd.end();
+    f.cmd.submitAndWait();
+    const RangeImage gpu = view.download();
+    const RangeImage cpu = renderCpu(all, f.poses(), req, modelGeometry(f.geometry, 100.0), f.map.config().max_splat_px);
+    const auto a = preprocess::compareImages(gpu, cpu);
+    SCOPED_TRACE(std::string(points ? "points: " : "discs: ") + a.summary());
+    // Same float arithmetic. Points: only a projection rounding at a pixel border may move a
+    // surfel. Discs: scans of the same wall give overlapping, nearly coplanar discs whose depths at a
+    // pixel tie within rounding, so the winner may differ (measured: 1.7 % of pixels) while the model
+    // point, what tracking uses, stays the same: check the points of all pixels.
+    EXPECT_GE(a.indexAgreement(), points ? 0.999 : 0.97);
+    EXPECT_LT(a.max_vertex_error_m, 1e-3f);
+    std::size_t close = 0, both = 0;
+    for (std::size_t i = 0; i < gpu.vertices.size(); ++i) {
+      if (gpu.vertices[i].w() <= 0.0f || cpu.vertices[i].w() <= 0.0f) continue;
+      ++both;
+      close += (gpu.vertices[i].head<3>() - cpu.vertices[i].head<3>()).norm() < 0.01f;
+    }
+    EXPECT_EQ(both, a.valid_a);
+    EXPECT_GE(static_cast<double>(close), 0.998 * static_cast<double>(both));
+    EXPECT_GT(gpu.validVertices(), gpu.vertices.size() * 8 / 10);
+  }
+}
+
+TEST_F(GpuTest, StaticSceneIsConfirmedNotDuplicated) {
+  MapFixture f(ctx());
+  const auto scene = sim::AnalyticScene::courtyard();
+  const UpdateStats first = f.integrate(scene, at(0, 0));
+  EXPECT_EQ(first.surfels_before, 0u);
+  EXPECT_GT(first.created, f.geometry.width * f.geometry.height * 8u / 10u);  // nearly every pixel has a normal
+  // The same view again: measurements match their surfels; almost nothing new.
+  const UpdateStats second = f.integrate(scene, at(0, 0));
+  EXPECT_LT(second.created, first.created / 50) << "created " << second.created;
+  f.integrate(scene, at(0, 0));
+  const auto surfels = f.map.download();
+  std::size_t stable = 0;
+  for (const GpuSurfel& s : surfels) stable += s.normal.w >= f.map.config().stability_stable;
+  EXPECT_GT(stable, surfels.size() * 9 / 10) << "confirmed three times: stable";
+  for (const GpuSurfel& s : surfels) {
+    ASSERT_GE(s.position.w, f.map.config().min_radius_m);
+    ASSERT_LE(s.position.w, f.map.config().max_radius_m);
+    ASSERT_NEAR(Eigen::Vector3f(s.normal.x, s.normal.y, s.normal.z).norm(), 1.0f, 1e-4f);
+  }
+}
+
+TEST_F(GpuTest, MovingObjectIsRemovedStaticOnesStay) {
+  MapConfig config;
+  config.compact_every = 2;
+  MapFixture f(ctx(), config);
+  // A box that moves 2.5 m along y every scan, never returning: its surfels are never confirmed.
+  for (int i = 0; i < 8; ++i) {
+    auto scene = sim::AnalyticScene::courtyard();
+    scene.add(sim::Box{Eigen::Vector3d(-8, -10 + 2.5 * i, 0), Eigen::Vector3d(-6, -8 + 2.5 * i, 2)});
+    f.integrate(scene, at(0, 0));
+  }
+  std::size_t old_on_box = 0, recent_on_box = 0, static_old = 0, total = 0;
+  for (const GpuSurfel& s : f.map.download()) {
+    const Eigen::Vector3d p = f.map.pose(s.pose_id) * Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
+    const bool on_box = p.x() > -8.05 && p.x() < -5.95 && std::abs(p.y()) < 11.5 && p.z() > 0.05 && p.z() < 2.05;
+    // Unconfirmed surfels older than unstable_max_age (3) scans are removed: the box's copies
+    // from scans 0..3 must be gone; those of scans 6 and 7 may still be there.
+    if (on_box && s.created <= 3) ++old_on_box;
+    if (on_box && s.created >= 6) ++recent_on_box;
+    if (!on_box && s.created == 0) ++static_old;
+    ++total;
+  }
+  EXPECT_EQ(old_on_box, 0u) << "of " << total;
+  EXPECT_GT(recent_on_box, 100u);
+  EXPECT_GT(static_old, 30000u) << "the static courtyard from the first scan stays";
+  EXPECT_GE(f.map.size(), total);
+}
+
+TEST_F(GpuTest, CapacityLimitDegradesWithoutCrashing) {
+  MapConfig config;
+  config.capacity = 60000;  // a little more than one scan
+  MapFixture f(ctx(), config);
+  const auto scene = sim::AnalyticScene::courtyard();
+  std::uint32_t dropped = 0;
+  for (int i = 0; i < 4; ++i) dropped += f.integrate(scene, at(3.0 * i, 0.0)).dropped_at_capacity;
+  EXPECT_LE(f.map.size(), config.capacity);
+  EXPECT_GT(dropped, 0u);
+}
+
+}  // namespace suma::mapping

@@ -1,0 +1,107 @@
+// The per-scan loop on a synthetic drive with exact ground truth and on the real KITTI drives:
+// accuracy, a stopped car, determinism. Thresholds and measured values: docs/benchmarks.md.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "gpu_test.hpp"
+#include "suma/eval/segment_metric.hpp"
+#include "suma/io/scan_source.hpp"
+#include "suma/pipeline/suma_pipeline.hpp"
+#include "suma/sim/analytic_scene.hpp"
+#include "test_data.hpp"
+
+namespace suma::pipeline {
+
+namespace {
+
+using test::GpuTest;
+
+Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<ScanResult>* results = nullptr) {
+  SumaPipeline suma(ctx, PipelineConfig{});
+  Trajectory t;
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    const ScanResult r = suma.process(src.read(i));
+    t.push_back({r.timestamp_s, r.T_world_sensor});
+    if (results) results->push_back(r);
+  }
+  return t;
+}
+
+double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
+
+}  // namespace
+
+TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
+  // A courtyard drive at 5 m/s (0.5 m per scan) with a gentle turn: exact scans, exact poses.
+  const auto scene = sim::AnalyticScene::courtyard();
+  const SensorGeometry g;
+  SumaPipeline suma(ctx(), PipelineConfig{});
+  Eigen::Isometry3d truth0 = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 25; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(-12.0 + 0.5 * i, -2.0 + 0.004 * i * i, 1.73);
+    T.rotate(Eigen::AngleAxisd(0.008 * i, Eigen::Vector3d::UnitZ()));
+    if (i == 0) truth0 = T;
+    Scan scan = scene.renderPixelCentres(g, T, 120.0);
+    scan.timestamp_s = 0.1 * i;
+    const ScanResult r = suma.process(scan);
+    ASSERT_NE(r.status, TrackingStatus::Lost) << "scan " << i;
+    const Eigen::Isometry3d err = (truth0.inverse() * T).inverse() * r.T_world_sensor;
+    EXPECT_LT(err.translation().norm(), 0.05) << "scan " << i;
+    EXPECT_LT(angleDeg(err), 0.2) << "scan " << i;
+  }
+}
+
+TEST_F(GpuTest, KittiDrive0048Accuracy) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto src = io::openSource(drive);
+  std::vector<ScanResult> results;
+  const Trajectory est = runDrive(ctx(), *src, &results);
+  for (const ScanResult& r : results) EXPECT_NE(r.status, TrackingStatus::Lost) << "scan " << r.index;
+  const auto gts = src->groundTruth();
+  // Thresholds: measured 1.08 % / 1.32 deg/100 m (INS) and 1.99 % (GPS), plus a margin; the peer's
+  // figures (KISS-ICP 1.3.0) are 0.96 % / 1.79 deg/100 m (INS) and 1.91 % (GPS).
+  const double max_t[] = {2.3, 1.4};  // oxts_gps, oxts_ins
+  for (std::size_t k = 0; k < gts.size(); ++k) {
+    const auto m = eval::computeSegmentMetric(est, gts[k].poses, eval::SegmentOptions::shortDrives());
+    SCOPED_TRACE(gts[k].name);
+    EXPECT_LT(eval::SegmentMetric::percent(m.t_err), max_t[k]);
+    EXPECT_LT(eval::SegmentMetric::degPer100m(m.r_err), 1.79);
+  }
+}
+
+TEST_F(GpuTest, KittiDrive0052StoppedCarDoesNotDrift) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0052_sync");
+  const auto src = io::openSource(drive);
+  std::vector<ScanResult> results;
+  const Trajectory est = runDrive(ctx(), *src, &results);
+  double path = 0.0;
+  for (std::size_t i = 1; i < est.size(); ++i) {
+    ASSERT_TRUE(est[i].T_world_sensor.matrix().allFinite()) << "scan " << i;
+    EXPECT_NE(results[i].status, TrackingStatus::Lost) << "scan " << i;
+    path += (est[i].T_world_sensor.translation() - est[i - 1].T_world_sensor.translation()).norm();
+  }
+  // The data README: the car creeps ~6-8 m and stops (the peer measured 7.58 m).
+  EXPECT_GT(path, 5.0);
+  EXPECT_LT(path, 9.0);
+  // The last 25 scans (2.5 s) are stopped: the estimate stays within 0.3 m and 1 degree.
+  const Eigen::Isometry3d d = est[est.size() - 26].T_world_sensor.inverse() * est.back().T_world_sensor;
+  EXPECT_LT(d.translation().norm(), 0.3);
+  EXPECT_LT(angleDeg(d), 1.0);
+}
+
+TEST_F(GpuTest, TwoRunsGiveBitIdenticalPoses) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto src = io::openSource(drive);
+  const Trajectory a = runDrive(ctx(), *src), b = runDrive(ctx(), *src);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(std::memcmp(a[i].T_world_sensor.matrix().data(), b[i].T_world_sensor.matrix().data(), 16 * sizeof(double)),
+              0)
+        << "scan " << i;
+  }
+}
+
+}  // namespace suma::pipeline
