@@ -62,7 +62,15 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
 }
 
 void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
-                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, ModelView& view) {
+                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, ModelView& view,
+                              gpu::GpuTimer* timer) {
+  auto scope = [&](const char* name) {
+    if (timer) timer->begin(cmd, name);
+  };
+  auto done = [&] {
+    cmd.barrier();
+    if (timer) timer->end(cmd);
+  };
   if (compaction_pending_) {
     throw Error("MapUpdater: submit and finish() the compaction before recording an update");
   }
@@ -71,8 +79,9 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   req.mode = RenderMode::Active;
   req.active_since = activeSince(scan);
   req.points_only = true;  // associate each measurement with the surfel whose centre falls in its pixel
+  scope("update_render");
   renderer_.record(cmd, map, req, view);
-  cmd.barrier();
+  done();
 
   UpdateParams p{};
   p.T_world_view = preprocess::toGpu(map.pose(scan));
@@ -81,14 +90,18 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.num_surfels = map.size();
   p.capacity = map.capacity();
   p.unstable_max_age = config_.unstable_max_age;
+  scope("associate");
   associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(), work_);
-  cmd.barrier();
+  done();
+  scope("update");
   update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), work_);
-  cmd.barrier();
+  done();
+  scope("maintain");
   maintain_.record(cmd, p, map.surfels(), work_);
-  cmd.barrier();
+  done();
+  scope("create");
   create_.record(cmd, p, data_vertices, data_normals, map.surfels(), work_);
-  cmd.barrier();
+  done();
   pending_ = UpdateStats{};
   pending_.surfels_before = map.size();
   update_pending_ = true;

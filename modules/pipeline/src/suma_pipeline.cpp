@@ -43,7 +43,7 @@ SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config
       prev_vertices_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous vertices"),
       prev_normals_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous normals"),
       cmd_(ctx),
-      timer_(ctx, 4) {}
+      timer_(ctx, 16) {}
 
 ScanResult SumaPipeline::process(const Scan& scan) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -151,15 +151,19 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
 void SumaPipeline::updateMap(ScanResult& r) {
   cmd_.begin();
   timer_.reset(cmd_);
-  timer_.begin(cmd_, "map_update");
-  updater_.recordUpdate(cmd_, map_, next_, preprocessor_.vertexMap(), preprocessor_.normalMap(), update_view_);
+  updater_.recordUpdate(cmd_, map_, next_, preprocessor_.vertexMap(), preprocessor_.normalMap(), update_view_,
+                        &timer_);
   cmd_.copy(preprocessor_.vertexMap(), prev_vertices_, prev_vertices_.size());
   cmd_.copy(preprocessor_.normalMap(), prev_normals_, prev_normals_.size());
   cmd_.barrier();
-  timer_.end(cmd_);
   cmd_.end();
   cmd_.submitAndWait();
-  r.gpu_ms.emplace_back("map_update", timer_.read().front().second);
+  double total = 0.0;
+  for (const auto& [name, ms] : timer_.read()) {
+    r.gpu_ms.emplace_back("map_" + name, ms);
+    total += ms;
+  }
+  r.gpu_ms.emplace_back("map_update", total);
   const mapping::UpdateStats s = updater_.finish(map_);
   r.surfels = s.surfels_after;
   r.surfels_created = s.created;

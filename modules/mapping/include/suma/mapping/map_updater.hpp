@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "suma/core/sensor.hpp"
+#include "suma/gpu/timer.hpp"
 #include "suma/mapping/render_passes.hpp"
 #include "suma/mapping/surfel_map.hpp"
 #include "suma/mapping/update_passes.hpp"
@@ -32,8 +33,9 @@ class MapUpdater {
 
   /// Records step 5 for scan `scan` (map.setPose(scan, ...) done) with the data maps in the sensor
   /// frame. `view` is the scratch model view for the index map at the new pose.
+  /// With `timer`, each pass gets a scope (update_render, associate, update, maintain, create).
   void recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan, const gpu::Buffer& data_vertices,
-                    const gpu::Buffer& data_normals, ModelView& view);
+                    const gpu::Buffer& data_normals, ModelView& view, gpu::GpuTimer* timer = nullptr);
 
   /// After the submission: read back counts, update the map's size.
   UpdateStats finish(SurfelMap& map);
