@@ -1,6 +1,8 @@
 #version 460
 // Compaction, part 1: live surfels per workgroup.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/prefix.glsl"

@@ -2,6 +2,8 @@
 // Exclusive prefix sum of per-workgroup counts in one workgroup: offsets[g] = base + sum of counts
 // before g; offsets[num_groups] = base + total. Fixed order: deterministic.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/prefix.glsl"

@@ -6,6 +6,7 @@
 
 #include "suma/gpu/error.hpp"
 #include "vk_init.hpp"
+#include "vk_init.hpp"
 
 namespace suma::gpu::detail {
 
@@ -62,6 +63,15 @@ std::string checkRequirements(VkPhysicalDevice dev, const VkPhysicalDeviceProper
     return std::string(e.extensionName) == VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME;
   });
   if (!push) return VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME " not supported";
+
+  auto sub = detail::vkInit<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
+  auto p2 = detail::vkInit<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &sub);
+  vkGetPhysicalDeviceProperties2(dev, &p2);
+  const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
+  if (!(sub.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) || (sub.supportedOperations & need) != need) {
+    return "subgroup arithmetic in compute shaders not supported";
+  }
+  if (sub.subgroupSize == 0 || 256 % sub.subgroupSize != 0) return "subgroup size must divide 256";
   return {};
 }
 
