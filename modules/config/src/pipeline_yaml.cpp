@@ -5,6 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_file.hpp"
+
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
 
@@ -43,14 +45,7 @@ void overlaySection(const YAML::Node& section, const std::string& name, const st
 }  // namespace
 
 void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open configuration file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
+  const YAML::Node root = detail::loadYamlFile(path);
   if (root.IsNull()) return;
   if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
   for (const auto& kv : root) {

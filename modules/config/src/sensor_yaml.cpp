@@ -5,6 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_file.hpp"
+
 #include "suma/core/errors.hpp"
 
 namespace suma::config {
@@ -25,14 +27,7 @@ void overlay(const YAML::Node& node, const char* key, T& value, const std::strin
 }  // namespace
 
 SensorGeometry loadSensorYaml(const std::string& path, const SensorGeometry& base) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open configuration file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
+  const YAML::Node root = detail::loadYamlFile(path);
   if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();

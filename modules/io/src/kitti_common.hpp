@@ -7,6 +7,7 @@
 
 #include "suma/core/scan.hpp"
 #include "suma/core/trajectory.hpp"
+#include "suma/io/scan_source.hpp"
 
 namespace suma::io::detail {
 
@@ -35,5 +36,22 @@ void applyVerticalCorrection(Scan& scan, double angle_rad);
 void checkMonotonic(const std::vector<double>& t, const std::string& path);
 
 inline constexpr double kKittiVerticalCorrectionDeg = 0.205;
+
+/// What both KITTI layouts share: one .bin file and one timestamp per scan, label "velodyne".
+class KittiScanSource : public ScanSource {
+ public:
+  std::size_t size() const override { return files_.size(); }
+  Scan read(std::size_t i) const override {
+    return readSourceScan(files_.at(i), i, times_.at(i), options_.kitti_vertical_correction);
+  }
+  double timestamp(std::size_t i) const override { return times_.at(i); }
+  std::string sensorLabel() const override { return "velodyne"; }
+
+ protected:
+  explicit KittiScanSource(const SourceOptions& options) : options_(options) {}
+  SourceOptions options_;
+  std::vector<std::string> files_;
+  std::vector<double> times_;
+};
 
 }  // namespace suma::io::detail

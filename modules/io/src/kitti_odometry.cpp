@@ -12,16 +12,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class KittiOdometrySource : public ScanSource {
+class KittiOdometrySource : public KittiScanSource {
  public:
   KittiOdometrySource(const std::string& dir, const SourceOptions& options);
 
-  std::size_t size() const override { return files_.size(); }
-  Scan read(std::size_t i) const override {
-    return readSourceScan(files_.at(i), i, times_.at(i), options_.kitti_vertical_correction);
-  }
-  double timestamp(std::size_t i) const override { return times_.at(i); }
-  std::string sensorLabel() const override { return "velodyne"; }
   std::string describe() const override {
     return "KITTI odometry sequence " + dir_ + " (" + std::to_string(files_.size()) + " scans" +
            (gt_.empty() ? ", no ground truth)" : ", ground truth " + gt_file_ + ")");
@@ -33,16 +27,13 @@ class KittiOdometrySource : public ScanSource {
   void loadPoses(const std::string& path);
 
   std::string dir_;
-  SourceOptions options_;
-  std::vector<std::string> files_;
-  std::vector<double> times_;
   Eigen::Isometry3d Tr_ = Eigen::Isometry3d::Identity();
   std::vector<GroundTruth> gt_;
   std::string gt_file_;
 };
 
 KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOptions& options)
-    : dir_(dir), options_(options) {
+    : KittiScanSource(options), dir_(dir) {
   files_ = listKittiBins((fs::path(dir) / "velodyne").string());
   if (files_.empty()) throw InputError(dir + "/velodyne", InputError::kNoFrame, "no .bin scans");
 

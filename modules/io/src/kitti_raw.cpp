@@ -30,16 +30,10 @@ std::string requireCalib(const fs::path& dir, const char* name, const char* why)
   return p.string();
 }
 
-class KittiRawSource : public ScanSource {
+class KittiRawSource : public KittiScanSource {
  public:
   KittiRawSource(const std::string& dir, const SourceOptions& options);
 
-  std::size_t size() const override { return files_.size(); }
-  Scan read(std::size_t i) const override {
-    return readSourceScan(files_.at(i), i, times_.at(i), options_.kitti_vertical_correction);
-  }
-  double timestamp(std::size_t i) const override { return times_.at(i); }
-  std::string sensorLabel() const override { return "velodyne"; }
   std::string describe() const override {
     return "KITTI raw drive " + dir_ + " (" + std::to_string(files_.size()) + " scans, " +
            (gnss_.empty() ? "no OXTS" : std::to_string(gnss_.size()) + " OXTS records") + ")";
@@ -52,15 +46,13 @@ class KittiRawSource : public ScanSource {
   void loadOxts(const fs::path& oxts_dir, const fs::path& date_dir);
 
   std::string dir_;
-  SourceOptions options_;
-  std::vector<std::string> files_;
-  std::vector<double> times_;
   std::vector<GroundTruth> gt_;
   std::vector<GnssFix> gnss_;
   std::optional<Eigen::Isometry3d> T_cam0_velo_;
 };
 
-KittiRawSource::KittiRawSource(const std::string& dir, const SourceOptions& options) : dir_(dir), options_(options) {
+KittiRawSource::KittiRawSource(const std::string& dir, const SourceOptions& options)
+    : KittiScanSource(options), dir_(dir) {
   const fs::path drive = fs::path(dir).lexically_normal();
   const fs::path velo = drive / "velodyne_points";
   files_ = listKittiBins((velo / "data").string());

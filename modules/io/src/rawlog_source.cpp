@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "sources.hpp"
+#include "suma/core/crc32.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/io/rawlog_writer.hpp"
 
@@ -31,21 +32,6 @@ namespace {
 using mrpt::obs::CObservation;
 using mrpt::serialization::CSerializable;
 constexpr std::int64_t kNoFrame = InputError::kNoFrame;
-
-std::uint32_t crc32Update(std::uint32_t crc, const unsigned char* p, std::size_t n) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
-}
 
 /// The root cause of an MRPT exception (its innermost "Message:" line, no backtrace), with the class
 /// being parsed where MRPT names one; else the first line of what().
@@ -80,7 +66,7 @@ class CountingInput {
       return 0;
     }
     bytes += got;
-    crc = crc32Update(crc, static_cast<const unsigned char*>(buf), got);
+    crc = suma::crc32(static_cast<const std::uint8_t*>(buf), got, crc);
     return got;
   }
   std::size_t Write(const void*, std::size_t) { return 0; }
