@@ -51,10 +51,14 @@ std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
   return scan >= config_.active_window_scans ? scan - config_.active_window_scans + 1 : 0;
 }
 
-void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan) {
+bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
   const bool periodic = config_.compact_every > 0 && scan > 0 && scan % config_.compact_every == 0;
   const bool nearly_full = map.size() + pixels_ > map.capacity();
-  if (!(periodic || nearly_full) || map.size() == 0) return;
+  return (periodic || nearly_full) && map.size() > 0;
+}
+
+void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan) {
+  if (!compactionDue(map, scan)) return;
   compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), work_);
   cmd.barrier();
   compaction_pending_ = true;
@@ -84,7 +88,6 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   done();
 
   UpdateParams p{};
-  p.T_world_view = preprocess::toGpu(map.pose(scan));
   p.image = preprocess::toGpu(sensor_);
   p.scan = scan;
   p.num_surfels = map.size();

@@ -91,6 +91,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
 }
 
 void SumaPipeline::runCompactionIfDue(ScanResult& r) {
+  if (!updater_.compactionDue(map_, next_)) return;  // no submission on the other scans
   cmd_.begin();
   timer_.reset(cmd_);
   timer_.begin(cmd_, "compact");

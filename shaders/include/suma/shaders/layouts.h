@@ -115,8 +115,7 @@ struct IcpParams {
 
 /* Push constants of the map-update passes (paper step 5). */
 struct UpdateParams {
-  mat4 T_world_view;    /* pose of the current scan */
-  ImageGeometry image;
+  ImageGeometry image;  /* the view is the current scan's pose: surfels arrive through view poses */
   uint scan;            /* index of the current scan (= its pose id) */
   uint num_surfels;     /* surfels in use before this update */
   uint capacity;        /* surfels the buffer holds */

@@ -27,6 +27,9 @@ class MapUpdater {
  public:
   MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, const MapConfig& config);
 
+  /// Compaction is due every config.compact_every scans, or when the map nearly fills.
+  bool compactionDue(const SurfelMap& map, std::uint32_t scan) const;
+
   /// Records compaction when it is due (every config.compact_every scans, or when nearly full).
   /// Call at the start of a command buffer; finish() completes it.
   void recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan);

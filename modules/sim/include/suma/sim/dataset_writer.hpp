@@ -1,0 +1,48 @@
+#pragma once
+// Writes simulated drives in the KITTI odometry layout, with simulated GNSS fixes:
+//
+//   OUT/sequences/SEQ/velodyne/NNNNNN.bin   float32 x, y, z, intensity per point (sensor frame)
+//   OUT/sequences/SEQ/times.txt             one time per scan, seconds
+//   OUT/sequences/SEQ/calib.txt             P0..P3 (KITTI 00 values; no images) and Tr (velo -> cam0)
+//   OUT/poses/SEQ.txt                       ground truth, cam0 frame, first pose identity (KITTI)
+//   OUT/gnss.csv                            time_s, lat_deg, lon_deg, alt_m, horizontal_accuracy_m
+//   OUT/poses_world_velodyne.txt            the simulated poses (velodyne, city frame)
+#include <string>
+#include <vector>
+
+#include "suma/core/gnss.hpp"
+#include "suma/core/scan.hpp"
+#include "suma/core/trajectory.hpp"
+
+namespace suma::sim {
+
+struct GnssOptions {
+  std::uint64_t seed = 1;
+  double origin_lat_deg = 49.0;  ///< the city origin (x east, y north, z up)
+  double origin_lon_deg = 8.4;
+  double origin_alt_m = 110.0;
+  double white_sigma_m = 0.3;  ///< per-fix horizontal noise, 1-sigma
+  double bias_sigma_m = 1.0;   ///< slowly wandering bias (Gauss-Markov, 60 s), 1-sigma
+  double outage_s = 15.0;      ///< one outage in the middle third of the drive (none if the drive is short)
+  double drop = 0.02;          ///< isolated missing fixes
+};
+
+/// One fix per pose (10 Hz), outages left out. Positions from the pose's translation, read as
+/// east / north / up metres around the origin on the WGS84 ellipsoid (local tangent approximation).
+std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& options);
+
+class KittiDatasetWriter {
+ public:
+  /// Creates OUT/sequences/SEQ/velodyne (existing scans there are replaced).
+  KittiDatasetWriter(const std::string& out_dir, const std::string& sequence = "00");
+  std::string sequenceDir() const { return seq_dir_; }
+  /// Scan i as velodyne/%06d.bin.
+  void writeScan(std::size_t i, const Scan& scan) const;
+  /// times.txt, calib.txt, poses/SEQ.txt, poses_world_velodyne.txt, gnss.csv.
+  void finish(const Trajectory& poses, const std::vector<GnssFix>& gnss) const;
+
+ private:
+  std::string out_dir_, seq_dir_, sequence_;
+};
+
+}  // namespace suma::sim

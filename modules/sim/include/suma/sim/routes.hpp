@@ -1,0 +1,49 @@
+#pragma once
+// Vehicle trajectories for the simulator, as poses of the LiDAR (x forward, y left, z up) at 10 Hz.
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/core/trajectory.hpp"
+#include "suma/sim/city.hpp"
+
+namespace suma::sim {
+
+constexpr double kScanPeriodS = 0.1;
+constexpr double kSensorHeightM = 1.73;  ///< KITTI's Velodyne above the road
+
+/// "block", "eight", "revisit".
+std::vector<std::string> builtinRouteNames();
+
+/// The closed street-centre polygon of a built-in route, corners at street junctions (multiples of
+/// `pitch`). block: one block loop; eight: two diagonal blocks crossed at their shared junction;
+/// revisit: a 24-block drive through a 3 x 2 block area passing most streets twice.
+std::vector<Eigen::Vector2d> builtinWaypoints(const std::string& name, double pitch);
+
+struct RouteOptions {
+  double speed_mps = 8.0;
+  double corner_radius_m = 10.0;
+  double sensor_height_m = kSensorHeightM;
+  std::size_t scans = 0;  ///< 0: one lap; more than a lap goes round again
+};
+
+/// Samples a closed polygon at constant speed every 0.1 s, corners rounded by circular arcs, the
+/// sensor `sensor_height_m` above `ground`, pitched and rolled with the ground's slope.
+Trajectory sampleRoute(const std::vector<Eigen::Vector2d>& polygon, const GroundHeight& ground,
+                       const RouteOptions& options);
+
+/// The velodyne -> cam0 transform written to calib.txt (KITTI's axis swap with sequence 00's
+/// lever arm) and used to read KITTI pose files.
+Eigen::Isometry3d simTrVeloToCam0();
+
+/// A KITTI pose file (cam0 of scan i in cam0 of scan 0: x right, y down, z forward) as velodyne
+/// poses, T_velo = Tr^-1 T_cam Tr: x forward, y left, z up. `scans` 0 takes them all; more than the
+/// file has is a ConfigError. Timestamps are i * 0.1 s (KITTI poses are already 10 Hz).
+Trajectory kittiFileRoute(const std::string& path, std::size_t scans);
+
+/// The ground under a trajectory that does not follow the city's ground: the height of the nearest
+/// pose minus `sensor_height_m`.
+GroundHeight groundUnderRoute(const Trajectory& route, double sensor_height_m = kSensorHeightM);
+
+}  // namespace suma::sim
