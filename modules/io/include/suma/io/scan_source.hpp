@@ -19,7 +19,7 @@ struct SourceOptions {
   /// MRPT rawlogs: the sensor label of the LiDAR to use; empty picks the only one (several: error).
   std::string sensor_label;
   /// KITTI: raise every point's elevation by 0.205 deg (the intrinsic correction several KITTI
-  /// evaluations apply). Off by default: docs/io.md.
+  /// evaluations apply). Off by default: docs/decisions.md (24).
   bool kitti_vertical_correction = false;
   /// KITTI odometry: ground-truth pose file; empty looks for <seq>/../../poses/<seq>.txt.
   std::string kitti_poses_file;
