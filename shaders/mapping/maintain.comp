@@ -1,6 +1,7 @@
 #version 460
 // Paper step 5d: contradicted surfels lose stability; surfels with low stability, and unstable ones
 // older than unstable_max_age scans, are removed (flags cleared; compaction reclaims the slots).
+// When the map runs full, surfels not updated since evict_before go too (oldest first).
 #extension GL_GOOGLE_include_directive : require
 
 #include "suma/shaders/layouts.h"
@@ -21,7 +22,8 @@ void main() {
     s.flags &= ~SUMA_SURFEL_PENALTY;
   }
   bool unstable = s.normal.w < k.stability_stable;
-  if (s.normal.w < k.stability_remove || (unstable && pc.p.scan - s.created > pc.p.unstable_max_age)) {
+  if (s.normal.w < k.stability_remove || (unstable && pc.p.scan - s.created > pc.p.unstable_max_age) ||
+      s.updated < pc.p.evict_before) {
     s.flags = 0u;
   }
   surfels[i].normal.w = s.normal.w;

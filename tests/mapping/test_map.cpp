@@ -150,15 +150,27 @@ TEST_F(GpuTest, MovingObjectIsRemovedStaticOnesStay) {
   EXPECT_GE(f.map.size(), total);
 }
 
-TEST_F(GpuTest, CapacityLimitDegradesWithoutCrashing) {
+TEST_F(GpuTest, CapacityLimitEvictsTheOldestSurfels) {
   MapConfig config;
-  config.capacity = 60000;  // a little more than one scan
+  config.capacity = 150000;  // about 2.6 scans of new surfels
+  config.compact_every = 1;
   MapFixture f(ctx(), config);
   const auto scene = sim::AnalyticScene::courtyard();
-  std::uint32_t dropped = 0;
-  for (int i = 0; i < 4; ++i) dropped += f.integrate(scene, at(3.0 * i, 0.0)).dropped_at_capacity;
-  EXPECT_LE(f.map.size(), config.capacity);
-  EXPECT_GT(dropped, 0u);
+  std::uint32_t evict_before = 0;
+  for (int i = 0; i < 12; ++i) {  // a new view each scan: every scan brings new surfels
+    const UpdateStats s = f.integrate(scene, at(1.5 * (i % 6) - 4.0, 2.0 * (i / 6), 0.3 * i));
+    ASSERT_LE(f.map.size(), config.capacity);
+    evict_before = std::max(evict_before, s.evict_before);
+  }
+  EXPECT_GT(evict_before, 0u) << "capacity pressure must evict";
+  const auto live = f.map.download();
+  ASSERT_GT(live.size(), 40000u) << "the map keeps working";
+  std::uint32_t newest = 0;
+  for (const GpuSurfel& s : live) {
+    EXPECT_GE(s.updated, evict_before) << "an evicted-age surfel survived";
+    newest = std::max(newest, s.updated);
+  }
+  EXPECT_EQ(newest, 11u);
 }
 
 }  // namespace suma::mapping

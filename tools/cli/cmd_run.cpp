@@ -96,6 +96,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   Trajectory trajectory;
   Progress progress(n);
   io::Prefetcher prefetch(*source, 4, 0, n);
+  bool warned_capacity = false;
   for (std::size_t i = 0; i < n; ++i) {
     pipeline::ScanResult r;
     try {
@@ -111,6 +112,14 @@ int cmdRun(const std::vector<std::string>& argv) {
     }
     stats.write(r);
     summarize(summary, r);
+    if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity) {
+      warned_capacity = true;
+      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) +
+                            ") reached at scan " + std::to_string(r.index) +
+                            ": the oldest surfels are evicted (raise map.capacity to keep them)";
+      summary.warnings.push_back(w);
+      std::cerr << "\nwarning: " << w << "\n";
+    }
     trajectory.push_back({r.timestamp_s, r.T_world_sensor});
     progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
   }

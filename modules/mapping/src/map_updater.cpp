@@ -93,6 +93,17 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.num_surfels = map.size();
   p.capacity = map.capacity();
   p.unstable_max_age = config_.unstable_max_age;
+  // Capacity pressure (less than two scans of room): evict the surfels updated longest ago. First
+  // everything inactive; if that is not enough, halve the kept window on each scan it lasts.
+  if (map.size() + 2 * pixels_ > map.capacity()) {
+    const std::uint32_t inactive = activeSince(scan);
+    if (evict_before_ < inactive) {
+      evict_before_ = inactive;
+    } else {
+      evict_before_ = scan - (scan - evict_before_) / 2;
+    }
+  }
+  p.evict_before = evict_before_;
   scope("associate");
   associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(), work_);
   done();
@@ -107,6 +118,7 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   done();
   pending_ = UpdateStats{};
   pending_.surfels_before = map.size();
+  pending_.evict_before = evict_before_;
   update_pending_ = true;
 }
 

@@ -169,6 +169,7 @@ void SumaPipeline::updateMap(ScanResult& r) {
   r.surfels = s.surfels_after;
   r.surfels_created = s.created;
   r.surfels_dropped = s.dropped_at_capacity;
+  r.evict_before = s.evict_before;
 }
 
 }  // namespace suma::pipeline

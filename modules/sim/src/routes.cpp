@@ -16,8 +16,8 @@ namespace {
 /// A line or a circular arc of the rounded polygon.
 struct Piece {
   bool arc = false;
-  Eigen::Vector2d p0, dir;  ///< line: start and unit direction
-  Eigen::Vector2d centre;   ///< arc
+  Eigen::Vector2d p0 = Eigen::Vector2d::Zero(), dir = Eigen::Vector2d::UnitX();  ///< line: start, unit direction
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< arc
   double radius = 0.0, angle0 = 0.0, sweep = 0.0;  ///< arc: signed sweep (left turn > 0)
   double length = 0.0;
 

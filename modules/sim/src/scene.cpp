@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 #include "suma/core/errors.hpp"
 
 namespace suma::sim {

@@ -120,6 +120,10 @@ struct UpdateParams {
   uint num_surfels;     /* surfels in use before this update */
   uint capacity;        /* surfels the buffer holds */
   uint unstable_max_age; /* unstable surfels older than this (scans) are removed */
+  uint evict_before;     /* capacity pressure: surfels not updated since this scan are removed */
+  uint pad0;
+  uint pad1;
+  uint pad2;
 };
 
 /* Push constants of the prefix-sum helpers (mapping/scan_groups.comp, compaction). */

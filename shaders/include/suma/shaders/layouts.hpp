@@ -46,7 +46,8 @@ static_assert(offsetof(IcpParams, image) == 64);
 static_assert(offsetof(IcpParams, max_distance_m) == 96);
 static_assert(offsetof(IcpParams, huber_k) == 104);
 
-static_assert(sizeof(UpdateParams) == 48);
+static_assert(sizeof(UpdateParams) == 64);
+static_assert(offsetof(UpdateParams, evict_before) == 48);
 static_assert(offsetof(UpdateParams, image) == 0);
 static_assert(offsetof(UpdateParams, scan) == 32);
 static_assert(offsetof(UpdateParams, unstable_max_age) == 44);

@@ -20,6 +20,7 @@ struct UpdateStats {
   std::uint32_t surfels_after = 0;   ///< slots in use (live + removed-not-yet-compacted)
   std::uint32_t created = 0;
   std::uint32_t dropped_at_capacity = 0;  ///< new surfels that did not fit
+  std::uint32_t evict_before = 0;         ///< > 0: capacity pressure evicted surfels not updated since this scan
   bool compacted = false;
 };
 
@@ -61,6 +62,7 @@ class MapUpdater {
   bool compaction_pending_ = false;
   std::uint32_t compaction_input_ = 0;
   bool update_pending_ = false;
+  std::uint32_t evict_before_ = 0;  ///< raised while the map is nearly full, oldest surfels first
 };
 
 }  // namespace suma::mapping

@@ -34,6 +34,7 @@ struct ScanResult {
   std::uint32_t surfels = 0;          ///< slots in use after the update
   std::uint32_t surfels_created = 0;
   std::uint32_t surfels_dropped = 0;  ///< did not fit the capacity
+  std::uint32_t evict_before = 0;     ///< > 0: capacity pressure evicts surfels not updated since this scan
   /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "map_update", "compact").
   std::vector<std::pair<std::string, double>> gpu_ms;
   double wall_ms = 0.0;

@@ -7,6 +7,7 @@
 //   OUT/poses/SEQ.txt                       ground truth, cam0 frame, first pose identity (KITTI)
 //   OUT/gnss.csv                            time_s, lat_deg, lon_deg, alt_m, horizontal_accuracy_m
 //   OUT/poses_world_velodyne.txt            the simulated poses (velodyne, city frame)
+#include <cstdint>
 #include <string>
 #include <vector>
 

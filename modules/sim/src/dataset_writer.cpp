@@ -1,0 +1,136 @@
+// KITTI odometry layout and GNSS fixes for simulated drives.
+#include "suma/sim/dataset_writer.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <random>
+
+#include "suma/core/errors.hpp"
+#include "suma/io/kitti_bin.hpp"
+#include "suma/io/trajectory_io.hpp"
+#include "suma/sim/routes.hpp"
+
+namespace suma::sim {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::ofstream openOut(const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw InputError(path, InputError::kNoFrame, "cannot write (check the directory and permissions)");
+  f << std::setprecision(17);
+  return f;
+}
+
+void writeMatrixLine(std::ofstream& f, const std::string& key, const double (&v)[12]) {
+  f << key << ":";
+  for (double x : v) f << " " << x;
+  f << "\n";
+}
+
+}  // namespace
+
+std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o) {
+  std::vector<GnssFix> out;
+  if (poses.empty()) return out;
+  std::mt19937_64 rng(o.seed ^ 0x6A5D39EAE116586Dull);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double t_begin = poses.front().timestamp_s, t_end = poses.back().timestamp_s;
+  const double span = t_end - t_begin;
+  double out0 = 0.0, out1 = -1.0;  // outage interval
+  if (o.outage_s > 0.0 && span > 3.0 * o.outage_s) {
+    out0 = t_begin + span / 3.0 + uni(rng) * (span / 3.0 - o.outage_s);
+    out1 = out0 + o.outage_s;
+  }
+  constexpr double kA = 6378137.0, kE2 = 6.69437999014e-3, kDeg = 3.14159265358979323846 / 180.0;
+  const double phi = o.origin_lat_deg * kDeg;
+  const double w = 1.0 - kE2 * std::sin(phi) * std::sin(phi);
+  const double M = kA * (1.0 - kE2) / std::pow(w, 1.5), N = kA / std::sqrt(w);
+  Eigen::Vector3d bias(gauss(rng), gauss(rng), gauss(rng));
+  bias *= o.bias_sigma_m;
+  double t_prev = t_begin;
+  for (const auto& p : poses) {
+    const double phi_gm = std::exp(-(p.timestamp_s - t_prev) / 60.0);
+    t_prev = p.timestamp_s;
+    for (int k = 0; k < 3; ++k) bias[k] = phi_gm * bias[k] + std::sqrt(1.0 - phi_gm * phi_gm) * o.bias_sigma_m * gauss(rng);
+    const Eigen::Vector3d noise(gauss(rng), gauss(rng), 1.5 * gauss(rng));
+    const bool dropped = uni(rng) < o.drop;
+    if (dropped || (p.timestamp_s >= out0 && p.timestamp_s < out1)) continue;
+    const Eigen::Vector3d enu = p.T_world_sensor.translation() + bias + o.white_sigma_m * noise;
+    GnssFix f;
+    f.timestamp_s = p.timestamp_s;
+    f.latitude_deg = o.origin_lat_deg + enu.y() / M / kDeg;
+    f.longitude_deg = o.origin_lon_deg + enu.x() / (N * std::cos(phi)) / kDeg;
+    f.altitude_m = o.origin_alt_m + enu.z();
+    f.horizontal_accuracy_m = std::hypot(o.white_sigma_m, o.bias_sigma_m);
+    f.vertical_accuracy_m = 1.5 * f.horizontal_accuracy_m;
+    out.push_back(f);
+  }
+  return out;
+}
+
+KittiDatasetWriter::KittiDatasetWriter(const std::string& out_dir, const std::string& sequence)
+    : out_dir_(out_dir), seq_dir_((fs::path(out_dir) / "sequences" / sequence).string()), sequence_(sequence) {
+  std::error_code ec;
+  fs::create_directories(fs::path(seq_dir_) / "velodyne", ec);
+  fs::create_directories(fs::path(out_dir) / "poses", ec);
+  if (ec) throw InputError(out_dir, InputError::kNoFrame, "cannot create the output directories: " + ec.message());
+  for (const auto& e : fs::directory_iterator(fs::path(seq_dir_) / "velodyne")) {  // a fresh sequence
+    if (e.path().extension() == ".bin") fs::remove(e.path());
+  }
+}
+
+void KittiDatasetWriter::writeScan(std::size_t i, const Scan& scan) const {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.bin", i);
+  io::writeKittiBin((fs::path(seq_dir_) / "velodyne" / name).string(), scan);
+}
+
+void KittiDatasetWriter::finish(const Trajectory& poses, const std::vector<GnssFix>& gnss) const {
+  if (poses.empty()) throw ConfigError("no poses to write");
+  {
+    auto f = openOut((fs::path(seq_dir_) / "times.txt").string());
+    f << std::scientific << std::setprecision(6);
+    for (const auto& p : poses) f << p.timestamp_s << "\n";
+  }
+  {
+    auto f = openOut((fs::path(seq_dir_) / "calib.txt").string());
+    // Camera matrices of KITTI sequence 00 (no images are simulated; kept for tools that parse them).
+    const double P0[12] = {718.856, 0, 607.1928, 0, 0, 718.856, 185.2157, 0, 0, 0, 1, 0};
+    const double P1[12] = {718.856, 0, 607.1928, -386.1448, 0, 718.856, 185.2157, 0, 0, 0, 1, 0};
+    const double P2[12] = {718.856, 0, 607.1928, 45.38225, 0, 718.856, 185.2157, -0.1130887, 0, 0, 1, 0.003779761};
+    const double P3[12] = {718.856, 0, 607.1928, -337.2877, 0, 718.856, 185.2157, 2.369057, 0, 0, 1, 0.004915215};
+    writeMatrixLine(f, "P0", P0);
+    writeMatrixLine(f, "P1", P1);
+    writeMatrixLine(f, "P2", P2);
+    writeMatrixLine(f, "P3", P3);
+    const Eigen::Isometry3d Tr = simTrVeloToCam0();
+    double tr[12];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) tr[4 * r + c] = Tr.linear()(r, c);
+      tr[4 * r + 3] = Tr.translation()[r];
+    }
+    writeMatrixLine(f, "Tr", tr);
+  }
+  // Ground truth as KITTI ships it: cam0 poses relative to the first one.
+  const Eigen::Isometry3d T0_inv = poses.front().T_world_sensor.inverse();
+  Trajectory relative = poses;
+  for (auto& p : relative) p.T_world_sensor = T0_inv * p.T_world_sensor;
+  io::KittiWriteOptions wo;
+  wo.T_cam0_velo = simTrVeloToCam0();
+  io::writeKittiPoses((fs::path(out_dir_) / "poses" / (sequence_ + ".txt")).string(), relative, wo);
+  io::writeKittiPoses((fs::path(out_dir_) / "poses_world_velodyne.txt").string(), poses);
+  auto f = openOut((fs::path(out_dir_) / "gnss.csv").string());
+  f << "time_s,lat_deg,lon_deg,alt_m,horizontal_accuracy_m\n";
+  for (const auto& g : gnss) {
+    f << std::setprecision(6) << std::fixed << g.timestamp_s << "," << std::setprecision(9) << g.latitude_deg << ","
+      << g.longitude_deg << "," << std::setprecision(3) << g.altitude_m << "," << g.horizontal_accuracy_m << "\n";
+  }
+}
+
+}  // namespace suma::sim
