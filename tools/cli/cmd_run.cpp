@@ -32,6 +32,7 @@ drive directory, or an MRPT .rawlog. Writes to DIR:
   poses_tum.txt         timestamp x y z qx qy qz qw
   ground_truth_*.txt    the input's ground-truth references (KITTI format, velodyne frame), if any
   map.ply               surfels (position, normal, radius, stability) in the world frame
+  map_top.png           top view of the map with the trajectory (red)
   stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings
 
@@ -138,6 +139,7 @@ int cmdRun(const std::vector<std::string>& argv) {
     io::writeKittiPoses((fs::path(*out_dir) / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
   }
   summary.map_surfels = pipeline::writeSurfelPly((fs::path(*out_dir) / "map.ply").string(), suma.map());
+  pipeline::writeTopViewPng((fs::path(*out_dir) / "map_top.png").string(), suma.map(), trajectory);
   summary.peak_rss_mib = peakRssMib();
   if (ctx.validationMessageCount() > 0) {
     summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
