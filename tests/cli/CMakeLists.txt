@@ -79,3 +79,14 @@ set_tests_properties(cli.run_bad_scan_skipped PROPERTIES FIXTURES_REQUIRED bad_d
   PASS_REGULAR_EXPRESSION "6 scans \\(1 skipped.*skip-ok")
 add_test(NAME cli.run_needs_out COMMAND ${SUMA_BIN} run ${_drive})
 set_tests_properties(cli.run_needs_out PROPERTIES WILL_FAIL TRUE)
+
+# suma sim writes a sequence that suma run reads, with its ground truth.
+set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/sim3)
+add_test(NAME cli.sim_then_run
+         COMMAND sh -c "rm -rf ${_sim_out} && ${SUMA_BIN} sim --out ${_sim_out} --scans 4 --sensor vlp16 && \
+test -s ${_sim_out}/sequences/00/velodyne/000003.bin && test $(wc -l < ${_sim_out}/poses/00.txt) -eq 4 && \
+${SUMA_BIN} run ${_sim_out}/sequences/00 --out ${_sim_out}/run --sensor vlp16 && \
+test -s ${_sim_out}/run/ground_truth_kitti_poses.txt && echo sim-run-ok")
+set_tests_properties(cli.sim_then_run PROPERTIES PASS_REGULAR_EXPRESSION "sim-run-ok")
+add_test(NAME cli.sim_bad_route COMMAND ${SUMA_BIN} sim --out ${CMAKE_CURRENT_BINARY_DIR}/sim_bad --route nowhere)
+set_tests_properties(cli.sim_bad_route PROPERTIES WILL_FAIL TRUE)

@@ -11,5 +11,6 @@ int cmdBench(const std::vector<std::string>& args);
 int cmdConvert(const std::vector<std::string>& args);
 int cmdEval(const std::vector<std::string>& args);
 int cmdRun(const std::vector<std::string>& args);
+int cmdSim(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

@@ -22,6 +22,7 @@ commands:
   bench        benchmarks that print figures (bench preprocess DIR)
   convert      KITTI raw / odometry -> MRPT rawlog
   eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
+  sim          procedural-city LiDAR simulator: a KITTI sequence with ground truth and GNSS
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
     if (command == "bench") return suma::cli::cmdBench(args);
     if (command == "convert") return suma::cli::cmdConvert(args);
     if (command == "eval") return suma::cli::cmdEval(args);
+    if (command == "sim") return suma::cli::cmdSim(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {
