@@ -9,7 +9,6 @@
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "suma/shaders/layouts.h"
-#include "suma/shaders/geometry.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;

@@ -9,14 +9,6 @@ mat4 sumaRigidInverse(mat4 T) {
   return mat4(vec4(Rt[0], 0.0), vec4(Rt[1], 0.0), vec4(Rt[2], 0.0), vec4(t, 1.0));
 }
 
-// Unit direction of the ray through the centre of pixel (u, v) (inverse of sumaProject).
-vec3 sumaPixelRay(uvec2 px, ImageGeometry g) {
-  const float pi = 3.14159265358979323846;
-  float yaw = pi * (1.0 - 2.0 * (float(px.x) + 0.5) / float(g.width));
-  float pitch = g.fov_up_rad - (float(px.y) + 0.5) * g.fov_rad / float(g.height);
-  return vec3(cos(pitch) * cos(yaw), cos(pitch) * sin(yaw), sin(pitch));
-}
-
 // Paper step 5: radius of a measurement at range d with normal n (view frame), clamped.
 float sumaMeasurementRadius(vec3 v, vec3 n, float pixel_angle, float r_min, float r_max) {
   float d = length(v);
