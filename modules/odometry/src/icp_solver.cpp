@@ -63,6 +63,7 @@ IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const g
   res.valid = eq.valid;
   res.rms_residual_m = eq.inliers > 0.0 ? std::sqrt(eq.sq_error / eq.inliers) : 0.0;
   res.condition = conditionRatio(eq);
+  res.information = eq.H;
   if (res.status != IcpStatus::Lost && res.condition < config_.degenerate_ratio) res.status = IcpStatus::Degenerate;
   return res;
 }

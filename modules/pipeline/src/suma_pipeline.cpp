@@ -50,6 +50,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   ScanResult r;
   r.index = next_;
   r.timestamp_s = scan.timestamp_s;
+  applyCorrections();  // step 1
   runCompactionIfDue(r);
 
   preprocess::PreprocessTiming pt;
@@ -70,7 +71,10 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   map_.setPose(next_, T);
   updateMap(r);
 
-  if (next_ > 0) last_increment_ = odometry::orthonormalized(last_pose_.inverse() * T);
+  const Eigen::Isometry3d increment = next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T)
+                                                : Eigen::Isometry3d::Identity();
+  emitToGraph(r, increment, last_information_);
+  if (next_ > 0) last_increment_ = increment;
   last_pose_ = T;
   ++next_;
   r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -85,9 +89,32 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
+  emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), odometry::Matrix6d::Zero());
   last_pose_ = r.T_world_sensor;
   ++next_;
   return r;
+}
+
+void SumaPipeline::applyCorrections() {
+  if (!link_) return;
+  for (const auto& [id, T] : link_->takeCorrections()) {
+    if (id >= next_) continue;  // the optimiser cannot know scans it has not seen
+    map_.setPose(id, odometry::orthonormalized(T));  // surfels of scan id follow (stored in its frame)
+    if (id + 1 == next_) last_pose_ = map_.pose(id);  // tracking continues from the corrected pose
+  }
+}
+
+void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
+                               const odometry::Matrix6d& information) {
+  if (!link_) return;
+  link_->addPose(r.index, r.timestamp_s, r.T_world_sensor);
+  if (r.index == 0) return;
+  PoseGraphEdge e;
+  e.from = r.index - 1;
+  e.to = r.index;
+  e.T_from_to = increment;
+  e.information = information;
+  link_->addEdge(e);
 }
 
 void SumaPipeline::runCompactionIfDue(ScanResult& r) {
@@ -143,6 +170,7 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   }
   r.gpu_ms.emplace_back("icp", icp_ms);
   r.icp_iterations = res.iterations;
+  last_information_ = r.status == TrackingStatus::Lost ? odometry::Matrix6d::Zero() : res.information;
   r.inliers = res.inliers;
   r.valid_pixels = res.valid;
   r.rms_residual_m = res.rms_residual_m;

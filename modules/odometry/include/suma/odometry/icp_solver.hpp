@@ -25,6 +25,7 @@ struct IcpResult {
   double valid = 0.0;
   double rms_residual_m = 0.0;  ///< over inliers, at the last linearisation
   double condition = 0.0;       ///< conditionRatio() of the last system
+  Matrix6d information = Matrix6d::Zero();  ///< J^T W J of the last linearisation (left perturbation)
   double gpu_ms = 0.0;          ///< sum of the linearisation dispatches
 };
 

@@ -14,6 +14,7 @@
 #include "suma/mapping/map_updater.hpp"
 #include "suma/odometry/icp_solver.hpp"
 #include "suma/pipeline/pipeline_config.hpp"
+#include "suma/pipeline/pose_graph_link.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 
 namespace suma::pipeline {
@@ -44,6 +45,10 @@ class SumaPipeline {
  public:
   SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config);
 
+  /// Connects a pose-graph optimiser (not owned; nullptr disconnects). From then on every scan's
+  /// pose and odometry edge go to it, and its corrections move the map at the next scan (step 1).
+  void setPoseGraphLink(PoseGraphLink* link) { link_ = link; }
+
   /// Processes the next scan of the sequence.
   ScanResult process(const Scan& scan);
   /// Accounts for a scan that could not be read: its pose is the constant-velocity prediction and
@@ -55,6 +60,8 @@ class SumaPipeline {
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
+  void applyCorrections();
+  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const odometry::Matrix6d& information);
   void runCompactionIfDue(ScanResult& r);
   Eigen::Isometry3d track(ScanResult& r);
   void updateMap(ScanResult& r);
@@ -73,6 +80,8 @@ class SumaPipeline {
   std::uint32_t next_ = 0;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
+  odometry::Matrix6d last_information_ = odometry::Matrix6d::Zero();
+  PoseGraphLink* link_ = nullptr;
 };
 
 }  // namespace suma::pipeline
