@@ -32,8 +32,7 @@ bool jumped(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& result,
 }  // namespace
 
 SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config)
-    : ctx_(&ctx),
-      config_(config),
+    : config_(config),
       preprocessor_(ctx, config.sensor),
       map_(ctx, config.map),
       updater_(ctx, config.sensor, config.map),

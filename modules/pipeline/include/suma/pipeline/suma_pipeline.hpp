@@ -66,7 +66,6 @@ class SumaPipeline {
   Eigen::Isometry3d track(ScanResult& r);
   void updateMap(ScanResult& r);
 
-  const gpu::Context* ctx_;
   PipelineConfig config_;
   preprocess::Preprocessor preprocessor_;
   mapping::SurfelMap map_;
