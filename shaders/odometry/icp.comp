@@ -32,6 +32,7 @@ void main() {
   mat3 AA = mat3(0.0), AB = mat3(0.0), BB = mat3(0.0);
   vec3 ga = vec3(0.0), gb = vec3(0.0);
   vec4 stats = vec4(0.0);  // sum w r^2, inliers, valid, sum r^2
+  float matched = 0.0;     // the data point landed on a valid model pixel (inlier or outlier)
 
   uvec2 px = gl_GlobalInvocationID.xy;
   ImageGeometry g = pc.p.image;
@@ -49,6 +50,7 @@ void main() {
         uint mpix = mp.y * g.width + mp.x;
         vec4 mv = model_vertices[mpix];
         vec4 mn = model_normals[mpix];
+        if (mv.w > 0.0 && mn.w > 0.0) matched = 1.0;
         if (mv.w > 0.0 && mn.w > 0.0 && distance(q, mv.xyz) <= pc.p.max_distance_m &&
             dot(nq, mn.xyz) >= pc.p.min_normal_cos) {
           float r = dot(mn.xyz, q - mv.xyz);
@@ -73,19 +75,21 @@ void main() {
   vec4 st = subgroupAdd(stats);
   s[11] = st.xyz;
   float r2 = subgroupAdd(stats.w);
+  float nm = subgroupAdd(matched);
   if (subgroupElect()) {
     for (int k = 0; k < 11; ++k) partial[gl_SubgroupID][k] = s[k];
     partial[gl_SubgroupID][11] = vec3(st.x, st.y, st.z);
-    partial[gl_NumSubgroups + gl_SubgroupID][0] = vec3(r2, 0.0, 0.0);
+    partial[gl_NumSubgroups + gl_SubgroupID][0] = vec3(r2, nm, 0.0);
   }
   barrier();
   if (gl_LocalInvocationIndex != 0) return;
   vec3 t[12];
-  float tr2 = 0.0;
+  float tr2 = 0.0, tnm = 0.0;
   for (int k = 0; k < 12; ++k) t[k] = vec3(0.0);
   for (uint sg = 0; sg < gl_NumSubgroups; ++sg) {
     for (int k = 0; k < 12; ++k) t[k] += partial[sg][k];
     tr2 += partial[gl_NumSubgroups + sg][0].x;
+    tnm += partial[gl_NumSubgroups + sg][0].y;
   }
   // Layout of SUMA_ICP_SUMS: upper triangle of H = [AA AB; AB^T BB] row-major (21), g (6), stats.
   uint o = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * SUMA_ICP_SUMS;
@@ -105,5 +109,5 @@ void main() {
   sums[o + 28] = t[11].y;
   sums[o + 29] = t[11].z;
   sums[o + 30] = tr2;
-  sums[o + 31] = 0.0;
+  sums[o + 31] = tnm;
 }

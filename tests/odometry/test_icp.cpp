@@ -80,6 +80,8 @@ TEST_F(GpuTest, GpuLinearisationMatchesCpuOnSyntheticScans) {
   const NormalEquations cpu = linearizeCpu(data.download(), model.download(), g, T, c);
   EXPECT_EQ(gpu.valid, cpu.valid);
   EXPECT_NEAR(gpu.inliers, cpu.inliers, 1e-3 * cpu.inliers);  // border pixels may round differently
+  EXPECT_NEAR(gpu.matched, cpu.matched, 1e-3 * cpu.matched);
+  EXPECT_GE(cpu.matched, cpu.inliers);
   EXPECT_GT(cpu.inliers, 0.5 * cpu.valid);
   EXPECT_LT((gpu.H - cpu.H).norm(), 2e-3 * cpu.H.norm());
   EXPECT_LT((gpu.g - cpu.g).norm(), 2e-3 * cpu.g.norm() + 1e-3);

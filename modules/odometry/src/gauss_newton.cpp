@@ -13,6 +13,7 @@ void NormalEquations::add(const NormalEquations& o) {
   sq_error += o.sq_error;
   inliers += o.inliers;
   valid += o.valid;
+  matched += o.matched;
 }
 
 NormalEquations sumPartials(const float* sums, std::size_t groups) {
@@ -34,6 +35,7 @@ NormalEquations sumPartials(const float* sums, std::size_t groups) {
   eq.inliers = acc[28];
   eq.valid = acc[29];
   eq.sq_error = acc[30];
+  eq.matched = acc[31];
   return eq;
 }
 

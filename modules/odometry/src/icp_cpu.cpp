@@ -31,6 +31,7 @@ NormalEquations linearizeCpu(const RangeImage& data, const RangeImage& model, co
     const Eigen::Vector4f& mv = model.vertices[m];
     const Eigen::Vector4f& mn = model.normals[m];
     if (!(mv.w() > 0.0f && mn.w() > 0.0f)) continue;
+    eq.matched += 1.0;
     const Eigen::Vector3d mp = mv.head<3>().cast<double>(), nm = mn.head<3>().cast<double>();
     if ((q - mp).norm() > c.max_distance_m || nq.dot(nm) < min_cos) continue;
     Vector6d J;

@@ -18,6 +18,7 @@ struct NormalEquations {
   double sq_error = 0.0;           ///< sum of r^2 over inliers
   double inliers = 0.0;            ///< accepted pairs
   double valid = 0.0;              ///< data pixels with vertex and normal
+  double matched = 0.0;            ///< valid data pixels that project onto a valid model pixel
   void add(const NormalEquations& o);
 };
 
