@@ -31,13 +31,16 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   DIR/gnss.csv                     simulated GNSS fixes (noise, bias, an outage)
 
   --out DIR        output directory (created; existing scans are replaced)
-  --route R        block (default), eight, revisit, or a KITTI pose file FILE.txt
+  --route R        block (default), eight, revisit, ladder, or a KITTI pose file FILE.txt
   --scans N        number of scans (default: one lap of a built-in route, all poses of a file)
   --seed S         city, noise and GNSS seed (default 1)
   --sensor S       kitti_hdl64 (default), vlp16, os1_64, os1_128
   --speed M_S      speed on built-in routes, m/s (default 8)
   --origin LAT,LON GNSS origin of the city frame (default 49.0,8.4)
   --threads N      ray-casting threads (default 2)
+  --block M        block edge kerb to kerb, m (default 60, at least 30)
+  --street M       road width, m (default 14)
+  --identical-blocks  every block the same (a city that aliases: for false-loop tests)
 )";
 
 std::uint64_t parseSeed(const std::string& s) {
@@ -63,8 +66,10 @@ double parseDouble(const std::string& name, const std::string& s) {
 }  // namespace
 
 int cmdSim(const std::vector<std::string>& argv) {
-  Args args(argv, {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads"},
-            {"--help"});
+  Args args(argv,
+            {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads", "--block",
+             "--street"},
+            {"--identical-blocks", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -91,6 +96,9 @@ int cmdSim(const std::vector<std::string>& argv) {
 
   sim::CityOptions city;
   city.seed = seed;
+  city.block_m = parseDouble("--block", args.value("--block", "60"));
+  city.street_m = parseDouble("--street", args.value("--street", "14"));
+  city.identical_blocks = args.flag("--identical-blocks");
   Trajectory poses;
   const bool from_file = fs::path(route).extension() == ".txt";
   if (from_file) {

@@ -90,6 +90,7 @@ class Builder {
 };
 
 void Builder::block(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  if (o_.identical_blocks) rng_.seed(o_.seed);  // the same draws, so the same block, every time
   const double L = hi.x() - lo.x();
   const Side sides[4] = {{lo, {1, 0}, {0, 1}, L},
                          {{lo.x(), hi.y()}, {1, 0}, {0, -1}, L},
@@ -227,8 +228,8 @@ double defaultGround(double x, double y) {
 }
 
 Scene generateCity(const CityOptions& o) {
-  if (!(o.block_m >= 40.0) || !(o.street_m >= 6.0)) {
-    throw ConfigError("city: block_m must be >= 40 m and street_m >= 6 m");
+  if (!(o.block_m >= 30.0) || !(o.street_m >= 6.0)) {
+    throw ConfigError("city: block_m must be >= 30 m and street_m >= 6 m");
   }
   if (!(o.area[2] > o.area[0]) || !(o.area[3] > o.area[1])) throw ConfigError("city: empty area");
   Scene scene;

@@ -86,7 +86,7 @@ std::vector<Piece> roundPolygon(const std::vector<Eigen::Vector2d>& P, double R)
 
 }  // namespace
 
-std::vector<std::string> builtinRouteNames() { return {"block", "eight", "revisit"}; }
+std::vector<std::string> builtinRouteNames() { return {"block", "eight", "revisit", "ladder"}; }
 
 std::vector<Eigen::Vector2d> builtinWaypoints(const std::string& name, double pitch) {
   std::vector<std::pair<int, int>> g;
@@ -96,8 +96,10 @@ std::vector<Eigen::Vector2d> builtinWaypoints(const std::string& name, double pi
     g = {{1, 1}, {0, 1}, {0, 0}, {1, 0}, {1, 1}, {1, 2}, {2, 2}, {2, 1}};
   } else if (name == "revisit") {
     g = {{0, 0}, {3, 0}, {3, 2}, {0, 2}, {0, 0}, {2, 0}, {2, 2}, {1, 2}, {1, 0}, {3, 0}, {3, 1}, {0, 1}};
+  } else if (name == "ladder") {
+    g = {{0, 0}, {4, 0}, {4, 1}, {0, 1}};
   } else {
-    throw ConfigError("unknown route '" + name + "' (built-in: block, eight, revisit; or a KITTI pose file .txt)");
+    throw ConfigError("unknown route '" + name + "' (built-in: block, eight, revisit, ladder; or a KITTI pose file .txt)");
   }
   std::vector<Eigen::Vector2d> out;
   for (const auto& [x, y] : g) out.emplace_back(x * pitch, y * pitch);

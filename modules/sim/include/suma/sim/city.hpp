@@ -20,7 +20,7 @@ double defaultGround(double x, double y);
 
 struct CityOptions {
   std::uint64_t seed = 1;
-  double block_m = 60.0;   ///< block edge, kerb to kerb
+  double block_m = 60.0;   ///< block edge, kerb to kerb (at least 30 m)
   double street_m = 14.0;  ///< road width between the kerbs
   /// Area to fill (x0, y0, x1, y1); blocks are placed on the grid of pitch block_m + street_m whose
   /// street centre lines pass through multiples of the pitch.
@@ -31,6 +31,9 @@ struct CityOptions {
   /// of these xy points is left out (routes that do not follow the streets, e.g. KITTI poses).
   std::vector<Eigen::Vector2d> corridor;
   double clearance_m = 6.0;
+  /// Every block gets the same buildings, furniture and cars (a city built to alias: loop-closure
+  /// tests must not take one street for another).
+  bool identical_blocks = false;
 
   double pitch() const { return block_m + street_m; }
 };

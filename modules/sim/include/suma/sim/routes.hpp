@@ -13,12 +13,14 @@ namespace suma::sim {
 constexpr double kScanPeriodS = 0.1;
 constexpr double kSensorHeightM = 1.73;  ///< KITTI's Velodyne above the road
 
-/// "block", "eight", "revisit".
+/// "block", "eight", "revisit", "ladder".
 std::vector<std::string> builtinRouteNames();
 
 /// The closed street-centre polygon of a built-in route, corners at street junctions (multiples of
 /// `pitch`). block: one block loop; eight: two diagonal blocks crossed at their shared junction;
-/// revisit: a 24-block drive through a 3 x 2 block area passing most streets twice.
+/// revisit: a 24-block drive through a 3 x 2 block area passing most streets twice; ladder: out
+/// along one street of 4 blocks and back along the parallel one (with identical blocks and a pitch
+/// under the loop search radius, the way back looks like the way out: a test of false loops).
 std::vector<Eigen::Vector2d> builtinWaypoints(const std::string& name, double pitch);
 
 struct RouteOptions {
