@@ -53,7 +53,8 @@ std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
 
 bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
   const bool periodic = config_.compact_every > 0 && scan > 0 && scan % config_.compact_every == 0;
-  const bool nearly_full = map.size() + pixels_ > map.capacity();
+  // Compact before the update can run into capacity pressure (which evicts surfels).
+  const bool nearly_full = map.size() + 4 * pixels_ > map.capacity();
   return (periodic || nearly_full) && map.size() > 0;
 }
 
@@ -93,12 +94,14 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.num_surfels = map.size();
   p.capacity = map.capacity();
   p.unstable_max_age = config_.unstable_max_age;
-  // Capacity pressure (less than two scans of room): evict the surfels updated longest ago. First
-  // everything inactive; if that is not enough, halve the kept window on each scan it lasts.
+  // Capacity pressure (less than two scans of room after compaction): evict the surfels updated
+  // longest ago. First the oldest quarter of the inactive (old) map on each scan the pressure lasts,
+  // so that loop closure keeps as much of the old map as fits; when no inactive surfel is left,
+  // halve the kept window on each scan.
   if (map.size() + 2 * pixels_ > map.capacity()) {
     const std::uint32_t inactive = activeSince(scan);
     if (evict_before_ < inactive) {
-      evict_before_ = inactive;
+      evict_before_ += std::max<std::uint32_t>(1, (inactive - evict_before_ + 3) / 4);
     } else {
       evict_before_ = scan - (scan - evict_before_) / 2;
     }
