@@ -49,6 +49,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)
 suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry suma::sim suma::io)
 suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp LIBS suma::mapping suma::sim suma::io)
 suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
+suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io)
 

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "args.hpp"
+#include "bench_graph.hpp"
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "scan_input.hpp"
@@ -18,6 +19,7 @@ namespace suma::cli {
 namespace {
 
 const char* kHelp = R"(usage: suma bench preprocess INPUT [options]
+       suma bench graph [options]
 
 Times paper step 2 (projection, vertex map, normal map) per scan on the GPU: per-pass GPU time from
 timestamp queries and the wall time of upload + dispatch + wait. INPUT as for 'suma preprocess'.
@@ -29,6 +31,20 @@ Scans are read before timing; the first scan is checked against the CPU referenc
   --max-scans N    use at most N scans of INPUT (default all)
   --device D       Vulkan device (default lavapipe, or SUMA_VK_DEVICE)
   --validation     enable the validation layer (slows everything; for debugging)
+
+'graph' optimises a synthetic pose graph: a drive on a grid of city blocks (1 m per pose, noisy
+odometry with sigma 2 cm / 1 mrad, loops with 5 cm / 2 mrad at revisits), from the chained odometry,
+and prints time (factorisation apart), cost, error against the truth and the BLAS in use.
+
+  --poses N        poses (default 10000)
+  --loops N        true loop edges (default 500)
+  --outliers N     false loop edges added (default 0)
+  --seed N         random seed (default 1)
+  --kernel K       loop kernel: dcs, cauchy or none (default dcs)
+  --phi X          DCS phi (default 20); --cauchy X: Cauchy width (default 1)
+  --anneal X       kernel annealing factor per step (default 10; 1: off)
+  --iterations N   LM iteration limit (default 20)
+  --verbose        one line per iteration
 )";
 
 void printRow(const std::string& name, const std::vector<double>& v) {
@@ -102,13 +118,17 @@ int benchPreprocess(const Args& args) {
 }  // namespace
 
 int cmdBench(const std::vector<std::string>& argv) {
-  Args args(argv, {"--sensor", "--repeat", "--warmup", "--max-scans", "--device"}, {"--validation", "--help"});
+  Args args(argv,
+            {"--sensor", "--repeat", "--warmup", "--max-scans", "--device", "--poses", "--loops", "--outliers", "--seed",
+             "--kernel", "--phi", "--cauchy", "--anneal", "--iterations"},
+            {"--validation", "--help", "--verbose"});
   if (args.flag("--help") || args.positionals().empty()) {
     std::cout << kHelp;
     return args.flag("--help") ? 0 : 2;
   }
   if (args.positionals()[0] == "preprocess") return benchPreprocess(args);
-  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess)");
+  if (args.positionals()[0] == "graph") return benchGraph(args);
+  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess, graph)");
 }
 
 }  // namespace suma::cli

@@ -1,0 +1,96 @@
+#pragma once
+// A pose graph optimised on its own thread: the tracking thread feeds poses and edges (cheap, never
+// waits for an optimisation), asks for optimisations, and picks up corrected poses when they exist.
+//
+// Frames: every pose the caller adds is in the caller's current frame. The caller's frame changes
+// exactly when takeCorrections() returns a non-empty list: from then on its odometry continues from
+// the corrected poses. Poses added after the snapshot an optimisation ran on are carried along
+// rigidly with the last pose of that snapshot,
+//   T_corr(k) = T_opt(last) T_cur(last)^-1 T_cur(k),
+// T_cur the estimates held when the corrections are taken (the values added, unless an earlier
+// correction moved them), and the held estimates become the corrected ones, so that the next
+// optimisation starts from them.
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "suma/graph/pose_graph.hpp"
+
+namespace suma::graph {
+
+struct BackgroundStats {
+  std::size_t requests = 0;       ///< requestOptimisation() calls
+  std::size_t optimisations = 0;  ///< optimisations run to the end (published)
+  double total_ms = 0.0;          ///< their optimise() time, summed
+  double last_ms = 0.0;
+};
+
+class BackgroundOptimiser {
+ public:
+  /// Options are checked by the first optimisation (an invalid one surfaces as its error).
+  explicit BackgroundOptimiser(const OptimiseOptions& options = {});
+  /// Cancels an optimisation in progress (at its next iteration), drops pending requests, joins.
+  ~BackgroundOptimiser();
+  BackgroundOptimiser(const BackgroundOptimiser&) = delete;
+  BackgroundOptimiser& operator=(const BackgroundOptimiser&) = delete;
+
+  /// Used from the next optimisation on (its `cancel` is replaced by the optimiser's own).
+  void setOptions(const OptimiseOptions& options);
+  /// A new pose (or a new estimate of a known one) in the caller's current frame. Throws
+  /// suma::Error for a non-finite or non-rigid pose.
+  void addPose(std::uint32_t id, const Eigen::Isometry3d& T_world);
+  /// Throws suma::Error as PoseGraph::addEdge does (unknown pose, bad information).
+  void addEdge(const Edge& edge);
+  /// The worker snapshots the graph and optimises it; a request while it is busy runs once after.
+  void requestOptimisation();
+  /// When a new result was published since the last call: (id, corrected T_world) of every pose
+  /// added so far, in insertion order; else empty. Rethrows (once) an error of the worker.
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections();
+  /// Blocks until no optimisation runs or is requested; rethrows (once) an error of the worker.
+  void waitIdle();
+
+  std::optional<OptimiseResult> lastResult() const;
+  BackgroundStats stats() const;
+  std::size_t numPoses() const;
+  std::size_t numEdges() const;
+
+ private:
+  void run();
+  void rethrowLocked();
+
+  // A result waiting for takeCorrections().
+  struct Published {
+    std::vector<Eigen::Isometry3d> poses;  // for order_[0 .. poses.size())
+  };
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;  // worker: a request or stop
+  std::condition_variable idle_;  // waitIdle(): the worker went idle
+  OptimiseOptions options_;
+  // The caller's view: estimates in insertion order.
+  std::unordered_map<std::uint32_t, std::size_t> index_;
+  std::vector<std::uint32_t> order_;
+  std::vector<Eigen::Isometry3d> estimates_;
+  std::vector<Edge> edges_;
+  std::optional<Published> published_;
+  std::optional<OptimiseResult> last_result_;
+  BackgroundStats stats_;
+  std::exception_ptr error_;
+  bool requested_ = false;
+  bool busy_ = false;
+  std::atomic<bool> stop_{false};
+  // Worker-only state (no lock needed): its graph persists so that the symbolic analysis is reused
+  // when the structure did not change.
+  PoseGraph graph_;
+  std::thread worker_;  // last: started once everything above exists
+};
+
+}  // namespace suma::graph

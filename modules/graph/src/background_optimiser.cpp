@@ -1,0 +1,171 @@
+#include "suma/graph/background_optimiser.hpp"
+#include <algorithm>
+
+#include "suma/core/errors.hpp"
+
+namespace suma::graph {
+
+namespace {
+
+// The estimates with a published result applied: the optimised poses for the snapshot, the later
+// ones carried along rigidly with the snapshot's last pose.
+std::vector<Eigen::Isometry3d> applyResult(const std::vector<Eigen::Isometry3d>& estimates,
+                                           const std::vector<Eigen::Isometry3d>& optimised) {
+  std::vector<Eigen::Isometry3d> out = estimates;
+  const std::size_t n = optimised.size();
+  if (n == 0) return out;
+  std::copy(optimised.begin(), optimised.end(), out.begin());
+  const Eigen::Isometry3d carry = optimised[n - 1] * estimates[n - 1].inverse(Eigen::Isometry);
+  for (std::size_t k = n; k < out.size(); ++k) out[k] = orthonormalised(carry * estimates[k]);
+  return out;
+}
+
+}  // namespace
+
+BackgroundOptimiser::BackgroundOptimiser(const OptimiseOptions& options) : options_(options) {
+  worker_ = std::thread([this] { run(); });
+}
+
+BackgroundOptimiser::~BackgroundOptimiser() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  worker_.join();
+}
+
+void BackgroundOptimiser::setOptions(const OptimiseOptions& options) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  options_ = options;
+}
+
+void BackgroundOptimiser::addPose(std::uint32_t id, const Eigen::Isometry3d& T_world) {
+  PoseGraph::checkPose(id, T_world);
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = index_.find(id);
+  if (it != index_.end()) {
+    estimates_[it->second] = T_world;
+    return;
+  }
+  index_.emplace(id, order_.size());
+  order_.push_back(id);
+  estimates_.push_back(T_world);
+}
+
+void BackgroundOptimiser::addEdge(const Edge& edge) {
+  PoseGraph::checkEdge(edge);
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const std::uint32_t id : {edge.from, edge.to}) {
+    if (index_.count(id) == 0) {
+      throw Error("pose graph: edge " + std::to_string(edge.from) + " -> " + std::to_string(edge.to) +
+                  " refers to unknown pose " + std::to_string(id));
+    }
+  }
+  edges_.push_back(edge);
+}
+
+void BackgroundOptimiser::requestOptimisation() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    requested_ = true;
+    ++stats_.requests;
+  }
+  wake_.notify_one();
+}
+
+void BackgroundOptimiser::rethrowLocked() {
+  if (error_) {
+    std::exception_ptr e = error_;
+    error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> BackgroundOptimiser::takeCorrections() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  rethrowLocked();
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> out;
+  if (!published_) return out;
+  estimates_ = applyResult(estimates_, published_->poses);
+  published_.reset();
+  out.reserve(order_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) out.emplace_back(order_[k], estimates_[k]);
+  return out;
+}
+
+void BackgroundOptimiser::waitIdle() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_.wait(lock, [this] { return !busy_ && !requested_; });
+  rethrowLocked();
+}
+
+std::optional<OptimiseResult> BackgroundOptimiser::lastResult() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_result_;
+}
+
+BackgroundStats BackgroundOptimiser::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+std::size_t BackgroundOptimiser::numPoses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return order_.size();
+}
+
+std::size_t BackgroundOptimiser::numEdges() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return edges_.size();
+}
+
+void BackgroundOptimiser::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    wake_.wait(lock, [this] { return stop_.load() || requested_; });
+    if (stop_) break;
+    requested_ = false;
+    busy_ = true;
+    // Snapshot under the lock: the poses (starting from a result not taken yet, if any: a better
+    // initial guess, which does not change the caller's frame) and the edges the worker's graph
+    // does not have yet.
+    const std::vector<std::uint32_t> ids = order_;
+    const std::vector<Eigen::Isometry3d> initial =
+        published_ ? applyResult(estimates_, published_->poses) : estimates_;
+    const std::vector<Edge> new_edges(edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()), edges_.end());
+    OptimiseOptions options = options_;
+    options.cancel = &stop_;
+    lock.unlock();
+
+    std::optional<OptimiseResult> result;
+    std::vector<Eigen::Isometry3d> optimised;
+    std::exception_ptr error;
+    try {
+      for (std::size_t k = 0; k < ids.size(); ++k) graph_.addPose(ids[k], initial[k]);
+      for (const Edge& e : new_edges) graph_.addEdge(e);
+      result = graph_.optimise(options);
+      optimised.reserve(ids.size());
+      for (const std::uint32_t id : ids) optimised.push_back(graph_.pose(id));
+    } catch (...) {
+      error = std::current_exception();
+    }
+
+    lock.lock();
+    if (error) {
+      error_ = error;
+    } else if (result && !result->cancelled) {
+      published_ = Published{std::move(optimised)};
+      ++stats_.optimisations;
+      stats_.total_ms += result->time_ms;
+      stats_.last_ms = result->time_ms;
+      last_result_ = std::move(result);
+    }
+    busy_ = false;
+    idle_.notify_all();
+  }
+  busy_ = false;
+  idle_.notify_all();
+}
+
+}  // namespace suma::graph

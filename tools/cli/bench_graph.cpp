@@ -1,0 +1,332 @@
+// suma bench graph: the pose-graph optimiser on a synthetic drive. A car drives a random route on a
+// grid of city blocks (1 m between poses, rounded corners, gentle hills), so that it revisits
+// streets; odometry edges carry the noise their information says, loop edges join revisits. The
+// optimiser starts from the chained odometry and is checked against the ground truth.
+#include "bench_graph.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "suma/graph/pose_graph.hpp"
+#include "suma/graph/version.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+using graph::Edge;
+using graph::Matrix6d;
+using graph::Vector6d;
+
+struct GraphBenchSetup {
+  int poses = 10000;
+  int loops = 500;
+  int outliers = 0;
+  std::uint32_t seed = 1;
+  double block_m = 100.0;   // street spacing
+  int grid = 5;             // intersections per side
+  double corner_m = 6.0;    // corner radius
+  double odo_sigma_t = 0.02, odo_sigma_r = 1e-3;
+  double loop_sigma_t = 0.05, loop_sigma_r = 2e-3;
+};
+
+// Positions along a random grid route, 1 m apart.
+std::vector<Eigen::Vector3d> driveRoute(const GraphBenchSetup& s, std::mt19937& rng) {
+  // Intersections visited: a random walk on the grid, never turning back.
+  std::vector<Eigen::Vector2d> corners;
+  int ix = s.grid / 2, iy = s.grid / 2, dir = 0;  // dir: 0 +x, 1 +y, 2 -x, 3 -y
+  const int dx[4] = {1, 0, -1, 0}, dy[4] = {0, 1, 0, -1};
+  const double needed = 1.1 * static_cast<double>(s.poses) + 3.0 * s.block_m;  // corners cut a little
+  corners.emplace_back(ix * s.block_m, iy * s.block_m);
+  for (double length = 0.0; length < needed; length += s.block_m) {
+    std::vector<int> options;
+    for (const int turn : {0, 1, 3}) {
+      const int d = (dir + turn) % 4;
+      const int nx = ix + dx[d], ny = iy + dy[d];
+      if (nx >= 0 && ny >= 0 && nx < s.grid && ny < s.grid) options.push_back(d);
+    }
+    dir = options[std::uniform_int_distribution<std::size_t>(0, options.size() - 1)(rng)];
+    ix += dx[dir];
+    iy += dy[dir];
+    corners.emplace_back(ix * s.block_m, iy * s.block_m);
+  }
+  // Sample the polyline at 1 m, with each corner replaced by a circular arc of radius corner_m.
+  std::vector<Eigen::Vector2d> dense;
+  double carry = 0.0;  // arc length since the last sample
+  dense.push_back(corners[0]);
+  const auto emitLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const double len = (b - a).norm();
+    double t = 1.0 - carry;
+    for (; t <= len; t += 1.0) dense.push_back(a + (b - a) * (t / len));
+    carry = len - (t - 1.0);
+  };
+  const auto emitArc = [&](const Eigen::Vector2d& c, double r, double a0, double da) {
+    const double len = r * std::abs(da);
+    double t = 1.0 - carry;
+    for (; t <= len; t += 1.0) {
+      const double a = a0 + da * (t / len);
+      dense.emplace_back(c + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    carry = len - (t - 1.0);
+  };
+  Eigen::Vector2d start = corners[0];
+  for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+    const Eigen::Vector2d p = corners[k];
+    const Eigen::Vector2d d1 = (p - corners[k - 1]).normalized(), d2 = (corners[k + 1] - p).normalized();
+    const double cross = d1.x() * d2.y() - d1.y() * d2.x();
+    if (std::abs(cross) < 0.5) {  // straight on
+      continue;
+    }
+    const double r = s.corner_m;
+    const Eigen::Vector2d a = p - r * d1, c = a + r * d2;  // 90 degree turn: centre offset along d2
+    emitLine(start, a);
+    const Eigen::Vector2d from_c = a - c;
+    emitArc(c, r, std::atan2(from_c.y(), from_c.x()), cross > 0 ? M_PI / 2 : -M_PI / 2);
+    start = p + r * d2;
+  }
+  emitLine(start, corners.back());
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < s.poses; ++i) {
+    const Eigen::Vector2d q = dense[static_cast<std::size_t>(i)];
+    const double z = 3.0 * std::sin(q.x() / 170.0) * std::cos(q.y() / 230.0);  // hills
+    out.emplace_back(q.x(), q.y(), z);
+  }
+  return out;
+}
+
+// Poses looking along the route (x forward, z up), with a little roll.
+std::vector<Eigen::Isometry3d> drivePoses(const std::vector<Eigen::Vector3d>& p) {
+  std::vector<Eigen::Isometry3d> T(p.size(), Eigen::Isometry3d::Identity());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(p.size() - 1, i + 1);
+    const Eigen::Vector3d fwd = (p[b] - p[a]).normalized();
+    const Eigen::Vector3d left = Eigen::Vector3d::UnitZ().cross(fwd).normalized();
+    Eigen::Matrix3d R;
+    R.col(0) = fwd;
+    R.col(1) = left;
+    R.col(2) = fwd.cross(left);
+    const double roll = 0.01 * std::sin(static_cast<double>(i) / 37.0);
+    T[i].linear() = R * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    T[i].translation() = p[i];
+  }
+  return T;
+}
+
+Matrix6d diagonalInformation(double sigma_t, double sigma_r) {
+  Vector6d d;
+  d << 1 / (sigma_t * sigma_t), 1 / (sigma_t * sigma_t), 1 / (sigma_t * sigma_t), 1 / (sigma_r * sigma_r),
+      1 / (sigma_r * sigma_r), 1 / (sigma_r * sigma_r);
+  return d.asDiagonal();
+}
+
+// A measurement of `Z_true` with noise exp(xi) Z, xi ~ N(0, diag(sigma^2)).
+Eigen::Isometry3d noisy(const Eigen::Isometry3d& Z_true, double sigma_t, double sigma_r, std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Vector6d xi;
+  for (int k = 0; k < 3; ++k) xi[k] = sigma_t * n(rng);
+  for (int k = 3; k < 6; ++k) xi[k] = sigma_r * n(rng);
+  return graph::se3Exp(xi) * Z_true;
+}
+
+struct ErrorStats {
+  double rms_t = 0.0, max_t = 0.0, rms_r = 0.0;
+};
+
+ErrorStats errorsAgainst(const std::vector<Eigen::Isometry3d>& truth, const graph::PoseGraph& g) {
+  ErrorStats e;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::Isometry3d& T = g.pose(static_cast<std::uint32_t>(i));
+    const double dt = (T.translation() - truth[i].translation()).norm();
+    const double dr = graph::so3Log(truth[i].linear().transpose() * T.linear()).norm();
+    e.rms_t += dt * dt;
+    e.rms_r += dr * dr;
+    e.max_t = std::max(e.max_t, dt);
+  }
+  e.rms_t = std::sqrt(e.rms_t / static_cast<double>(truth.size()));
+  e.rms_r = std::sqrt(e.rms_r / static_cast<double>(truth.size()));
+  return e;
+}
+
+double parseNumber(const Args& args, const std::string& name, double fallback) {
+  const auto v = args.value(name);
+  if (!v) return fallback;
+  try {
+    std::size_t used = 0;
+    const double x = std::stod(*v, &used);
+    if (used == v->size() && std::isfinite(x)) return x;
+  } catch (const std::exception&) {
+  }
+  throw UsageError("option " + name + " expects a number, got '" + *v + "'");
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
+}  // namespace
+
+int benchGraph(const Args& args) {
+  if (args.positionals().size() != 1) throw UsageError("expected: suma bench graph [options]");
+  GraphBenchSetup s;
+  s.poses = args.intValue("--poses", s.poses);
+  s.loops = args.intValue("--loops", s.loops);
+  s.outliers = args.intValue("--outliers", s.outliers);
+  const int seed = args.intValue("--seed", 1);
+  if (s.poses < 2 || s.loops < 0 || s.outliers < 0 || seed < 0) {
+    throw UsageError("--poses must be >= 2; --loops, --outliers and --seed >= 0");
+  }
+  s.seed = static_cast<std::uint32_t>(seed);
+  graph::OptimiseOptions options;
+  options.max_iterations = args.intValue("--iterations", options.max_iterations);
+  options.verbose = args.flag("--verbose");
+  const std::string kernel = args.value("--kernel", "dcs");
+  if (kernel == "dcs") {
+    options.loop_kernel = graph::Robust::DCS;
+  } else if (kernel == "cauchy") {
+    options.loop_kernel = graph::Robust::Cauchy;
+  } else if (kernel == "none") {
+    options.loop_kernel = graph::Robust::None;
+  } else {
+    throw UsageError("--kernel: expected dcs, cauchy or none, got '" + kernel + "'");
+  }
+  options.dcs_phi = parseNumber(args, "--phi", options.dcs_phi);
+  options.cauchy_c = parseNumber(args, "--cauchy", options.cauchy_c);
+  options.anneal_factor = parseNumber(args, "--anneal", options.anneal_factor);
+
+  // Ground truth, odometry, loops.
+  std::mt19937 rng(s.seed);
+  const std::vector<Eigen::Isometry3d> truth = drivePoses(driveRoute(s, rng));
+  const std::size_t n = truth.size();
+  std::vector<Edge> edges;
+  const Matrix6d odo_info = diagonalInformation(s.odo_sigma_t, s.odo_sigma_r);
+  const Matrix6d loop_info = diagonalInformation(s.loop_sigma_t, s.loop_sigma_r);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    Edge e;
+    e.from = static_cast<std::uint32_t>(i);
+    e.to = static_cast<std::uint32_t>(i + 1);
+    e.T_from_to = noisy(truth[i].inverse() * truth[i + 1], s.odo_sigma_t, s.odo_sigma_r, rng);
+    e.information = odo_info;
+    edges.push_back(e);
+  }
+  // Revisits: for each pose, an earlier pose (at least 300 poses before) within 2 m, found with a
+  // 2 m grid hash; loops are drawn among them.
+  std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+  std::vector<std::pair<std::size_t, std::size_t>> revisits;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Eigen::Vector3d p = truth[j].translation();
+    const long cx = std::lround(std::floor(p.x() / 2.0)), cy = std::lround(std::floor(p.y() / 2.0));
+    std::vector<std::size_t> near;
+    for (long ox = -1; ox <= 1; ++ox) {
+      for (long oy = -1; oy <= 1; ++oy) {
+        const auto it = cells.find({cx + ox, cy + oy});
+        if (it == cells.end()) continue;
+        for (const std::size_t i : it->second) {
+          if (i + 300 <= j && (truth[i].translation() - p).norm() < 2.0) near.push_back(i);
+        }
+      }
+    }
+    if (!near.empty()) {
+      revisits.emplace_back(near[std::uniform_int_distribution<std::size_t>(0, near.size() - 1)(rng)], j);
+    }
+    cells[{cx, cy}].push_back(j);
+  }
+  std::shuffle(revisits.begin(), revisits.end(), rng);
+  revisits.resize(std::min(revisits.size(), static_cast<std::size_t>(s.loops)));
+  std::sort(revisits.begin(), revisits.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  for (const auto& [i, j] : revisits) {
+    Edge e;
+    e.from = static_cast<std::uint32_t>(i);
+    e.to = static_cast<std::uint32_t>(j);
+    e.kind = Edge::Kind::Loop;
+    e.T_from_to = noisy(truth[i].inverse() * truth[j], s.loop_sigma_t, s.loop_sigma_r, rng);
+    e.information = loop_info;
+    edges.push_back(e);
+  }
+  // False loops: two poses far apart claimed to be within a few metres of each other.
+  std::uniform_int_distribution<std::size_t> any(0, n - 1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < s.outliers; ++k) {
+    std::size_t i = any(rng), j = any(rng);
+    while ((truth[i].translation() - truth[j].translation()).norm() < 50.0) j = any(rng);
+    Edge e;
+    e.from = static_cast<std::uint32_t>(std::min(i, j));
+    e.to = static_cast<std::uint32_t>(std::max(i, j));
+    e.kind = Edge::Kind::Loop;
+    e.T_from_to = graph::se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
+    e.information = loop_info;
+    edges.push_back(e);
+  }
+
+  // Odometry-chained initial guess.
+  graph::PoseGraph g;
+  Eigen::Isometry3d T = truth[0];
+  g.addPose(0, T);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    T = graph::orthonormalised(T * edges[i].T_from_to);
+    g.addPose(static_cast<std::uint32_t>(i + 1), T);
+  }
+  for (const Edge& e : edges) g.addEdge(e);
+  const ErrorStats before = errorsAgainst(truth, g);
+  double path_m = 0.0;
+  for (std::size_t i = 1; i < n; ++i) path_m += (truth[i].translation() - truth[i - 1].translation()).norm();
+
+  const graph::OptimiseResult r = g.optimise(options);
+  const ErrorStats after = errorsAgainst(truth, g);
+
+  std::vector<double> true_w(r.loop_weights.begin(), r.loop_weights.begin() + static_cast<long>(revisits.size()));
+  std::size_t rejected = 0;
+  for (std::size_t k = revisits.size(); k < r.loop_weights.size(); ++k) rejected += r.loop_weights[k] < 0.1 ? 1 : 0;
+  std::size_t true_rejected = 0;
+  for (const double w : true_w) true_rejected += w < 0.1 ? 1 : 0;
+
+  std::ostringstream kernel_desc;
+  if (options.loop_kernel == graph::Robust::DCS) kernel_desc << "DCS phi " << options.dcs_phi;
+  if (options.loop_kernel == graph::Robust::Cauchy) kernel_desc << "Cauchy c " << options.cauchy_c;
+  if (options.loop_kernel == graph::Robust::None) kernel_desc << "none";
+  if (options.loop_kernel != graph::Robust::None && options.anneal_factor > 1.0) {
+    kernel_desc << ", annealed /" << options.anneal_factor << " per step";
+  }
+  const double other_ms = r.time_ms - r.analyse_ms - r.factorise_ms - r.linearise_ms - r.solve_ms;
+  std::cout << std::fixed;
+  std::cout << "bench graph\n"
+            << "  graph        " << n << " poses, " << g.numEdges() << " edges (" << n - 1 << " odometry, "
+            << revisits.size() << " loops, " << s.outliers << " false loops), " << std::setprecision(1)
+            << path_m / 1000.0 << " km grid drive (" << s.grid << " x " << s.grid << " intersections, "
+            << s.block_m << " m blocks), seed " << s.seed << "\n"
+            << "  noise        odometry " << std::setprecision(3) << s.odo_sigma_t << " m / "
+            << s.odo_sigma_r * 1e3 << " mrad per step, loops " << s.loop_sigma_t << " m / " << s.loop_sigma_r * 1e3
+            << " mrad (information = 1 / sigma^2)\n"
+            << "  solver       Levenberg-Marquardt, CHOLMOD " << graph::cholmodVersion() << " supernodal, ordering "
+            << r.ordering << ", " << r.variables << " variables, " << std::setprecision(0) << r.factor_nonzeros
+            << " entries in L; loop kernel " << kernel_desc.str() << "\n"
+            << "  BLAS         " << graph::blasDescription() << "\n"
+            << "  iterations   " << r.iterations << " (" << r.accepted << " accepted), "
+            << (r.converged ? "converged" : "not converged") << ": " << r.message << "\n"
+            << std::setprecision(1) << "  time         " << r.time_ms << " ms total: analysis " << r.analyse_ms
+            << " ms, factorisation " << r.factorise_ms << " ms (" << std::setprecision(2)
+            << r.factorise_ms / std::max(1, r.iterations) << " ms each), solves " << std::setprecision(1) << r.solve_ms
+            << " ms, linearisation " << r.linearise_ms << " ms, other (cost, updates) " << other_ms << " ms\n"
+            << std::scientific << std::setprecision(4) << "  cost         initial " << r.initial_cost << ", final "
+            << r.final_cost << std::fixed << std::setprecision(2);
+  const double dof = 6.0 * static_cast<double>(g.numEdges()) - static_cast<double>(r.variables);
+  if (dof > 0) std::cout << " (" << r.final_cost / dof << " per degree of freedom)";
+  std::cout << "\n"
+            << std::setprecision(3) << "  position     RMS error vs truth: before " << before.rms_t << " m (max "
+            << before.max_t << " m), after " << after.rms_t << " m (max " << after.max_t << " m)\n"
+            << std::setprecision(3) << "  rotation     RMS error vs truth: before " << before.rms_r * 1e3
+            << " mrad, after " << after.rms_r * 1e3 << " mrad\n"
+            << "  loop weights true loops: median " << quantile(true_w, 0.5) << ", min " << quantile(true_w, 0.0)
+            << ", " << true_rejected << " below 0.1";
+  if (s.outliers > 0) std::cout << "; false loops: " << rejected << " of " << s.outliers << " below 0.1";
+  std::cout << "\n";
+  return r.converged ? 0 : 1;
+}
+
+}  // namespace suma::cli
