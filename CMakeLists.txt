@@ -47,6 +47,7 @@ add_subdirectory(modules/sim)
 add_subdirectory(modules/eval)
 add_subdirectory(modules/mapping)
 add_subdirectory(modules/odometry)
+add_subdirectory(modules/loop)
 add_subdirectory(modules/pipeline)
 add_subdirectory(modules/config)
 

@@ -20,7 +20,10 @@ target_compile_definitions(suma_test_support PRIVATE SUMA_TEST_DATA_DIR="${SUMA_
 suma_set_warnings(suma_test_support)
 
 function(suma_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE suma_test_support GTest::gtest_main ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE SUMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -30,7 +33,7 @@ function(suma_add_test name)
     PROPERTIES
       ENVIRONMENT SUMA_VK_VALIDATION=1
       FIXTURES_REQUIRED kitti_data
-      TIMEOUT 300)
+      TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
 suma_add_test(test_core SOURCES core/test_sensor.cpp core/test_png.cpp LIBS suma::core)
@@ -50,6 +53,8 @@ suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry su
 suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp LIBS suma::mapping suma::sim suma::io)
 suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
 suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
+# The simulated drives take 2-4 minutes each on lavapipe (330-400 HDL-64E scans with loop closure).
+suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 900)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io)
 

@@ -55,7 +55,8 @@ add_test(NAME cli.run_kitti_raw
          COMMAND sh -c "rm -rf ${_run_out} && ${SUMA_BIN} run ${_drive} --out ${_run_out} --max-scans 6 --validation && \
 for f in poses_kitti.txt poses_kitti_cam0.txt poses_tum.txt map.ply stats.csv report.json ground_truth_oxts_gps.txt ground_truth_oxts_ins.txt; do test -s ${_run_out}/$f || { echo missing $f; exit 1; }; done && \
 test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/stats.csv) -eq 7 && \
-grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && echo run-outputs-ok")
+grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
+grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && echo run-outputs-ok")
 set_tests_properties(cli.run_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "run-outputs-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 
@@ -77,6 +78,10 @@ add_test(NAME cli.run_bad_scan_skipped
 test $(wc -l < ${CMAKE_CURRENT_BINARY_DIR}/run_skip/poses_kitti.txt) -eq 6 && grep -q ',skipped,' ${CMAKE_CURRENT_BINARY_DIR}/run_skip/stats.csv && echo skip-ok")
 set_tests_properties(cli.run_bad_scan_skipped PROPERTIES FIXTURES_REQUIRED bad_drive
   PASS_REGULAR_EXPRESSION "6 scans \\(1 skipped.*skip-ok")
+add_test(NAME cli.run_no_loops
+         COMMAND sh -c "${SUMA_BIN} run ${_drive} --out ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops --max-scans 3 --no-loops && \
+grep -q '\"loop_closure\": {\"enabled\": false' ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops/report.json && echo no-loops-ok")
+set_tests_properties(cli.run_no_loops PROPERTIES FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION "no-loops-ok")
 add_test(NAME cli.run_needs_out COMMAND ${SUMA_BIN} run ${_drive})
 set_tests_properties(cli.run_needs_out PROPERTIES WILL_FAIL TRUE)
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
 
@@ -73,6 +74,33 @@ TEST(SensorYaml, WrongTypeAndInvalidGeometryAreErrors) {
   expectConfigError(writeYaml("geom.yaml", "sensor:\n  fov_up_deg: -30\n"), "fov_up_deg");
   expectConfigError(writeYaml("syntax.yaml", "sensor: [1, 2\n"), "syntax");
   expectConfigError((std::filesystem::temp_directory_path() / "suma_missing.yaml").string(), "cannot open");
+}
+
+
+TEST(PipelineYaml, OverlaysEverySectionIncludingLoops) {
+  const auto path = writeYaml("pipeline.yaml",
+                              "map:\n  capacity: 123456\nodometry:\n  huber_k: 0.25\n"
+                              "loops:\n  enabled: false\n  search_radius_m: 30\n  verify_scans: 7\n");
+  pipeline::PipelineConfig c;
+  loadPipelineYaml(path, c);
+  EXPECT_EQ(c.map.capacity, 123456u);
+  EXPECT_DOUBLE_EQ(c.odometry.huber_k, 0.25);
+  EXPECT_FALSE(c.loops.enabled);
+  EXPECT_DOUBLE_EQ(c.loops.search_radius_m, 30.0);
+  EXPECT_EQ(c.loops.verify_scans, 7u);
+  EXPECT_DOUBLE_EQ(c.loops.min_travel_m, pipeline::PipelineConfig{}.loops.min_travel_m) << "untouched keys keep defaults";
+}
+
+TEST(PipelineYaml, UnknownLoopKeyNamesItsLine) {
+  const auto path = writeYaml("bad_loops.yaml", "loops:\n  enabled: true\n  radius: 30\n");
+  pipeline::PipelineConfig c;
+  try {
+    loadPipelineYaml(path, c);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("loops.radius"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace suma::config

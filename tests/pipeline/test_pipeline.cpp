@@ -8,6 +8,7 @@
 #include "gpu_test.hpp"
 #include "suma/eval/segment_metric.hpp"
 #include "suma/io/scan_source.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 #include "suma/sim/analytic_scene.hpp"
 #include "test_data.hpp"
@@ -18,15 +19,40 @@ namespace {
 
 using test::GpuTest;
 
-Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<ScanResult>* results = nullptr) {
-  SumaPipeline suma(ctx, PipelineConfig{});
+/// Runs a drive as `suma run` does: loop closure on with the background pose graph (unless
+/// `loops` is false); the trajectory is the final one, after the last optimisation.
+Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<ScanResult>* results = nullptr,
+                    bool loops = true, std::vector<loop::LoopEvent>* events = nullptr) {
+  PipelineConfig config;
+  config.loops.enabled = loops;
+  SumaPipeline suma(ctx, config);
+  OptimiserLink graph;
+  if (loops) suma.setPoseGraphLink(&graph);
   Trajectory t;
   for (std::size_t i = 0; i < src.size(); ++i) {
     const ScanResult r = suma.process(src.read(i));
     t.push_back({r.timestamp_s, r.T_world_sensor});
     if (results) results->push_back(r);
   }
+  graph.waitIdle();
+  suma.applyCorrections();
+  for (std::size_t i = 0; i < t.size(); ++i) t[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
+  if (events) *events = suma.loopEvents();
   return t;
+}
+
+/// Real drives without a loop: loop closure must accept nothing and change nothing.
+void expectNoLoop(gpu::Context& ctx, const io::ScanSource& src, const Trajectory& with_loops,
+                  const std::vector<loop::LoopEvent>& events) {
+  for (const auto& e : events) {
+    EXPECT_NE(e.kind, loop::LoopEvent::Kind::Confirmed) << "loop accepted at scan " << e.scan << " with " << e.candidate;
+  }
+  const Trajectory without = runDrive(ctx, src, nullptr, false);
+  ASSERT_EQ(without.size(), with_loops.size());
+  for (std::size_t i = 0; i < without.size(); ++i) {
+    ASSERT_EQ(std::memcmp(without[i].T_world_sensor.data(), with_loops[i].T_world_sensor.data(), 16 * sizeof(double)), 0)
+        << "loop closure changed pose " << i;
+  }
 }
 
 double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
@@ -58,8 +84,10 @@ TEST_F(GpuTest, KittiDrive0048Accuracy) {
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
   const auto src = io::openSource(drive);
   std::vector<ScanResult> results;
-  const Trajectory est = runDrive(ctx(), *src, &results);
+  std::vector<loop::LoopEvent> events;
+  const Trajectory est = runDrive(ctx(), *src, &results, true, &events);
   for (const ScanResult& r : results) EXPECT_NE(r.status, TrackingStatus::Lost) << "scan " << r.index;
+  expectNoLoop(ctx(), *src, est, events);
   const auto gts = src->groundTruth();
   // Thresholds: measured 1.08 % / 1.32 deg/100 m (INS) and 1.99 % (GPS), plus a margin; the peer's
   // figures (KISS-ICP 1.3.0) are 0.96 % / 1.79 deg/100 m (INS) and 1.91 % (GPS).
@@ -76,7 +104,9 @@ TEST_F(GpuTest, KittiDrive0052StoppedCarDoesNotDrift) {
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0052_sync");
   const auto src = io::openSource(drive);
   std::vector<ScanResult> results;
-  const Trajectory est = runDrive(ctx(), *src, &results);
+  std::vector<loop::LoopEvent> events;
+  const Trajectory est = runDrive(ctx(), *src, &results, true, &events);
+  expectNoLoop(ctx(), *src, est, events);
   double path = 0.0;
   for (std::size_t i = 1; i < est.size(); ++i) {
     ASSERT_TRUE(est[i].T_world_sensor.matrix().allFinite()) << "scan " << i;

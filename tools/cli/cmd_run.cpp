@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -15,6 +16,7 @@
 #include "suma/io/scan_source.hpp"
 #include "suma/io/trajectory_io.hpp"
 #include "suma/pipeline/map_export.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
 namespace suma::cli {
@@ -34,7 +36,11 @@ drive directory, or an MRPT .rawlog. Writes to DIR:
   map.ply               surfels (position, normal, radius, stability) in the world frame
   map_top.png           top view of the map with the trajectory (red)
   stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status
-  report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings
+  report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
+                        every loop-closure decision (scan pair, transform, scores, accepted or why not)
+
+Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
+CHOLMOD) optimised in the background; the written poses and map are the optimised ones.
 
   --out DIR                    output directory (created; existing files are replaced)
   --sensor S                   sensor preset or YAML file (default kitti_hdl64)
@@ -44,6 +50,7 @@ drive directory, or an MRPT .rawlog. Writes to DIR:
                                (default: stop with an error naming the file and frame)
   --sensor-label L             MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
+  --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -66,7 +73,7 @@ void summarize(RunSummary& s, const pipeline::ScanResult& r) {
 
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv, {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device"},
-            {"--skip-bad-scans", "--kitti-vertical-correction", "--validation", "--help"});
+            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -78,6 +85,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   pipeline::PipelineConfig config;
   config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
   if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
+  if (args.flag("--no-loops")) config.loops.enabled = false;
   io::SourceOptions so;
   so.sensor_label = args.value("--sensor-label", "");
   so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
@@ -88,6 +96,11 @@ int cmdRun(const std::vector<std::string>& argv) {
 
   gpu::Context ctx(gpuOptions(args));
   pipeline::SumaPipeline suma(ctx, config);
+  std::unique_ptr<pipeline::OptimiserLink> graph;  // the pose graph, on its own thread
+  if (config.loops.enabled) {
+    graph = std::make_unique<pipeline::OptimiserLink>();
+    suma.setPoseGraphLink(graph.get());
+  }
   RunSummary summary;
   summary.input = source->describe();
   summary.device = ctx.info().name;
@@ -126,6 +139,20 @@ int cmdRun(const std::vector<std::string>& argv) {
   }
   progress.finish();
   summary.frames = trajectory.size();
+  summary.loops_enabled = config.loops.enabled;
+  summary.loops = suma.loopEvents();
+  if (graph) {  // the last optimisation's result moves the map and the poses written
+    graph->waitIdle();
+    suma.applyCorrections();
+    for (std::size_t i = 0; i < trajectory.size(); ++i) {
+      trajectory[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
+    }
+    const auto st = graph->optimiser().stats();
+    summary.loop_edges = graph->loopEdges();
+    summary.optimisations = st.optimisations;
+    summary.optimiser_ms = st.total_ms;
+    if (const auto last = graph->optimiser().lastResult()) summary.optimiser_message = last->message;
+  }
 
   io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti.txt").string(), trajectory);
   if (const auto Tr = source->T_cam0_velo()) {

@@ -27,14 +27,29 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
-const char* kStages[] = {"preprocess", "render_model", "icp", "map_update", "compact"};
+const char* kStages[] = {"preprocess", "render_model", "icp", "loop", "map_update", "compact"};
+
+void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
+  const Eigen::Vector3d t = e.T_candidate_scan.translation();
+  const Eigen::Quaterniond q(e.T_candidate_scan.linear());
+  const auto& s = e.scores;
+  j << "{\"scan\": " << e.scan << ", \"candidate\": " << e.candidate << ", \"stage\": " << jsonString(e.stage)
+    << ", \"decision\": " << jsonString(loop::toString(e.kind)) << ", \"reason\": " << jsonString(e.reason)
+    << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << t.x() << ", " << t.y() << ", "
+    << t.z() << "], \"q_xyzw\": [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}"
+    << ",\n      \"scores\": {\"guess\": " << jsonString(s.guess) << ", \"icp_iterations\": " << s.iterations
+    << ", \"inlier_ratio\": " << s.inlier_ratio << ", \"rms_m\": " << s.rms_m
+    << ", \"correction_m\": " << s.correction_m << ", \"correction_deg\": " << s.correction_deg
+    << ", \"drift_budget_m\": " << s.drift_budget_m << ", \"residual_ratio\": " << s.residual_ratio
+    << ", \"valid_ratio\": " << s.valid_ratio << ", \"outlier_ratio\": " << s.outlier_ratio << "}}";
+}
 
 }  // namespace
 
 StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")), path_(path) {
   if (!f_) throw Error("cannot write '" + path + "'");
   std::fprintf(f_, "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
-                   "surfels_created,surfels_dropped,wall_ms");
+                   "surfels_created,surfels_dropped,loop_searched,loop_edges,wall_ms");
   for (const char* s : kStages) std::fprintf(f_, ",gpu_%s_ms", s);
   std::fprintf(f_, "\n");
 }
@@ -44,9 +59,9 @@ StatsCsv::~StatsCsv() {
 }
 
 void StatsCsv::write(const pipeline::ScanResult& r) {
-  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%.3f", r.index, r.timestamp_s, pipeline::toString(r.status),
-               r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m, r.surfels, r.surfels_created,
-               r.surfels_dropped, r.wall_ms);
+  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%d,%u,%.3f", r.index, r.timestamp_s,
+               pipeline::toString(r.status), r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m, r.surfels,
+               r.surfels_created, r.surfels_dropped, r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms);
   for (const char* stage : kStages) {
     double ms = 0.0;
     for (const auto& [name, v] : r.gpu_ms) {
@@ -78,7 +93,20 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
     j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << quantile(s.gpu_ms[i].second, 0.5);
   }
-  j << "},\n  \"warnings\": [";
+  std::size_t confirmed = 0, rejected = 0;
+  for (const auto& e : s.loops) {
+    confirmed += e.kind == loop::LoopEvent::Kind::Confirmed;
+    rejected += e.kind == loop::LoopEvent::Kind::Rejected;
+  }
+  j << "},\n  \"loop_closure\": {\"enabled\": " << (s.loops_enabled ? "true" : "false")
+    << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected << ", \"loop_edges\": " << s.loop_edges
+    << ", \"optimisations\": " << s.optimisations << ", \"optimiser_ms\": " << s.optimiser_ms
+    << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"events\": [";
+  for (std::size_t i = 0; i < s.loops.size(); ++i) {
+    j << (i ? ",\n      " : "\n      ");
+    writeLoopEvent(j, s.loops[i]);
+  }
+  j << "]},\n  \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
   j << "]\n}\n";
   std::ofstream out(path);

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "suma/loop/loop_closer.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
 namespace suma::cli {
@@ -29,6 +30,12 @@ struct RunSummary {
   std::size_t map_surfels = 0;
   std::vector<std::string> warnings;
   std::size_t lost = 0, recovered = 0, degenerate = 0;
+  bool loops_enabled = false;
+  std::vector<loop::LoopEvent> loops;
+  std::size_t loop_edges = 0;
+  std::size_t optimisations = 0;
+  double optimiser_ms = 0.0;     ///< total time in the background optimiser
+  std::string optimiser_message;  ///< of the last optimisation
 };
 
 void writeReportJson(const std::string& path, const RunSummary& s);

@@ -50,8 +50,8 @@ void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
   if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
-    if (key != "sensor" && key != "map" && key != "odometry") {
-      throw ConfigError(path + ": unknown top-level key '" + key + "' (known: sensor, map, odometry)");
+    if (key != "sensor" && key != "map" && key != "odometry" && key != "loops") {
+      throw ConfigError(path + ": unknown top-level key '" + key + "' (known: sensor, map, odometry, loops)");
     }
   }
   if (root["sensor"]) c.sensor = loadSensorYaml(path, c.sensor);
@@ -79,6 +79,22 @@ void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
                     {"fallback_rotation_rad", field(o.fallback_rotation_rad)},
                     {"min_inlier_ratio", field(o.min_inlier_ratio)}, {"degenerate_ratio", field(o.degenerate_ratio)},
                     {"deskew", field(o.deskew)}},
+                   path);
+  }
+  auto& l = c.loops;
+  if (root["loops"]) {
+    overlaySection(root["loops"], "loops",
+                   {{"enabled", field(l.enabled)}, {"search_radius_m", field(l.search_radius_m)},
+                    {"min_age_scans", field(l.min_age_scans)}, {"min_travel_m", field(l.min_travel_m)},
+                    {"search_every_scans", field(l.search_every_scans)},
+                    {"max_icp_iterations", field(l.max_icp_iterations)}, {"min_inlier_ratio", field(l.min_inlier_ratio)},
+                    {"max_rms_m", field(l.max_rms_m)}, {"drift_min_m", field(l.drift_min_m)},
+                    {"drift_fraction", field(l.drift_fraction)}, {"max_correction_deg", field(l.max_correction_deg)},
+                    {"max_residual_ratio", field(l.max_residual_ratio)}, {"min_valid_ratio", field(l.min_valid_ratio)},
+                    {"max_outlier_ratio", field(l.max_outlier_ratio)},
+                    {"outlier_fraction_floor", field(l.outlier_fraction_floor)},
+                    {"verify_scans", field(l.verify_scans)}, {"verify_translation_m", field(l.verify_translation_m)},
+                    {"verify_rotation_deg", field(l.verify_rotation_deg)}, {"cooldown_scans", field(l.cooldown_scans)}},
                    path);
   }
 }

@@ -29,6 +29,13 @@ bool jumped(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& result,
          Eigen::AngleAxisd(d.linear()).angle() > c.fallback_rotation_rad;
 }
 
+/// Two estimates of one motion agree: within a quarter of the jump thresholds.
+bool agree(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const odometry::OdometryConfig& c) {
+  const Eigen::Isometry3d d = a.inverse() * b;
+  return d.translation().norm() <= 0.25 * c.fallback_translation_m &&
+         Eigen::AngleAxisd(d.linear()).angle() <= 0.25 * c.fallback_rotation_rad;
+}
+
 }  // namespace
 
 SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config)
@@ -42,7 +49,17 @@ SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config
       prev_vertices_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous vertices"),
       prev_normals_(ctx, pixels(config.sensor) * 16, gpu::MemoryUsage::DeviceLocal, "previous normals"),
       cmd_(ctx),
-      timer_(ctx, 16) {}
+      timer_(ctx, 16) {
+  if (config.loops.enabled) {
+    loops_ = std::make_unique<loop::LoopCloser>(ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m),
+                                                config.loops, config.odometry, updater_.renderer());
+  }
+}
+
+const std::vector<loop::LoopEvent>& SumaPipeline::loopEvents() const {
+  static const std::vector<loop::LoopEvent> none;
+  return loops_ ? loops_->events() : none;
+}
 
 ScanResult SumaPipeline::process(const Scan& scan) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -68,11 +85,23 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
   r.T_world_sensor = T;
   map_.setPose(next_, T);
+  const std::vector<loop::LoopEdge> loop_edges = closeLoops(r, T);  // step 4
   updateMap(r);
 
   const Eigen::Isometry3d increment = next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T)
                                                 : Eigen::Isometry3d::Identity();
   emitToGraph(r, increment, last_information_);
+  if (link_) {
+    for (const loop::LoopEdge& le : loop_edges) {
+      PoseGraphEdge e;
+      e.kind = PoseGraphEdge::Kind::Loop;
+      e.from = le.from;
+      e.to = le.to;
+      e.T_from_to = odometry::orthonormalized(le.T_from_to);
+      e.information = le.information;
+      link_->addEdge(e);
+    }
+  }
   if (next_ > 0) last_increment_ = increment;
   last_pose_ = T;
   ++next_;
@@ -116,6 +145,24 @@ void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& inc
   link_->addEdge(e);
 }
 
+std::vector<loop::LoopEdge> SumaPipeline::closeLoops(ScanResult& r, const Eigen::Isometry3d& T) {
+  if (!loops_) return {};
+  loop::LoopInput in;
+  in.scan = next_;
+  in.active_since = updater_.activeSince(next_);
+  in.step_m = (last_pose_.inverse() * T).translation().norm();
+  in.data_vertices = &preprocessor_.vertexMap();
+  in.data_normals = &preprocessor_.normalMap();
+  in.active_view = &model_;
+  in.T_view_scan = last_T_view_scan_;
+  in.tracked = r.status != TrackingStatus::Lost;
+  loop::LoopOutput out = loops_->process(map_, in);
+  r.loop_searched = out.searched;
+  r.loop_edges = static_cast<std::uint32_t>(out.edges.size());
+  r.gpu_ms.emplace_back("loop", out.gpu_ms);
+  return std::move(out.edges);
+}
+
 void SumaPipeline::runCompactionIfDue(ScanResult& r) {
   if (!updater_.compactionDue(map_, next_)) return;  // no submission on the other scans
   cmd_.begin();
@@ -154,12 +201,17 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   // The jump test needs a velocity: the second scan has none (its prediction is "no motion").
   const bool check_jump = next_ >= 2;
   if (res.status == IcpStatus::Lost || (check_jump && jumped(predicted, res.T_model_data, config_.odometry))) {
-    // Fall back to frame-to-frame against the previous scan. A car cannot change its motion by
-    // more than the jump thresholds within one scan, so when that jumps too, keep the prediction.
+    // Fall back to frame-to-frame against the previous scan. When both alignments agree, the
+    // prediction was wrong (a sharp turn begins). A car cannot change its motion by more than the
+    // jump thresholds within one scan otherwise, so when frame-to-frame jumps too, keep the prediction.
     odometry::IcpResult f2f =
         icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_, prev_normals_, predicted);
     icp_ms += f2f.gpu_ms;
-    if (f2f.status != IcpStatus::Lost && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {
+    const bool f2f_ok = f2f.status != IcpStatus::Lost;
+    if (res.status != IcpStatus::Lost && f2f_ok && agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
+      // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins):
+      // the prediction was wrong, not the map. Keep the frame-to-model result.
+    } else if (f2f_ok && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {
       res = f2f;
       r.status = TrackingStatus::RecoveredFrameToFrame;
     } else {
@@ -173,6 +225,7 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   r.inliers = res.inliers;
   r.valid_pixels = res.valid;
   r.rms_residual_m = res.rms_residual_m;
+  last_T_view_scan_ = res.T_model_data;
   return last_pose_ * res.T_model_data;
 }
 

@@ -150,6 +150,14 @@ struct MapConstants {
   float max_radius_m;      /* 1.0 */
 };
 
+/* Push constants of loop/compose.comp: the composed view of a loop-closure check. */
+struct ComposeParams {
+  uint pixels;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
 #ifdef __cplusplus
 } /* namespace suma::shaders::glsl */
 #endif

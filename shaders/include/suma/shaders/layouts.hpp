@@ -56,5 +56,6 @@ static_assert(sizeof(ScanParams) == 16);
 static_assert(sizeof(MapConstants) == 48);
 static_assert(offsetof(MapConstants, stability_penalty) == 36);
 static_assert(offsetof(MapConstants, max_radius_m) == 44);
+static_assert(sizeof(ComposeParams) == 16);
 
 }  // namespace suma::shaders::glsl

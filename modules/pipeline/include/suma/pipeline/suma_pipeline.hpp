@@ -1,6 +1,7 @@
 #pragma once
-// The per-scan loop of SuMa (paper steps 2, 3, 5): preprocess, frame-to-model odometry with a
-// frame-to-frame fallback, map update. One instance per sequence.
+// The per-scan loop of SuMa (paper steps 1-5): integrate pose-graph corrections, preprocess,
+// frame-to-model odometry with a frame-to-frame fallback, loop-closure detection and verification,
+// map update. One instance per sequence.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "suma/core/scan.hpp"
 #include "suma/gpu/context.hpp"
+#include "suma/loop/loop_closer.hpp"
 #include "suma/mapping/map_updater.hpp"
 #include "suma/odometry/icp_solver.hpp"
 #include "suma/pipeline/pipeline_config.hpp"
@@ -36,7 +38,9 @@ struct ScanResult {
   std::uint32_t surfels_created = 0;
   std::uint32_t surfels_dropped = 0;  ///< did not fit the capacity
   std::uint32_t evict_before = 0;     ///< > 0: capacity pressure evicts surfels not updated since this scan
-  /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "map_update", "compact").
+  bool loop_searched = false;         ///< step 4 found a candidate and tried it
+  std::uint32_t loop_edges = 0;       ///< verified loop edges handed to the pose graph at this scan
+  /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "loop", "map_update", "compact").
   std::vector<std::pair<std::string, double>> gpu_ms;
   double wall_ms = 0.0;
 };
@@ -55,16 +59,23 @@ class SumaPipeline {
   /// the map is not updated (status Skipped), so every input scan keeps its line in the outputs.
   ScanResult skip(double timestamp_s);
 
+  /// Moves the map by the corrections the pose graph has published (process() does this first
+  /// thing on every scan; call it once more after the last scan, when the optimiser is idle).
+  void applyCorrections();
+
+  /// Loop-closure decisions so far (empty with loop closure off).
+  const std::vector<loop::LoopEvent>& loopEvents() const;
+
   const mapping::SurfelMap& map() const { return map_; }
   const PipelineConfig& config() const { return config_; }
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
-  void applyCorrections();
   void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const odometry::Matrix6d& information);
   void runCompactionIfDue(ScanResult& r);
   Eigen::Isometry3d track(ScanResult& r);
   void updateMap(ScanResult& r);
+  std::vector<loop::LoopEdge> closeLoops(ScanResult& r, const Eigen::Isometry3d& T);
 
   PipelineConfig config_;
   preprocess::Preprocessor preprocessor_;
@@ -73,6 +84,7 @@ class SumaPipeline {
   mapping::ModelView model_;
   mapping::ModelView update_view_;
   odometry::IcpSolver icp_;
+  std::unique_ptr<loop::LoopCloser> loops_;  ///< null with loop closure off
   gpu::Buffer prev_vertices_, prev_normals_;  ///< last scan's data maps, for the frame-to-frame fallback
   gpu::CommandBuffer cmd_;
   gpu::GpuTimer timer_;
@@ -80,6 +92,7 @@ class SumaPipeline {
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
   odometry::Matrix6d last_information_ = odometry::Matrix6d::Zero();
+  Eigen::Isometry3d last_T_view_scan_ = Eigen::Isometry3d::Identity();  ///< tracking result in model_'s frame
   PoseGraphLink* link_ = nullptr;
 };
 

@@ -1,0 +1,127 @@
+#pragma once
+// Paper step 4: loop-closure detection and verification. After tracking, look for an old scan near
+// the current pose (CandidateSearch), render the inactive (old) map there, align the current scan
+// to it from a few initial guesses, and accept by the map-based criterion; then verify the loop over
+// the following scans before its edges go to the pose graph.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "suma/gpu/buffer.hpp"
+#include "suma/gpu/commands.hpp"
+#include "suma/gpu/timer.hpp"
+#include "suma/loop/candidate_search.hpp"
+#include "suma/loop/compose_pass.hpp"
+#include "suma/loop/loop_config.hpp"
+#include "suma/mapping/render_passes.hpp"
+#include "suma/odometry/icp_solver.hpp"
+
+namespace suma::loop {
+
+/// Figures of one alignment against the old map, for the report.
+struct LoopScores {
+  std::string guess;              ///< "odometry", "rotation_only", "half_translation", "prediction"
+  std::uint32_t iterations = 0;
+  double inlier_ratio = 0.0;      ///< inliers / valid data pixels against the old map's view
+  double rms_m = 0.0;
+  double correction_m = 0.0;      ///< how far the loop moves the scan from its odometry pose
+  double correction_deg = 0.0;
+  double drift_budget_m = 0.0;    ///< the most the correction may be
+  // Map-based criterion (composed view / new map alone); 0 when not evaluated.
+  double residual_ratio = 0.0;
+  double valid_ratio = 0.0;
+  double outlier_ratio = 0.0;
+};
+
+/// One decision, for report.json.
+struct LoopEvent {
+  enum class Kind { Hypothesis, Confirmed, Rejected };
+  Kind kind = Kind::Rejected;
+  std::uint32_t scan = 0, candidate = 0;
+  std::string stage;   ///< "detect" or "verify"
+  std::string reason;  ///< why rejected; empty otherwise
+  Eigen::Isometry3d T_candidate_scan = Eigen::Isometry3d::Identity();
+  LoopScores scores;
+  std::uint32_t edges = 0;  ///< Confirmed: loop edges handed to the pose graph
+};
+const char* toString(LoopEvent::Kind k);
+
+/// A verified loop constraint: T_from_to maps points of scan `to` into old scan `from`.
+struct LoopEdge {
+  std::uint32_t from = 0, to = 0;
+  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();
+  odometry::Matrix6d information = odometry::Matrix6d::Zero();
+};
+
+/// What process() needs of the scan just tracked.
+struct LoopInput {
+  std::uint32_t scan = 0;
+  std::uint32_t active_since = 0;    ///< surfels updated before this scan form the old map
+  double step_m = 0.0;               ///< odometry translation since the previous scan
+  const gpu::Buffer* data_vertices = nullptr;  ///< sensor frame
+  const gpu::Buffer* data_normals = nullptr;
+  const mapping::ModelView* active_view = nullptr;  ///< the new map rendered at the previous pose
+  Eigen::Isometry3d T_view_scan = Eigen::Isometry3d::Identity();  ///< scan in active_view's frame
+  bool tracked = true;               ///< false: tracking lost; no loop work on this scan
+};
+
+struct LoopOutput {
+  std::vector<LoopEdge> edges;  ///< confirmed on this scan: add them to the pose graph
+  double gpu_ms = 0.0;
+  bool searched = false;
+};
+
+class LoopCloser {
+ public:
+  LoopCloser(const gpu::Context& ctx, const SensorGeometry& model_geometry, const LoopConfig& config,
+             const odometry::OdometryConfig& odometry, const mapping::ModelRenderer& renderer);
+
+  /// Step 4 for the scan whose pose map.pose(in.scan) was just set by tracking.
+  LoopOutput process(const mapping::SurfelMap& map, const LoopInput& in);
+
+  const std::vector<LoopEvent>& events() const { return events_; }
+  const LoopConfig& config() const { return config_; }
+
+ private:
+  struct Alignment {
+    odometry::IcpResult icp;
+    LoopScores scores;
+  };
+  struct Pending {
+    std::uint32_t candidate = 0;
+    std::uint32_t last_scan = 0;
+    Eigen::Isometry3d T_candidate_last = Eigen::Isometry3d::Identity();
+    std::vector<LoopEdge> edges;
+  };
+
+  void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
+  void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
+  void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view, std::uint32_t active_since,
+                 LoopOutput& out);
+  Alignment align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name, LoopOutput& out);
+  /// Why an alignment fails the per-alignment gates ("" when it passes).
+  std::string gateFailure(const Alignment& a) const;
+  /// Fills the map-based ratios; why they fail ("" when they pass).
+  std::string mapCheck(const mapping::SurfelMap& map, const LoopInput& in, std::uint32_t candidate,
+                       Alignment& a, LoopOutput& out);
+  void setCorrection(const mapping::SurfelMap& map, std::uint32_t candidate, std::uint32_t scan, Alignment& a) const;
+
+  LoopConfig config_;
+  std::uint32_t pixels_;
+  const mapping::ModelRenderer& renderer_;
+  CandidateSearch search_;
+  ComposePass compose_;
+  odometry::IcpSolver icp_;
+  mapping::ModelView old_view_;
+  gpu::Buffer composed_vertices_, composed_normals_;
+  gpu::CommandBuffer cmd_;
+  gpu::GpuTimer timer_;
+  std::optional<Pending> pending_;
+  std::uint32_t next_search_ = 0;
+  std::vector<LoopEvent> events_;
+};
+
+}  // namespace suma::loop

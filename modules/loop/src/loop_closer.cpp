@@ -1,0 +1,258 @@
+#include "suma/loop/loop_closer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace suma::loop {
+
+const char* toString(LoopEvent::Kind k) {
+  switch (k) {
+    case LoopEvent::Kind::Hypothesis: return "hypothesis";
+    case LoopEvent::Kind::Confirmed: return "confirmed";
+    case LoopEvent::Kind::Rejected: return "rejected";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+odometry::OdometryConfig loopIcpConfig(odometry::OdometryConfig c, const LoopConfig& l) {
+  c.max_iterations = l.max_icp_iterations;
+  return c;
+}
+
+double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() / kDeg; }
+
+std::string fmt(const char* what, double value, const char* op, double limit) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s %.3g %s %.3g", what, value, op, limit);
+  return buf;
+}
+
+}  // namespace
+
+LoopCloser::LoopCloser(const gpu::Context& ctx, const SensorGeometry& model_geometry, const LoopConfig& config,
+                       const odometry::OdometryConfig& odometry, const mapping::ModelRenderer& renderer)
+    : config_(config),
+      pixels_(static_cast<std::uint32_t>(model_geometry.width * model_geometry.height)),
+      renderer_(renderer),
+      search_(config),
+      compose_(ctx),
+      icp_(ctx, model_geometry, loopIcpConfig(odometry, config)),
+      old_view_(ctx, model_geometry, "old map view"),
+      composed_vertices_(ctx, std::size_t{pixels_} * 16, gpu::MemoryUsage::DeviceLocal, "composed vertices"),
+      composed_normals_(ctx, std::size_t{pixels_} * 16, gpu::MemoryUsage::DeviceLocal, "composed normals"),
+      cmd_(ctx),
+      timer_(ctx, 4) {}
+
+LoopOutput LoopCloser::process(const mapping::SurfelMap& map, const LoopInput& in) {
+  LoopOutput out;
+  search_.addScan(in.scan, in.step_m);
+  if (!config_.enabled) return out;
+  if (!in.tracked) {
+    if (pending_) {
+      LoopEvent e;
+      e.scan = in.scan;
+      e.candidate = pending_->candidate;
+      e.stage = "verify";
+      e.reason = "tracking lost during verification";
+      events_.push_back(e);
+      pending_.reset();
+    }
+    return out;
+  }
+  if (pending_) {
+    verify(map, in, out);
+  } else if (in.scan >= next_search_) {
+    detect(map, in, out);
+  }
+  return out;
+}
+
+void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
+                           std::uint32_t active_since, LoopOutput& out) {
+  mapping::RenderRequest req;
+  req.T_world_view = T_world_view;
+  req.mode = mapping::RenderMode::Inactive;
+  req.active_since = active_since;
+  cmd_.begin();
+  timer_.reset(cmd_);
+  timer_.begin(cmd_, "render_old");
+  renderer_.record(cmd_, map, req, old_view_);
+  cmd_.barrier();
+  timer_.end(cmd_);
+  cmd_.end();
+  cmd_.submitAndWait();
+  out.gpu_ms += timer_.read().front().second;
+}
+
+LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name,
+                                        LoopOutput& out) {
+  Alignment a;
+  a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, guess);
+  out.gpu_ms += a.icp.gpu_ms;
+  a.scores.guess = name;
+  a.scores.iterations = a.icp.iterations;
+  a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
+  a.scores.rms_m = a.icp.rms_residual_m;
+  return a;
+}
+
+void LoopCloser::setCorrection(const mapping::SurfelMap& map, std::uint32_t candidate, std::uint32_t scan,
+                               Alignment& a) const {
+  const Eigen::Isometry3d odometry_offset = map.pose(candidate).inverse() * map.pose(scan);
+  const Eigen::Isometry3d correction = odometry_offset.inverse() * a.icp.T_model_data;
+  a.scores.correction_m = correction.translation().norm();
+  a.scores.correction_deg = angleDeg(correction);
+  a.scores.drift_budget_m =
+      config_.drift_min_m + config_.drift_fraction * (search_.travelled(scan) - search_.travelled(candidate));
+}
+
+std::string LoopCloser::gateFailure(const Alignment& a) const {
+  const auto st = a.icp.status;
+  if (st == odometry::IcpStatus::Lost) return "alignment lost (too few associations with the old map)";
+  if (st == odometry::IcpStatus::Degenerate) return "alignment degenerate";
+  if (a.scores.inlier_ratio < config_.min_inlier_ratio)
+    return fmt("inlier ratio", a.scores.inlier_ratio, "<", config_.min_inlier_ratio);
+  if (a.scores.rms_m > config_.max_rms_m) return fmt("rms residual (m)", a.scores.rms_m, ">", config_.max_rms_m);
+  if (a.scores.correction_m > a.scores.drift_budget_m)
+    return fmt("correction (m)", a.scores.correction_m, "> drift budget", a.scores.drift_budget_m);
+  if (a.scores.correction_deg > config_.max_correction_deg)
+    return fmt("correction (deg)", a.scores.correction_deg, ">", config_.max_correction_deg);
+  return "";
+}
+
+std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput& in, std::uint32_t candidate,
+                                 Alignment& a, LoopOutput& out) {
+  // The old map rendered at the active view's pose under the loop hypothesis, so that both views
+  // share one frame: T_world_view = T_world_candidate T_candidate_scan T_scan_view.
+  const Eigen::Isometry3d T_world_view = map.pose(candidate) * a.icp.T_model_data * in.T_view_scan.inverse();
+  renderOld(map, T_world_view, in.active_since, out);
+  cmd_.begin();
+  compose_.record(cmd_, in.active_view->vertices, in.active_view->normals, old_view_.vertices, old_view_.normals,
+                  composed_vertices_, composed_normals_, pixels_);
+  cmd_.barrier();
+  cmd_.end();
+  cmd_.submitAndWait();
+  double ms_new = 0.0, ms_composed = 0.0;
+  const auto eq_new = icp_.linearize(*in.data_vertices, *in.data_normals, in.active_view->vertices,
+                                     in.active_view->normals, in.T_view_scan, &ms_new);
+  const auto eq_comp = icp_.linearize(*in.data_vertices, *in.data_normals, composed_vertices_, composed_normals_,
+                                      in.T_view_scan, &ms_composed);
+  out.gpu_ms += ms_new + ms_composed;
+  if (eq_new.inliers < 1.0) return "";  // no new map to compare with (e.g. just after a lost track)
+  const auto rms = [](const odometry::NormalEquations& e) { return std::sqrt(e.sq_error / std::max(e.inliers, 1.0)); };
+  const auto outlier_fraction = [&](const odometry::NormalEquations& e) {
+    return std::max((e.matched - e.inliers) / std::max(e.matched, 1.0), config_.outlier_fraction_floor);
+  };
+  a.scores.residual_ratio = rms(eq_comp) / std::max(rms(eq_new), 1e-6);
+  a.scores.valid_ratio = eq_comp.inliers / eq_new.inliers;
+  a.scores.outlier_ratio = outlier_fraction(eq_comp) / outlier_fraction(eq_new);
+  if (a.scores.residual_ratio >= config_.max_residual_ratio)
+    return fmt("residual ratio", a.scores.residual_ratio, ">=", config_.max_residual_ratio);
+  if (a.scores.valid_ratio < config_.min_valid_ratio)
+    return fmt("valid ratio", a.scores.valid_ratio, "<", config_.min_valid_ratio);
+  if (a.scores.outlier_ratio >= config_.max_outlier_ratio)
+    return fmt("outlier ratio", a.scores.outlier_ratio, ">=", config_.max_outlier_ratio);
+  return "";
+}
+
+void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
+  const Eigen::Isometry3d& T_world_scan = map.pose(in.scan);
+  const auto candidate = search_.nearest(in.scan, T_world_scan.translation(),
+                                         [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); });
+  if (!candidate) return;
+  out.searched = true;
+  next_search_ = in.scan + config_.search_every_scans;
+  const std::uint32_t c = *candidate;
+  renderOld(map, map.pose(c), in.active_since, out);
+
+  // Initial guesses: the odometry offset, its rotation only, and half its translation.
+  const Eigen::Isometry3d offset = map.pose(c).inverse() * T_world_scan;
+  Eigen::Isometry3d rotation_only = offset, half = offset;
+  rotation_only.translation().setZero();
+  half.translation() *= 0.5;
+  std::optional<Alignment> best;
+  std::string best_failure = "no alignment";
+  for (const auto& [guess, name] : {std::pair{offset, "odometry"}, std::pair{rotation_only, "rotation_only"},
+                                    std::pair{half, "half_translation"}}) {
+    Alignment a = align(in, guess, name, out);
+    setCorrection(map, c, in.scan, a);
+    const std::string failure = gateFailure(a);
+    const bool better = !best || (failure.empty() && !best_failure.empty()) ||
+                        (failure.empty() == best_failure.empty() && a.scores.inlier_ratio > best->scores.inlier_ratio);
+    if (better) {
+      best = a;
+      best_failure = failure;
+    }
+    if (failure.empty() && name == std::string("odometry")) break;  // the first guess is usually right: save the rest
+  }
+  LoopEvent e;
+  e.scan = in.scan;
+  e.candidate = c;
+  e.stage = "detect";
+  e.T_candidate_scan = best->icp.T_model_data;
+  if (best_failure.empty()) best_failure = mapCheck(map, in, c, *best, out);
+  e.scores = best->scores;
+  e.reason = best_failure;
+  e.kind = best_failure.empty() ? LoopEvent::Kind::Hypothesis : LoopEvent::Kind::Rejected;
+  events_.push_back(e);
+  if (!best_failure.empty()) return;
+  Pending p;
+  p.candidate = c;
+  p.last_scan = in.scan;
+  p.T_candidate_last = best->icp.T_model_data;
+  p.edges.push_back({c, in.scan, best->icp.T_model_data, best->icp.information});
+  pending_ = p;
+}
+
+void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
+  Pending& p = *pending_;
+  // Odometry carries the loop transform along; re-anchor on the old scan nearest to where the loop
+  // puts the current scan, so that the old map's view stays centred on the sensor.
+  const Eigen::Isometry3d T_c_scan = p.T_candidate_last * (map.pose(p.last_scan).inverse() * map.pose(in.scan));
+  const Eigen::Isometry3d T_world_loop = map.pose(p.candidate) * T_c_scan;  // the scan in the old map's frame
+  const std::uint32_t c = search_.nearest(in.scan, T_world_loop.translation(), [&](std::uint32_t id)
+                                          -> const Eigen::Isometry3d& { return map.pose(id); })
+                              .value_or(p.candidate);
+  const Eigen::Isometry3d prediction = map.pose(c).inverse() * T_world_loop;
+  renderOld(map, map.pose(c), in.active_since, out);
+  Alignment a = align(in, prediction, "prediction", out);
+  setCorrection(map, c, in.scan, a);
+  std::string failure = gateFailure(a);
+  const Eigen::Isometry3d disagreement = prediction.inverse() * a.icp.T_model_data;
+  if (failure.empty() && disagreement.translation().norm() > config_.verify_translation_m)
+    failure = fmt("disagrees with the prediction by (m)", disagreement.translation().norm(), ">",
+                  config_.verify_translation_m);
+  if (failure.empty() && angleDeg(disagreement) > config_.verify_rotation_deg)
+    failure = fmt("disagrees with the prediction by (deg)", angleDeg(disagreement), ">", config_.verify_rotation_deg);
+  LoopEvent e;
+  e.scan = in.scan;
+  e.candidate = c;
+  e.stage = "verify";
+  e.T_candidate_scan = a.icp.T_model_data;
+  e.scores = a.scores;
+  if (!failure.empty()) {
+    e.kind = LoopEvent::Kind::Rejected;
+    e.reason = "verification failed after " + std::to_string(p.edges.size()) + " agreeing scans: " + failure;
+    events_.push_back(e);
+    pending_.reset();
+    next_search_ = in.scan + config_.search_every_scans;
+    return;
+  }
+  p.edges.push_back({c, in.scan, a.icp.T_model_data, a.icp.information});
+  p.candidate = c;
+  p.last_scan = in.scan;
+  p.T_candidate_last = a.icp.T_model_data;
+  if (p.edges.size() < config_.verify_scans) return;
+  e.kind = LoopEvent::Kind::Confirmed;
+  e.edges = static_cast<std::uint32_t>(p.edges.size());
+  events_.push_back(e);
+  out.edges = std::move(p.edges);
+  pending_.reset();
+  next_search_ = in.scan + config_.cooldown_scans;
+}
+
+}  // namespace suma::loop
