@@ -15,6 +15,8 @@ suma_add_shader_library(suma_shaders
     mapping/maintain.comp
     mapping/compact_count.comp
     mapping/compact_scatter.comp
+    mapping/offload_count.comp
+    mapping/offload_scatter.comp
     odometry/icp.comp
     loop/compose.comp)
 add_library(suma::shaders ALIAS suma_shaders)

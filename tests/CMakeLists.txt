@@ -50,7 +50,7 @@ suma_add_test(test_eval SOURCES eval/test_eval.cpp eval/test_trajectory_io.cpp L
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/evo.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)
 suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry suma::sim suma::io)
-suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp LIBS suma::mapping suma::sim suma::io)
+suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp mapping/test_offload.cpp LIBS suma::mapping suma::sim suma::io)
 suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
 suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
 # The simulated drives take 2-4 minutes each on lavapipe (330-400 HDL-64E scans with loop closure).

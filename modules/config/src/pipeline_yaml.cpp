@@ -67,7 +67,10 @@ void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
                     {"stability_penalty", field(m.stability_penalty)}, {"unstable_max_age", field(m.unstable_max_age)},
                     {"min_radius_m", field(m.min_radius_m)}, {"max_radius_m", field(m.max_radius_m)},
                     {"compact_every", field(m.compact_every)}, {"track_stable_only", field(m.track_stable_only)},
-                    {"bootstrap_scans", field(m.bootstrap_scans)}},
+                    {"bootstrap_scans", field(m.bootstrap_scans)},
+                    {"active_area_radius_m", field(m.active_area_radius_m)},
+                    {"offload_hysteresis_m", field(m.offload_hysteresis_m)},
+                    {"offload_every_scans", field(m.offload_every_scans)}},
                    path);
   }
   auto& o = c.odometry;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "suma/core/errors.hpp"
 #include "suma/gpu/commands.hpp"
@@ -42,6 +43,8 @@ MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, co
       maintain_(ctx),
       create_(ctx),
       compact_(ctx),
+      offload_(ctx, config.capacity),
+      ctx_(&ctx),
       work_(ctx, pixels_, config.capacity) {
   const MapConstants k = constants(config, sensor);
   work_.constants.upload(&k, sizeof(k));
@@ -51,19 +54,88 @@ std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
   return scan >= config_.active_window_scans ? scan - config_.active_window_scans + 1 : 0;
 }
 
+std::uint32_t MapUpdater::offloadActiveSince(std::uint32_t scan) const {
+  // Surfels the tracking view of this scan renders (active at the last scan) always stay, and so do
+  // those young enough for the unstable-age rule still to remove them (it would not on the host).
+  const std::uint32_t young = config_.unstable_max_age + 1;
+  return std::min(activeSince(scan > 0 ? scan - 1 : 0), scan > young ? scan - young : 0u);
+}
+
 bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
   const bool periodic = config_.compact_every > 0 && scan > 0 && scan % config_.compact_every == 0;
+  const bool offload = offloadEnabled() && config_.offload_every_scans > 0 && scan > 0 &&
+                       scan % config_.offload_every_scans == 0;
   // Compact before the update can run into capacity pressure (which evicts surfels).
   const bool nearly_full = map.size() + 4 * pixels_ > map.capacity();
-  return (periodic || nearly_full) && map.size() > 0;
+  return (periodic || offload || nearly_full) && (map.size() > 0 || (offload && map.offloaded() > 0));
 }
 
 void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan) {
   if (!compactionDue(map, scan)) return;
-  compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), work_);
-  cmd.barrier();
   compaction_pending_ = true;
   compaction_input_ = map.size();
+  if (offloadEnabled() && map.numPoses() > 0) {
+    // Far flags from the current poses (corrections count) against the sensor: the last scan's pose.
+    const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
+    const std::vector<std::uint32_t> far =
+        farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
+    if (far.size() > far_capacity_ || !far_flags_) {
+      far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
+      while (far_capacity_ < far.size()) far_capacity_ *= 2;
+      far_flags_ = std::make_unique<gpu::Buffer>(*ctx_, VkDeviceSize(far_capacity_) * 4, gpu::MemoryUsage::HostUpload,
+                                                 "far poses");
+    }
+    far_flags_->upload(far.data(), far.size() * 4);
+    const std::uint32_t active_since = offloadActiveSince(scan);
+    offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far.size()), active_since,
+                    map.spareSurfels(), work_);
+    offload_pending_ = true;
+  } else {
+    compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), work_);
+  }
+  cmd.barrier();
+}
+
+void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
+  HostSurfelStore& store = map.hostStore();
+  if (store.empty() || map.numPoses() == 0) return;
+  const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
+  // Room for the returning old map, leaving 8 scans of new surfels before capacity pressure (which
+  // starts at 2 scans of room) so that returns never cause evictions.
+  const std::uint64_t reserve = 8ull * pixels_;
+  const std::uint64_t limit = map.capacity() > reserve ? map.capacity() - reserve : 0;
+  std::uint64_t room = limit > map.size() ? limit - map.size() : 0;
+  std::vector<std::uint32_t> near;  // ascending pose id: a fixed order on the GPU
+  for (const auto& [id, group] : store.groups()) {
+    if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m)) near.push_back(id);
+  }
+  std::vector<GpuSurfel> back;
+  bool full = false;
+  for (const std::uint32_t id : near) {
+    std::vector<GpuSurfel> group = store.take(id);
+    // Surfels older than the eviction age would be removed by the next maintain pass: they stay.
+    std::vector<GpuSurfel> go, stay;
+    for (const GpuSurfel& s : group) (s.updated >= evict_before_ ? go : stay).push_back(s);
+    if (full || go.size() > room) {
+      full = true;
+      stats.return_deferred += static_cast<std::uint32_t>(go.size());
+      store.put(id, std::move(group));  // the whole group stays, as it was
+      continue;
+    }
+    room -= go.size();
+    back.insert(back.end(), go.begin(), go.end());
+    store.put(id, std::move(stay));
+  }
+  if (stats.return_deferred > 0 && !warned_return_capacity_) {
+    std::cerr << "suma: warning: the surfel map is full: " << stats.return_deferred
+              << " surfels of the old map back in the active area stay in host memory (map.capacity "
+              << map.capacity() << ")\n";
+    warned_return_capacity_ = true;
+  }
+  if (back.empty()) return;
+  map.surfels().upload(back.data(), back.size() * sizeof(GpuSurfel), VkDeviceSize(map.size()) * sizeof(GpuSurfel));
+  map.setSize(map.size() + static_cast<std::uint32_t>(back.size()));
+  stats.returned = static_cast<std::uint32_t>(back.size());
 }
 
 void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
@@ -127,7 +199,20 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
 
 UpdateStats MapUpdater::finish(SurfelMap& map) {
   UpdateStats stats = pending_;
-  if (compaction_pending_) {
+  if (compaction_pending_ && offload_pending_) {
+    const OffloadPass::Counts c = offload_.counts(work_, compaction_input_);
+    map.swapAfterCompaction(c.kept);
+    if (c.moved > 0) {  // one download of the offloaded range, right after the kept surfels
+      std::vector<GpuSurfel> moved(c.moved);
+      map.surfels().download(moved.data(), moved.size() * sizeof(GpuSurfel), VkDeviceSize(c.kept) * sizeof(GpuSurfel));
+      map.hostStore().add(moved);
+    }
+    stats.offloaded = c.moved;
+    returnToGpu(map, stats);
+    compaction_pending_ = false;
+    offload_pending_ = false;
+    stats.compacted = true;
+  } else if (compaction_pending_) {
     map.swapAfterCompaction(CompactPass::compactedCount(work_, compaction_input_));
     compaction_pending_ = false;
     stats.compacted = true;
@@ -142,6 +227,8 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
     update_pending_ = false;
   }
   pending_ = UpdateStats{};
+  stats.host_surfels = map.offloaded();
+  stats.host_bytes = map.offloadedBytes();
   return stats;
 }
 

@@ -503,4 +503,15 @@ std::vector<GpuSurfel> compactCpu(const std::vector<GpuSurfel>& slots) {
   return live;
 }
 
+OffloadSplit offloadCpu(const std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& far,
+                        std::uint32_t active_since) {
+  OffloadSplit out;
+  for (const GpuSurfel& s : slots) {
+    if (!(s.flags & SUMA_SURFEL_ALIVE)) continue;
+    const bool far_pose = s.pose_id < far.size() && far[s.pose_id] != 0;
+    (far_pose && s.updated < active_since ? out.moved : out.kept).push_back(s);
+  }
+  return out;
+}
+
 }  // namespace suma::mapping

@@ -53,6 +53,13 @@ void SurfelMap::swapAfterCompaction(std::uint32_t count) {
 }
 
 std::vector<GpuSurfel> SurfelMap::download() const {
+  std::vector<GpuSurfel> live = downloadGpu();
+  const std::vector<GpuSurfel> held = host_.all();
+  live.insert(live.end(), held.begin(), held.end());
+  return live;
+}
+
+std::vector<GpuSurfel> SurfelMap::downloadGpu() const {
   std::vector<GpuSurfel> all = surfels().downloadVector<GpuSurfel>(count_);
   std::vector<GpuSurfel> live;
   live.reserve(all.size());

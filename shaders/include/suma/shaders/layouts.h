@@ -134,6 +134,16 @@ struct ScanParams {
   uint pad0;
 };
 
+/* Push constants of the offload partition (mapping/offload_count.comp, offload_scatter.comp): live
+ * surfels whose creating pose is flagged far (far[pose_id] != 0) and that are inactive
+ * (updated < active_since) move to the offload range after the kept ones; the rest are compacted. */
+struct OffloadParams {
+  uint num_items;    /* slots in use */
+  uint num_groups;   /* workgroups (SUMA_WG_1D slots each) */
+  uint active_since; /* surfels updated at or after this scan are active: never offloaded */
+  uint num_poses;    /* entries of the far-flag buffer */
+};
+
 /* Constants of the map update, in a small storage buffer written once (too many for push constants). */
 struct MapConstants {
   float max_distance_m;    /* |n_s . (v - p_s)| below this is compatible (0.2 m) */

@@ -53,6 +53,8 @@ static_assert(offsetof(UpdateParams, scan) == 32);
 static_assert(offsetof(UpdateParams, unstable_max_age) == 44);
 
 static_assert(sizeof(ScanParams) == 16);
+static_assert(sizeof(OffloadParams) == 16);
+static_assert(offsetof(OffloadParams, active_since) == 8);
 static_assert(sizeof(MapConstants) == 48);
 static_assert(offsetof(MapConstants, stability_penalty) == 36);
 static_assert(offsetof(MapConstants, max_radius_m) == 44);

@@ -22,6 +22,13 @@ struct MapConfig {
   double min_radius_m = 0.05;
   double max_radius_m = 1.0;
   std::uint32_t compact_every = 10;       ///< compaction period (scans)
+  /// Active area (bounded GPU memory): at compaction, inactive surfels whose creating scan's pose
+  /// lies farther than active_area_radius_m + offload_hysteresis_m (3D, current poses) from the
+  /// sensor move to host memory; they come back when that pose is within active_area_radius_m
+  /// again. 0 disables offload (every surfel stays on the GPU, the oldest are evicted under pressure).
+  double active_area_radius_m = 150.0;
+  double offload_hysteresis_m = 10.0;     ///< no back-and-forth of poses on the border
+  std::uint32_t offload_every_scans = 10;  ///< offload / return check period (scans), at compaction
   /// Tracking renders only stable surfels (stability >= stability_stable), so that moving objects,
   /// which never get confirmed, do not pull the odometry; the first bootstrap_scans use all surfels.
   bool track_stable_only = true;

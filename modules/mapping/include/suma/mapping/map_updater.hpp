@@ -3,6 +3,7 @@
 // its pose. Records render (index map at the new pose), associate, update, maintain and create in
 // one command buffer; finish() reads back the new surfel count after the submission.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -22,17 +23,30 @@ struct UpdateStats {
   std::uint32_t dropped_at_capacity = 0;  ///< new surfels that did not fit
   std::uint32_t evict_before = 0;         ///< > 0: capacity pressure evicted surfels not updated since this scan
   bool compacted = false;
+  // Active area (MapConfig::active_area_radius_m), decided at compaction:
+  std::uint32_t offloaded = 0;        ///< surfels moved to host memory by this compaction
+  std::uint32_t returned = 0;         ///< host-held surfels uploaded back by this compaction
+  std::uint32_t return_deferred = 0;  ///< host-held surfels back in the area that did not fit (capacity)
+  std::uint64_t host_surfels = 0;     ///< surfels held on the host after this step (SurfelMap::offloaded())
+  std::uint64_t host_bytes = 0;       ///< their payload bytes (SurfelMap::offloadedBytes())
 };
 
 class MapUpdater {
  public:
   MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, const MapConfig& config);
 
-  /// Compaction is due every config.compact_every scans, or when the map nearly fills.
+  /// Compaction is due every config.compact_every scans, every config.offload_every_scans scans
+  /// (with an active area), or when the map nearly fills.
   bool compactionDue(const SurfelMap& map, std::uint32_t scan) const;
+  /// Whether compaction runs the active-area offload / return (active_area_radius_m > 0).
+  bool offloadEnabled() const { return config_.active_area_radius_m > 0.0; }
 
   /// Records compaction when it is due (every config.compact_every scans, or when nearly full).
-  /// Call at the start of a command buffer; finish() completes it.
+  /// Call at the start of a command buffer; finish() completes it. With an active area, the
+  /// compaction also moves inactive surfels created at poses farther than active_area_radius_m +
+  /// offload_hysteresis_m from the sensor (the pose of the last scan in `map`) behind the kept ones;
+  /// finish() downloads them (one range) into map.hostStore() and uploads host-held surfels whose
+  /// pose is within active_area_radius_m again (appended, by pose id, as far as capacity allows).
   void recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan);
 
   /// Records step 5 for scan `scan` (map.setPose(scan, ...) done) with the data maps in the sensor
@@ -46,6 +60,9 @@ class MapUpdater {
 
   const ModelRenderer& renderer() const { return renderer_; }
   std::uint32_t activeSince(std::uint32_t scan) const;
+  /// Compaction before scan `scan` offloads only surfels updated before this scan (the tracking
+  /// window of the last scan, and no surfel the unstable-age rule may still remove).
+  std::uint32_t offloadActiveSince(std::uint32_t scan) const;
 
  private:
   const MapConfig config_;
@@ -57,6 +74,13 @@ class MapUpdater {
   MaintainPass maintain_;
   SurfelCreatePass create_;
   CompactPass compact_;
+  OffloadPass offload_;
+  const gpu::Context* ctx_;
+  std::unique_ptr<gpu::Buffer> far_flags_;  ///< uint per pose: 1 = far (host-computed per offload)
+  std::uint32_t far_capacity_ = 0;
+  bool offload_pending_ = false;
+  bool warned_return_capacity_ = false;
+  void returnToGpu(SurfelMap& map, UpdateStats& stats);
   UpdateBuffers work_;
   UpdateStats pending_;
   bool compaction_pending_ = false;

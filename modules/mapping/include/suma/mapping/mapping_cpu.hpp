@@ -8,6 +8,7 @@
 //   createCpu         mapping/create_count.comp + scan_groups.comp + create_write.comp (step 5c)
 //   updateCpu         all four in MapUpdater's order: associate, update, maintain, create
 //   compactCpu        mapping/compact_count.comp + scan_groups.comp + compact_scatter.comp
+//   offloadCpu        mapping/offload_count.comp + scan_groups.comp + offload_scatter.comp
 // The passes are deterministic on the GPU (64-bit atomicMin bids, prefix sums in pixel order), so
 // the CPU visits pixels and surfels in index order and gets the same decisions. Tolerances against
 // the GPU: modules/mapping/README.md.
@@ -108,5 +109,15 @@ CpuUpdateStats updateCpu(std::vector<GpuSurfel>& surfels, const std::vector<Eige
 
 /// Compaction: the live surfels of `slots`, order kept (CompactPass).
 std::vector<GpuSurfel> compactCpu(const std::vector<GpuSurfel>& slots);
+
+/// Compaction with the active area (OffloadPass): live surfels of `slots` whose pose is flagged in
+/// `far` (farPoseFlags) and that are inactive (updated < active_since) are `moved`, the other live
+/// ones `kept`, both in slot order. The GPU's new buffer is kept followed by moved.
+struct OffloadSplit {
+  std::vector<GpuSurfel> kept;
+  std::vector<GpuSurfel> moved;
+};
+OffloadSplit offloadCpu(const std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& far,
+                        std::uint32_t active_since);
 
 }  // namespace suma::mapping

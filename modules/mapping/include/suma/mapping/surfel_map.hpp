@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "suma/gpu/buffer.hpp"
+#include "suma/mapping/host_store.hpp"
 #include "suma/mapping/map_config.hpp"
 #include "suma/shaders/layouts.hpp"
 
@@ -21,11 +22,19 @@ class SurfelMap {
 
   const MapConfig& config() const { return config_; }
   std::uint32_t size() const { return count_; }      ///< slots in use (live or awaiting compaction)
+  std::uint32_t gpuSurfels() const { return count_; }  ///< = size(): slots in use on the GPU
+  /// Surfels held in host memory (outside the active area, MapConfig::active_area_radius_m).
+  std::size_t offloaded() const { return host_.size(); }
+  std::size_t offloadedBytes() const { return host_.bytes(); }      ///< their payload, 48 bytes each
+  std::size_t hostStoreBytes() const { return host_.reservedBytes(); }  ///< host memory the store holds
+  const HostSurfelStore& hostStore() const { return host_; }
+  HostSurfelStore& hostStore() { return host_; }
   std::uint32_t capacity() const { return config_.capacity; }
 
   /// Sets the pose of scan `id` (T_world_scan), growing the pose buffer as needed.
   void setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan);
   const Eigen::Isometry3d& pose(std::uint32_t id) const { return poses_.at(id); }
+  const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
   std::uint32_t numPoses() const { return static_cast<std::uint32_t>(poses_.size()); }
 
   gpu::Buffer& surfels() { return *surfels_[current_]; }
@@ -41,8 +50,11 @@ class SurfelMap {
   void swapAfterCompaction(std::uint32_t count);
   void setSize(std::uint32_t count) { count_ = count; }
 
-  /// Host copy of the live surfels (for export and tests); positions stay in their scan frames.
+  /// Host copy of all live surfels, the GPU's (in slot order) then the host-held ones (by pose id),
+  /// for export and tests; positions stay in their scan frames.
   std::vector<GpuSurfel> download() const;
+  /// The live surfels on the GPU only, in slot order.
+  std::vector<GpuSurfel> downloadGpu() const;
 
  private:
   const gpu::Context* ctx_;
@@ -55,6 +67,7 @@ class SurfelMap {
   mutable std::unique_ptr<gpu::Buffer> view_pose_buffer_;
   mutable std::vector<shaders::glsl::mat4> view_poses_;
   std::uint32_t pose_capacity_ = 0;
+  HostSurfelStore host_;
 };
 
 }  // namespace suma::mapping

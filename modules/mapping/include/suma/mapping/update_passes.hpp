@@ -5,6 +5,8 @@
 //   SurfelCreatePass new surfels in pixel order (count, group scan, write)
 //   MaintainPass    stability penalties and removal
 //   CompactPass     reclaims removed surfels' slots, order kept (count, group scan, scatter)
+//   OffloadPass     compaction that also moves far, inactive surfels behind the kept ones
+//                   (count, two group scans, scatter), for one download to the host
 #include <cstdint>
 
 #include "suma/gpu/buffer.hpp"
@@ -100,6 +102,29 @@ class CompactPass {
   gpu::ComputePipeline count_;
   GroupScan scan_;
   gpu::ComputePipeline scatter_;
+};
+
+/// Compaction with the active area (paper step 5, bounded memory): of src[0, count), the live
+/// surfels that are inactive (updated < active_since) and whose creating pose is flagged in
+/// `far_flags` (uint per pose id, != 0: far) go to dst[kept, kept + moved), the other live ones to
+/// dst[0, kept), both in slot order. After the submission: counts() reads kept and moved.
+class OffloadPass {
+ public:
+  OffloadPass(const gpu::Context& ctx, std::uint32_t capacity);
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, const gpu::Buffer& far_flags,
+              std::uint32_t num_poses, std::uint32_t active_since, gpu::Buffer& dst, UpdateBuffers& work) const;
+  struct Counts {
+    std::uint32_t kept = 0;
+    std::uint32_t moved = 0;
+  };
+  Counts counts(const UpdateBuffers& work, std::uint32_t count) const;
+
+ private:
+  gpu::ComputePipeline count_;
+  GroupScan scan_;
+  gpu::ComputePipeline scatter_;
+  mutable gpu::Buffer far_counts_;   ///< uint per workgroup: moved surfels
+  mutable gpu::Buffer far_offsets_;  ///< uint per workgroup + 1, host-readable
 };
 
 }  // namespace suma::mapping

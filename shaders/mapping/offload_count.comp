@@ -1,0 +1,36 @@
+#version 460
+// Offload, part 1: per workgroup, the live surfels kept on the GPU and those moving to the host
+// (creating pose far from the sensor, not active). Both counts go through one prefix sum, packed
+// as kept | offloaded << 16 (at most SUMA_WG_1D = 256 each: no carry between the halves).
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/prefix.glsl"
+#include "suma/shaders/offload.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { OffloadParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer Far { uint far[]; };
+layout(std430, binding = 2) writeonly buffer KeepCounts { uint keep_counts[]; };
+layout(std430, binding = 3) writeonly buffer FarCounts { uint far_counts[]; };
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  uint c = SUMA_OFFLOAD_DEAD;
+  if (i < pc.p.num_items) {
+    Surfel s = surfels[i];
+    bool far_pose = s.pose_id < pc.p.num_poses && far[s.pose_id] != 0u;
+    c = sumaOffloadClass(s.flags, s.updated, far_pose, pc.p.active_since);
+  }
+  uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
+  uint before = sumaExclusivePrefix(packed);
+  if (gl_LocalInvocationIndex == SUMA_WG_1D - 1) {
+    uint total = before + packed;
+    keep_counts[gl_WorkGroupID.x] = total & 0xFFFFu;
+    far_counts[gl_WorkGroupID.x] = total >> 16;
+  }
+}

@@ -1,0 +1,39 @@
+#version 460
+// Offload, part 2: kept surfels to dst[keep_offsets[g] + rank], order kept (as compaction);
+// offloaded ones right after all kept ones, dst[kept total + far_offsets[g] + rank], order kept,
+// so that the host downloads them as one range.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+
+#include "suma/shaders/layouts.h"
+#include "suma/shaders/prefix.glsl"
+#include "suma/shaders/offload.glsl"
+
+layout(local_size_x = SUMA_WG_1D) in;
+layout(push_constant) uniform Push { OffloadParams p; } pc;
+
+layout(std430, binding = 0) readonly buffer Src { Surfel src[]; };
+layout(std430, binding = 1) readonly buffer Far { uint far[]; };
+layout(std430, binding = 2) readonly buffer KeepOffsets { uint keep_offsets[]; };
+layout(std430, binding = 3) readonly buffer FarOffsets { uint far_offsets[]; };
+layout(std430, binding = 4) writeonly buffer Dst { Surfel dst[]; };
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  uint c = SUMA_OFFLOAD_DEAD;
+  Surfel s;
+  if (i < pc.p.num_items) {
+    s = src[i];
+    bool far_pose = s.pose_id < pc.p.num_poses && far[s.pose_id] != 0u;
+    c = sumaOffloadClass(s.flags, s.updated, far_pose, pc.p.active_since);
+  }
+  uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
+  uint before = sumaExclusivePrefix(packed);
+  uint g = gl_WorkGroupID.x;
+  if (c == SUMA_OFFLOAD_KEEP) {
+    dst[keep_offsets[g] + (before & 0xFFFFu)] = s;
+  } else if (c == SUMA_OFFLOAD_MOVE) {
+    dst[keep_offsets[pc.p.num_groups] + far_offsets[g] + (before >> 16)] = s;
+  }
+}

@@ -1,0 +1,312 @@
+// Paper step 5, bounded memory: the active area. OffloadPass against offloadCpu (bit-exact), and a
+// synthetic drive that leaves the area and comes back: surfels move to host memory when their
+// creating pose is far, come back unchanged when the sensor returns, nothing is lost, pose
+// corrections move host-held surfels too, capacity is respected and the result is deterministic.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "gpu_test.hpp"
+#include "suma/gpu/commands.hpp"
+#include "suma/mapping/map_updater.hpp"
+#include "suma/mapping/mapping_cpu.hpp"
+#include "suma/preprocess/preprocessor.hpp"
+#include "suma/sim/analytic_scene.hpp"
+
+namespace suma::mapping {
+
+namespace {
+
+using test::GpuTest;
+
+Eigen::Isometry3d at(double x, double y, double yaw = 0.0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 1.73);
+  T.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return T;
+}
+
+bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) { return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0; }
+
+bool sameBytes(const std::vector<GpuSurfel>& a, const std::vector<GpuSurfel>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(GpuSurfel)) == 0);
+}
+
+// The live surfels as a sorted multiset of byte strings: compares GPU + host content regardless of order.
+std::vector<std::string> asSet(const std::vector<GpuSurfel>& v) {
+  std::vector<std::string> out;
+  out.reserve(v.size());
+  for (const GpuSurfel& s : v) out.emplace_back(reinterpret_cast<const char*>(&s), sizeof(s));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A drive through the courtyard (60 x 24 m) with a small active area, compaction split from the
+// update so that each compaction can be checked on its own.
+struct Drive {
+  Drive(gpu::Context& ctx, const MapConfig& config)
+      : pre(ctx, geometry), map(ctx, config), updater(ctx, geometry, config),
+        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"), cmd(ctx) {}
+
+  /// Compaction (with offload / return) for the next scan, if due. `nothing_lost`: the live
+  /// surfels, GPU + host, are the same multiset before and after.
+  UpdateStats compact(bool* nothing_lost = nullptr) {
+    std::vector<std::string> before;
+    if (nothing_lost) before = asSet(map.download());
+    cmd.begin();
+    updater.recordCompactionIfDue(cmd, map, next);
+    cmd.end();
+    cmd.submitAndWait();
+    UpdateStats s = updater.finish(map);
+    if (nothing_lost) *nothing_lost = before == asSet(map.download());
+    return s;
+  }
+
+  UpdateStats update(const sim::AnalyticScene& scene, const Eigen::Isometry3d& T_world_sensor) {
+    pre.run(scene.renderPixelCentres(geometry, T_world_sensor, 120.0));
+    map.setPose(next, T_world_sensor);
+    cmd.begin();
+    updater.recordUpdate(cmd, map, next, pre.vertexMap(), pre.normalMap(), view);
+    cmd.end();
+    cmd.submitAndWait();
+    ++next;
+    return updater.finish(map);
+  }
+
+  std::vector<GpuSurfel> slots() const { return map.surfels().downloadVector<GpuSurfel>(map.size()); }
+
+  SensorGeometry geometry;
+  preprocess::Preprocessor pre;
+  SurfelMap map;
+  MapUpdater updater;
+  ModelView view;
+  gpu::CommandBuffer cmd;
+  std::uint32_t next = 0;
+};
+
+// Small area for the 60 m courtyard: poses more than 15 m (12 + 3) away leave, within 12 m return.
+MapConfig smallArea() {
+  MapConfig c;
+  c.active_area_radius_m = 12.0;
+  c.offload_hysteresis_m = 3.0;
+  c.compact_every = 2;
+  c.offload_every_scans = 2;
+  c.active_window_scans = 3;
+  return c;
+}
+
+// Out along the courtyard's long axis and back: x = -20 .. +20 .. -20 in 5 m steps.
+std::vector<Eigen::Isometry3d> route() {
+  std::vector<Eigen::Isometry3d> r;
+  for (int i = 0; i <= 8; ++i) r.push_back(at(-20.0 + 5.0 * i, 0.5 * (i % 2)));
+  for (int i = 7; i >= 0; --i) r.push_back(at(-20.0 + 5.0 * i, -0.5 * (i % 2), 0.05));
+  return r;
+}
+
+}  // namespace
+
+// OffloadPass on its own against offloadCpu on synthetic slots: every live/dead/far/active mix,
+// runs across workgroup borders, partial last workgroup, tiny counts; byte-identical arrays.
+TEST_F(GpuTest, OffloadPassMatchesCpu) {
+  const std::uint32_t n = 70000, poses = 300;
+  std::vector<GpuSurfel> slots(n);
+  std::uint32_t state = 987654u;
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  std::vector<std::uint32_t> far(poses);
+  for (auto& f : far) f = (next() >> 9) % 3 == 0 ? 1u : 0u;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    GpuSurfel& s = slots[i];
+    s.position = {float(i), float(next() % 1000), -1.0f, 0.1f};
+    s.normal = {0.0f, 0.0f, 1.0f, float(next() % 7) - 2.0f};
+    s.pose_id = (i / 97 + next() % 5) % (poses + 3);  // a few ids beyond the flag buffer: never far
+    s.created = s.pose_id;
+    s.updated = s.created + next() % 40;
+    s.flags = (next() >> 7) % 4 == 0 ? 0u : SUMA_SURFEL_ALIVE;
+  }
+  MapConfig config;
+  config.capacity = n;
+  SurfelMap map(ctx(), config);
+  map.surfels().uploadVector(slots);
+  gpu::Buffer far_buffer(ctx(), poses * 4, gpu::MemoryUsage::HostUpload, "far");
+  far_buffer.uploadVector(far);
+  const OffloadPass pass(ctx(), n);
+  UpdateBuffers work(ctx(), 1024, n);
+  gpu::CommandBuffer cmd(ctx());
+  std::size_t moved_total = 0;
+  for (std::uint32_t count : {n, 256u * 37u + 5u, 256u, 255u, 1u, 0u}) {
+    for (std::uint32_t active_since : {0u, 150u, 1000u}) {
+      SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since));
+      cmd.begin();
+      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(), work);
+      cmd.end();
+      cmd.submitAndWait();
+      const OffloadPass::Counts c = pass.counts(work, count);
+      const OffloadSplit cpu =
+          offloadCpu(std::vector<GpuSurfel>(slots.begin(), slots.begin() + count), far, active_since);
+      ASSERT_EQ(c.kept, cpu.kept.size());
+      ASSERT_EQ(c.moved, cpu.moved.size());
+      const std::vector<GpuSurfel> gpu = map.spareSurfels().downloadVector<GpuSurfel>(c.kept + c.moved);
+      EXPECT_TRUE(sameBytes(std::vector<GpuSurfel>(gpu.begin(), gpu.begin() + c.kept), cpu.kept));
+      EXPECT_TRUE(sameBytes(std::vector<GpuSurfel>(gpu.begin() + c.kept, gpu.end()), cpu.moved));
+      if (count == n && active_since == 1000u) {
+        EXPECT_GT(c.moved, n / 5);
+        EXPECT_GT(c.kept, n / 3);
+      }
+      moved_total += c.moved;
+    }
+  }
+  ::testing::Test::RecordProperty("moved_total", std::to_string(moved_total));
+}
+
+// Within the area (the default 150 m), the offload compaction is the plain compaction: the same slots.
+TEST_F(GpuTest, OffloadInsideTheAreaEqualsPlainCompaction) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  MapConfig with = smallArea(), without = smallArea();
+  with.active_area_radius_m = 150.0;
+  without.active_area_radius_m = 0.0;
+  Drive a(ctx(), with), b(ctx(), without);
+  const auto r = route();
+  for (std::size_t i = 0; i < 7; ++i) {
+    const UpdateStats ca = a.compact(), cb = b.compact();
+    EXPECT_EQ(ca.compacted, cb.compacted);
+    EXPECT_EQ(ca.offloaded, 0u);
+    a.update(scene, r[i]);
+    b.update(scene, r[i]);
+    ASSERT_EQ(a.map.size(), b.map.size());
+    ASSERT_TRUE(sameBytes(a.slots(), b.slots())) << "scan " << i;
+  }
+  EXPECT_EQ(a.map.offloaded(), 0u);
+}
+
+TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  const MapConfig config = smallArea();
+  Drive d(ctx(), config), twin(ctx(), config);
+  const auto r = route();
+  std::uint32_t offloaded = 0, returned = 0;
+  std::vector<GpuSurfel> pose0_on_host;  // scan 0's surfels as they left the GPU
+  std::size_t peak_host = 0;
+  bool corrected = false;
+  const Eigen::Vector3d correction(0.0, 0.0, 0.5);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    SCOPED_TRACE("scan " + std::to_string(i));
+    const std::uint32_t slots_before = d.map.size();
+    std::size_t live_before = 0;
+    for (const GpuSurfel& s : d.slots()) live_before += (s.flags & SUMA_SURFEL_ALIVE) != 0;
+    bool nothing_lost = false;
+    const UpdateStats c = d.compact(&nothing_lost);
+    twin.compact();
+    if (c.compacted) {
+      EXPECT_TRUE(nothing_lost) << "GPU + host live surfels changed in compaction";
+      EXPECT_EQ(d.map.size(), live_before - c.offloaded + c.returned) << "slots before " << slots_before;
+      EXPECT_EQ(c.host_surfels, d.map.offloaded());
+      EXPECT_EQ(c.host_bytes, d.map.offloaded() * sizeof(GpuSurfel));
+    }
+    offloaded += c.offloaded;
+    returned += c.returned;
+    peak_host = std::max(peak_host, d.map.offloaded());
+    // Scan 0's surfels (x = -20) leave when the sensor is more than 15 m away.
+    const auto& groups = d.map.hostStore().groups();
+    if (groups.count(0) && pose0_on_host.empty()) {
+      EXPECT_GT((d.map.pose(d.map.numPoses() - 1).translation() - d.map.pose(0).translation()).norm(), 15.0)
+          << "offloaded only when far";
+      for (const GpuSurfel& s : d.slots()) {
+        ASSERT_FALSE((s.flags & SUMA_SURFEL_ALIVE) && s.pose_id == 0 && s.updated < d.updater.offloadActiveSince(d.next))
+            << "an inactive surfel of a far pose stayed on the GPU";
+      }
+    }
+    if (groups.count(0)) pose0_on_host = groups.at(0);  // the last state before the return
+    // A pose-graph correction of scan 0 while its surfels are on the host: export moves them.
+    if (!corrected && groups.count(0)) {
+      const auto before = d.map.download();
+      Eigen::Isometry3d T0 = d.map.pose(0);
+      T0.translation() += correction;
+      d.map.setPose(0, T0);
+      twin.map.setPose(0, T0);
+      std::size_t seen = 0;
+      for (const GpuSurfel& s : d.map.download()) {
+        if (s.pose_id != 0) continue;
+        ++seen;
+        const Eigen::Vector3d p(s.position.x, s.position.y, s.position.z);
+        EXPECT_LT(((d.map.pose(0) * p) - (T0 * p)).norm(), 1e-12);
+      }
+      std::size_t on_gpu = 0;
+      for (const GpuSurfel& s : d.map.downloadGpu()) on_gpu += s.pose_id == 0;
+      EXPECT_EQ(seen, on_gpu + groups.at(0).size()) << "export includes the host-held surfels";
+      EXPECT_GT(groups.at(0).size(), 1000u);
+      EXPECT_EQ(before.size(), d.map.download().size());
+      corrected = true;
+    }
+    d.update(scene, r[i]);
+    twin.update(scene, r[i]);
+  }
+  // One more compaction at the start point: everything within 12 m is back.
+  d.compact();
+  twin.compact();
+  ::testing::Test::RecordProperty("offloaded", std::to_string(offloaded));
+  ::testing::Test::RecordProperty("returned", std::to_string(returned));
+  ::testing::Test::RecordProperty("peak_host", std::to_string(peak_host));
+  std::cout << "offloaded " << offloaded << ", returned " << returned << ", peak host " << peak_host
+            << ", host at the end " << d.map.offloaded() << ", GPU slots " << d.map.size() << "\n";
+  ASSERT_FALSE(pose0_on_host.empty()) << "scan 0's surfels must leave the GPU";
+  EXPECT_TRUE(corrected);
+  EXPECT_GT(offloaded, 10000u);
+  EXPECT_GT(returned, 10000u);
+  EXPECT_EQ(d.map.hostStore().groups().count(0), 0u) << "back at x = -20: scan 0's surfels returned";
+  // Returned unchanged: every surfel of scan 0 that was on the host is on the GPU again, bit for bit
+  // (inactive surfels are neither updated nor removed), as one run in the host order. Some of scan
+  // 0's surfels may never have left (kept active by far-away measurements of the end wall).
+  std::vector<GpuSurfel> pose0_now;
+  for (const GpuSurfel& s : d.slots()) {
+    if ((s.flags & SUMA_SURFEL_ALIVE) && s.pose_id == 0) pose0_now.push_back(s);
+  }
+  const auto now = asSet(pose0_now), was = asSet(pose0_on_host);
+  EXPECT_TRUE(std::includes(now.begin(), now.end(), was.begin(), was.end()))
+      << pose0_now.size() << " on the GPU, " << pose0_on_host.size() << " were on the host";
+  const auto all_now = d.slots();
+  const auto first = std::search(all_now.begin(), all_now.end(), pose0_on_host.begin(), pose0_on_host.end(),
+                                 [](const GpuSurfel& a, const GpuSurfel& b) { return sameBytes(a, b); });
+  EXPECT_TRUE(first != all_now.end()) << "returned as one run, in order";
+  // Still far poses stay on the host, near ones are all back.
+  const Eigen::Vector3d sensor = d.map.pose(d.map.numPoses() - 1).translation();
+  for (const auto& [id, g] : d.map.hostStore().groups()) {
+    EXPECT_FALSE(withinRadius(d.map.pose(id), sensor, config.active_area_radius_m)) << "pose " << id;
+  }
+  // Deterministic: a second run of the same drive gives the same GPU slots and host store.
+  EXPECT_TRUE(sameBytes(d.slots(), twin.slots()));
+  EXPECT_TRUE(sameBytes(d.map.hostStore().all(), twin.map.hostStore().all()));
+}
+
+// A map too small to take the old map back: returns that do not fit stay on the host (reported),
+// the GPU never exceeds its capacity and nothing is lost.
+TEST_F(GpuTest, ReturnRespectsCapacity) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  MapConfig config = smallArea();
+  config.capacity = 8 * 900 * 64 + 20000;  // 8 scans of headroom + 20,000: far less than the old map
+  Drive d(ctx(), config);
+  const auto r = route();
+  std::uint32_t deferred = 0, returned = 0, offloaded = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    bool nothing_lost = false;
+    const UpdateStats c = d.compact(&nothing_lost);
+    if (c.compacted) {
+      EXPECT_TRUE(nothing_lost) << "scan " << i;
+    }
+    deferred += c.return_deferred;
+    returned += c.returned;
+    offloaded += c.offloaded;
+    d.update(scene, r[i]);
+    ASSERT_LE(d.map.size(), config.capacity);
+  }
+  std::cout << "offloaded " << offloaded << ", returned " << returned << ", deferred (sum over checks) " << deferred
+            << ", host at the end " << d.map.offloaded() << "\n";
+  EXPECT_GT(offloaded, 0u);
+  EXPECT_GT(deferred, 0u) << "the old map must not fit";
+  EXPECT_GT(d.map.offloaded(), 0u);
+}
+
+}  // namespace suma::mapping
