@@ -110,7 +110,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   Trajectory trajectory;
   Progress progress(n);
   io::Prefetcher prefetch(*source, 4, 0, n);
-  bool warned_capacity = false;
+  bool warned_capacity = false, warned_return = false;
   for (std::size_t i = 0; i < n; ++i) {
     pipeline::ScanResult r;
     try {
@@ -134,6 +134,15 @@ int cmdRun(const std::vector<std::string>& argv) {
       summary.warnings.push_back(w);
       std::cerr << "\nwarning: " << w << "\n";
     }
+    if (r.return_deferred > 0 && !warned_return) {
+      warned_return = true;
+      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) + ") full at scan " +
+                            std::to_string(r.index) + ": " + std::to_string(r.return_deferred) +
+                            " surfels of the old map stay in host memory (raise map.capacity)";
+      summary.warnings.push_back(w);
+      std::cerr << "\nwarning: " << w << "\n";
+    }
+    summary.host_surfels_peak = std::max<std::uint64_t>(summary.host_surfels_peak, r.surfels_host);
     trajectory.push_back({r.timestamp_s, r.T_world_sensor});
     progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
   }

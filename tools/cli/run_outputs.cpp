@@ -49,7 +49,8 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
 StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")), path_(path) {
   if (!f_) throw Error("cannot write '" + path + "'");
   std::fprintf(f_, "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
-                   "surfels_created,surfels_dropped,loop_searched,loop_edges,wall_ms");
+                   "surfels_created,surfels_dropped,surfels_host,surfels_offloaded,surfels_returned,loop_searched,"
+                   "loop_edges,wall_ms");
   for (const char* s : kStages) std::fprintf(f_, ",gpu_%s_ms", s);
   std::fprintf(f_, "\n");
 }
@@ -59,9 +60,10 @@ StatsCsv::~StatsCsv() {
 }
 
 void StatsCsv::write(const pipeline::ScanResult& r) {
-  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%d,%u,%.3f", r.index, r.timestamp_s,
+  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%llu,%u,%u,%d,%u,%.3f", r.index, r.timestamp_s,
                pipeline::toString(r.status), r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m, r.surfels,
-               r.surfels_created, r.surfels_dropped, r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms);
+               r.surfels_created, r.surfels_dropped, static_cast<unsigned long long>(r.surfels_host),
+               r.surfels_offloaded, r.surfels_returned, r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms);
   for (const char* stage : kStages) {
     double ms = 0.0;
     for (const auto& [name, v] : r.gpu_ms) {
@@ -89,6 +91,7 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"hz\": " << (quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
     << "  \"peak_rss_mib\": " << s.peak_rss_mib << ",\n"
     << "  \"map_surfels\": " << s.map_surfels << ",\n"
+    << "  \"host_surfels_peak\": " << s.host_surfels_peak << ",\n"
     << "  \"median_gpu_ms\": {";
   for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
     j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << quantile(s.gpu_ms[i].second, 0.5);

@@ -1,5 +1,6 @@
 #pragma once
 // The files `suma run` writes, and its progress line.
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct RunSummary {
   std::vector<std::pair<std::string, std::vector<double>>> gpu_ms;  ///< per stage over scans
   double peak_rss_mib = 0.0;
   std::size_t map_surfels = 0;
+  std::uint64_t host_surfels_peak = 0;  ///< most surfels held in host memory (outside the active area)
   std::vector<std::string> warnings;
   std::size_t lost = 0, recovered = 0, degenerate = 0;
   bool loops_enabled = false;

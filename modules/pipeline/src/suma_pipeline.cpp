@@ -172,7 +172,11 @@ void SumaPipeline::runCompactionIfDue(ScanResult& r) {
   timer_.end(cmd_);
   cmd_.end();
   cmd_.submitAndWait();
-  if (updater_.finish(map_).compacted) r.gpu_ms.emplace_back("compact", timer_.read().front().second);
+  const mapping::UpdateStats s = updater_.finish(map_);
+  if (s.compacted) r.gpu_ms.emplace_back("compact", timer_.read().front().second);
+  r.surfels_offloaded = s.offloaded;
+  r.surfels_returned = s.returned;
+  r.return_deferred = s.return_deferred;
 }
 
 Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
@@ -250,6 +254,7 @@ void SumaPipeline::updateMap(ScanResult& r) {
   r.surfels_created = s.created;
   r.surfels_dropped = s.dropped_at_capacity;
   r.evict_before = s.evict_before;
+  r.surfels_host = s.host_surfels;
 }
 
 }  // namespace suma::pipeline

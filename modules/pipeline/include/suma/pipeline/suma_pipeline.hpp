@@ -38,6 +38,10 @@ struct ScanResult {
   std::uint32_t surfels_created = 0;
   std::uint32_t surfels_dropped = 0;  ///< did not fit the capacity
   std::uint32_t evict_before = 0;     ///< > 0: capacity pressure evicts surfels not updated since this scan
+  std::uint64_t surfels_host = 0;     ///< surfels held in host memory (outside the active area)
+  std::uint32_t surfels_offloaded = 0;  ///< moved to host memory by this scan's compaction
+  std::uint32_t surfels_returned = 0;   ///< brought back to the GPU by this scan's compaction
+  std::uint32_t return_deferred = 0;    ///< back in the area but kept on the host (capacity)
   bool loop_searched = false;         ///< step 4 found a candidate and tried it
   std::uint32_t loop_edges = 0;       ///< verified loop edges handed to the pose graph at this scan
   /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "loop", "map_update", "compact").
