@@ -53,8 +53,9 @@ suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry su
 suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp mapping/test_offload.cpp LIBS suma::mapping suma::sim suma::io)
 suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
 suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
-# The simulated drives take 2-4 minutes each on lavapipe (330-400 HDL-64E scans with loop closure).
-suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 900)
+# The simulated drives take 3-5 minutes each on lavapipe (320-330 HDL-64E scans with loop closure),
+# up to 12 minutes on a loaded machine.
+suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 1800)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io)
 

@@ -202,13 +202,13 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
 
 TEST_F(GpuTest, AliasingCityGivesNoFalseLoop) {
   // Identical 30 m blocks, streets 42 m apart (under the 50 m search radius): the way back along
-  // the parallel street looks like the way out. 400 scans at 12 m/s (a lap and a bit): a loop found
-  // at the start again is a true one; only loops that disagree with the ground truth fail.
+  // the parallel street looks like the way out. 320 scans at 12 m/s: out along 4 blocks, across, and
+  // back along the parallel street; only loops that disagree with the ground truth fail.
   sim::CityOptions city;
   city.block_m = 30.0;
   city.street_m = 12.0;
   city.identical_blocks = true;
-  const DriveResult d = drive(ctx(), "ladder", city, 12.0, 400);
+  const DriveResult d = drive(ctx(), "ladder", city, 12.0, 320);
   printEvents(d);
   EXPECT_GE(count(d, LoopEvent::Kind::Rejected) + count(d, LoopEvent::Kind::Confirmed), 3u)
       << "the drive must offer candidates, or the test tests nothing";

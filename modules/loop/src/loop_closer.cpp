@@ -71,6 +71,18 @@ LoopOutput LoopCloser::process(const mapping::SurfelMap& map, const LoopInput& i
   return out;
 }
 
+void LoopCloser::skip(std::uint32_t scan, double step_m) {
+  search_.addScan(scan, step_m);
+  if (!pending_) return;
+  LoopEvent e;
+  e.scan = scan;
+  e.candidate = pending_->candidate;
+  e.stage = "verify";
+  e.reason = "scan skipped during verification";
+  events_.push_back(e);
+  pending_.reset();
+}
+
 void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
                            std::uint32_t active_since, LoopOutput& out) {
   mapping::RenderRequest req;

@@ -117,6 +117,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
+  if (loops_) loops_->skip(next_, next_ > 0 ? last_increment_.translation().norm() : 0.0);
   emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), odometry::Matrix6d::Zero());
   last_pose_ = r.T_world_sensor;
   ++next_;

@@ -82,6 +82,10 @@ class LoopCloser {
   /// Step 4 for the scan whose pose map.pose(in.scan) was just set by tracking.
   LoopOutput process(const mapping::SurfelMap& map, const LoopInput& in);
 
+  /// A scan that could not be read: it keeps its place in the travel record; a loop being
+  /// verified is dropped (its next scan has no alignment to agree with).
+  void skip(std::uint32_t scan, double step_m);
+
   const std::vector<LoopEvent>& events() const { return events_; }
   const LoopConfig& config() const { return config_; }
 
