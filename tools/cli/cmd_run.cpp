@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 
 const char* kHelp = R"(usage: suma run INPUT --out DIR [options]
 
-Runs surfel-based odometry and mapping over INPUT: a KITTI odometry sequence directory, a KITTI raw
-drive directory, or an MRPT .rawlog. Writes to DIR:
+Runs surfel-based SLAM (odometry, mapping, loop closure) over INPUT: a KITTI odometry sequence
+directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
   poses_kitti.txt       one 3x4 pose per input scan, velodyne frame, first scan at identity
   poses_kitti_cam0.txt  the same in the cam0 frame (KITTI devkit convention), when a calibration is known
   poses_tum.txt         timestamp x y z qx qy qz qw
@@ -44,7 +44,8 @@ CHOLMOD) optimised in the background; the written poses and map are the optimise
 
   --out DIR                    output directory (created; existing files are replaced)
   --sensor S                   sensor preset or YAML file (default kitti_hdl64)
-  --config FILE                YAML overlay with sections sensor, map, odometry (docs/configuration.md)
+  --config FILE                YAML overlay with sections sensor, map, odometry, loops
+                               (docs/configuration.md)
   --max-scans N                process at most N scans
   --skip-bad-scans             a scan that cannot be read is skipped with a warning and counted
                                (default: stop with an error naming the file and frame)
