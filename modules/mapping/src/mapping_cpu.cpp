@@ -1,4 +1,5 @@
 #include "suma/mapping/mapping_cpu.hpp"
+#include "suma/mapping/update_passes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -302,23 +303,7 @@ const shaders::glsl::mat4& viewPose(const std::vector<shaders::glsl::mat4>& view
 
 }  // namespace
 
-MapConstants mapConstantsCpu(const MapConfig& c, const SensorGeometry& g) {
-  // The same conversions as MapUpdater's constants().
-  MapConstants k{};
-  k.max_distance_m = static_cast<float>(c.max_distance_m);
-  k.min_normal_cos = static_cast<float>(std::cos(c.max_normal_angle_deg * M_PI / 180.0));
-  k.pixel_angle_rad = static_cast<float>(g.pixelAngleRad());
-  k.p_stable = static_cast<float>(c.p_stable);
-  k.inv_sigma_angle2 = static_cast<float>(1.0 / (c.sigma_angle_rad * c.sigma_angle_rad));
-  k.inv_sigma_dist2 = static_cast<float>(1.0 / (c.sigma_distance_m * c.sigma_distance_m));
-  k.stability_max = static_cast<float>(c.stability_max);
-  k.stability_stable = static_cast<float>(c.stability_stable);
-  k.stability_remove = static_cast<float>(c.stability_remove);
-  k.stability_penalty = static_cast<float>(c.stability_penalty);
-  k.min_radius_m = static_cast<float>(c.min_radius_m);
-  k.max_radius_m = static_cast<float>(c.max_radius_m);
-  return k;
-}
+MapConstants mapConstantsCpu(const MapConfig& c, const SensorGeometry& g) { return mapConstants(c, g); }
 
 std::vector<shaders::glsl::mat4> viewPosesCpu(const std::vector<Eigen::Isometry3d>& poses,
                                               const Eigen::Isometry3d& T_world_view) {

@@ -1,6 +1,7 @@
 #include "suma/mapping/update_passes.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "suma/gpu/commands.hpp"
 
@@ -8,6 +9,23 @@ namespace suma::mapping {
 
 using shaders::glsl::MapConstants;
 using shaders::glsl::ScanParams;
+
+MapConstants mapConstants(const MapConfig& c, const SensorGeometry& g) {
+  MapConstants k{};
+  k.max_distance_m = static_cast<float>(c.max_distance_m);
+  k.min_normal_cos = static_cast<float>(std::cos(c.max_normal_angle_deg * M_PI / 180.0));
+  k.pixel_angle_rad = static_cast<float>(g.pixelAngleRad());
+  k.p_stable = static_cast<float>(c.p_stable);
+  k.inv_sigma_angle2 = static_cast<float>(1.0 / (c.sigma_angle_rad * c.sigma_angle_rad));
+  k.inv_sigma_dist2 = static_cast<float>(1.0 / (c.sigma_distance_m * c.sigma_distance_m));
+  k.stability_max = static_cast<float>(c.stability_max);
+  k.stability_stable = static_cast<float>(c.stability_stable);
+  k.stability_remove = static_cast<float>(c.stability_remove);
+  k.stability_penalty = static_cast<float>(c.stability_penalty);
+  k.min_radius_m = static_cast<float>(c.min_radius_m);
+  k.max_radius_m = static_cast<float>(c.max_radius_m);
+  return k;
+}
 
 namespace {
 std::uint32_t pixelCount(const UpdateParams& p) { return p.image.width * p.image.height; }

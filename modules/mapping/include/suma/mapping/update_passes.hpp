@@ -10,7 +10,9 @@
 #include <cstdint>
 
 #include "suma/gpu/buffer.hpp"
+#include "suma/core/sensor.hpp"
 #include "suma/gpu/pipeline.hpp"
+#include "suma/mapping/map_config.hpp"
 #include "suma/shaders/layouts.hpp"
 
 namespace suma::gpu {
@@ -30,6 +32,10 @@ struct UpdateBuffers {
 };
 
 using shaders::glsl::UpdateParams;
+
+/// The map update's constants (compatibility, stability, radii) for the shaders, from the config
+/// and the sensor's pixel size; the CPU reference uses the same values.
+shaders::glsl::MapConstants mapConstants(const MapConfig& config, const SensorGeometry& sensor);
 
 /// Exclusive prefix sum of per-workgroup counts in one workgroup (mapping/scan_groups.comp).
 class GroupScan {
