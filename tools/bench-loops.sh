@@ -21,8 +21,9 @@ if [ ! -f "$out/sim/.done-$scans" ]; then
   "$suma" sim --out "$out/sim" --route "$out/poses/00.txt" --scans "$scans"
   touch "$out/sim/.done-$scans"
 fi
-# The map of a 1-4 km drive outgrows the default capacity; no active-area offload yet (docs/benchmarks.md).
-printf 'map:\n  capacity: 6000000\n' > "$out/capacity.yaml"
+# The map of a 1-4 km drive outgrows the default capacity (2M); 2.75M is the most one lavapipe
+# storage buffer holds (maxStorageBufferRange 128 MiB). No active-area offload yet (docs/benchmarks.md).
+printf 'map:\n  capacity: 2750000\n' > "$out/capacity.yaml"
 "$suma" run "$out/sim/sequences/00" --out "$out/loops" --config "$out/capacity.yaml" &
 "$suma" run "$out/sim/sequences/00" --out "$out/no_loops" --config "$out/capacity.yaml" --no-loops &
 wait
