@@ -11,6 +11,7 @@
 #include "suma/preprocess/compare.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 #include "suma/sim/analytic_scene.hpp"
+#include "map_fixture.hpp"
 
 namespace suma::mapping {
 
@@ -18,49 +19,8 @@ namespace {
 
 using test::GpuTest;
 
-Eigen::Isometry3d at(double x, double y, double yaw = 0.0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 1.73);
-  T.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  return T;
-}
-
-// Integrates synthetic scans of `scene` taken at `poses` (their true poses) into a map.
-struct MapFixture {
-  MapFixture(gpu::Context& ctx, const MapConfig& config = {})
-      : pre(ctx, geometry), map(ctx, config), updater(ctx, geometry, config),
-        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"), cmd(ctx) {}
-
-  UpdateStats integrate(const sim::AnalyticScene& scene, const Eigen::Isometry3d& T_world_sensor) {
-    pre.run(scene.renderPixelCentres(geometry, T_world_sensor, 120.0));
-    cmd.begin();
-    updater.recordCompactionIfDue(cmd, map, next);
-    cmd.end();
-    cmd.submitAndWait();
-    updater.finish(map);
-    map.setPose(next, T_world_sensor);
-    cmd.begin();
-    updater.recordUpdate(cmd, map, next, pre.vertexMap(), pre.normalMap(), view);
-    cmd.end();
-    cmd.submitAndWait();
-    ++next;
-    return updater.finish(map);
-  }
-
-  std::vector<Eigen::Isometry3d> poses() const {
-    std::vector<Eigen::Isometry3d> out;
-    for (std::uint32_t i = 0; i < map.numPoses(); ++i) out.push_back(map.pose(i));
-    return out;
-  }
-
-  SensorGeometry geometry;
-  preprocess::Preprocessor pre;
-  SurfelMap map;
-  MapUpdater updater;
-  ModelView view;
-  gpu::CommandBuffer cmd;
-  std::uint32_t next = 0;
-};
+using test_support::at;
+using test_support::MapFixture;
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include "suma/mapping/mapping_cpu.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 #include "suma/sim/analytic_scene.hpp"
+#include "map_fixture.hpp"
 
 namespace suma::mapping {
 
@@ -23,12 +24,11 @@ namespace {
 
 using test::GpuTest;
 
-Eigen::Isometry3d at(double x, double y, double yaw = 0.0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 1.73);
-  T.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  return T;
-}
+using test_support::asSet;
+using test_support::at;
+// A drive through the courtyard (60 x 24 m) with a small active area, compaction split from the
+// update so that each compaction can be checked on its own.
+using Drive = test_support::MapFixture;
 
 bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) { return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0; }
 
@@ -36,57 +36,6 @@ bool sameBytes(const std::vector<GpuSurfel>& a, const std::vector<GpuSurfel>& b)
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(GpuSurfel)) == 0);
 }
 
-// The live surfels as a sorted multiset of byte strings: compares GPU + host content regardless of order.
-std::vector<std::string> asSet(const std::vector<GpuSurfel>& v) {
-  std::vector<std::string> out;
-  out.reserve(v.size());
-  for (const GpuSurfel& s : v) out.emplace_back(reinterpret_cast<const char*>(&s), sizeof(s));
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// A drive through the courtyard (60 x 24 m) with a small active area, compaction split from the
-// update so that each compaction can be checked on its own.
-struct Drive {
-  Drive(gpu::Context& ctx, const MapConfig& config)
-      : pre(ctx, geometry), map(ctx, config), updater(ctx, geometry, config),
-        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"), cmd(ctx) {}
-
-  /// Compaction (with offload / return) for the next scan, if due. `nothing_lost`: the live
-  /// surfels, GPU + host, are the same multiset before and after.
-  UpdateStats compact(bool* nothing_lost = nullptr) {
-    std::vector<std::string> before;
-    if (nothing_lost) before = asSet(map.download());
-    cmd.begin();
-    updater.recordCompactionIfDue(cmd, map, next);
-    cmd.end();
-    cmd.submitAndWait();
-    UpdateStats s = updater.finish(map);
-    if (nothing_lost) *nothing_lost = before == asSet(map.download());
-    return s;
-  }
-
-  UpdateStats update(const sim::AnalyticScene& scene, const Eigen::Isometry3d& T_world_sensor) {
-    pre.run(scene.renderPixelCentres(geometry, T_world_sensor, 120.0));
-    map.setPose(next, T_world_sensor);
-    cmd.begin();
-    updater.recordUpdate(cmd, map, next, pre.vertexMap(), pre.normalMap(), view);
-    cmd.end();
-    cmd.submitAndWait();
-    ++next;
-    return updater.finish(map);
-  }
-
-  std::vector<GpuSurfel> slots() const { return map.surfels().downloadVector<GpuSurfel>(map.size()); }
-
-  SensorGeometry geometry;
-  preprocess::Preprocessor pre;
-  SurfelMap map;
-  MapUpdater updater;
-  ModelView view;
-  gpu::CommandBuffer cmd;
-  std::uint32_t next = 0;
-};
 
 // Small area for the 60 m courtyard: poses more than 15 m (12 + 3) away leave, within 12 m return.
 MapConfig smallArea() {
