@@ -19,18 +19,22 @@ layout(std430, binding = 1) readonly buffer ViewPoses { mat4 view_poses[]; };  /
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(std430, binding = 3) readonly buffer Rays { vec4 rays[]; };  // unit ray per pixel
 
-bool drawn(Surfel s) {
-  if ((s.flags & SUMA_SURFEL_ALIVE) == 0u || s.normal.w < pc.p.min_stability) return false;
-  if (pc.p.mode == SUMA_RENDER_ALL) return true;
-  bool recent = s.updated >= pc.p.active_since;
-  return (pc.p.mode == SUMA_RENDER_ACTIVE) == recent;
+// Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
+// tracking view, active ones in the loop view), and on lavapipe every loaded field costs.
+bool drawn(uint i) {
+  if ((surfels[i].flags & SUMA_SURFEL_ALIVE) == 0u) return false;
+  if (pc.p.mode != SUMA_RENDER_ALL) {
+    bool recent = surfels[i].updated >= pc.p.active_since;
+    if ((pc.p.mode == SUMA_RENDER_ACTIVE) != recent) return false;
+  }
+  return surfels[i].normal.w >= pc.p.min_stability;
 }
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
+  if (!drawn(i)) return;
   Surfel s = surfels[i];
-  if (!drawn(s)) return;
   mat4 T = view_poses[s.pose_id];
   vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
   vec3 n = mat3(T) * s.normal.xyz;

@@ -13,8 +13,7 @@ using shaders::glsl::IcpParams;
 IcpPass::IcpPass(const gpu::Context& ctx) : pipeline_(ctx, "odometry/icp", 5, sizeof(IcpParams)) {}
 
 std::uint32_t IcpPass::groups(const SensorGeometry& g) {
-  return gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.width), SUMA_WG_2D_X) *
-         gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.height), SUMA_WG_2D_Y);
+  return gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.width * g.height), SUMA_ICP_WG * SUMA_ICP_PIXELS);
 }
 
 void IcpPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
@@ -28,8 +27,7 @@ void IcpPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& data_vertices, 
   p.min_normal_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   p.huber_k = static_cast<float>(config.huber_k);
   pipeline_.dispatch(cmd, {&data_vertices, &data_normals, &model_vertices, &model_normals, &sums}, p,
-                     gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
-                     gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));
+                     groups(model_geometry));
 }
 
 }  // namespace suma::odometry

@@ -112,6 +112,9 @@ struct IcpParams {
 /* Per-workgroup partial sums of the normal equations: 21 (upper triangle of J^T W J, row-major),
  * 6 (J^T W r), then sum of w r^2, inliers, valid data pixels, sum of r^2 (unweighted). */
 #define SUMA_ICP_SUMS 32
+/* ICP workgroup (1D) and the consecutive pixels each invocation sums before the cross-lane sums. */
+#define SUMA_ICP_WG 64
+#define SUMA_ICP_PIXELS 32
 
 /* Push constants of the map-update passes (paper step 5). */
 struct UpdateParams {
