@@ -13,10 +13,14 @@ layout(push_constant) uniform Push { ScanParams p; } pc;
 layout(std430, binding = 0) readonly buffer Src { Surfel src[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
 layout(std430, binding = 2) writeonly buffer Dst { Surfel dst[]; };
+layout(std430, binding = 3) buffer BlockBounds { uint block_bounds[]; };  // of dst, cleared to 0
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   bool alive = i < pc.p.num_items && (src[i].flags & SUMA_SURFEL_ALIVE) != 0u;
   uint slot = offsets[gl_WorkGroupID.x] + sumaExclusivePrefix(alive ? 1u : 0u);
-  if (alive) dst[slot] = src[i];
+  if (alive) {
+    dst[slot] = src[i];
+    atomicMax(block_bounds[slot / SUMA_WG_1D], src[i].updated);
+  }
 }

@@ -18,6 +18,7 @@ layout(std430, binding = 2) readonly buffer DataVertices { vec4 data_vertices[];
 layout(std430, binding = 3) readonly buffer DataNormals { vec4 data_normals[]; };
 layout(std430, binding = 4) writeonly buffer Surfels { Surfel surfels[]; };
 layout(std430, binding = 5) readonly buffer Constants { MapConstants k; };
+layout(std430, binding = 6) buffer BlockBounds { uint block_bounds[]; };
 
 void main() {
   uint pix = gl_GlobalInvocationID.x;
@@ -34,4 +35,5 @@ void main() {
   s.updated = pc.p.scan;
   s.flags = SUMA_SURFEL_ALIVE;
   surfels[slot] = s;
+  atomicMax(block_bounds[slot / SUMA_WG_1D], pc.p.scan);
 }

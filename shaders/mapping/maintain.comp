@@ -11,21 +11,35 @@ layout(push_constant) uniform Push { UpdateParams p; } pc;
 
 layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
 layout(std430, binding = 1) readonly buffer Constants { MapConstants k; };
+layout(std430, binding = 2) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
 
+// Reads and writes only the fields involved (most surfels change nothing on a scan; on lavapipe
+// every loaded or stored field costs).
 void main() {
+  // Nothing changes in a block of surfels all updated before skip_below (inactive, and too old for
+  // the unstable-age rule) and not before evict_before: only active surfels are drawn in the index
+  // map (penalties, stability). MapUpdater::maintainSkipBelow().
+  uint bound = block_bounds[gl_WorkGroupID.x];
+  if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
-  Surfel s = surfels[i];
-  if ((s.flags & SUMA_SURFEL_ALIVE) == 0u) return;
-  if ((s.flags & SUMA_SURFEL_PENALTY) != 0u) {
-    if (s.updated != pc.p.scan) s.normal.w = max(s.normal.w - k.stability_penalty, -k.stability_max);
-    s.flags &= ~SUMA_SURFEL_PENALTY;
+  uint flags = surfels[i].flags;
+  if ((flags & SUMA_SURFEL_ALIVE) == 0u) return;
+  float stability = surfels[i].normal.w;
+  uint updated = surfels[i].updated;
+  bool changed = false;
+  if ((flags & SUMA_SURFEL_PENALTY) != 0u) {
+    if (updated != pc.p.scan) stability = max(stability - k.stability_penalty, -k.stability_max);
+    flags &= ~SUMA_SURFEL_PENALTY;
+    changed = true;
   }
-  bool unstable = s.normal.w < k.stability_stable;
-  if (s.normal.w < k.stability_remove || (unstable && pc.p.scan - s.created > pc.p.unstable_max_age) ||
-      s.updated < pc.p.evict_before) {
-    s.flags = 0u;
+  bool unstable = stability < k.stability_stable;
+  if (stability < k.stability_remove || (unstable && pc.p.scan - surfels[i].created > pc.p.unstable_max_age) ||
+      updated < pc.p.evict_before) {
+    flags = 0u;
+    changed = true;
   }
-  surfels[i].normal.w = s.normal.w;
-  surfels[i].flags = s.flags;
+  if (!changed) return;
+  surfels[i].normal.w = stability;
+  surfels[i].flags = flags;
 }

@@ -18,6 +18,7 @@ layout(std430, binding = 1) readonly buffer Far { uint far[]; };
 layout(std430, binding = 2) readonly buffer KeepOffsets { uint keep_offsets[]; };
 layout(std430, binding = 3) readonly buffer FarOffsets { uint far_offsets[]; };
 layout(std430, binding = 4) writeonly buffer Dst { Surfel dst[]; };
+layout(std430, binding = 5) buffer BlockBounds { uint block_bounds[]; };  // of the kept range, cleared to 0
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
@@ -32,7 +33,9 @@ void main() {
   uint before = sumaExclusivePrefix(packed);
   uint g = gl_WorkGroupID.x;
   if (c == SUMA_OFFLOAD_KEEP) {
-    dst[keep_offsets[g] + (before & 0xFFFFu)] = s;
+    uint slot = keep_offsets[g] + (before & 0xFFFFu);
+    dst[slot] = s;
+    atomicMax(block_bounds[slot / SUMA_WG_1D], s.updated);
   } else if (c == SUMA_OFFLOAD_MOVE) {
     dst[keep_offsets[pc.p.num_groups] + far_offsets[g] + (before >> 16)] = s;
   }

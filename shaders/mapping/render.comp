@@ -18,6 +18,7 @@ layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
 layout(std430, binding = 1) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(std430, binding = 3) readonly buffer Rays { vec4 rays[]; };  // unit ray per pixel
+layout(std430, binding = 4) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
 // tracking view, active ones in the loop view), and on lavapipe every loaded field costs.
@@ -31,6 +32,9 @@ bool drawn(uint i) {
 }
 
 void main() {
+  // An active view draws nothing of a block whose surfels were all updated before active_since:
+  // one load per workgroup instead of one per surfel (most of a long drive's map is old).
+  if (pc.p.skip_blocks != 0u && block_bounds[gl_WorkGroupID.x] < pc.p.active_since) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
   if (!drawn(i)) return;

@@ -19,6 +19,7 @@ layout(std430, binding = 3) readonly buffer Claims { uint64_t claims[]; };
 layout(std430, binding = 4) buffer Surfels { Surfel surfels[]; };
 layout(std430, binding = 5) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
 layout(std430, binding = 6) readonly buffer Constants { MapConstants k; };
+layout(std430, binding = 7) buffer BlockBounds { uint block_bounds[]; };
 
 float logOdds(float p) { return log(p / (1.0 - p)); }
 
@@ -49,4 +50,5 @@ void main() {
     s.position.w = r;
   }
   surfels[si] = s;
+  atomicMax(block_bounds[si / SUMA_WG_1D], pc.p.scan);
 }

@@ -90,7 +90,7 @@ TEST_F(GpuTest, OffloadPassMatchesCpu) {
     for (std::uint32_t active_since : {0u, 150u, 1000u}) {
       SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since));
       cmd.begin();
-      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(), work);
+      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(), map.blockBounds(), work);
       cmd.end();
       cmd.submitAndWait();
       const OffloadPass::Counts c = pass.counts(work, count);

@@ -204,6 +204,7 @@ struct KittiMap {
     p.capacity = map.capacity();
     p.unstable_max_age = config.unstable_max_age;
     p.evict_before = evict_before;
+    p.skip_below = updater.maintainSkipBelow(scan);  // maintain skips blocks as MapUpdater's does
     return p;
   }
   template <typename F>
@@ -374,7 +375,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
     // update (from the GPU's associate results)
     m.submit([&](gpu::CommandBuffer& cmd) {
       update.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.viewPoseBuffer(),
-                    work);
+                    m.map.blockBounds(), work);
     });
     const std::vector<GpuSurfel> s2 = m.slots();
     cpu = s1;
@@ -386,7 +387,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
     total.add(d);
 
     // maintain
-    m.submit([&](gpu::CommandBuffer& cmd) { maintain.record(cmd, p, m.map.surfels(), work); });
+    m.submit([&](gpu::CommandBuffer& cmd) { maintain.record(cmd, p, m.map.surfels(), m.map.blockBounds(), work); });
     const std::vector<GpuSurfel> s3 = m.slots();
     cpu = s2;
     penalized += maintainCpu(cpu, p, k).penalized;
@@ -396,7 +397,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
 
     // create
     m.submit([&](gpu::CommandBuffer& cmd) {
-      create.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), work);
+      create.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.blockBounds(), work);
     });
     const std::uint32_t wanted = SurfelCreatePass::newCount(work, pixels);
     m.map.setSize(std::min(wanted, m.map.capacity()));
@@ -472,6 +473,41 @@ TEST_F(GpuTest, KittiMapUpdaterMatchesUpdateCpu) {
   ::testing::Test::RecordProperty("own_index_map_pixels_differ", std::to_string(index_pixels_differ));
 }
 
+// Block bounds (docs/decisions.md 33): with an active window of 2 scans most of the map is inactive,
+// so the active renders and maintain skip whole blocks. The map must come out exactly as the CPU
+// reference (which skips nothing) decides, every live surfel's `updated` must stay within its
+// block's bound, and blocks must really have been skipped. The window is shorter than the
+// unstable-age rule here, which maintain must still apply (MapUpdater::maintainSkipBelow).
+TEST_F(GpuTest, KittiBlockSkippingChangesNothing) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, kDrive);
+  MapConfig config;
+  config.compact_every = 3;
+  config.active_window_scans = 2;
+  KittiMap m(ctx(), drive, config);
+  std::size_t skippable = 0, blocks_in_use = 0;
+  for (std::uint32_t scan = 0; scan < 8; ++scan) {
+    SCOPED_TRACE("scan " + std::to_string(scan));
+    const StepResult r = updaterStep(m, scan, /*own_index_map=*/true);
+    expectCountMatches(r.gpu.created, r.cpu.created, m.exact, "created");
+    expectSurfelsMatch(r.gpu_after, r.cpu_after, r.diff, m.exact, "MapUpdater vs updateCpu");
+    EXPECT_LE(r.index_pixels_differ, m.geometry.width * m.geometry.height / 1000u)
+        << "the GPU index map (with skipped blocks) against renderCpu (without)";
+    const auto bounds = m.map.blockBounds().downloadVector<std::uint32_t>(m.map.numBlocks());
+    const std::vector<GpuSurfel> slots = m.slots();
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      if (!(slots[i].flags & SUMA_SURFEL_ALIVE)) continue;
+      ASSERT_LE(slots[i].updated, bounds[i / SUMA_WG_1D]) << "slot " << i << ": the bound is not a bound";
+    }
+    const std::uint32_t next_active = m.updater.activeSince(scan + 1);
+    for (std::size_t b = 0; b * SUMA_WG_1D < slots.size(); ++b) {
+      ++blocks_in_use;
+      skippable += bounds[b] < next_active;
+    }
+  }
+  std::printf("blocks in use over 8 scans: %zu, of them skippable at the next scan: %zu\n", blocks_in_use, skippable);
+  EXPECT_GT(skippable, 0u) << "an active window of 2 scans must leave blocks inactive";
+}
+
 // CompactPass on its own against compactCpu, on a real map with holes in many patterns (every
 // live/dead run length, partial last workgroup, tiny counts).
 TEST_F(GpuTest, CompactPassMatchesCpu) {
@@ -503,7 +539,7 @@ TEST_F(GpuTest, CompactPassMatchesCpu) {
     SCOPED_TRACE("count " + std::to_string(count));
     const std::vector<GpuSurfel> src(slots.begin(), slots.begin() + count);
     m.submit([&](gpu::CommandBuffer& cmd) {
-      compact.record(cmd, m.map.surfels(), count, m.map.spareSurfels(), work);
+      compact.record(cmd, m.map.surfels(), count, m.map.spareSurfels(), m.map.blockBounds(), work);
     });
     const std::uint32_t n = CompactPass::compactedCount(work, count);
     const std::vector<GpuSurfel> cpu = compactCpu(src);

@@ -8,12 +8,13 @@ using shaders::glsl::ScanParams;
 CompactPass::CompactPass(const gpu::Context& ctx)
     : count_(ctx, "mapping/compact_count", 2, sizeof(ScanParams)),
       scan_(ctx),
-      scatter_(ctx, "mapping/compact_scatter", 3, sizeof(ScanParams)) {}
+      scatter_(ctx, "mapping/compact_scatter", 4, sizeof(ScanParams)) {}
 
 void CompactPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
-                         UpdateBuffers& work) const {
+                         gpu::Buffer& block_bounds, UpdateBuffers& work) const {
   const std::uint32_t groups = gpu::ComputePipeline::groups(count, SUMA_WG_1D);
   const ScanParams p{count, groups, 0, 0};
+  cmd.fill(block_bounds, 0u);  // the scatter raises each block to its surfels' latest update
   if (groups == 0) {
     cmd.fill(work.offsets, 0u, 0, 4);
     return;
@@ -22,7 +23,7 @@ void CompactPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::u
   cmd.barrier();
   scan_.record(cmd, work.group_counts, work.offsets, count, groups, 0);
   cmd.barrier();
-  scatter_.dispatch(cmd, {&src, &work.offsets, &dst}, p, groups);
+  scatter_.dispatch(cmd, {&src, &work.offsets, &dst, &block_bounds}, p, groups);
 }
 
 std::uint32_t CompactPass::compactedCount(const UpdateBuffers& work, std::uint32_t count) {

@@ -41,6 +41,13 @@ std::uint32_t MapUpdater::offloadActiveSince(std::uint32_t scan) const {
   return std::min(activeSince(scan > 0 ? scan - 1 : 0), scan > young ? scan - young : 0u);
 }
 
+std::uint32_t MapUpdater::maintainSkipBelow(std::uint32_t scan) const {
+  // An unstable surfel goes at the first scan it is older than unstable_max_age; its block must not
+  // be skipped then, even when the active window is shorter than that age.
+  const std::uint32_t young = config_.unstable_max_age + 1;
+  return std::min(activeSince(scan), scan > young ? scan - young : 0u);
+}
+
 bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
   const bool periodic = config_.compact_every > 0 && scan > 0 && scan % config_.compact_every == 0;
   const bool offload = offloadEnabled() && config_.offload_every_scans > 0 && scan > 0 &&
@@ -68,10 +75,10 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
     far_flags_->upload(far.data(), far.size() * 4);
     const std::uint32_t active_since = offloadActiveSince(scan);
     offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far.size()), active_since,
-                    map.spareSurfels(), work_);
+                    map.spareSurfels(), map.blockBounds(), work_);
     offload_pending_ = true;
   } else {
-    compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), work_);
+    compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), work_);
   }
   cmd.barrier();
 }
@@ -114,6 +121,7 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
   }
   if (back.empty()) return;
   map.surfels().upload(back.data(), back.size() * sizeof(GpuSurfel), VkDeviceSize(map.size()) * sizeof(GpuSurfel));
+  map.boundAppended(map.size(), back);
   map.setSize(map.size() + static_cast<std::uint32_t>(back.size()));
   stats.returned = static_cast<std::uint32_t>(back.size());
 }
@@ -159,17 +167,18 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
     }
   }
   p.evict_before = evict_before_;
+  p.skip_below = maintainSkipBelow(scan);
   scope("associate");
   associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(), work_);
   done();
   scope("update");
-  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), work_);
+  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), map.blockBounds(), work_);
   done();
   scope("maintain");
-  maintain_.record(cmd, p, map.surfels(), work_);
+  maintain_.record(cmd, p, map.surfels(), map.blockBounds(), work_);
   done();
   scope("create");
-  create_.record(cmd, p, data_vertices, data_normals, map.surfels(), work_);
+  create_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.blockBounds(), work_);
   done();
   pending_ = UpdateStats{};
   pending_.surfels_before = map.size();

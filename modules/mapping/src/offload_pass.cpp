@@ -8,7 +8,7 @@ using shaders::glsl::OffloadParams;
 OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
     : count_(ctx, "mapping/offload_count", 4, sizeof(OffloadParams)),
       scan_(ctx),
-      scatter_(ctx, "mapping/offload_scatter", 5, sizeof(OffloadParams)),
+      scatter_(ctx, "mapping/offload_scatter", 6, sizeof(OffloadParams)),
       far_counts_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::DeviceLocal,
                   "offload counts"),
       far_offsets_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::HostReadback,
@@ -16,8 +16,9 @@ OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
 
 void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
                          const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
-                         gpu::Buffer& dst, UpdateBuffers& work) const {
+                         gpu::Buffer& dst, gpu::Buffer& block_bounds, UpdateBuffers& work) const {
   const std::uint32_t groups = gpu::ComputePipeline::groups(count, SUMA_WG_1D);
+  cmd.fill(block_bounds, 0u);  // the scatter raises each kept block to its surfels' latest update
   if (groups == 0) {
     cmd.fill(work.offsets, 0u, 0, 4);
     cmd.fill(far_offsets_, 0u, 0, 4);
@@ -29,7 +30,7 @@ void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::u
   scan_.record(cmd, work.group_counts, work.offsets, count, groups, 0);
   scan_.record(cmd, far_counts_, far_offsets_, count, groups, 0);
   cmd.barrier();
-  scatter_.dispatch(cmd, {&src, &far_flags, &work.offsets, &far_offsets_, &dst}, p, groups);
+  scatter_.dispatch(cmd, {&src, &far_flags, &work.offsets, &far_offsets_, &dst, &block_bounds}, p, groups);
 }
 
 OffloadPass::Counts OffloadPass::counts(const UpdateBuffers& work, std::uint32_t count) const {

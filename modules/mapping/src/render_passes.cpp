@@ -23,6 +23,7 @@ RenderParams params(const SurfelMap& map, const RenderRequest& req, const Sensor
   p.max_splat_px = map.config().max_splat_px;
   p.min_stability = req.min_stability;
   p.points_only = req.points_only ? 1u : 0u;
+  p.skip_blocks = req.mode == RenderMode::Active ? 1u : 0u;
   return p;
 }
 
@@ -71,7 +72,7 @@ RangeImage ModelView::download() const {
 }
 
 SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/render", 4, sizeof(RenderParams)) {}
+    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams)) {}
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
@@ -79,7 +80,7 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays}, p,
+  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays, &map.blockBounds()}, p,
                      gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
 }
 

@@ -1,5 +1,7 @@
 #include "suma/mapping/surfel_map.hpp"
 
+#include <algorithm>
+
 #include "suma/core/errors.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
@@ -12,6 +14,9 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config) : ctx_(&c
     surfels_[i] = std::make_unique<gpu::Buffer>(ctx, bytes, gpu::MemoryUsage::DeviceLocal,
                                                 i == 0 ? "surfels A" : "surfels B");
   }
+  block_bounds_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4, gpu::MemoryUsage::DeviceLocal,
+                                                "surfel block bounds");
+  invalidateBlockBounds();
   pose_capacity_ = 1024;
   pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
                                                gpu::MemoryUsage::HostUpload, "poses");
@@ -45,6 +50,24 @@ void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan)
   }
   const auto m = preprocess::toGpu(T_world_scan);
   pose_buffer_->upload(&m, sizeof(m), VkDeviceSize(id) * sizeof(m));
+}
+
+void SurfelMap::invalidateBlockBounds() {
+  const std::vector<std::uint32_t> unknown(numBlocks(), SUMA_BLOCK_UNKNOWN);
+  block_bounds_->upload(unknown.data(), unknown.size() * 4);
+}
+
+void SurfelMap::boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended) {
+  if (appended.empty()) return;
+  const std::uint32_t b0 = first / SUMA_WG_1D;
+  const std::uint32_t b1 = (first + static_cast<std::uint32_t>(appended.size()) - 1) / SUMA_WG_1D;
+  std::vector<std::uint32_t> bounds(b1 - b0 + 1, 0u);
+  for (std::size_t k = 0; k < appended.size(); ++k) {
+    std::uint32_t& b = bounds[(first + k) / SUMA_WG_1D - b0];
+    b = std::max(b, appended[k].updated);
+  }
+  if (first % SUMA_WG_1D != 0) bounds[0] = SUMA_BLOCK_UNKNOWN;  // older surfels share it
+  block_bounds_->upload(bounds.data(), bounds.size() * 4, VkDeviceSize(b0) * 4);
 }
 
 void SurfelMap::swapAfterCompaction(std::uint32_t count) {

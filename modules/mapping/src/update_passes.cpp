@@ -56,30 +56,33 @@ void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const
 }
 
 SurfelUpdatePass::SurfelUpdatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/update", 7, sizeof(UpdateParams)) {}
+    : pipeline_(ctx, "mapping/update", 8, sizeof(UpdateParams)) {}
 
 void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
                               const gpu::Buffer& data_normals, gpu::Buffer& surfels, const gpu::Buffer& poses,
-                              UpdateBuffers& work) const {
-  pipeline_.dispatch(cmd, {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants},
-                     p, pixelGroups(p));
+                              gpu::Buffer& block_bounds, UpdateBuffers& work) const {
+  pipeline_.dispatch(
+      cmd, {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants, &block_bounds},
+      p, pixelGroups(p));
 }
 
 SurfelCreatePass::SurfelCreatePass(const gpu::Context& ctx)
     : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams)),
       scan_(ctx),
-      write_(ctx, "mapping/create_write", 6, sizeof(UpdateParams)) {}
+      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams)) {}
 
 void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, UpdateBuffers& work) const {
+                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, gpu::Buffer& block_bounds,
+                              UpdateBuffers& work) const {
   const std::uint32_t groups = pixelGroups(p);
   const ScanParams sp{pixelCount(p), groups, p.num_surfels, 0};
   count_.dispatch(cmd, {&work.assoc, &work.group_counts}, sp, groups);
   cmd.barrier();
   scan_.record(cmd, work.group_counts, work.offsets, sp.num_items, groups, p.num_surfels);
   cmd.barrier();
-  write_.dispatch(cmd, {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants}, p,
-                  groups);
+  write_.dispatch(cmd,
+                  {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants, &block_bounds},
+                  p, groups);
 }
 
 std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_t pixels) {
@@ -89,11 +92,12 @@ std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_
   return total;
 }
 
-MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 2, sizeof(UpdateParams)) {}
+MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 3, sizeof(UpdateParams)) {}
 
 void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
-                          const UpdateBuffers& work) const {
-  pipeline_.dispatch(cmd, {&surfels, &work.constants}, p, gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
+                          const gpu::Buffer& block_bounds, const UpdateBuffers& work) const {
+  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds}, p,
+                     gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
 }
 
 }  // namespace suma::mapping

@@ -76,6 +76,11 @@ struct Surfel {
   uint flags;    /* SUMA_SURFEL_* */
 };
 
+/* Block bounds: per block of SUMA_WG_1D surfel slots (= one workgroup of the per-surfel passes), an
+ * upper bound of `updated` over the block's live surfels; SUMA_BLOCK_UNKNOWN never skips. The
+ * passes that set `updated` raise it; compaction and offload rebuild it (docs/decisions.md 33). */
+#define SUMA_BLOCK_UNKNOWN 0xFFFFFFFFu
+
 /* Per-pixel association result of mapping/associate.comp: a surfel index, or one of these. */
 #define SUMA_ASSOC_NONE 0xFFFFFFFFu   /* no valid measurement */
 #define SUMA_ASSOC_CREATE 0xFFFFFFFEu /* valid measurement that no surfel explains: create one */
@@ -95,7 +100,7 @@ struct RenderParams {
   uint max_splat_px;    /* half-size cap of a splat window, pixels */
   float min_stability;  /* draw only surfels at least this stable (log-odds) */
   uint points_only;     /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
-  uint pad1;
+  uint skip_blocks;     /* 1 (active views): skip blocks whose updated bound is below active_since */
   uint pad2;
 };
 
@@ -124,7 +129,7 @@ struct UpdateParams {
   uint capacity;        /* surfels the buffer holds */
   uint unstable_max_age; /* unstable surfels older than this (scans) are removed */
   uint evict_before;     /* capacity pressure: surfels not updated since this scan are removed */
-  uint pad0;
+  uint skip_below;       /* maintain skips blocks whose bound is below this (and >= evict_before) */
   uint pad1;
   uint pad2;
 };

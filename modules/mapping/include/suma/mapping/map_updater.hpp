@@ -60,6 +60,8 @@ class MapUpdater {
 
   const ModelRenderer& renderer() const { return renderer_; }
   std::uint32_t activeSince(std::uint32_t scan) const;
+  /// Maintain skips blocks of surfels all updated before this (block bounds, docs/decisions.md 33).
+  std::uint32_t maintainSkipBelow(std::uint32_t scan) const;
   /// Compaction before scan `scan` offloads only surfels updated before this scan (the tracking
   /// window of the last scan, and no surfel the unstable-age rule may still remove).
   std::uint32_t offloadActiveSince(std::uint32_t scan) const;

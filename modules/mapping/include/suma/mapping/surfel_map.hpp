@@ -46,6 +46,17 @@ class SurfelMap {
   /// One view per submission: call before recording, and submit before the next setView().
   void setView(const Eigen::Isometry3d& T_world_view) const;
   const gpu::Buffer& viewPoseBuffer() const { return *view_pose_buffer_; }
+  /// Per block of SUMA_WG_1D slots, an upper bound of `updated` over its live surfels
+  /// (SUMA_BLOCK_UNKNOWN: none known). Active renders and maintain skip blocks that it shows
+  /// cannot be drawn or change; every pass that writes surfels keeps it a bound (docs/decisions.md 33).
+  gpu::Buffer& blockBounds() { return *block_bounds_; }
+  const gpu::Buffer& blockBounds() const { return *block_bounds_; }
+  std::uint32_t numBlocks() const { return config_.capacity / SUMA_WG_1D + 1; }
+  /// Every block unknown (never skipped): after writing surfels to the GPU directly.
+  void invalidateBlockBounds();
+  /// After `appended` were uploaded at slots [first, first + appended.size()): bounds their blocks
+  /// (the first one, shared with older surfels, becomes unknown).
+  void boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended);
   /// After compaction into spareSurfels(): swap roles and set the new count.
   void swapAfterCompaction(std::uint32_t count);
   void setSize(std::uint32_t count) { count_ = count; }
@@ -63,6 +74,7 @@ class SurfelMap {
   int current_ = 0;
   std::uint32_t count_ = 0;
   std::vector<Eigen::Isometry3d> poses_;
+  std::unique_ptr<gpu::Buffer> block_bounds_;
   std::unique_ptr<gpu::Buffer> pose_buffer_;
   mutable std::unique_ptr<gpu::Buffer> view_pose_buffer_;
   mutable std::vector<shaders::glsl::mat4> view_poses_;

@@ -64,7 +64,7 @@ class SurfelUpdatePass {
   explicit SurfelUpdatePass(const gpu::Context& ctx);
   void record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
               const gpu::Buffer& data_normals, gpu::Buffer& surfels, const gpu::Buffer& poses,
-              UpdateBuffers& work) const;
+              gpu::Buffer& block_bounds, UpdateBuffers& work) const;
 
  private:
   gpu::ComputePipeline pipeline_;
@@ -76,7 +76,8 @@ class SurfelCreatePass {
   /// Writes new surfels from slot p.num_surfels on; afterwards work.offsets[groups] holds the new
   /// count (before clamping to the capacity): read it with newCount().
   void record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-              const gpu::Buffer& data_normals, gpu::Buffer& surfels, UpdateBuffers& work) const;
+              const gpu::Buffer& data_normals, gpu::Buffer& surfels, gpu::Buffer& block_bounds,
+              UpdateBuffers& work) const;
   /// Slots in use after the recorded creation (call after the submission completed).
   static std::uint32_t newCount(const UpdateBuffers& work, std::uint32_t pixels);
 
@@ -89,7 +90,9 @@ class SurfelCreatePass {
 class MaintainPass {
  public:
   explicit MaintainPass(const gpu::Context& ctx);
-  void record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels, const UpdateBuffers& work) const;
+  /// Skips blocks that `block_bounds` shows hold nothing that can change (p.active_since, p.evict_before).
+  void record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels, const gpu::Buffer& block_bounds,
+              const UpdateBuffers& work) const;
 
  private:
   gpu::ComputePipeline pipeline_;
@@ -99,9 +102,10 @@ class CompactPass {
  public:
   explicit CompactPass(const gpu::Context& ctx);
   /// Copies the live surfels of src[0, count) to dst in order; the new count is
-  /// work.offsets[groups(count)] after the submission (compactedCount()).
+  /// work.offsets[groups(count)] after the submission (compactedCount()). Rebuilds `block_bounds`
+  /// for dst.
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
-              UpdateBuffers& work) const;
+              gpu::Buffer& block_bounds, UpdateBuffers& work) const;
   static std::uint32_t compactedCount(const UpdateBuffers& work, std::uint32_t count);
 
  private:
@@ -118,7 +122,8 @@ class OffloadPass {
  public:
   OffloadPass(const gpu::Context& ctx, std::uint32_t capacity);
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, const gpu::Buffer& far_flags,
-              std::uint32_t num_poses, std::uint32_t active_since, gpu::Buffer& dst, UpdateBuffers& work) const;
+              std::uint32_t num_poses, std::uint32_t active_since, gpu::Buffer& dst, gpu::Buffer& block_bounds,
+              UpdateBuffers& work) const;
   struct Counts {
     std::uint32_t kept = 0;
     std::uint32_t moved = 0;
