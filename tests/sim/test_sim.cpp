@@ -9,11 +9,14 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/io/rawlog_writer.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
 #include "suma/sim/dataset_writer.hpp"
 #include "suma/sim/lidar_model.hpp"
+#include "suma/sim/rings.hpp"
 #include "suma/sim/routes.hpp"
+#include "suma/sim/vehicles.hpp"
 #include "test_data.hpp"
 
 namespace {
@@ -121,6 +124,186 @@ TEST(SimLidar, ElevationsRangeAndNoise) {
   EXPECT_NEAR(1.0 - n / static_cast<double>(all.points.size()), 0.01, 0.003);
 }
 
+double elevationDeg(const Point& p) {
+  return std::atan2(p.z, std::hypot(p.x, p.y)) * 180.0 / 3.14159265358979323846;
+}
+
+// The kitti_hdl64 table against a real scan: KITTI's rings, split at the seam straight ahead, fit
+// the table's elevations. Tolerance 0.05 deg (rings 0-62; 0.2 deg for ring 63, which has few
+// points beyond 4 m); the former linear two-block table is off by up to 0.2 deg and fails it.
+TEST(SimLidar, KittiElevationTableMatchesRealScan) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto src = io::openSource(drive);
+  const std::vector<double> table = LidarModel::preset("kitti_hdl64").elevations_deg;
+  ASSERT_EQ(table.size(), 64u);
+  for (std::size_t i : {std::size_t{0}, src->size() - 1}) {
+    const Scan scan = src->read(i);
+    const auto rings = splitRings(scan, 0.0);
+    ASSERT_EQ(rings.size(), 64u) << "scan " << i;
+    std::size_t in_rings = 0;
+    for (std::size_t r = 0; r < 64; ++r) {
+      in_rings += rings[r].size();
+      const RingElevation f = fitRingElevation(scan, rings[r]);
+      ASSERT_GT(f.points, 0u) << "scan " << i << " ring " << r;
+      EXPECT_NEAR(f.elevation_deg, table[r], r == 63 ? 0.2 : 0.05) << "scan " << i << " ring " << r;
+      EXPECT_NEAR(f.offset_m, r < 32 ? 0.2 : 0.12, 0.015) << "scan " << i << " ring " << r;
+    }
+    EXPECT_GT(static_cast<double>(in_rings), 0.99 * static_cast<double>(scan.points.size())) << "scan " << i;
+  }
+}
+
+TEST(SimLidar, KittiHdl64SimulatedRingsAtTheTable) {
+  const LidarModel m = LidarModel::preset("kitti_hdl64");
+  for (std::size_t r = 1; r < m.elevations_deg.size(); ++r) ASSERT_LT(m.elevations_deg[r], m.elevations_deg[r - 1]) << r;
+  const CityOptions c = smallCity(6);
+  const Scan scan = simulateScan(generateCity(c), m, startPose(c), ScanOptions{});
+  const auto rings = splitRings(scan, 180.0);  // the simulator's rings start behind
+  ASSERT_EQ(rings.size(), 64u);
+  for (std::size_t r = 0; r < 64; ++r) {
+    ASSERT_GT(rings[r].size(), 500u) << r;
+    for (std::size_t i = rings[r].begin; i < rings[r].end; ++i) {
+      ASSERT_NEAR(elevationDeg(scan.points[i]), m.elevations_deg[r], 0.01) << "ring " << r << " point " << i;
+    }
+    const RingElevation f = fitRingElevation(scan, rings[r]);
+    if (f.points > 0) {
+      EXPECT_NEAR(f.elevation_deg, m.elevations_deg[r], 0.01) << r;
+      EXPECT_NEAR(f.offset_m, 0.0, 0.01) << r;  // one origin for every beam
+    }
+  }
+}
+
+/// A closed 40 x 40 m room around the origin: every ray of a sensor near the centre hits a wall.
+Scene room() {
+  Scene s;
+  s.add(SceneBox{Eigen::Vector3d(-21, -21, -3), Eigen::Vector3d(21, 21, -2), Material::Ground, 0.3f, 1.0f});
+  s.add(SceneBox{Eigen::Vector3d(-21, -21, 10), Eigen::Vector3d(21, 21, 11), Material::Facade, 0.3f, 1.0f});
+  s.add(SceneBox{Eigen::Vector3d(20, -21, -3), Eigen::Vector3d(21, 21, 11), Material::Facade, 0.3f, 1.0f});
+  s.add(SceneBox{Eigen::Vector3d(-21, -21, -3), Eigen::Vector3d(-20, 21, 11), Material::Facade, 0.3f, 1.0f});
+  s.add(SceneBox{Eigen::Vector3d(-21, 20, -3), Eigen::Vector3d(21, 21, 11), Material::Facade, 0.3f, 1.0f});
+  s.add(SceneBox{Eigen::Vector3d(-21, -21, -3), Eigen::Vector3d(21, -20, 11), Material::Facade, 0.3f, 1.0f});
+  s.build();
+  return s;
+}
+
+TEST(SimLidar, MotionDistortionShiftsTheEndOfTheSweep) {
+  const Scene s = room();
+  LidarModel m = LidarModel::preset("kitti_hdl64");
+  m.range_noise_m = 0.0;
+  m.dropout = 0.0;
+  const double speed = 10.0;  // m/s along x: 1 m over the 0.1 s sweep
+  ScanOptions still, moving;
+  moving.sweep_end = Eigen::Isometry3d(Eigen::Translation3d(speed * 0.1, 0.0, 0.0));
+  const Scan u = simulateScan(s, m, Eigen::Isometry3d::Identity(), still);
+  const Scan d = simulateScan(s, m, Eigen::Isometry3d::Identity(), moving);
+  EXPECT_TRUE(u.time_offset_s.empty());
+  ASSERT_EQ(u.points.size(), static_cast<std::size_t>(64 * m.columns));
+  ASSERT_EQ(d.points.size(), u.points.size());
+  ASSERT_EQ(d.time_offset_s.size(), d.points.size());
+  int start = 0, end = 0;
+  for (std::size_t i = 0; i < u.points.size(); ++i) {
+    const float t = d.time_offset_s[i];
+    ASSERT_GE(t, 0.0f);
+    ASSERT_LT(t, 0.1f);
+    const Eigen::Vector3f pu(u.points[i].x, u.points[i].y, u.points[i].z), pd(d.points[i].x, d.points[i].y, d.points[i].z);
+    if (std::abs(pu.x() - 20.0f) > 1e-3f) continue;  // the front wall only: 20 m ahead
+    // Cast from x = speed t, the same sensor-frame ray is shorter by speed t / (its x component).
+    const double want = speed * t * pu.norm() / pu.x();
+    const double moved = (pd - pu).norm();
+    if (t < 0.002f) {
+      ++start;
+      ASSERT_LT(moved, 0.03) << "point " << i << " at t " << t;
+    } else if (t > 0.098f) {
+      ++end;
+      ASSERT_GT(moved, 0.95) << "point " << i << " at t " << t;
+      ASSERT_NEAR(moved, want, 0.005) << "point " << i << " at t " << t;
+    }
+  }
+  EXPECT_GT(start, 200);
+  EXPECT_GT(end, 200);
+  // The sweep starts facing forward and turns clockwise: right (-y) a quarter of the way through.
+  EXPECT_NEAR(columnSweepFraction(m, m.columns / 2), 0.0, 1e-3);
+  const Eigen::Vector3d right = beamDirection(m, 0, 3 * m.columns / 4);
+  EXPECT_LT(right.y(), -0.99);
+  EXPECT_NEAR(columnSweepFraction(m, 3 * m.columns / 4), 0.25, 1e-3);
+}
+
+TEST(SimVehicles, DeterministicAndDriving) {
+  const CityOptions c = smallCity(4);
+  CityOptions other = c;
+  other.seed = 5;
+  const MovingVehicles a(c, 30), b(c, 30), x(other, 30);
+  ASSERT_EQ(a.size(), 30u);
+  bool differs = false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (double t : {0.0, 3.7, 100.0}) {
+      ASSERT_EQ(a.boxAt(i, t).min, b.boxAt(i, t).min) << i;
+      ASSERT_EQ(a.boxAt(i, t).max, b.boxAt(i, t).max) << i;
+    }
+    differs = differs || a.boxAt(i, 0.0).min != x.boxAt(i, 0.0).min;
+    const SceneBox b0 = a.boxAt(i, 0.0), b1 = a.boxAt(i, 1.0);
+    const Eigen::Vector3d e = b0.max - b0.min;
+    EXPECT_GT(std::max(e.x(), e.y()), 4.1) << i;  // car-sized
+    EXPECT_LT(std::max(e.x(), e.y()), 5.1) << i;
+    EXPECT_NEAR(std::min(e.x(), e.y()), 1.8, 1e-9) << i;
+    const Eigen::Vector2d moved = (0.5 * (b1.min + b1.max) - 0.5 * (b0.min + b0.max)).head<2>();
+    if (moved.norm() < 20.0) {  // not wrapped round at the area's edge
+      EXPECT_NEAR(moved.norm(), a.speed(i), 1e-6) << i;
+      EXPECT_LT(std::min(std::abs(moved.x()), std::abs(moved.y())), 1e-9) << i;  // along a street
+    }
+    EXPECT_GE(a.speed(i), 3.0);
+    EXPECT_LE(a.speed(i), 7.0);
+  }
+  EXPECT_TRUE(differs) << "seeds 4 and 5 gave the same vehicles";
+}
+
+TEST(SimVehicles, HitAtDifferentPlacesFromAStillSensor) {
+  const CityOptions c = smallCity(4);
+  const Scene scene = generateCity(c);
+  const MovingVehicles vehicles(c, 60);
+  const LidarModel m = LidarModel::preset("kitti_hdl64");
+  const Eigen::Isometry3d T = startPose(c);
+  ScanOptions o;
+  o.vehicles = &vehicles;
+  // Vehicle points: inside (up to the 2 cm noise) one of the vehicles' boxes at that time.
+  auto hits = [&](const Scan& s, double t) {
+    std::vector<std::vector<Eigen::Vector3d>> per(vehicles.size());
+    const std::vector<SceneBox> boxes = vehicles.boxesAt(t);
+    for (const auto& p : s.points) {
+      const Eigen::Vector3d w = T * Eigen::Vector3d(p.x, p.y, p.z);
+      for (std::size_t i = 0; i < vehicles.size(); ++i) {
+        const SceneBox& b = boxes[i];
+        if ((w.array() > b.min.array() - 0.1).all() && (w.array() < b.max.array() + 0.1).all()) per[i].push_back(w);
+      }
+    }
+    return per;
+  };
+  o.time_s = 0.0;
+  const Scan s0 = simulateScan(scene, m, T, o);
+  EXPECT_TRUE(sameBytes(s0, simulateScan(scene, m, T, o))) << "same seed and time, different scans";
+  o.time_s = 1.0;  // same scan_index: same noise, only the vehicles moved
+  const Scan s1 = simulateScan(scene, m, T, o);
+  EXPECT_FALSE(sameBytes(s0, s1));
+  const auto h0 = hits(s0, 0.0), h1 = hits(s1, 1.0);
+  int seen_twice = 0, moved = 0;
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    if (h0[i].size() < 30 || h1[i].size() < 30) continue;
+    ++seen_twice;
+    Eigen::Vector3d m0 = Eigen::Vector3d::Zero(), m1 = Eigen::Vector3d::Zero();
+    for (const auto& p : h0[i]) m0 += p / static_cast<double>(h0[i].size());
+    for (const auto& p : h1[i]) m1 += p / static_cast<double>(h1[i].size());
+    if ((m1 - m0).head<2>().norm() > 1.5) ++moved;  // 3-7 m/s for 1 s
+  }
+  std::printf("vehicles seen in both scans: %d, moved: %d\n", seen_twice, moved);
+  EXPECT_GE(seen_twice, 1) << "no vehicle seen in both scans";
+  EXPECT_EQ(moved, seen_twice);
+  // Without vehicles the same scan has none of those points.
+  const Scan plain = simulateScan(scene, m, T, ScanOptions{});
+  std::size_t in0 = 0, in_plain = 0;
+  for (const auto& v : h0) in0 += v.size();
+  for (const auto& v : hits(plain, 0.0)) in_plain += v.size();
+  EXPECT_GT(in0, in_plain + 100);
+}
+
 TEST(SimRoutes, ConstantSpeedNoJumps) {
   for (const auto& name : builtinRouteNames()) {
     RouteOptions o;
@@ -172,6 +355,18 @@ TEST(SimDataset, OpensWithGroundTruth) {
     EXPECT_NEAR(src->timestamp(i), 0.1 * static_cast<double>(i), 1e-9);
   }
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "gnss.csv"));
+
+  // The same drive as an MRPT rawlog (suma sim --rawlog): the same scans, bit for bit, and the fixes.
+  const auto fixes = simulateGnss(poses, GnssOptions{});
+  const std::string rawlog = out + "/drive.rawlog";
+  w.writeRawlog(rawlog, fixes);
+  const auto rl = io::openSource(rawlog);
+  ASSERT_EQ(rl->size(), scans.size());
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    EXPECT_TRUE(sameBytes(rl->read(i), scans[i])) << "scan " << i;
+    EXPECT_NEAR(rl->timestamp(i) - rl->timestamp(0), 0.1 * static_cast<double>(i), 1e-6) << i;
+  }
+  EXPECT_EQ(io::readRawlogGnss(rawlog).size(), fixes.size());
 }
 
 TEST(SimGnss, NoiseAndOutage) {

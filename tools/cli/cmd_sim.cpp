@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -9,10 +10,13 @@
 #include "commands.hpp"
 #include "run_outputs.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
 #include "suma/sim/dataset_writer.hpp"
 #include "suma/sim/lidar_model.hpp"
+#include "suma/sim/rings.hpp"
 #include "suma/sim/routes.hpp"
+#include "suma/sim/vehicles.hpp"
 
 namespace suma::cli {
 
@@ -21,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kHelp = R"(usage: suma sim --out DIR [options]
+       suma sim --estimate-elevations DIR[,DIR...]
 
 Generates a procedural city (street grid, facades with recesses, doors and balconies, kerbs, poles,
 signs, parked cars, trees and hedges on sloped ground), drives a route through it and simulates a
@@ -41,6 +46,16 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   --block M        block edge kerb to kerb, m (default 60, at least 30)
   --street M       road width, m (default 14)
   --identical-blocks  every block the same (a city that aliases: for false-loop tests)
+  --motion-distortion  cast each column from the pose interpolated between this scan's pose and the
+                   next one by its time in the sweep (starts facing forward, turns clockwise seen
+                   from above, 0.1 s); off: every ray from the scan's pose
+  --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
+  --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
+                   suma convert would: every scan and every GNSS fix
+
+  --estimate-elevations DIR[,DIR...]  instead of simulating: fit the 64 beam elevations of the
+                   real HDL-64E scans in each KITTI drive or sequence DIR and print the table
+                   (how the kitti_hdl64 table was made; docs/simulator.md)
 )";
 
 std::uint64_t parseSeed(const std::string& s) {
@@ -63,17 +78,69 @@ double parseDouble(const std::string& name, const std::string& s) {
   throw UsageError(name + " expects a number, got '" + s + "'");
 }
 
+/// --estimate-elevations: per-ring fits over every scan of the drives, median per ring.
+int estimateElevations(const std::string& list) {
+  std::vector<std::string> dirs;
+  for (std::size_t a = 0; a <= list.size();) {
+    const std::size_t b = std::min(list.find(',', a), list.size());
+    if (b > a) dirs.push_back(list.substr(a, b - a));
+    a = b + 1;
+  }
+  if (dirs.empty()) throw UsageError("--estimate-elevations expects DIR[,DIR...], got '" + list + "'");
+  std::vector<std::vector<double>> el(64), off(64);
+  std::size_t used = 0, skipped = 0;
+  for (const auto& dir : dirs) {
+    const auto src = io::openSource(dir);
+    for (std::size_t i = 0; i < src->size(); ++i) {
+      const Scan scan = src->read(i);
+      const auto rings = sim::splitRings(scan, 0.0);  // KITTI's rings start and end straight ahead
+      if (rings.size() != 64) {
+        ++skipped;
+        continue;
+      }
+      ++used;
+      for (std::size_t r = 0; r < 64; ++r) {
+        const auto f = sim::fitRingElevation(scan, rings[r]);
+        if (f.points == 0) continue;
+        el[r].push_back(f.elevation_deg);
+        off[r].push_back(f.offset_m);
+      }
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return std::nan("");
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  std::cout << "suma sim --estimate-elevations: " << used << " scans with 64 rings (" << skipped
+            << " skipped) from " << dirs.size() << " drive(s)\n ring  elevation_deg  spread_deg  offset_m  scans\n";
+  double worst = 0.0;
+  std::vector<double> table(64);
+  for (std::size_t r = 0; r < 64; ++r) {
+    table[r] = median(el[r]);
+    const double spread = el[r].empty() ? std::nan("")
+                                        : *std::max_element(el[r].begin(), el[r].end()) -
+                                              *std::min_element(el[r].begin(), el[r].end());
+    worst = std::max(worst, spread);
+    std::printf(" %4zu  %13.3f  %10.3f  %8.3f  %5zu\n", r, table[r], spread, median(off[r]), el[r].size());
+  }
+  std::printf("largest spread over the scans: %.3f deg\nC++ table, top first:\n", worst);
+  for (std::size_t r = 0; r < 64; ++r) std::printf("%s%.3f%s", r % 8 == 0 ? "    " : " ", table[r], r % 8 == 7 ? ",\n" : ",");
+  return 0;
+}
+
 }  // namespace
 
 int cmdSim(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads", "--block",
-             "--street"},
-            {"--identical-blocks", "--help"});
+             "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations"},
+            {"--identical-blocks", "--motion-distortion", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
   }
+  if (auto dirs = args.value("--estimate-elevations")) return estimateElevations(*dirs);
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
   const auto out_dir = args.value("--out");
   if (!out_dir) throw UsageError("--out DIR is required");
@@ -82,6 +149,16 @@ int cmdSim(const std::vector<std::string>& argv) {
   const std::uint64_t seed = parseSeed(args.value("--seed", "1"));
   const sim::LidarModel model = sim::LidarModel::preset(args.value("--sensor", "kitti_hdl64"));
   const std::string route = args.value("--route", "block");
+  const int vehicle_count = args.intValue("--moving-vehicles", 0);
+  if (vehicle_count < 0 || vehicle_count > 10000) {
+    throw UsageError("--moving-vehicles expects a number of vehicles from 0 to 10000, got '" +
+                     args.value("--moving-vehicles", "") + "'");
+  }
+  const auto rawlog = args.value("--rawlog");
+  if (rawlog && fs::path(*rawlog).filename().string().find(".rawlog") == std::string::npos) {
+    throw UsageError("--rawlog " + *rawlog + ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
+  }
+  const bool distortion = args.flag("--motion-distortion");
   sim::GnssOptions gnss;
   gnss.seed = seed;
   if (auto o = args.value("--origin")) {
@@ -122,21 +199,34 @@ int cmdSim(const std::vector<std::string>& argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Scene scene = sim::generateCity(city);
+  const sim::MovingVehicles vehicles(city, vehicle_count);
   const double gen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "suma sim: city of " << scene.boxes().size() << " boxes and " << scene.triangles().size()
             << " ground triangles in " << gen_s << " s; " << poses.size() << " scans of " << model.name
-            << " on route " << route << std::endl;
+            << " on route " << route;
+  if (vehicle_count > 0) std::cout << ", " << vehicle_count << " moving vehicles";
+  if (distortion) std::cout << ", motion distortion";
+  std::cout << std::endl;
 
   sim::KittiDatasetWriter writer(*out_dir);
   sim::ScanOptions so;
   so.seed = seed;
   so.threads = args.intValue("--threads", 2);
   if (so.threads < 1) throw UsageError("--threads must be at least 1");
+  if (vehicle_count > 0) so.vehicles = &vehicles;
   Progress progress(poses.size());
   std::size_t points = 0;
   const auto t1 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < poses.size(); ++i) {
     so.scan_index = i;
+    so.time_s = poses[i].timestamp_s;
+    if (distortion) {
+      // The sweep ends at the next scan's pose; the last scan goes on with the previous motion.
+      const auto& T = poses[i].T_world_sensor;
+      so.sweep_end = i + 1 < poses.size() ? poses[i + 1].T_world_sensor
+                     : i > 0               ? T * (poses[i - 1].T_world_sensor.inverse() * T)
+                                           : T;
+    }
     Scan scan = sim::simulateScan(scene, model, poses[i].T_world_sensor, so);
     scan.timestamp_s = poses[i].timestamp_s;
     points += scan.points.size();
@@ -146,11 +236,16 @@ int cmdSim(const std::vector<std::string>& argv) {
   }
   progress.finish();
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  writer.finish(poses, sim::simulateGnss(poses, gnss));
+  const auto fixes = sim::simulateGnss(poses, gnss);
+  writer.finish(poses, fixes);
   std::cout << "suma sim: " << poses.size() << " scans in " << sim_s << " s: "
             << static_cast<double>(poses.size()) / sim_s << " scans/s, "
             << points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << so.threads
             << " threads\n  sequence in " << writer.sequenceDir() << "\n";
+  if (rawlog) {
+    writer.writeRawlog(*rawlog, fixes);
+    std::cout << "  rawlog " << *rawlog << " (" << poses.size() << " scans, " << fixes.size() << " GNSS fixes)\n";
+  }
   return 0;
 }
 

@@ -10,6 +10,8 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/io/kitti_bin.hpp"
+#include "suma/io/rawlog_writer.hpp"
+#include "suma/io/scan_source.hpp"
 #include "suma/io/trajectory_io.hpp"
 #include "suma/sim/routes.hpp"
 
@@ -32,7 +34,30 @@ void writeMatrixLine(std::ofstream& f, const std::string& key, const double (&v)
   f << "\n";
 }
 
+/// The written KITTI sequence with the simulated GNSS fixes (KITTI odometry sequences have none).
+class SequenceWithGnss : public io::ScanSource {
+ public:
+  SequenceWithGnss(std::unique_ptr<io::ScanSource> seq, std::vector<GnssFix> gnss)
+      : seq_(std::move(seq)), gnss_(std::move(gnss)) {}
+  std::size_t size() const override { return seq_->size(); }
+  Scan read(std::size_t i) const override { return seq_->read(i); }
+  double timestamp(std::size_t i) const override { return seq_->timestamp(i); }
+  std::string sensorLabel() const override { return seq_->sensorLabel(); }
+  std::string describe() const override { return seq_->describe() + " with simulated GNSS"; }
+  std::vector<GnssFix> gnss() const override { return gnss_; }
+
+ private:
+  std::unique_ptr<io::ScanSource> seq_;
+  std::vector<GnssFix> gnss_;
+};
+
 }  // namespace
+
+void KittiDatasetWriter::writeRawlog(const std::string& path, const std::vector<GnssFix>& gnss,
+                                     const std::function<void(std::size_t, std::size_t)>& progress) const {
+  const SequenceWithGnss src(io::openSource(seq_dir_), gnss);
+  io::writeRawlog(src, path, {}, progress);
+}
 
 std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o) {
   std::vector<GnssFix> out;

@@ -8,6 +8,7 @@
 //   OUT/gnss.csv                            time_s, lat_deg, lon_deg, alt_m, horizontal_accuracy_m
 //   OUT/poses_world_velodyne.txt            the simulated poses (velodyne, city frame)
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ class KittiDatasetWriter {
   void writeScan(std::size_t i, const Scan& scan) const;
   /// times.txt, calib.txt, poses/SEQ.txt, poses_world_velodyne.txt, gnss.csv.
   void finish(const Trajectory& poses, const std::vector<GnssFix>& gnss) const;
+  /// After finish(): the written sequence (its scans read back, bit for bit) and `gnss` as an MRPT
+  /// rawlog at `path`, by the io module's writer (suma convert's): CObservationPointCloud per scan,
+  /// CObservationGPS per fix. `progress`, when given, is called with (scans written, scans).
+  void writeRawlog(const std::string& path, const std::vector<GnssFix>& gnss,
+                   const std::function<void(std::size_t, std::size_t)>& progress = {}) const;
 
  private:
   std::string out_dir_, seq_dir_, sequence_;

@@ -1,6 +1,7 @@
 #pragma once
 // Rotating LiDAR models with their beam elevation tables, and the scan simulator.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,7 @@
 
 #include "suma/core/scan.hpp"
 #include "suma/sim/scene.hpp"
+#include "suma/sim/vehicles.hpp"
 
 namespace suma::sim {
 
@@ -31,15 +33,31 @@ struct LidarModel {
 /// backwards (azimuth +180 deg); columns turn clockwise seen from above.
 Eigen::Vector3d beamDirection(const LidarModel& m, int row, int col);
 
+/// Time of column `col` in the sweep as a fraction 0..1 of the sweep period: the sweep starts facing
+/// forward (azimuth 0, where KITTI's rings start and end) and turns clockwise seen from above
+/// (right, back, left), so column 0 (backwards) is half-way through the sweep.
+double columnSweepFraction(const LidarModel& m, int col);
+
 struct ScanOptions {
   std::uint64_t seed = 1;
   std::uint64_t scan_index = 0;  ///< with the seed, decides the noise of this scan
   int threads = 2;
+  /// Motion distortion: the sensor pose at the end of the sweep (the next scan's pose). When set,
+  /// each column is cast from the pose interpolated between T_world_sensor and this one (translation
+  /// linear, rotation slerp) at columnSweepFraction(), its points are in the sensor frame of that
+  /// moment (as a real scanner gives them) and Scan::time_offset_s holds each point's time.
+  std::optional<Eigen::Isometry3d> sweep_end;
+  double sweep_period_s = 0.1;
+  /// Moving vehicles, cast against together with the scene, at time_s (plus the column's time with
+  /// motion distortion); nullptr: none.
+  const MovingVehicles* vehicles = nullptr;
+  double time_s = 0.0;  ///< the sweep's start time, on the vehicles' clock
 };
 
-/// One sweep from T_world_sensor (no motion during the sweep). Points in the sensor frame, ordered by
-/// beam (top first), then by column, like KITTI's .bin files; intensity in 0..1 from the surface
-/// reflectance and the incidence angle. Deterministic for (seed, scan_index) whatever `threads`.
+/// One sweep from T_world_sensor (no motion during the sweep unless options.sweep_end). Points in the
+/// sensor frame, ordered by beam (top first), then by column (column 0 backwards, then clockwise);
+/// intensity in 0..1 from the surface reflectance and the incidence angle. Deterministic for (seed,
+/// scan_index) whatever `threads`.
 Scan simulateScan(const Scene& scene, const LidarModel& model, const Eigen::Isometry3d& T_world_sensor,
                   const ScanOptions& options);
 
