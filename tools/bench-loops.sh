@@ -2,8 +2,8 @@
 # bench-loops.sh [SCANS]: the loop-closure benchmark (docs/benchmarks.md). Simulates the real KITTI 00
 # trajectory (from ../shared/data, or SUMA_DATA_DIR) through the procedural city, runs `suma run` with
 # and without loop closure, and prints ATE, KITTI metric, loops and per-scan time of both.
-# SCANS: how many scans of the 4,541 (default 1700: 1.2 km, the first two revisits, ~35 min on 2
-# cores; 0 for all). Outputs in build/bench-loops. Needs a build (tools/suma setup).
+# SCANS: how many scans of the 4,541 (default 1700: 1.2 km, the first revisit, ~35 min on 2
+# cores; 0 for all 3.7 km: about 2 hours, the two runs in parallel). Outputs in build/bench-loops. Needs a build (tools/suma setup).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SUMA_BUILD_DIR:-$root/build}
@@ -22,7 +22,8 @@ if [ ! -f "$out/sim/.done-$scans" ]; then
   touch "$out/sim/.done-$scans"
 fi
 # The map of a 1-4 km drive outgrows the default capacity (2M); 2.75M is the most one lavapipe
-# storage buffer holds (maxStorageBufferRange 128 MiB). No active-area offload yet (docs/benchmarks.md).
+# storage buffer holds (maxStorageBufferRange 128 MiB); the active-area offload keeps the rest in host
+# memory (docs/benchmarks.md).
 printf 'map:\n  capacity: 2750000\n' > "$out/capacity.yaml"
 "$suma" run "$out/sim/sequences/00" --out "$out/loops" --config "$out/capacity.yaml" &
 "$suma" run "$out/sim/sequences/00" --out "$out/no_loops" --config "$out/capacity.yaml" --no-loops &
