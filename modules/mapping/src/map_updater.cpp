@@ -37,15 +37,18 @@ std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
 std::uint32_t MapUpdater::offloadActiveSince(std::uint32_t scan) const {
   // Surfels the tracking view of this scan renders (active at the last scan) always stay, and so do
   // those young enough for the unstable-age rule still to remove them (it would not on the host).
-  const std::uint32_t young = config_.unstable_max_age + 1;
-  return std::min(activeSince(scan > 0 ? scan - 1 : 0), scan > young ? scan - young : 0u);
+  return std::min(activeSince(scan > 0 ? scan - 1 : 0), unstableRuleSince(scan));
 }
 
 std::uint32_t MapUpdater::maintainSkipBelow(std::uint32_t scan) const {
   // An unstable surfel goes at the first scan it is older than unstable_max_age; its block must not
   // be skipped then, even when the active window is shorter than that age.
+  return std::min(activeSince(scan), unstableRuleSince(scan));
+}
+
+std::uint32_t MapUpdater::unstableRuleSince(std::uint32_t scan) const {
   const std::uint32_t young = config_.unstable_max_age + 1;
-  return std::min(activeSince(scan), scan > young ? scan - young : 0u);
+  return scan > young ? scan - young : 0u;
 }
 
 bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {

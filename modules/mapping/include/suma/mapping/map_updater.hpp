@@ -65,6 +65,8 @@ class MapUpdater {
   /// Compaction before scan `scan` offloads only surfels updated before this scan (the tracking
   /// window of the last scan, and no surfel the unstable-age rule may still remove).
   std::uint32_t offloadActiveSince(std::uint32_t scan) const;
+  /// Surfels created at or after this scan may still be removed by the unstable-age rule.
+  std::uint32_t unstableRuleSince(std::uint32_t scan) const;
 
  private:
   const MapConfig config_;
