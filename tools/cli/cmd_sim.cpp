@@ -9,6 +9,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "run_outputs.hpp"
+#include "stats.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
@@ -107,11 +108,7 @@ int estimateElevations(const std::string& list) {
       }
     }
   }
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return std::nan("");
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  };
+  auto median = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : quantile(v, 0.5); };
   std::cout << "suma sim --estimate-elevations: " << used << " scans with 64 rings (" << skipped
             << " skipped) from " << dirs.size() << " drive(s)\n ring  elevation_deg  spread_deg  offset_m  scans\n";
   double worst = 0.0;
