@@ -10,25 +10,26 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/projection.glsl"
+#include "suma/shaders/texels.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { RenderParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
+layout(binding = 0) uniform usamplerBuffer surfels;     // Surfel[] as texels (texels.glsl)
+layout(binding = 1) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[] as texels
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
-layout(std430, binding = 3) readonly buffer Rays { vec4 rays[]; };  // unit ray per pixel
+layout(binding = 3) uniform usamplerBuffer rays;        // unit ray per pixel (vec4[])
 layout(std430, binding = 4) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
-// tracking view, active ones in the loop view), and on lavapipe every loaded field costs.
-bool drawn(uint i) {
-  if ((surfels[i].flags & SUMA_SURFEL_ALIVE) == 0u) return false;
+// tracking view, active ones in the loop view), and on lavapipe every loaded word costs.
+bool drawn(uvec4 meta, float stability) {
+  if ((meta.SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) == 0u) return false;
   if (pc.p.mode != SUMA_RENDER_ALL) {
-    bool recent = surfels[i].updated >= pc.p.active_since;
+    bool recent = meta.SUMA_META_UPDATED >= pc.p.active_since;
     if ((pc.p.mode == SUMA_RENDER_ACTIVE) != recent) return false;
   }
-  return surfels[i].normal.w >= pc.p.min_stability;
+  return stability >= pc.p.min_stability;
 }
 
 void main() {
@@ -37,11 +38,13 @@ void main() {
   if (pc.p.skip_blocks != 0u && block_bounds[gl_WorkGroupID.x] < pc.p.active_since) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
-  if (!drawn(i)) return;
-  Surfel s = surfels[i];
-  mat4 T = view_poses[s.pose_id];
-  vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
-  vec3 n = mat3(T) * s.normal.xyz;
+  uvec4 meta = sumaSurfelMeta(surfels, i);
+  vec4 normal = sumaSurfelNormal(surfels, i);  // w: stability
+  if (!drawn(meta, normal.w)) return;
+  vec4 position = sumaSurfelPosition(surfels, i);  // w: radius
+  mat4 T = sumaTexelMat4(view_poses, meta.SUMA_META_POSE_ID);
+  vec3 c = (T * vec4(position.xyz, 1.0)).xyz;
+  vec3 n = mat3(T) * normal.xyz;
   if (dot(n, c) >= 0.0) return;  // seen from behind
   uvec2 px;
   float range_m;
@@ -51,7 +54,7 @@ void main() {
     atomicMin(keys[px.y * g.width + px.x], (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i));
     return;
   }
-  float radius = s.position.w;
+  float radius = position.w;
   float angle = radius / range_m;
   int hx = min(int(ceil(angle * float(g.width) / 6.28318531)), int(pc.p.max_splat_px));
   int hy = min(int(ceil(angle * float(g.height) / g.fov_rad)), int(pc.p.max_splat_px));
@@ -61,7 +64,7 @@ void main() {
     if (v < 0 || v >= int(g.height)) continue;
     for (int dx = -hx; dx <= hx; ++dx) {
       uint pix = uint(v) * g.width + uint((int(px.x) + dx + int(g.width)) % int(g.width));
-      vec3 d = rays[pix].xyz;
+      vec3 d = sumaTexelVec4(rays, pix).xyz;
       float denom = dot(n, d);
       if (denom > -1e-3) continue;  // parallel to the disc, or its back side
       float t = nc / denom;

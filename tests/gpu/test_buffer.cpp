@@ -67,6 +67,27 @@ TEST_F(GpuTest, PipelineChecksBuffersAndPushConstants) {
   EXPECT_THROW(ComputePipeline(ctx(), "no/such_shader", 1, 0), std::out_of_range);
 }
 
+TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
+  // Every buffer has an RGBA32UI view for the texel bindings (docs/decisions.md 36).
+  Buffer a(ctx(), 100, MemoryUsage::DeviceLocal, "a");
+  EXPECT_NE(a.texelView(), VkBufferView(VK_NULL_HANDLE));
+  EXPECT_EQ(a.texelBytes(), 96u);
+  Buffer small(ctx(), 12, MemoryUsage::DeviceLocal, "small");
+  EXPECT_EQ(small.texelView(), VkBufferView(VK_NULL_HANDLE));
+  Buffer moved(std::move(a));
+  EXPECT_NE(moved.texelView(), VkBufferView(VK_NULL_HANDLE));
+  EXPECT_EQ(a.texelView(), VkBufferView(VK_NULL_HANDLE));
+  // A texel binding needs a buffer of at least one texel.
+  const ComputePipeline p(ctx(), "mapping/model_resolve", 7, sizeof(shaders::glsl::RenderParams),
+                          texelBinding(0) | texelBinding(1) | texelBinding(2) | texelBinding(6));
+  CommandBuffer cmd(ctx());
+  cmd.begin();
+  EXPECT_THROW(p.dispatch(cmd, {&small, &moved, &moved, &moved, &moved, &moved, &moved},
+                          shaders::glsl::RenderParams{}, 1),
+               VulkanError);
+  cmd.end();
+}
+
 TEST_F(GpuTest, TimerMeasuresEachScope) {
   Buffer a(ctx(), 16 << 20, MemoryUsage::DeviceLocal, "a");
   CommandBuffer cmd(ctx());

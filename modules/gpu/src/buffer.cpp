@@ -1,5 +1,6 @@
 #include "suma/gpu/buffer.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "suma/gpu/commands.hpp"
@@ -35,8 +36,8 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
   if (bytes == 0) throw VulkanError("buffer '" + name + "': size must be > 0");
   auto bi = detail::vkInit<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
   bi.size = bytes;
-  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-             VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+             VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   SUMA_VK(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_));
   try {
@@ -73,6 +74,16 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
       SUMA_VK(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
     }
     ctx.setName(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<std::uint64_t>(buffer_), name.c_str());
+    const VkDeviceSize max_texel_bytes = VkDeviceSize(ctx.limits().maxTexelBufferElements) * 16;
+    texel_bytes_ = std::min(bytes / 16 * 16, max_texel_bytes);
+    if (texel_bytes_ > 0) {
+      auto vi = detail::vkInit<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
+      vi.buffer = buffer_;
+      vi.format = VK_FORMAT_R32G32B32A32_UINT;
+      vi.offset = 0;
+      vi.range = texel_bytes_;
+      SUMA_VK(vkCreateBufferView(ctx.device(), &vi, nullptr, &texel_view_));
+    }
   } catch (...) {
     release();
     throw;
@@ -83,7 +94,8 @@ Buffer::~Buffer() { release(); }
 
 Buffer::Buffer(Buffer&& o) noexcept
     : ctx_(o.ctx_), buffer_(o.buffer_), memory_(o.memory_), size_(o.size_), mapped_(o.mapped_),
-      name_(std::move(o.name_)) {
+      texel_view_(o.texel_view_), texel_bytes_(o.texel_bytes_), name_(std::move(o.name_)) {
+  o.texel_view_ = VK_NULL_HANDLE;
   o.buffer_ = VK_NULL_HANDLE;
   o.memory_ = VK_NULL_HANDLE;
   o.mapped_ = nullptr;
@@ -97,7 +109,10 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     memory_ = o.memory_;
     size_ = o.size_;
     mapped_ = o.mapped_;
+    texel_view_ = o.texel_view_;
+    texel_bytes_ = o.texel_bytes_;
     name_ = std::move(o.name_);
+    o.texel_view_ = VK_NULL_HANDLE;
     o.buffer_ = VK_NULL_HANDLE;
     o.memory_ = VK_NULL_HANDLE;
     o.mapped_ = nullptr;
@@ -107,6 +122,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
 
 void Buffer::release() {
   if (!ctx_) return;
+  if (texel_view_) vkDestroyBufferView(ctx_->device(), texel_view_, nullptr);
+  texel_view_ = VK_NULL_HANDLE;
   if (mapped_) vkUnmapMemory(ctx_->device(), memory_);
   if (buffer_) vkDestroyBuffer(ctx_->device(), buffer_, nullptr);
   if (memory_) vkFreeMemory(ctx_->device(), memory_, nullptr);

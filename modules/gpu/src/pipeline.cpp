@@ -12,8 +12,13 @@
 namespace suma::gpu {
 
 ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
-                                 std::uint32_t num_buffers, std::uint32_t push_constant_bytes)
-    : ctx_(&ctx), shader_(shader), num_buffers_(num_buffers), push_bytes_(push_constant_bytes) {
+                                 std::uint32_t num_buffers, std::uint32_t push_constant_bytes,
+                                 std::uint32_t texel_bindings)
+    : ctx_(&ctx),
+      shader_(shader),
+      num_buffers_(num_buffers),
+      push_bytes_(push_constant_bytes),
+      texel_bindings_(texel_bindings) {
   if (push_constant_bytes > ctx.limits().maxPushConstantsSize) {
     throw VulkanError("shader '" + shader + "': " + std::to_string(push_constant_bytes) +
                       " bytes of push constants exceed the device limit of " +
@@ -28,7 +33,8 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
 
     std::vector<VkDescriptorSetLayoutBinding> bindings(num_buffers);
     for (std::uint32_t i = 0; i < num_buffers; ++i) {
-      bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+      bindings[i] = {i, isTexel(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                     VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     }
     auto li = detail::vkInit<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
     li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
@@ -89,7 +95,18 @@ void ComputePipeline::dispatch(CommandBuffer& cmd, std::initializer_list<const B
   std::vector<VkDescriptorBufferInfo> infos;
   infos.reserve(num_buffers_);
   const VkDeviceSize max_range = ctx_->limits().maxStorageBufferRange;
+  std::vector<VkBufferView> views(num_buffers_, VK_NULL_HANDLE);
+  std::uint32_t index = 0;
   for (const Buffer* b : buffers) {
+    const std::uint32_t binding = index++;
+    if (isTexel(binding)) {
+      if (b->texelBytes() < b->size() && b->size() - b->texelBytes() >= 16) {
+        throw VulkanError("buffer '" + b->name() + "' (" + std::to_string(b->size()) +
+                          " bytes) exceeds maxTexelBufferElements for shader '" + shader_ + "'");
+      }
+      if (!b->texelView()) throw VulkanError("buffer '" + b->name() + "' is smaller than one texel");
+      views[binding] = b->texelView();
+    }
     if (b->size() > max_range) {
       throw VulkanError("buffer '" + b->name() + "' (" + std::to_string(b->size()) +
                         " bytes) exceeds maxStorageBufferRange (" + std::to_string(max_range) + ")");
@@ -101,8 +118,13 @@ void ComputePipeline::dispatch(CommandBuffer& cmd, std::initializer_list<const B
     writes[i] = detail::vkInit<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
     writes[i].dstBinding = i;
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    if (isTexel(i)) {
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[i].pTexelBufferView = &views[i];
+    } else {
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[i].pBufferInfo = &infos[i];
+    }
   }
   vkCmdBindPipeline(cmd.handle(), VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   ctx_->cmdPushDescriptorSet(cmd.handle(), VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, num_buffers_,

@@ -72,7 +72,7 @@ RangeImage ModelView::download() const {
 }
 
 SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams)) {}
+    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(3)) {}
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
@@ -85,7 +85,8 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
 }
 
 ModelResolvePass::ModelResolvePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/model_resolve", 7, sizeof(RenderParams)) {}
+    : pipeline_(ctx, "mapping/model_resolve", 7, sizeof(RenderParams),
+                gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(6)) {}
 
 void ModelResolvePass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {

@@ -30,6 +30,12 @@ class Buffer {
   VkDeviceSize size() const { return size_; }
   const std::string& name() const { return name_; }
   bool hostVisible() const { return mapped_ != nullptr; }
+  /// A uniform texel buffer view of the whole buffer as RGBA32UI texels (16 bytes each), for
+  /// shaders that read through texelFetch (cheaper than storage-buffer loads on lavapipe:
+  /// docs/decisions.md 36). Null for buffers smaller than one texel.
+  VkBufferView texelView() const { return texel_view_; }
+  /// Bytes the texel view covers (the size rounded down to whole texels, within the device limit).
+  VkDeviceSize texelBytes() const { return texel_bytes_; }
 
   /// Copies host data in (directly when mapped, else through a staging buffer and a blocking copy).
   void upload(const void* data, VkDeviceSize bytes, VkDeviceSize offset = 0);
@@ -56,6 +62,8 @@ class Buffer {
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
+  VkBufferView texel_view_ = VK_NULL_HANDLE;
+  VkDeviceSize texel_bytes_ = 0;
   std::string name_;
 };
 

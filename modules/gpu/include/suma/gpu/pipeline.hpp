@@ -1,6 +1,6 @@
 #pragma once
-// A compute pipeline built from embedded SPIR-V: N storage buffers at bindings 0..N-1 (push
-// descriptors) and one push-constant block.
+// A compute pipeline built from embedded SPIR-V: N buffers at bindings 0..N-1 (push descriptors),
+// each a storage buffer or, for read-only inputs, a uniform texel buffer; one push-constant block.
 #include <cstdint>
 #include <initializer_list>
 #include <string>
@@ -13,10 +13,15 @@ class Buffer;
 class CommandBuffer;
 class Context;
 
+/// The texel_bindings bit that makes binding i a uniform texel buffer.
+constexpr std::uint32_t texelBinding(std::uint32_t i) { return 1u << i; }
+
 class ComputePipeline {
  public:
+  /// Bit i of texel_bindings makes binding i a uniform texel buffer (the buffer's texelView(),
+  /// read in the shader as a usamplerBuffer) instead of a storage buffer.
   ComputePipeline(const Context& ctx, const std::string& shader, std::uint32_t num_buffers,
-                  std::uint32_t push_constant_bytes);
+                  std::uint32_t push_constant_bytes, std::uint32_t texel_bindings = 0);
   ~ComputePipeline();
   ComputePipeline(const ComputePipeline&) = delete;
   ComputePipeline& operator=(const ComputePipeline&) = delete;
@@ -39,12 +44,14 @@ class ComputePipeline {
 
  private:
   void checkPushSize(std::size_t bytes) const;
+  bool isTexel(std::uint32_t binding) const { return (texel_bindings_ >> binding) & 1u; }
   void release();
 
   const Context* ctx_;
   std::string shader_;
   std::uint32_t num_buffers_;
   std::uint32_t push_bytes_;
+  std::uint32_t texel_bindings_;
   VkShaderModule module_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
