@@ -14,14 +14,16 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/projection.glsl"
+#include "suma/shaders/texels.glsl"
 
 layout(local_size_x = SUMA_ICP_WG) in;
 layout(push_constant) uniform Push { IcpParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer DataVertices { vec4 data_vertices[]; };
-layout(std430, binding = 1) readonly buffer DataNormals { vec4 data_normals[]; };
-layout(std430, binding = 2) readonly buffer ModelVertices { vec4 model_vertices[]; };
-layout(std430, binding = 3) readonly buffer ModelNormals { vec4 model_normals[]; };
+// vec4 images read as texels (texels.glsl)
+layout(binding = 0) uniform usamplerBuffer data_vertices;
+layout(binding = 1) uniform usamplerBuffer data_normals;
+layout(binding = 2) uniform usamplerBuffer model_vertices;
+layout(binding = 3) uniform usamplerBuffer model_normals;
 layout(std430, binding = 4) writeonly buffer Sums { float sums[]; };
 
 // Per subgroup: AA (3 columns), AB (3 columns), BB (3 columns), ga, gb, stats (xyz), (r2, matched).
@@ -41,8 +43,8 @@ void main() {
   for (uint k = 0; k < SUMA_ICP_PIXELS; ++k) {
     uint pix = first + k;
     if (pix >= num_pixels) break;
-    vec4 dv = data_vertices[pix];
-    vec4 dn = data_normals[pix];
+    vec4 dv = sumaTexelVec4(data_vertices, pix);
+    vec4 dn = sumaTexelVec4(data_normals, pix);
     if (!(dv.w > 0.0 && dn.w > 0.0)) continue;
     stats.z += 1.0;
     vec3 q = (pc.p.T_model_data * vec4(dv.xyz, 1.0)).xyz;
@@ -51,8 +53,8 @@ void main() {
     float range_m;
     if (!sumaProject(q, g, mp, range_m)) continue;
     uint mpix = mp.y * g.width + mp.x;
-    vec4 mv = model_vertices[mpix];
-    vec4 mn = model_normals[mpix];
+    vec4 mv = sumaTexelVec4(model_vertices, mpix);
+    vec4 mn = sumaTexelVec4(model_normals, mpix);
     if (!(mv.w > 0.0 && mn.w > 0.0)) continue;
     matched += 1.0;
     if (distance(q, mv.xyz) > pc.p.max_distance_m || dot(nq, mn.xyz) < pc.p.min_normal_cos) continue;

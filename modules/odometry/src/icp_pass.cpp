@@ -10,7 +10,8 @@ namespace suma::odometry {
 
 using shaders::glsl::IcpParams;
 
-IcpPass::IcpPass(const gpu::Context& ctx) : pipeline_(ctx, "odometry/icp", 5, sizeof(IcpParams)) {}
+IcpPass::IcpPass(const gpu::Context& ctx) : pipeline_(ctx, "odometry/icp", 5, sizeof(IcpParams),
+                gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3)) {}
 
 std::uint32_t IcpPass::groups(const SensorGeometry& g) {
   return gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.width * g.height), SUMA_ICP_WG * SUMA_ICP_PIXELS);
