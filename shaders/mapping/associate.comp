@@ -9,37 +9,41 @@
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer DataVertices { vec4 data_vertices[]; };
-layout(std430, binding = 1) readonly buffer DataNormals { vec4 data_normals[]; };
-layout(std430, binding = 2) readonly buffer ModelIndices { uint model_indices[]; };
-layout(std430, binding = 3) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 4) readonly buffer ViewPoses { mat4 view_poses[]; };  // T_view_scan
+// Read-only inputs as texels (texels.glsl); binding 8 is the surfel buffer of binding 3 again,
+// read as texels (positions and normals, which no invocation writes here).
+layout(binding = 0) uniform usamplerBuffer data_vertices;
+layout(binding = 1) uniform usamplerBuffer data_normals;
+layout(binding = 2) uniform usamplerBuffer model_indices;
+layout(std430, binding = 3) buffer Surfels { Surfel surfels[]; };  // pose_id read, flags |= penalty
+layout(binding = 4) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[]
 layout(std430, binding = 5) buffer Claims { uint64_t claims[]; };  // cleared to ~0
 layout(std430, binding = 6) writeonly buffer Assoc { uint assoc[]; };
-layout(std430, binding = 7) readonly buffer Constants { MapConstants k; };
+layout(binding = 7) uniform usamplerBuffer constants;  // MapConstants
+layout(binding = 8) uniform usamplerBuffer surfel_texels;
 
 void main() {
   uint pix = gl_GlobalInvocationID.x;
   if (pix >= pc.p.image.width * pc.p.image.height) return;
-  vec4 v = data_vertices[pix];
-  vec4 n = data_normals[pix];
+  vec4 v = sumaTexelVec4(data_vertices, pix);
+  vec4 n = sumaTexelVec4(data_normals, pix);
   if (v.w <= 0.0 || n.w <= 0.0) {
     assoc[pix] = SUMA_ASSOC_NONE;
     return;
   }
-  uint si = model_indices[pix];
+  uint si = sumaTexelUint(model_indices, pix);
   if (si == SUMA_INVALID_INDEX) {
     assoc[pix] = SUMA_ASSOC_CREATE;
     return;
   }
-  Surfel s = surfels[si];
-  mat4 T = view_poses[s.pose_id];  // surfel frame -> view
-  vec3 c = (T * vec4(s.position.xyz, 1.0)).xyz;
-  vec3 ns = mat3(T) * s.normal.xyz;
+  MapConstants k = sumaMapConstants(constants);
+  mat4 T = sumaTexelMat4(view_poses, surfels[si].pose_id);  // surfel frame -> view
+  vec3 c = (T * vec4(sumaSurfelPosition(surfel_texels, si).xyz, 1.0)).xyz;
+  vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
   float d = abs(dot(ns, v.xyz - c));
   if (d < k.max_distance_m && dot(ns, n.xyz) >= k.min_normal_cos) {
     atomicMin(claims[si], (uint64_t(floatBitsToUint(d)) << 32) | uint64_t(pix));

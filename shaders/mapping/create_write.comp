@@ -6,27 +6,30 @@
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 #include "suma/shaders/geometry.glsl"
 #include "suma/shaders/prefix.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer Assoc { uint assoc[]; };
-layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
-layout(std430, binding = 2) readonly buffer DataVertices { vec4 data_vertices[]; };
-layout(std430, binding = 3) readonly buffer DataNormals { vec4 data_normals[]; };
+// Read-only inputs as texels (texels.glsl).
+layout(binding = 0) uniform usamplerBuffer assoc;
+layout(binding = 1) uniform usamplerBuffer offsets;
+layout(binding = 2) uniform usamplerBuffer data_vertices;
+layout(binding = 3) uniform usamplerBuffer data_normals;
 layout(std430, binding = 4) writeonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 5) readonly buffer Constants { MapConstants k; };
+layout(binding = 5) uniform usamplerBuffer constants;  // MapConstants
 layout(std430, binding = 6) buffer BlockBounds { uint block_bounds[]; };
 
 void main() {
   uint pix = gl_GlobalInvocationID.x;
-  bool create = pix < pc.p.image.width * pc.p.image.height && assoc[pix] == SUMA_ASSOC_CREATE;
-  uint slot = offsets[gl_WorkGroupID.x] + sumaExclusivePrefix(create ? 1u : 0u);
+  bool create = pix < pc.p.image.width * pc.p.image.height && sumaTexelUint(assoc, pix) == SUMA_ASSOC_CREATE;
+  uint slot = sumaTexelUint(offsets, gl_WorkGroupID.x) + sumaExclusivePrefix(create ? 1u : 0u);
   if (!create || slot >= pc.p.capacity) return;
-  vec3 v = data_vertices[pix].xyz;
-  vec3 n = data_normals[pix].xyz;
+  MapConstants k = sumaMapConstants(constants);
+  vec3 v = sumaTexelVec4(data_vertices, pix).xyz;
+  vec3 n = sumaTexelVec4(data_normals, pix).xyz;
   Surfel s;
   s.position = vec4(v, sumaMeasurementRadius(v, n, k.pixel_angle_rad, k.min_radius_m, k.max_radius_m));
   s.normal = vec4(n, log(k.p_stable / (1.0 - k.p_stable)));

@@ -5,13 +5,17 @@
 #extension GL_GOOGLE_include_directive : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;
 
-layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer Constants { MapConstants k; };
+// Binding 3 is the surfel buffer of binding 0 again, read as texels (texels.glsl): each surfel is
+// read and written by its own invocation only.
+layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
+layout(binding = 1) uniform usamplerBuffer constants;  // MapConstants
 layout(std430, binding = 2) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
+layout(binding = 3) uniform usamplerBuffer surfel_texels;
 
 // Reads and writes only the fields involved (most surfels change nothing on a scan; on lavapipe
 // every loaded or stored field costs).
@@ -23,10 +27,12 @@ void main() {
   if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
-  uint flags = surfels[i].flags;
+  uvec4 meta = sumaSurfelMeta(surfel_texels, i);
+  uint flags = meta.SUMA_META_FLAGS;
   if ((flags & SUMA_SURFEL_ALIVE) == 0u) return;
-  float stability = surfels[i].normal.w;
-  uint updated = surfels[i].updated;
+  MapConstants k = sumaMapConstants(constants);
+  float stability = sumaSurfelNormal(surfel_texels, i).w;
+  uint updated = meta.SUMA_META_UPDATED;
   bool changed = false;
   if ((flags & SUMA_SURFEL_PENALTY) != 0u) {
     if (updated != pc.p.scan) stability = max(stability - k.stability_penalty, -k.stability_max);
@@ -34,7 +40,7 @@ void main() {
     changed = true;
   }
   bool unstable = stability < k.stability_stable;
-  if (stability < k.stability_remove || (unstable && pc.p.scan - surfels[i].created > pc.p.unstable_max_age) ||
+  if (stability < k.stability_remove || (unstable && pc.p.scan - meta.SUMA_META_CREATED > pc.p.unstable_max_age) ||
       updated < pc.p.evict_before) {
     flags = 0u;
     changed = true;

@@ -42,7 +42,7 @@ UpdateBuffers::UpdateBuffers(const gpu::Context& ctx, std::size_t pixels, std::u
       constants(ctx, sizeof(MapConstants), gpu::MemoryUsage::HostUpload, "map constants") {}
 
 AssociatePass::AssociatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/associate", 8, sizeof(UpdateParams)) {}
+    : pipeline_(ctx, "mapping/associate", 9, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(4) | gpu::texelBinding(7) | gpu::texelBinding(8)) {}
 
 void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
                            const gpu::Buffer& data_normals, const gpu::Buffer& model_indices, gpu::Buffer& surfels,
@@ -51,25 +51,27 @@ void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const
   cmd.barrier();
   pipeline_.dispatch(cmd,
                      {&data_vertices, &data_normals, &model_indices, &surfels, &poses, &work.claims, &work.assoc,
-                      &work.constants},
+                      &work.constants, &surfels},
                      p, pixelGroups(p));
 }
 
 SurfelUpdatePass::SurfelUpdatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/update", 8, sizeof(UpdateParams)) {}
+    : pipeline_(ctx, "mapping/update", 9, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3) | gpu::texelBinding(5) | gpu::texelBinding(6) | gpu::texelBinding(8)) {}
 
 void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
                               const gpu::Buffer& data_normals, gpu::Buffer& surfels, const gpu::Buffer& poses,
                               gpu::Buffer& block_bounds, UpdateBuffers& work) const {
   pipeline_.dispatch(
-      cmd, {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants, &block_bounds},
+      cmd,
+      {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants, &block_bounds,
+       &surfels},
       p, pixelGroups(p));
 }
 
 SurfelCreatePass::SurfelCreatePass(const gpu::Context& ctx)
-    : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams)),
+    : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams), gpu::texelBinding(0)),
       scan_(ctx),
-      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams)) {}
+      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3) | gpu::texelBinding(5)) {}
 
 void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
                               const gpu::Buffer& data_normals, gpu::Buffer& surfels, gpu::Buffer& block_bounds,
@@ -92,11 +94,11 @@ std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_
   return total;
 }
 
-MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 3, sizeof(UpdateParams)) {}
+MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 4, sizeof(UpdateParams), gpu::texelBinding(1) | gpu::texelBinding(3)) {}
 
 void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
                           const gpu::Buffer& block_bounds, const UpdateBuffers& work) const {
-  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds}, p,
+  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds, &surfels}, p,
                      gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
 }
 

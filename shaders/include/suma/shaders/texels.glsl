@@ -35,4 +35,25 @@ uvec2 sumaTexelU64Words(usamplerBuffer t, uint i) {
   return (i & 1u) == 0u ? v.xy : v.zw;
 }
 
+#ifdef SUMA_SHADERS_LAYOUTS_H
+// MapConstants (layouts.h: twelve floats) from its buffer read as three texels.
+MapConstants sumaMapConstants(usamplerBuffer t) {
+  vec4 a = sumaTexelVec4(t, 0u), b = sumaTexelVec4(t, 1u), c = sumaTexelVec4(t, 2u);
+  MapConstants k;
+  k.max_distance_m = a.x;
+  k.min_normal_cos = a.y;
+  k.pixel_angle_rad = a.z;
+  k.p_stable = a.w;
+  k.inv_sigma_angle2 = b.x;
+  k.inv_sigma_dist2 = b.y;
+  k.stability_max = b.z;
+  k.stability_stable = b.w;
+  k.stability_remove = c.x;
+  k.stability_penalty = c.y;
+  k.min_radius_m = c.z;
+  k.max_radius_m = c.w;
+  return k;
+}
+#endif
+
 #endif
