@@ -7,19 +7,20 @@
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 #include "suma/shaders/projection.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 
 layout(push_constant) uniform Push { ProjectParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
+layout(binding = 0) uniform usamplerBuffer points;  // vec4[] as texels (texels.glsl)
 layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_points) return;
-  vec3 q = sumaDeskew(points[i].xyz, pc.p.deskew_v, pc.p.deskew_w);
+  vec3 q = sumaDeskew(sumaTexelVec4(points, i).xyz, pc.p.deskew_v, pc.p.deskew_w);
   uvec2 px;
   float range_m;
   if (!sumaProject(q, pc.p.image, px, range_m)) return;

@@ -56,7 +56,7 @@ TEST_F(GpuTest, MovedBufferKeepsItsContents) {
 }
 
 TEST_F(GpuTest, PipelineChecksBuffersAndPushConstants) {
-  const ComputePipeline p(ctx(), "preprocess/normal_map", 2, sizeof(shaders::glsl::PixelParams));
+  const ComputePipeline p(ctx(), "preprocess/normal_map", 2, sizeof(shaders::glsl::PixelParams), texelBinding(0));
   Buffer a(ctx(), 64, MemoryUsage::DeviceLocal, "a");
   CommandBuffer cmd(ctx());
   cmd.begin();

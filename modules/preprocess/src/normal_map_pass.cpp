@@ -9,7 +9,7 @@ namespace suma::preprocess {
 using shaders::glsl::PixelParams;
 
 NormalMapPass::NormalMapPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "preprocess/normal_map", 2, sizeof(PixelParams)) {}
+    : pipeline_(ctx, "preprocess/normal_map", 2, sizeof(PixelParams), gpu::texelBinding(0)) {}
 
 void NormalMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& vertices, gpu::Buffer& normals,
                            const SensorGeometry& geometry) const {

@@ -9,7 +9,7 @@ namespace suma::preprocess {
 using shaders::glsl::ProjectParams;
 
 ProjectionPass::ProjectionPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "preprocess/project", 2, sizeof(ProjectParams)) {}
+    : pipeline_(ctx, "preprocess/project", 2, sizeof(ProjectParams), gpu::texelBinding(0)) {}
 
 void ProjectionPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
                             gpu::Buffer& keys, const SensorGeometry& geometry,
