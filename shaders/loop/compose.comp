@@ -5,21 +5,24 @@
 #extension GL_GOOGLE_include_directive : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { ComposeParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer ActiveVertices { vec4 active_vertices[]; };
-layout(std430, binding = 1) readonly buffer ActiveNormals { vec4 active_normals[]; };
-layout(std430, binding = 2) readonly buffer InactiveVertices { vec4 inactive_vertices[]; };
-layout(std430, binding = 3) readonly buffer InactiveNormals { vec4 inactive_normals[]; };
+// vec4 images read as texels (texels.glsl).
+layout(binding = 0) uniform usamplerBuffer active_vertices;
+layout(binding = 1) uniform usamplerBuffer active_normals;
+layout(binding = 2) uniform usamplerBuffer inactive_vertices;
+layout(binding = 3) uniform usamplerBuffer inactive_normals;
 layout(std430, binding = 4) writeonly buffer ComposedVertices { vec4 composed_vertices[]; };
 layout(std430, binding = 5) writeonly buffer ComposedNormals { vec4 composed_normals[]; };
 
 void main() {
   uint pix = gl_GlobalInvocationID.x;
   if (pix >= pc.p.pixels) return;
-  bool from_new = active_vertices[pix].w > 0.0 && active_normals[pix].w > 0.0;
-  composed_vertices[pix] = from_new ? active_vertices[pix] : inactive_vertices[pix];
-  composed_normals[pix] = from_new ? active_normals[pix] : inactive_normals[pix];
+  vec4 av = sumaTexelVec4(active_vertices, pix), an = sumaTexelVec4(active_normals, pix);
+  bool from_new = av.w > 0.0 && an.w > 0.0;
+  composed_vertices[pix] = from_new ? av : sumaTexelVec4(inactive_vertices, pix);
+  composed_normals[pix] = from_new ? an : sumaTexelVec4(inactive_normals, pix);
 }

@@ -14,7 +14,7 @@ layout(push_constant) uniform Push { UpdateParams p; } pc;
 // read and written by its own invocation only.
 layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
 layout(binding = 1) uniform usamplerBuffer constants;  // MapConstants
-layout(std430, binding = 2) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
+layout(binding = 2) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
 layout(binding = 3) uniform usamplerBuffer surfel_texels;
 
 // Reads and writes only the fields involved (most surfels change nothing on a scan; on lavapipe
@@ -23,7 +23,7 @@ void main() {
   // Nothing changes in a block of surfels all updated before skip_below (inactive, and too old for
   // the unstable-age rule) and not before evict_before: only active surfels are drawn in the index
   // map (penalties, stability). MapUpdater::maintainSkipBelow().
-  uint bound = block_bounds[gl_WorkGroupID.x];
+  uint bound = sumaTexelUint(block_bounds, gl_WorkGroupID.x);
   if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;

@@ -7,14 +7,16 @@
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "suma/shaders/layouts.h"
+#include "suma/shaders/texels.glsl"
 #include "suma/shaders/prefix.glsl"
 #include "suma/shaders/offload.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { OffloadParams p; } pc;
 
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer Far { uint far[]; };
+// Inputs as texels (texels.glsl).
+layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[]
+layout(binding = 1) uniform usamplerBuffer far;      // uint[] per pose
 layout(std430, binding = 2) writeonly buffer KeepCounts { uint keep_counts[]; };
 layout(std430, binding = 3) writeonly buffer FarCounts { uint far_counts[]; };
 
@@ -22,9 +24,10 @@ void main() {
   uint i = gl_GlobalInvocationID.x;
   uint c = SUMA_OFFLOAD_DEAD;
   if (i < pc.p.num_items) {
-    Surfel s = surfels[i];
-    bool far_pose = s.pose_id < pc.p.num_poses && far[s.pose_id] != 0u;
-    c = sumaOffloadClass(s.flags, s.updated, far_pose, pc.p.active_since);
+    uvec4 meta = sumaSurfelMeta(surfels, i);
+    uint pose_id = meta.SUMA_META_POSE_ID;
+    bool far_pose = pose_id < pc.p.num_poses && sumaTexelUint(far, pose_id) != 0u;
+    c = sumaOffloadClass(meta.SUMA_META_FLAGS, meta.SUMA_META_UPDATED, far_pose, pc.p.active_since);
   }
   uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
   uint before = sumaExclusivePrefix(packed);

@@ -19,7 +19,7 @@ layout(binding = 0) uniform usamplerBuffer surfels;     // Surfel[] as texels (t
 layout(binding = 1) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[] as texels
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(binding = 3) uniform usamplerBuffer rays;        // unit ray per pixel (vec4[])
-layout(std430, binding = 4) readonly buffer BlockBounds { uint block_bounds[]; };  // per workgroup of surfels
+layout(binding = 4) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
 // tracking view, active ones in the loop view), and on lavapipe every loaded word costs.
@@ -35,7 +35,7 @@ bool drawn(uvec4 meta, float stability) {
 void main() {
   // An active view draws nothing of a block whose surfels were all updated before active_since:
   // one load per workgroup instead of one per surfel (most of a long drive's map is old).
-  if (pc.p.skip_blocks != 0u && block_bounds[gl_WorkGroupID.x] < pc.p.active_since) return;
+  if (pc.p.skip_blocks != 0u && sumaTexelUint(block_bounds, gl_WorkGroupID.x) < pc.p.active_since) return;
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
   uvec4 meta = sumaSurfelMeta(surfels, i);

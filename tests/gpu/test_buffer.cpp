@@ -56,36 +56,47 @@ TEST_F(GpuTest, MovedBufferKeepsItsContents) {
 }
 
 TEST_F(GpuTest, PipelineChecksBuffersAndPushConstants) {
-  const ComputePipeline p(ctx(), "preprocess/normal_map", 2, sizeof(shaders::glsl::PixelParams), texelBinding(0));
+  const ComputePipeline p(ctx(), "preprocess/normal_map", 2, sizeof(shaders::glsl::PixelParams),
+                          texelBindings(0));
   Buffer a(ctx(), 64, MemoryUsage::DeviceLocal, "a");
   CommandBuffer cmd(ctx());
   cmd.begin();
   shaders::glsl::PixelParams pp{};
-  EXPECT_THROW(p.dispatch(cmd, {&a}, pp, 1), VulkanError);                      // one buffer short
+  EXPECT_THROW(p.dispatch(cmd, {&a}, pp, 1), VulkanError);  // one buffer short
   EXPECT_THROW(p.dispatch(cmd, {&a, &a}, shaders::glsl::ProjectParams{}, 1), VulkanError);  // wrong push size
   cmd.end();
   EXPECT_THROW(ComputePipeline(ctx(), "no/such_shader", 1, 0), std::out_of_range);
 }
 
 TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
-  // Every buffer has an RGBA32UI view for the texel bindings (docs/decisions.md 36).
+  // Every buffer has an RGBA32UI view for the texel bindings (docs/decisions.md 36), covering
+  // every byte: the allocation is rounded up to whole texels.
   Buffer a(ctx(), 100, MemoryUsage::DeviceLocal, "a");
   EXPECT_NE(a.texelView(), VkBufferView(VK_NULL_HANDLE));
-  EXPECT_EQ(a.texelBytes(), 96u);
-  Buffer small(ctx(), 12, MemoryUsage::DeviceLocal, "small");
-  EXPECT_EQ(small.texelView(), VkBufferView(VK_NULL_HANDLE));
+  EXPECT_EQ(a.size(), 100u);
+  EXPECT_EQ(a.texelBytes(), 112u);
+  Buffer small(ctx(), 4, MemoryUsage::HostUpload, "small");
+  EXPECT_EQ(small.texelBytes(), 16u);
   Buffer moved(std::move(a));
   EXPECT_NE(moved.texelView(), VkBufferView(VK_NULL_HANDLE));
   EXPECT_EQ(a.texelView(), VkBufferView(VK_NULL_HANDLE));
-  // A texel binding needs a buffer of at least one texel.
-  const ComputePipeline p(ctx(), "mapping/model_resolve", 7, sizeof(shaders::glsl::RenderParams),
-                          texelBinding(0) | texelBinding(1) | texelBinding(2) | texelBinding(6));
+  // The last word of a buffer whose size is not a multiple of 16 is read through the view: the
+  // group scan sums counts read as texels (1 + 2 + ... + 27 over 27 groups, 108 bytes).
+  std::vector<std::uint32_t> counts(27);
+  for (std::uint32_t g = 0; g < counts.size(); ++g) counts[g] = g + 1;
+  Buffer count_buffer(ctx(), counts.size() * 4, MemoryUsage::HostUpload, "counts");
+  count_buffer.uploadVector(counts);
+  Buffer offsets(ctx(), (counts.size() + 1) * 4, MemoryUsage::HostReadback, "offsets");
+  const ComputePipeline scan(ctx(), "mapping/scan_groups", 2, sizeof(shaders::glsl::ScanParams), texelBindings(0));
   CommandBuffer cmd(ctx());
   cmd.begin();
-  EXPECT_THROW(p.dispatch(cmd, {&small, &moved, &moved, &moved, &moved, &moved, &moved},
-                          shaders::glsl::RenderParams{}, 1),
-               VulkanError);
+  const shaders::glsl::ScanParams p{27u * 256u, 27u, 0u, 0u};
+  scan.dispatch(cmd, {&count_buffer, &offsets}, p, 1);
   cmd.end();
+  cmd.submitAndWait();
+  const auto out = offsets.downloadVector<std::uint32_t>(counts.size() + 1);
+  EXPECT_EQ(out[26], 26u * 27u / 2u);
+  EXPECT_EQ(out[27], 27u * 28u / 2u);
 }
 
 TEST_F(GpuTest, TimerMeasuresEachScope) {

@@ -35,7 +35,7 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
     : ctx_(&ctx), size_(bytes), name_(name) {
   if (bytes == 0) throw VulkanError("buffer '" + name + "': size must be > 0");
   auto bi = detail::vkInit<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
-  bi.size = bytes;
+  bi.size = (bytes + 15) / 16 * 16;  // whole texels, so that the texel view covers every byte
   bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
              VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
@@ -46,8 +46,8 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
     int type = -1;
     switch (usage) {
       case MemoryUsage::DeviceLocal:
-        type = findMemoryType(ctx.memoryProperties(), req.memoryTypeBits,
-                              VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0);
+        type = findMemoryType(ctx.memoryProperties(), req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                              0);
         if (type < 0) type = findMemoryType(ctx.memoryProperties(), req.memoryTypeBits, 0, 0);
         break;
       case MemoryUsage::HostUpload:
@@ -75,8 +75,8 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
     }
     ctx.setName(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<std::uint64_t>(buffer_), name.c_str());
     const VkDeviceSize max_texel_bytes = VkDeviceSize(ctx.limits().maxTexelBufferElements) * 16;
-    texel_bytes_ = std::min(bytes / 16 * 16, max_texel_bytes);
-    if (texel_bytes_ > 0) {
+    texel_bytes_ = std::min(bi.size, max_texel_bytes);
+    {
       auto vi = detail::vkInit<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
       vi.buffer = buffer_;
       vi.format = VK_FORMAT_R32G32B32A32_UINT;
@@ -90,11 +90,19 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
   }
 }
 
-Buffer::~Buffer() { release(); }
+Buffer::~Buffer() {
+  release();
+}
 
 Buffer::Buffer(Buffer&& o) noexcept
-    : ctx_(o.ctx_), buffer_(o.buffer_), memory_(o.memory_), size_(o.size_), mapped_(o.mapped_),
-      texel_view_(o.texel_view_), texel_bytes_(o.texel_bytes_), name_(std::move(o.name_)) {
+    : ctx_(o.ctx_),
+      buffer_(o.buffer_),
+      memory_(o.memory_),
+      size_(o.size_),
+      mapped_(o.mapped_),
+      texel_view_(o.texel_view_),
+      texel_bytes_(o.texel_bytes_),
+      name_(std::move(o.name_)) {
   o.texel_view_ = VK_NULL_HANDLE;
   o.buffer_ = VK_NULL_HANDLE;
   o.memory_ = VK_NULL_HANDLE;
@@ -135,8 +143,8 @@ void Buffer::release() {
 void Buffer::checkRange(VkDeviceSize bytes, VkDeviceSize offset, const char* what) const {
   if (offset > size_ || bytes > size_ - offset) {
     throw VulkanError(std::string(what) + " of " + std::to_string(bytes) + " bytes at offset " +
-                      std::to_string(offset) + " overruns buffer '" + name_ + "' (" +
-                      std::to_string(size_) + " bytes)");
+                      std::to_string(offset) + " overruns buffer '" + name_ + "' (" + std::to_string(size_) +
+                      " bytes)");
   }
 }
 

@@ -6,14 +6,13 @@
 #include "suma/gpu/commands.hpp"
 #include "suma/gpu/context.hpp"
 #include "suma/gpu/error.hpp"
-#include "vk_init.hpp"
 #include "suma/shaders/registry.hpp"
+#include "vk_init.hpp"
 
 namespace suma::gpu {
 
-ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
-                                 std::uint32_t num_buffers, std::uint32_t push_constant_bytes,
-                                 std::uint32_t texel_bindings)
+ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, std::uint32_t num_buffers,
+                                 std::uint32_t push_constant_bytes, std::uint32_t texel_bindings)
     : ctx_(&ctx),
       shader_(shader),
       num_buffers_(num_buffers),
@@ -33,10 +32,12 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
 
     std::vector<VkDescriptorSetLayoutBinding> bindings(num_buffers);
     for (std::uint32_t i = 0; i < num_buffers; ++i) {
-      bindings[i] = {i, isTexel(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-                     VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+      bindings[i] = {i,
+                     isTexel(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                     1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     }
-    auto li = detail::vkInit<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
+    auto li =
+        detail::vkInit<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
     li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
     li.bindingCount = num_buffers;
     li.pBindings = bindings.data();
@@ -51,7 +52,8 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
     SUMA_VK(vkCreatePipelineLayout(ctx.device(), &pli, nullptr, &layout_));
 
     auto ci = detail::vkInit<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
-    ci.stage = detail::vkInit<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
+    ci.stage =
+        detail::vkInit<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     ci.stage.module = module_;
     ci.stage.pName = "main";
@@ -64,7 +66,9 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader,
   }
 }
 
-ComputePipeline::~ComputePipeline() { release(); }
+ComputePipeline::~ComputePipeline() {
+  release();
+}
 
 void ComputePipeline::release() {
   VkDevice d = ctx_->device();
@@ -86,8 +90,7 @@ void ComputePipeline::checkPushSize(std::size_t bytes) const {
 }
 
 void ComputePipeline::dispatch(CommandBuffer& cmd, std::initializer_list<const Buffer*> buffers,
-                               const void* push, std::uint32_t gx, std::uint32_t gy,
-                               std::uint32_t gz) const {
+                               const void* push, std::uint32_t gx, std::uint32_t gy, std::uint32_t gz) const {
   if (buffers.size() != num_buffers_) {
     throw VulkanError("shader '" + shader_ + "': " + std::to_string(buffers.size()) +
                       " buffers given, pipeline declares " + std::to_string(num_buffers_));
@@ -100,11 +103,10 @@ void ComputePipeline::dispatch(CommandBuffer& cmd, std::initializer_list<const B
   for (const Buffer* b : buffers) {
     const std::uint32_t binding = index++;
     if (isTexel(binding)) {
-      if (b->texelBytes() < b->size() && b->size() - b->texelBytes() >= 16) {
+      if (b->texelBytes() < b->size()) {
         throw VulkanError("buffer '" + b->name() + "' (" + std::to_string(b->size()) +
                           " bytes) exceeds maxTexelBufferElements for shader '" + shader_ + "'");
       }
-      if (!b->texelView()) throw VulkanError("buffer '" + b->name() + "' is smaller than one texel");
       views[binding] = b->texelView();
     }
     if (b->size() > max_range) {

@@ -8,7 +8,8 @@ namespace suma::loop {
 
 using shaders::glsl::ComposeParams;
 
-ComposePass::ComposePass(const gpu::Context& ctx) : pipeline_(ctx, "loop/compose", 6, sizeof(ComposeParams)) {}
+ComposePass::ComposePass(const gpu::Context& ctx)
+    : pipeline_(ctx, "loop/compose", 6, sizeof(ComposeParams), gpu::texelBindings(0, 1, 2, 3)) {}
 
 void ComposePass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& active_vertices,
                          const gpu::Buffer& active_normals, const gpu::Buffer& inactive_vertices,
@@ -17,8 +18,8 @@ void ComposePass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& active_vert
   ComposeParams p{};
   p.pixels = pixels;
   pipeline_.dispatch(cmd,
-                     {&active_vertices, &active_normals, &inactive_vertices, &inactive_normals, &composed_vertices,
-                      &composed_normals},
+                     {&active_vertices, &active_normals, &inactive_vertices, &inactive_normals,
+                      &composed_vertices, &composed_normals},
                      p, gpu::ComputePipeline::groups(pixels, SUMA_WG_1D));
 }
 

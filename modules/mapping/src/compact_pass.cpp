@@ -6,12 +6,12 @@ namespace suma::mapping {
 using shaders::glsl::ScanParams;
 
 CompactPass::CompactPass(const gpu::Context& ctx)
-    : count_(ctx, "mapping/compact_count", 2, sizeof(ScanParams)),
+    : count_(ctx, "mapping/compact_count", 2, sizeof(ScanParams), gpu::texelBindings(0)),
       scan_(ctx),
-      scatter_(ctx, "mapping/compact_scatter", 4, sizeof(ScanParams)) {}
+      scatter_(ctx, "mapping/compact_scatter", 4, sizeof(ScanParams), gpu::texelBindings(0, 1)) {}
 
-void CompactPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
-                         gpu::Buffer& block_bounds, UpdateBuffers& work) const {
+void CompactPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
+                         gpu::Buffer& dst, gpu::Buffer& block_bounds, UpdateBuffers& work) const {
   const std::uint32_t groups = gpu::ComputePipeline::groups(count, SUMA_WG_1D);
   const ScanParams p{count, groups, 0, 0};
   cmd.fill(block_bounds, 0u);  // the scatter raises each block to its surfels' latest update

@@ -5,7 +5,8 @@ namespace suma::mapping {
 
 using shaders::glsl::ScanParams;
 
-GroupScan::GroupScan(const gpu::Context& ctx) : pipeline_(ctx, "mapping/scan_groups", 2, sizeof(ScanParams)) {}
+GroupScan::GroupScan(const gpu::Context& ctx)
+    : pipeline_(ctx, "mapping/scan_groups", 2, sizeof(ScanParams), gpu::texelBindings(0)) {}
 
 void GroupScan::record(gpu::CommandBuffer& cmd, const gpu::Buffer& counts, gpu::Buffer& offsets,
                        std::uint32_t num_items, std::uint32_t num_groups, std::uint32_t base) const {

@@ -6,9 +6,9 @@ namespace suma::mapping {
 using shaders::glsl::OffloadParams;
 
 OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
-    : count_(ctx, "mapping/offload_count", 4, sizeof(OffloadParams)),
+    : count_(ctx, "mapping/offload_count", 4, sizeof(OffloadParams), gpu::texelBindings(0, 1)),
       scan_(ctx),
-      scatter_(ctx, "mapping/offload_scatter", 6, sizeof(OffloadParams)),
+      scatter_(ctx, "mapping/offload_scatter", 6, sizeof(OffloadParams), gpu::texelBindings(0, 1, 2, 3)),
       far_counts_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::DeviceLocal,
                   "offload counts"),
       far_offsets_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::HostReadback,

@@ -11,7 +11,9 @@ using shaders::glsl::RenderParams;
 
 namespace {
 
-std::size_t pixels(const SensorGeometry& g) { return static_cast<std::size_t>(g.width) * g.height; }
+std::size_t pixels(const SensorGeometry& g) {
+  return static_cast<std::size_t>(g.width) * g.height;
+}
 
 RenderParams params(const SurfelMap& map, const RenderRequest& req, const SensorGeometry& g) {
   RenderParams p{};
@@ -36,9 +38,10 @@ std::vector<Eigen::Vector4f> rayTable(const SensorGeometry& geometry) {
   for (std::uint32_t v = 0; v < g.height; ++v) {
     for (std::uint32_t u = 0; u < g.width; ++u) {
       const float yaw = pi * (1.0f - 2.0f * (static_cast<float>(u) + 0.5f) / static_cast<float>(g.width));
-      const float pitch = g.fov_up_rad - (static_cast<float>(v) + 0.5f) * g.fov_rad / static_cast<float>(g.height);
-      rays[v * g.width + u] =
-          Eigen::Vector4f(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch), 0.0f);
+      const float pitch =
+          g.fov_up_rad - (static_cast<float>(v) + 0.5f) * g.fov_rad / static_cast<float>(g.height);
+      rays[v * g.width + u] = Eigen::Vector4f(std::cos(pitch) * std::cos(yaw),
+                                              std::cos(pitch) * std::sin(yaw), std::sin(pitch), 0.0f);
     }
   }
   return rays;
@@ -72,7 +75,7 @@ RangeImage ModelView::download() const {
 }
 
 SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(3)) {}
+    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams), gpu::texelBindings(0, 1, 3, 4)) {}
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
@@ -80,20 +83,19 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays, &map.blockBounds()}, p,
-                     gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
+  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays, &map.blockBounds()},
+                     p, gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
 }
 
 ModelResolvePass::ModelResolvePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/model_resolve", 7, sizeof(RenderParams),
-                gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(6)) {}
+    : pipeline_(ctx, "mapping/model_resolve", 7, sizeof(RenderParams), gpu::texelBindings(0, 1, 2, 6)) {}
 
 void ModelResolvePass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
   const RenderParams p = params(map, req, view.geometry());
   pipeline_.dispatch(cmd,
-                     {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.vertices, &view.normals, &view.indices,
-                      &view.rays},
+                     {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.vertices, &view.normals,
+                      &view.indices, &view.rays},
                      p, gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));
 }

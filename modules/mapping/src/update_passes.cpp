@@ -28,8 +28,12 @@ MapConstants mapConstants(const MapConfig& c, const SensorGeometry& g) {
 }
 
 namespace {
-std::uint32_t pixelCount(const UpdateParams& p) { return p.image.width * p.image.height; }
-std::uint32_t pixelGroups(const UpdateParams& p) { return gpu::ComputePipeline::groups(pixelCount(p), SUMA_WG_1D); }
+std::uint32_t pixelCount(const UpdateParams& p) {
+  return p.image.width * p.image.height;
+}
+std::uint32_t pixelGroups(const UpdateParams& p) {
+  return gpu::ComputePipeline::groups(pixelCount(p), SUMA_WG_1D);
+}
 }  // namespace
 
 UpdateBuffers::UpdateBuffers(const gpu::Context& ctx, std::size_t pixels, std::uint32_t capacity)
@@ -42,49 +46,50 @@ UpdateBuffers::UpdateBuffers(const gpu::Context& ctx, std::size_t pixels, std::u
       constants(ctx, sizeof(MapConstants), gpu::MemoryUsage::HostUpload, "map constants") {}
 
 AssociatePass::AssociatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/associate", 9, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(4) | gpu::texelBinding(7) | gpu::texelBinding(8)) {}
+    : pipeline_(ctx, "mapping/associate", 9, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 4, 7, 8)) {}
 
 void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-                           const gpu::Buffer& data_normals, const gpu::Buffer& model_indices, gpu::Buffer& surfels,
-                           const gpu::Buffer& poses, UpdateBuffers& work) const {
+                           const gpu::Buffer& data_normals, const gpu::Buffer& model_indices,
+                           gpu::Buffer& surfels, const gpu::Buffer& poses, UpdateBuffers& work) const {
   cmd.fill(work.claims, 0xFFFFFFFFu, 0, VkDeviceSize(p.num_surfels) * 8);
   cmd.barrier();
   pipeline_.dispatch(cmd,
-                     {&data_vertices, &data_normals, &model_indices, &surfels, &poses, &work.claims, &work.assoc,
-                      &work.constants, &surfels},
+                     {&data_vertices, &data_normals, &model_indices, &surfels, &poses, &work.claims,
+                      &work.assoc, &work.constants, &surfels},
                      p, pixelGroups(p));
 }
 
 SurfelUpdatePass::SurfelUpdatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/update", 9, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3) | gpu::texelBinding(5) | gpu::texelBinding(6) | gpu::texelBinding(8)) {}
+    : pipeline_(ctx, "mapping/update", 9, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5, 6, 8)) {}
 
-void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, const gpu::Buffer& poses,
-                              gpu::Buffer& block_bounds, UpdateBuffers& work) const {
-  pipeline_.dispatch(
-      cmd,
-      {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses, &work.constants, &block_bounds,
-       &surfels},
-      p, pixelGroups(p));
+void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
+                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
+                              gpu::Buffer& surfels, const gpu::Buffer& poses, gpu::Buffer& block_bounds,
+                              UpdateBuffers& work) const {
+  pipeline_.dispatch(cmd,
+                     {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses,
+                      &work.constants, &block_bounds, &surfels},
+                     p, pixelGroups(p));
 }
 
 SurfelCreatePass::SurfelCreatePass(const gpu::Context& ctx)
-    : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams), gpu::texelBinding(0)),
+    : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams), gpu::texelBindings(0)),
       scan_(ctx),
-      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams), gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3) | gpu::texelBinding(5)) {}
+      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5)) {}
 
-void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-                              const gpu::Buffer& data_normals, gpu::Buffer& surfels, gpu::Buffer& block_bounds,
-                              UpdateBuffers& work) const {
+void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
+                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
+                              gpu::Buffer& surfels, gpu::Buffer& block_bounds, UpdateBuffers& work) const {
   const std::uint32_t groups = pixelGroups(p);
   const ScanParams sp{pixelCount(p), groups, p.num_surfels, 0};
   count_.dispatch(cmd, {&work.assoc, &work.group_counts}, sp, groups);
   cmd.barrier();
   scan_.record(cmd, work.group_counts, work.offsets, sp.num_items, groups, p.num_surfels);
   cmd.barrier();
-  write_.dispatch(cmd,
-                  {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants, &block_bounds},
-                  p, groups);
+  write_.dispatch(
+      cmd,
+      {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants, &block_bounds},
+      p, groups);
 }
 
 std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_t pixels) {
@@ -94,7 +99,8 @@ std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_
   return total;
 }
 
-MaintainPass::MaintainPass(const gpu::Context& ctx) : pipeline_(ctx, "mapping/maintain", 4, sizeof(UpdateParams), gpu::texelBinding(1) | gpu::texelBinding(3)) {}
+MaintainPass::MaintainPass(const gpu::Context& ctx)
+    : pipeline_(ctx, "mapping/maintain", 4, sizeof(UpdateParams), gpu::texelBindings(1, 2, 3)) {}
 
 void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
                           const gpu::Buffer& block_bounds, const UpdateBuffers& work) const {

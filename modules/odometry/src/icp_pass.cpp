@@ -10,15 +10,17 @@ namespace suma::odometry {
 
 using shaders::glsl::IcpParams;
 
-IcpPass::IcpPass(const gpu::Context& ctx) : pipeline_(ctx, "odometry/icp", 5, sizeof(IcpParams),
-                gpu::texelBinding(0) | gpu::texelBinding(1) | gpu::texelBinding(2) | gpu::texelBinding(3)) {}
+IcpPass::IcpPass(const gpu::Context& ctx)
+    : pipeline_(ctx, "odometry/icp", 5, sizeof(IcpParams), gpu::texelBindings(0, 1, 2, 3)) {}
 
 std::uint32_t IcpPass::groups(const SensorGeometry& g) {
-  return gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.width * g.height), SUMA_ICP_WG * SUMA_ICP_PIXELS);
+  return gpu::ComputePipeline::groups(static_cast<std::uint32_t>(g.width * g.height),
+                                      SUMA_ICP_WG * SUMA_ICP_PIXELS);
 }
 
-void IcpPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
-                     const gpu::Buffer& model_vertices, const gpu::Buffer& model_normals, gpu::Buffer& sums,
+void IcpPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& data_vertices,
+                     const gpu::Buffer& data_normals, const gpu::Buffer& model_vertices,
+                     const gpu::Buffer& model_normals, gpu::Buffer& sums,
                      const SensorGeometry& model_geometry, const Eigen::Isometry3d& T_model_data,
                      const OdometryConfig& config) const {
   IcpParams p{};

@@ -9,14 +9,13 @@ namespace suma::preprocess {
 using shaders::glsl::PixelParams;
 
 NormalMapPass::NormalMapPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "preprocess/normal_map", 2, sizeof(PixelParams), gpu::texelBinding(0)) {}
+    : pipeline_(ctx, "preprocess/normal_map", 2, sizeof(PixelParams), gpu::texelBindings(0)) {}
 
 void NormalMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& vertices, gpu::Buffer& normals,
                            const SensorGeometry& geometry) const {
   PixelParams p{};
   p.image = toGpu(geometry);
-  pipeline_.dispatch(cmd, {&vertices, &normals}, p,
-                     gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
+  pipeline_.dispatch(cmd, {&vertices, &normals}, p, gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));
 }
 

@@ -9,11 +9,10 @@ namespace suma::preprocess {
 using shaders::glsl::ProjectParams;
 
 ProjectionPass::ProjectionPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "preprocess/project", 2, sizeof(ProjectParams), gpu::texelBinding(0)) {}
+    : pipeline_(ctx, "preprocess/project", 2, sizeof(ProjectParams), gpu::texelBindings(0)) {}
 
 void ProjectionPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
-                            gpu::Buffer& keys, const SensorGeometry& geometry,
-                            const Deskew& deskew) const {
+                            gpu::Buffer& keys, const SensorGeometry& geometry, const Deskew& deskew) const {
   ProjectParams p{};
   setDeskew(p, deskew);
   p.image = toGpu(geometry);

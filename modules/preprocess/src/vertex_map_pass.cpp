@@ -9,8 +9,7 @@ namespace suma::preprocess {
 using shaders::glsl::ProjectParams;
 
 VertexMapPass::VertexMapPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "preprocess/vertex_map", 4, sizeof(ProjectParams),
-                gpu::texelBinding(0) | gpu::texelBinding(1)) {}
+    : pipeline_(ctx, "preprocess/vertex_map", 4, sizeof(ProjectParams), gpu::texelBindings(0, 1)) {}
 
 void VertexMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
                            gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,

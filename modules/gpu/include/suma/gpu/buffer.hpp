@@ -1,11 +1,11 @@
 #pragma once
 // A storage buffer with its own memory allocation. Buffers are few and large in suma (point lists,
 // images, the surfel map), so one allocation per buffer is fine.
+#include <vulkan/vulkan.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <vulkan/vulkan.h>
 
 namespace suma::gpu {
 
@@ -32,9 +32,10 @@ class Buffer {
   bool hostVisible() const { return mapped_ != nullptr; }
   /// A uniform texel buffer view of the whole buffer as RGBA32UI texels (16 bytes each), for
   /// shaders that read through texelFetch (cheaper than storage-buffer loads on lavapipe:
-  /// docs/decisions.md 36). Null for buffers smaller than one texel.
+  /// docs/decisions.md 36). The allocation is rounded up to whole texels for it.
   VkBufferView texelView() const { return texel_view_; }
-  /// Bytes the texel view covers (the size rounded down to whole texels, within the device limit).
+  /// Bytes the texel view covers: the size rounded up to whole texels, or less where that exceeds
+  /// maxTexelBufferElements (a texel binding of such a buffer is an error).
   VkDeviceSize texelBytes() const { return texel_bytes_; }
 
   /// Copies host data in (directly when mapped, else through a staging buffer and a blocking copy).

@@ -1,11 +1,11 @@
 #pragma once
 // A compute pipeline built from embedded SPIR-V: N buffers at bindings 0..N-1 (push descriptors),
 // each a storage buffer or, for read-only inputs, a uniform texel buffer; one push-constant block.
+#include <vulkan/vulkan.h>
+
 #include <cstdint>
 #include <initializer_list>
 #include <string>
-
-#include <vulkan/vulkan.h>
 
 namespace suma::gpu {
 
@@ -13,8 +13,11 @@ class Buffer;
 class CommandBuffer;
 class Context;
 
-/// The texel_bindings bit that makes binding i a uniform texel buffer.
-constexpr std::uint32_t texelBinding(std::uint32_t i) { return 1u << i; }
+/// The texel_bindings mask that makes the listed bindings uniform texel buffers.
+template <typename... Binding>
+constexpr std::uint32_t texelBindings(Binding... binding) {
+  return ((1u << static_cast<std::uint32_t>(binding)) | ... | 0u);
+}
 
 class ComputePipeline {
  public:
