@@ -5,18 +5,20 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "gpu_test.hpp"
+#include "map_fixture.hpp"
+#include "suma/core/errors.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/mapping/map_updater.hpp"
 #include "suma/mapping/mapping_cpu.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 #include "suma/sim/analytic_scene.hpp"
-#include "map_fixture.hpp"
 
 namespace suma::mapping {
 
@@ -30,12 +32,14 @@ using test_support::at;
 // update so that each compaction can be checked on its own.
 using Drive = test_support::MapFixture;
 
-bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) { return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0; }
-
-bool sameBytes(const std::vector<GpuSurfel>& a, const std::vector<GpuSurfel>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(GpuSurfel)) == 0);
+bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) {
+  return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0;
 }
 
+bool sameBytes(const std::vector<GpuSurfel>& a, const std::vector<GpuSurfel>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(GpuSurfel)) == 0);
+}
 
 // Small area for the 60 m courtyard: poses more than 15 m (12 + 3) away leave, within 12 m return.
 MapConfig smallArea() {
@@ -57,6 +61,73 @@ std::vector<Eigen::Isometry3d> route() {
 }
 
 }  // namespace
+
+// The host store on its own: a budget of 10 surfels spills the oldest groups to the file, and
+// every access (group, take, put, forEach, all) sees the same surfels as with no budget.
+TEST(HostSurfelStore, SpillsTheOldestGroupsAndReadsThemBack) {
+  std::vector<GpuSurfel> in;
+  for (std::uint32_t i = 0; i < 60; ++i) {
+    GpuSurfel s{};
+    s.position = {float(i), 0.5f * float(i), -float(i), 0.1f};
+    s.pose_id = (i * 7) % 6;  // six groups, interleaved
+    s.flags = SUMA_SURFEL_ALIVE;
+    s.updated = i;
+    in.push_back(s);
+  }
+  HostSurfelStore unlimited, bounded(10 * sizeof(GpuSurfel));
+  unlimited.add(in);
+  bounded.add(in);
+  EXPECT_EQ(bounded.size(), 60u);
+  EXPECT_LE(bounded.memoryBytes(), 10 * sizeof(GpuSurfel));
+  EXPECT_EQ(bounded.spilledBytes(), 60 * sizeof(GpuSurfel) - bounded.memoryBytes());
+  EXPECT_GE(bounded.spillFileBytes(), bounded.spilledBytes());
+  EXPECT_EQ(bounded.poseIds(), unlimited.poseIds());
+  EXPECT_TRUE(sameBytes(bounded.all(), unlimited.all()));
+  for (std::uint32_t id = 0; id < 6; ++id) {
+    EXPECT_EQ(bounded.groupSize(id), 10u);
+    EXPECT_TRUE(sameBytes(bounded.group(id), unlimited.group(id))) << "group " << id;
+  }
+  // A spilled group that grows comes back to memory whole; take and put keep the counts.
+  std::vector<GpuSurfel> more(in.begin(), in.begin() + 1);  // pose 0, the oldest: spilled
+  bounded.add(more);
+  unlimited.add(more);
+  EXPECT_TRUE(sameBytes(bounded.group(0), unlimited.group(0)));
+  std::vector<GpuSurfel> g2 = bounded.take(2);
+  EXPECT_TRUE(sameBytes(g2, unlimited.take(2)));
+  EXPECT_EQ(bounded.groupSize(2), 0u);
+  g2.resize(4);
+  bounded.put(2, g2);
+  unlimited.put(2, g2);
+  EXPECT_EQ(bounded.size(), unlimited.size());
+  std::vector<std::uint32_t> order;
+  bounded.forEach([&](std::uint32_t id, const GpuSurfel* surfels, std::size_t n) {
+    order.push_back(id);
+    EXPECT_TRUE(sameBytes(std::vector<GpuSurfel>(surfels, surfels + n), unlimited.group(id)));
+  });
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_LE(bounded.memoryBytes(), 10 * sizeof(GpuSurfel));
+}
+
+TEST(HostSurfelStore, UnwritableTempDirectoryIsAClearError) {
+  const char* old = std::getenv("TMPDIR");
+  const std::string saved = old ? old : "";
+  ::setenv("TMPDIR", "/nonexistent/suma-test", 1);
+  HostSurfelStore bounded(sizeof(GpuSurfel));
+  std::vector<GpuSurfel> two(2);
+  two[1].pose_id = 1;
+  try {
+    bounded.add(two);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/suma-test"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("map.host_memory_mib"), std::string::npos) << e.what();
+  }
+  if (old) {
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  } else {
+    ::unsetenv("TMPDIR");
+  }
+}
 
 // OffloadPass on its own against offloadCpu on synthetic slots: every live/dead/far/active mix,
 // runs across workgroup borders, partial last workgroup, tiny counts; byte-identical arrays.
@@ -90,7 +161,8 @@ TEST_F(GpuTest, OffloadPassMatchesCpu) {
     for (std::uint32_t active_since : {0u, 150u, 1000u}) {
       SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since));
       cmd.begin();
-      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(), map.blockBounds(), work);
+      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(),
+                  map.blockBounds(), work);
       cmd.end();
       cmd.submitAndWait();
       const OffloadPass::Counts c = pass.counts(work, count);
@@ -134,7 +206,12 @@ TEST_F(GpuTest, OffloadInsideTheAreaEqualsPlainCompaction) {
 TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
   const auto scene = sim::AnalyticScene::courtyard();
   const MapConfig config = smallArea();
-  Drive d(ctx(), config), twin(ctx(), config);
+  // The twin keeps at most 0.25 MiB (about 5,400 surfels) of its host store in memory and spills
+  // the rest to disk: the same drive must give the same bytes.
+  MapConfig spilling = config;
+  spilling.host_memory_mib = 0.25;
+  Drive d(ctx(), config), twin(ctx(), spilling);
+  std::size_t peak_spilled = 0;
   const auto r = route();
   std::uint32_t offloaded = 0, returned = 0;
   std::vector<GpuSurfel> pose0_on_host;  // scan 0's surfels as they left the GPU
@@ -159,18 +236,19 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
     returned += c.returned;
     peak_host = std::max(peak_host, d.map.offloaded());
     // Scan 0's surfels (x = -20) leave when the sensor is more than 15 m away.
-    const auto& groups = d.map.hostStore().groups();
-    if (groups.count(0) && pose0_on_host.empty()) {
+    const HostSurfelStore& store = d.map.hostStore();
+    if (store.groupSize(0) > 0 && pose0_on_host.empty()) {
       EXPECT_GT((d.map.pose(d.map.numPoses() - 1).translation() - d.map.pose(0).translation()).norm(), 15.0)
           << "offloaded only when far";
       for (const GpuSurfel& s : d.slots()) {
-        ASSERT_FALSE((s.flags & SUMA_SURFEL_ALIVE) && s.pose_id == 0 && s.updated < d.updater.offloadActiveSince(d.next))
+        ASSERT_FALSE((s.flags & SUMA_SURFEL_ALIVE) && s.pose_id == 0 &&
+                     s.updated < d.updater.offloadActiveSince(d.next))
             << "an inactive surfel of a far pose stayed on the GPU";
       }
     }
-    if (groups.count(0)) pose0_on_host = groups.at(0);  // the last state before the return
+    if (store.groupSize(0) > 0) pose0_on_host = store.group(0);  // the last state before the return
     // A pose-graph correction of scan 0 while its surfels are on the host: export moves them.
-    if (!corrected && groups.count(0)) {
+    if (!corrected && store.groupSize(0) > 0) {
       const auto before = d.map.download();
       Eigen::Isometry3d T0 = d.map.pose(0);
       T0.translation() += correction;
@@ -185,13 +263,17 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
       }
       std::size_t on_gpu = 0;
       for (const GpuSurfel& s : d.map.downloadGpu()) on_gpu += s.pose_id == 0;
-      EXPECT_EQ(seen, on_gpu + groups.at(0).size()) << "export includes the host-held surfels";
-      EXPECT_GT(groups.at(0).size(), 1000u);
+      EXPECT_EQ(seen, on_gpu + store.groupSize(0)) << "export includes the host-held surfels";
+      EXPECT_GT(store.groupSize(0), 1000u);
       EXPECT_EQ(before.size(), d.map.download().size());
       corrected = true;
     }
     d.update(scene, r[i]);
     twin.update(scene, r[i]);
+    const HostSurfelStore& ts = twin.map.hostStore();
+    peak_spilled = std::max(peak_spilled, ts.spilledBytes());
+    EXPECT_LE(ts.memoryBytes(), ts.memoryBudgetBytes());
+    EXPECT_EQ(ts.bytes(), store.bytes());
   }
   // One more compaction at the start point: everything within 12 m is back.
   d.compact();
@@ -205,7 +287,8 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
   EXPECT_TRUE(corrected);
   EXPECT_GT(offloaded, 10000u);
   EXPECT_GT(returned, 10000u);
-  EXPECT_EQ(d.map.hostStore().groups().count(0), 0u) << "back at x = -20: scan 0's surfels returned";
+  EXPECT_EQ(d.map.hostStore().groupSize(0), 0u) << "back at x = -20: scan 0's surfels returned";
+  EXPECT_GT(peak_spilled, 200'000u) << "the twin spilled part of its host store";
   // Returned unchanged: every surfel of scan 0 that was on the host is on the GPU again, bit for bit
   // (inactive surfels are neither updated nor removed), as one run in the host order. Some of scan
   // 0's surfels may never have left (kept active by far-away measurements of the end wall).
@@ -222,10 +305,11 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
   EXPECT_TRUE(first != all_now.end()) << "returned as one run, in order";
   // Still far poses stay on the host, near ones are all back.
   const Eigen::Vector3d sensor = d.map.pose(d.map.numPoses() - 1).translation();
-  for (const auto& [id, g] : d.map.hostStore().groups()) {
+  for (const std::uint32_t id : d.map.hostStore().poseIds()) {
     EXPECT_FALSE(withinRadius(d.map.pose(id), sensor, config.active_area_radius_m)) << "pose " << id;
   }
-  // Deterministic: a second run of the same drive gives the same GPU slots and host store.
+  // Deterministic: a second run of the same drive gives the same GPU slots and host store, and so
+  // does a run whose host store spills to disk.
   EXPECT_TRUE(sameBytes(d.slots(), twin.slots()));
   EXPECT_TRUE(sameBytes(d.map.hostStore().all(), twin.map.hostStore().all()));
 }
@@ -251,8 +335,8 @@ TEST_F(GpuTest, ReturnRespectsCapacity) {
     d.update(scene, r[i]);
     ASSERT_LE(d.map.size(), config.capacity);
   }
-  std::cout << "offloaded " << offloaded << ", returned " << returned << ", deferred (sum over checks) " << deferred
-            << ", host at the end " << d.map.offloaded() << "\n";
+  std::cout << "offloaded " << offloaded << ", returned " << returned << ", deferred (sum over checks) "
+            << deferred << ", host at the end " << d.map.offloaded() << "\n";
   EXPECT_GT(offloaded, 0u);
   EXPECT_GT(deferred, 0u) << "the old map must not fit";
   EXPECT_GT(d.map.offloaded(), 0u);

@@ -91,8 +91,9 @@ int cmdRun(const std::vector<std::string>& argv) {
   so.sensor_label = args.value("--sensor-label", "");
   so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   const auto source = io::openSource(args.positionals()[0], so);
-  const std::size_t n = std::min<std::size_t>(source->size(), static_cast<std::size_t>(args.intValue(
-                                                                  "--max-scans", static_cast<int>(source->size()))));
+  const std::size_t n = std::min<std::size_t>(
+      source->size(),
+      static_cast<std::size_t>(args.intValue("--max-scans", static_cast<int>(source->size()))));
   fs::create_directories(*out_dir);
 
   gpu::Context ctx(gpuOptions(args));
@@ -129,8 +130,8 @@ int cmdRun(const std::vector<std::string>& argv) {
     summarize(summary, r);
     if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity) {
       warned_capacity = true;
-      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) +
-                            ") reached at scan " + std::to_string(r.index) +
+      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) + ") reached at scan " +
+                            std::to_string(r.index) +
                             ": the oldest surfels are evicted (raise map.capacity to keep them)";
       summary.warnings.push_back(w);
       std::cerr << "\nwarning: " << w << "\n";
@@ -175,6 +176,8 @@ int cmdRun(const std::vector<std::string>& argv) {
     gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
     io::writeKittiPoses((fs::path(*out_dir) / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
   }
+  summary.peak_rss_before_export_mib = peakRssMib();
+  summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
   summary.map_surfels = pipeline::writeSurfelPly((fs::path(*out_dir) / "map.ply").string(), suma.map());
   pipeline::writeTopViewPng((fs::path(*out_dir) / "map_top.png").string(), suma.map(), trajectory);
   summary.peak_rss_mib = peakRssMib();
@@ -185,8 +188,9 @@ int cmdRun(const std::vector<std::string>& argv) {
 
   std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
             << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
-            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 " << quantile(summary.wall_ms, 0.95)
-            << " ms, peak RSS " << summary.peak_rss_mib << " MiB, " << summary.map_surfels << " surfels\n"
+            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
+            << quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
+            << summary.map_surfels << " surfels\n"
             << "  outputs in " << *out_dir << "\n";
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }

@@ -35,8 +35,8 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
   const auto& s = e.scores;
   j << "{\"scan\": " << e.scan << ", \"candidate\": " << e.candidate << ", \"stage\": " << jsonString(e.stage)
     << ", \"decision\": " << jsonString(loop::toString(e.kind)) << ", \"reason\": " << jsonString(e.reason)
-    << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << t.x() << ", " << t.y() << ", "
-    << t.z() << "], \"q_xyzw\": [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}"
+    << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << t.x() << ", " << t.y()
+    << ", " << t.z() << "], \"q_xyzw\": [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}"
     << ",\n      \"scores\": {\"guess\": " << jsonString(s.guess) << ", \"icp_iterations\": " << s.iterations
     << ", \"inlier_ratio\": " << s.inlier_ratio << ", \"rms_m\": " << s.rms_m
     << ", \"correction_m\": " << s.correction_m << ", \"correction_deg\": " << s.correction_deg
@@ -48,9 +48,11 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
 
 StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")), path_(path) {
   if (!f_) throw Error("cannot write '" + path + "'");
-  std::fprintf(f_, "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
-                   "surfels_created,surfels_dropped,surfels_host,surfels_offloaded,surfels_returned,loop_searched,"
-                   "loop_edges,wall_ms");
+  std::fprintf(
+      f_,
+      "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
+      "surfels_created,surfels_dropped,surfels_host,surfels_offloaded,surfels_returned,loop_searched,"
+      "loop_edges,wall_ms,rss_mib");
   for (const char* s : kStages) std::fprintf(f_, ",gpu_%s_ms", s);
   std::fprintf(f_, "\n");
 }
@@ -60,10 +62,11 @@ StatsCsv::~StatsCsv() {
 }
 
 void StatsCsv::write(const pipeline::ScanResult& r) {
-  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%llu,%u,%u,%d,%u,%.3f", r.index, r.timestamp_s,
-               pipeline::toString(r.status), r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m, r.surfels,
-               r.surfels_created, r.surfels_dropped, static_cast<unsigned long long>(r.surfels_host),
-               r.surfels_offloaded, r.surfels_returned, r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms);
+  std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%llu,%u,%u,%d,%u,%.3f,%.1f", r.index, r.timestamp_s,
+               pipeline::toString(r.status), r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m,
+               r.surfels, r.surfels_created, r.surfels_dropped,
+               static_cast<unsigned long long>(r.surfels_host), r.surfels_offloaded, r.surfels_returned,
+               r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms, currentRssMib());
   for (const char* stage : kStages) {
     double ms = 0.0;
     for (const auto& [name, v] : r.gpu_ms) {
@@ -90,6 +93,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"p95_scan_ms\": " << quantile(s.wall_ms, 0.95) << ",\n"
     << "  \"hz\": " << (quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
     << "  \"peak_rss_mib\": " << s.peak_rss_mib << ",\n"
+    << "  \"peak_rss_before_export_mib\": " << s.peak_rss_before_export_mib << ",\n"
+    << "  \"spill_file_mib\": " << s.spill_file_mib << ",\n"
     << "  \"map_surfels\": " << s.map_surfels << ",\n"
     << "  \"host_surfels_peak\": " << s.host_surfels_peak << ",\n"
     << "  \"median_gpu_ms\": {";
@@ -102,9 +107,10 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     rejected += e.kind == loop::LoopEvent::Kind::Rejected;
   }
   j << "},\n  \"loop_closure\": {\"enabled\": " << (s.loops_enabled ? "true" : "false")
-    << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected << ", \"loop_edges\": " << s.loop_edges
-    << ", \"optimisations\": " << s.optimisations << ", \"optimiser_ms\": " << s.optimiser_ms
-    << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"events\": [";
+    << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected
+    << ", \"loop_edges\": " << s.loop_edges << ", \"optimisations\": " << s.optimisations
+    << ", \"optimiser_ms\": " << s.optimiser_ms << ", \"optimiser_last\": " << jsonString(s.optimiser_message)
+    << ",\n    \"events\": [";
   for (std::size_t i = 0; i < s.loops.size(); ++i) {
     j << (i ? ",\n      " : "\n      ");
     writeLoopEvent(j, s.loops[i]);
@@ -123,13 +129,25 @@ void Progress::update(std::size_t done, double hz) {
   if (!tty_) return;
   const int width = 30;
   const int filled = total_ ? static_cast<int>(width * done / total_) : width;
-  std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.1f Hz ", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.1f Hz ",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
                std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total_, hz);
   std::fflush(stderr);
 }
 
 void Progress::finish() {
   if (tty_) std::fprintf(stderr, "\n");
+}
+
+double currentRssMib() {
+  // /proc/self/statm: size resident shared ... in pages (Linux); 0 where unavailable.
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0.0;
+  unsigned long long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  if (n != 2) return 0.0;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
 double peakRssMib() {

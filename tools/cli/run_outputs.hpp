@@ -28,6 +28,8 @@ struct RunSummary {
   std::vector<double> wall_ms;
   std::vector<std::pair<std::string, std::vector<double>>> gpu_ms;  ///< per stage over scans
   double peak_rss_mib = 0.0;
+  double peak_rss_before_export_mib = 0.0;  ///< the run itself, without writing map.ply / map_top.png
+  double spill_file_mib = 0.0;              ///< the host store's spill file at the end (decision 37)
   std::size_t map_surfels = 0;
   std::uint64_t host_surfels_peak = 0;  ///< most surfels held in host memory (outside the active area)
   std::vector<std::string> warnings;
@@ -36,7 +38,7 @@ struct RunSummary {
   std::vector<loop::LoopEvent> loops;
   std::size_t loop_edges = 0;
   std::size_t optimisations = 0;
-  double optimiser_ms = 0.0;     ///< total time in the background optimiser
+  double optimiser_ms = 0.0;      ///< total time in the background optimiser
   std::string optimiser_message;  ///< of the last optimisation
 };
 
@@ -56,5 +58,7 @@ class Progress {
 
 /// Peak resident set size of this process, MiB.
 double peakRssMib();
+/// Resident set size now (MiB; 0 where /proc is not available).
+double currentRssMib();
 
 }  // namespace suma::cli

@@ -1,38 +1,172 @@
 #include "suma/mapping/host_store.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "suma/core/errors.hpp"
+
 namespace suma::mapping {
 
+namespace {
+
+std::string systemError() {
+  return std::strerror(errno);
+}
+
+// An unnamed file in TMPDIR (default /tmp): created, then unlinked at once, so that the system
+// removes it when the process ends, however it ends.
+std::FILE* openSpillFile() {
+  const char* env = std::getenv("TMPDIR");
+  const std::string dir = env && *env ? env : "/tmp";
+  std::string path = dir + "/suma-spill-XXXXXX";
+  const int fd = ::mkstemp(path.data());
+  if (fd < 0) {
+    throw Error("cannot create the surfel map's spill file in '" + dir + "' (" + systemError() +
+                "): set TMPDIR to a writable directory, or raise map.host_memory_mib");
+  }
+  ::unlink(path.c_str());
+  std::FILE* f = ::fdopen(fd, "w+b");
+  if (!f) {
+    ::close(fd);
+    throw Error("cannot open the surfel map's spill file (" + systemError() + ")");
+  }
+  return f;
+}
+
+}  // namespace
+
+HostSurfelStore::HostSurfelStore(std::size_t memory_budget_bytes) : budget_(memory_budget_bytes) {}
+HostSurfelStore::~HostSurfelStore() = default;
+HostSurfelStore::HostSurfelStore(HostSurfelStore&&) noexcept = default;
+HostSurfelStore& HostSurfelStore::operator=(HostSurfelStore&&) noexcept = default;
+
 void HostSurfelStore::add(const Surfel* surfels, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) groups_[surfels[i].pose_id].push_back(surfels[i]);
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::uint32_t id = surfels[i].pose_id;
+    auto it = memory_.find(id);
+    if (it == memory_.end()) {
+      // A spilled group that grows comes back to memory first: one extent per group.
+      std::vector<Surfel> group;
+      if (auto s = spilled_.find(id); s != spilled_.end()) {
+        group = readBack(s->second);
+        spilled_.erase(s);
+        memory_size_ += group.size();
+      }
+      it = memory_.emplace(id, std::move(group)).first;
+    }
+    it->second.push_back(surfels[i]);
+  }
   size_ += count;
+  memory_size_ += count;
+  spillOverBudget();
+}
+
+void HostSurfelStore::spillOverBudget() {
+  if (budget_ == 0) return;
+  while (memoryBytes() > budget_ && !memory_.empty()) {
+    auto it = memory_.begin();  // the oldest scan's group
+    if (!file_) file_.reset(openSpillFile());
+    const std::vector<Surfel>& g = it->second;
+    if (std::fseek(file_.get(), static_cast<long>(file_end_), SEEK_SET) != 0 ||
+        std::fwrite(g.data(), sizeof(Surfel), g.size(), file_.get()) != g.size()) {
+      throw Error("cannot write the surfel map's spill file (" + systemError() +
+                  "): is the temporary directory full? (set TMPDIR, or raise map.host_memory_mib)");
+    }
+    spilled_[it->first] = Extent{file_end_, g.size()};
+    file_end_ += static_cast<std::int64_t>(g.size() * sizeof(Surfel));
+    memory_size_ -= g.size();
+    memory_.erase(it);
+  }
+}
+
+std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) const {
+  std::vector<Surfel> out(e.count);
+  if (std::fflush(file_.get()) != 0 || std::fseek(file_.get(), static_cast<long>(e.offset), SEEK_SET) != 0 ||
+      std::fread(out.data(), sizeof(Surfel), e.count, file_.get()) != e.count) {
+    throw Error("cannot read back the surfel map's spill file (" + systemError() + ")");
+  }
+  return out;
 }
 
 std::size_t HostSurfelStore::reservedBytes() const {
   std::size_t bytes = 0;
-  for (const auto& [id, g] : groups_) bytes += g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);
-  return bytes;
+  for (const auto& [id, g] : memory_) bytes += g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);
+  return bytes + spilled_.size() * (sizeof(Extent) + 4 * sizeof(void*));
+}
+
+std::vector<std::uint32_t> HostSurfelStore::poseIds() const {
+  std::vector<std::uint32_t> ids;
+  ids.reserve(memory_.size() + spilled_.size());
+  auto m = memory_.begin();
+  auto s = spilled_.begin();
+  while (m != memory_.end() || s != spilled_.end()) {  // merge: both maps are sorted, disjoint
+    if (s == spilled_.end() || (m != memory_.end() && m->first < s->first)) {
+      ids.push_back((m++)->first);
+    } else {
+      ids.push_back((s++)->first);
+    }
+  }
+  return ids;
+}
+
+std::size_t HostSurfelStore::groupSize(std::uint32_t pose_id) const {
+  if (auto m = memory_.find(pose_id); m != memory_.end()) return m->second.size();
+  if (auto s = spilled_.find(pose_id); s != spilled_.end()) return s->second.count;
+  return 0;
+}
+
+std::vector<HostSurfelStore::Surfel> HostSurfelStore::group(std::uint32_t pose_id) const {
+  if (auto m = memory_.find(pose_id); m != memory_.end()) return m->second;
+  if (auto s = spilled_.find(pose_id); s != spilled_.end()) return readBack(s->second);
+  return {};
 }
 
 std::vector<HostSurfelStore::Surfel> HostSurfelStore::take(std::uint32_t pose_id) {
-  auto it = groups_.find(pose_id);
-  if (it == groups_.end()) return {};
-  std::vector<Surfel> out = std::move(it->second);
-  groups_.erase(it);
-  size_ -= out.size();
-  return out;
+  if (auto m = memory_.find(pose_id); m != memory_.end()) {
+    std::vector<Surfel> out = std::move(m->second);
+    memory_.erase(m);
+    size_ -= out.size();
+    memory_size_ -= out.size();
+    return out;
+  }
+  if (auto s = spilled_.find(pose_id); s != spilled_.end()) {
+    std::vector<Surfel> out = readBack(s->second);
+    spilled_.erase(s);
+    size_ -= out.size();
+    return out;
+  }
+  return {};
 }
 
 void HostSurfelStore::put(std::uint32_t pose_id, std::vector<Surfel> surfels) {
-  take(pose_id);  // drops any group there (take keeps size_ right)
+  take(pose_id);  // drops any group there (take keeps the sizes right)
   if (surfels.empty()) return;
   size_ += surfels.size();
-  groups_[pose_id] = std::move(surfels);
+  memory_size_ += surfels.size();
+  memory_[pose_id] = std::move(surfels);
+  spillOverBudget();
+}
+
+void HostSurfelStore::forEach(
+    const std::function<void(std::uint32_t, const Surfel*, std::size_t)>& visit) const {
+  for (const std::uint32_t id : poseIds()) {
+    if (auto m = memory_.find(id); m != memory_.end()) {
+      visit(id, m->second.data(), m->second.size());
+    } else {
+      const std::vector<Surfel> g = readBack(spilled_.at(id));
+      visit(id, g.data(), g.size());
+    }
+  }
 }
 
 std::vector<HostSurfelStore::Surfel> HostSurfelStore::all() const {
   std::vector<Surfel> out;
   out.reserve(size_);
-  for (const auto& [id, g] : groups_) out.insert(out.end(), g.begin(), g.end());
+  forEach([&](std::uint32_t, const Surfel* s, std::size_t n) { out.insert(out.end(), s, s + n); });
   return out;
 }
 

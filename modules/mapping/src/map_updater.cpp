@@ -12,7 +12,6 @@ namespace suma::mapping {
 
 using shaders::glsl::MapConstants;
 
-
 MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, const MapConfig& config)
     : config_(config),
       sensor_(sensor),
@@ -72,13 +71,13 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
     if (far.size() > far_capacity_ || !far_flags_) {
       far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
       while (far_capacity_ < far.size()) far_capacity_ *= 2;
-      far_flags_ = std::make_unique<gpu::Buffer>(*ctx_, VkDeviceSize(far_capacity_) * 4, gpu::MemoryUsage::HostUpload,
-                                                 "far poses");
+      far_flags_ = std::make_unique<gpu::Buffer>(*ctx_, VkDeviceSize(far_capacity_) * 4,
+                                                 gpu::MemoryUsage::HostUpload, "far poses");
     }
     far_flags_->upload(far.data(), far.size() * 4);
     const std::uint32_t active_since = offloadActiveSince(scan);
-    offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far.size()), active_since,
-                    map.spareSurfels(), map.blockBounds(), work_);
+    offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far.size()),
+                    active_since, map.spareSurfels(), map.blockBounds(), work_);
     offload_pending_ = true;
   } else {
     compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), work_);
@@ -96,8 +95,9 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
   const std::uint64_t limit = map.capacity() > reserve ? map.capacity() - reserve : 0;
   std::uint64_t room = limit > map.size() ? limit - map.size() : 0;
   std::vector<std::uint32_t> near;  // ascending pose id: a fixed order on the GPU
-  for (const auto& [id, group] : store.groups()) {
-    if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m)) near.push_back(id);
+  for (const std::uint32_t id : store.poseIds()) {
+    if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m))
+      near.push_back(id);
   }
   std::vector<GpuSurfel> back;
   bool full = false;
@@ -123,15 +123,16 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
     warned_return_capacity_ = true;
   }
   if (back.empty()) return;
-  map.surfels().upload(back.data(), back.size() * sizeof(GpuSurfel), VkDeviceSize(map.size()) * sizeof(GpuSurfel));
+  map.surfels().upload(back.data(), back.size() * sizeof(GpuSurfel),
+                       VkDeviceSize(map.size()) * sizeof(GpuSurfel));
   map.boundAppended(map.size(), back);
   map.setSize(map.size() + static_cast<std::uint32_t>(back.size()));
   stats.returned = static_cast<std::uint32_t>(back.size());
 }
 
 void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
-                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, ModelView& view,
-                              gpu::GpuTimer* timer) {
+                              const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
+                              ModelView& view, gpu::GpuTimer* timer) {
   auto scope = [&](const char* name) {
     if (timer) timer->begin(cmd, name);
   };
@@ -172,10 +173,12 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.evict_before = evict_before_;
   p.skip_below = maintainSkipBelow(scan);
   scope("associate");
-  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(), work_);
+  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(),
+                    work_);
   done();
   scope("update");
-  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), map.blockBounds(), work_);
+  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), map.blockBounds(),
+                 work_);
   done();
   scope("maintain");
   maintain_.record(cmd, p, map.surfels(), map.blockBounds(), work_);
@@ -196,7 +199,8 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
     map.swapAfterCompaction(c.kept);
     if (c.moved > 0) {  // one download of the offloaded range, right after the kept surfels
       std::vector<GpuSurfel> moved(c.moved);
-      map.surfels().download(moved.data(), moved.size() * sizeof(GpuSurfel), VkDeviceSize(c.kept) * sizeof(GpuSurfel));
+      map.surfels().download(moved.data(), moved.size() * sizeof(GpuSurfel),
+                             VkDeviceSize(c.kept) * sizeof(GpuSurfel));
       map.hostStore().add(moved);
     }
     stats.offloaded = c.moved;

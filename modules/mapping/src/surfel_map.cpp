@@ -1,21 +1,35 @@
 #include "suma/mapping/surfel_map.hpp"
 
 #include <algorithm>
+#include <string>
 
 #include "suma/core/errors.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::mapping {
 
-SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config) : ctx_(&ctx), config_(config) {
+namespace {
+
+std::size_t hostBudgetBytes(const MapConfig& config) {
+  if (!(config.host_memory_mib >= 0.0)) {
+    throw ConfigError("map.host_memory_mib must be >= 0 (0: no limit), got " +
+                      std::to_string(config.host_memory_mib));
+  }
+  return static_cast<std::size_t>(config.host_memory_mib * 1024.0 * 1024.0);
+}
+
+}  // namespace
+
+SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config)
+    : ctx_(&ctx), config_(config), host_(hostBudgetBytes(config)) {
   if (config.capacity < 1024) throw ConfigError("map.capacity must be at least 1024 surfels");
   const VkDeviceSize bytes = VkDeviceSize(config.capacity) * sizeof(GpuSurfel);
   for (int i = 0; i < 2; ++i) {
     surfels_[i] = std::make_unique<gpu::Buffer>(ctx, bytes, gpu::MemoryUsage::DeviceLocal,
                                                 i == 0 ? "surfels A" : "surfels B");
   }
-  block_bounds_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4, gpu::MemoryUsage::DeviceLocal,
-                                                "surfel block bounds");
+  block_bounds_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4,
+                                                gpu::MemoryUsage::DeviceLocal, "surfel block bounds");
   invalidateBlockBounds();
   pose_capacity_ = 1024;
   pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
@@ -26,13 +40,15 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config) : ctx_(&c
 
 void SurfelMap::setView(const Eigen::Isometry3d& T_world_view) const {
   if (view_pose_buffer_->size() < pose_buffer_->size()) {
-    view_pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_buffer_->size(), gpu::MemoryUsage::HostUpload,
-                                                      "view poses");
+    view_pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_buffer_->size(),
+                                                      gpu::MemoryUsage::HostUpload, "view poses");
   }
   const Eigen::Isometry3d T_view_world = T_world_view.inverse();
   view_poses_.resize(poses_.size());
-  for (std::size_t i = 0; i < poses_.size(); ++i) view_poses_[i] = preprocess::toGpu(T_view_world * poses_[i]);
-  if (!view_poses_.empty()) view_pose_buffer_->upload(view_poses_.data(), view_poses_.size() * sizeof(view_poses_[0]));
+  for (std::size_t i = 0; i < poses_.size(); ++i)
+    view_poses_[i] = preprocess::toGpu(T_view_world * poses_[i]);
+  if (!view_poses_.empty())
+    view_pose_buffer_->upload(view_poses_.data(), view_poses_.size() * sizeof(view_poses_[0]));
 }
 
 void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {
@@ -76,20 +92,42 @@ void SurfelMap::swapAfterCompaction(std::uint32_t count) {
 }
 
 std::vector<GpuSurfel> SurfelMap::download() const {
-  std::vector<GpuSurfel> live = downloadGpu();
-  const std::vector<GpuSurfel> held = host_.all();
-  live.insert(live.end(), held.begin(), held.end());
+  std::vector<GpuSurfel> live;
+  forEachLive([&](const GpuSurfel* s, std::size_t n) { live.insert(live.end(), s, s + n); });
   return live;
 }
 
 std::vector<GpuSurfel> SurfelMap::downloadGpu() const {
-  std::vector<GpuSurfel> all = surfels().downloadVector<GpuSurfel>(count_);
   std::vector<GpuSurfel> live;
-  live.reserve(all.size());
-  for (const GpuSurfel& s : all) {
-    if (s.flags & SUMA_SURFEL_ALIVE) live.push_back(s);
-  }
+  forEachLiveOnGpu([&](const GpuSurfel* s, std::size_t n) { live.insert(live.end(), s, s + n); });
   return live;
+}
+
+std::size_t SurfelMap::liveOnGpu() const {
+  std::size_t n = 0;
+  forEachLiveOnGpu([&](const GpuSurfel*, std::size_t count) { n += count; });
+  return n;
+}
+
+void SurfelMap::forEachLiveOnGpu(const std::function<void(const GpuSurfel*, std::size_t)>& visit) const {
+  constexpr std::uint32_t kChunk = 1u << 18;  // 12 MiB at a time
+  std::vector<GpuSurfel> chunk, live;
+  for (std::uint32_t first = 0; first < count_; first += kChunk) {
+    const std::uint32_t n = std::min(kChunk, count_ - first);
+    chunk.resize(n);
+    surfels().download(chunk.data(), VkDeviceSize(n) * sizeof(GpuSurfel),
+                       VkDeviceSize(first) * sizeof(GpuSurfel));
+    live.clear();
+    for (const GpuSurfel& s : chunk) {
+      if (s.flags & SUMA_SURFEL_ALIVE) live.push_back(s);
+    }
+    if (!live.empty()) visit(live.data(), live.size());
+  }
+}
+
+void SurfelMap::forEachLive(const std::function<void(const GpuSurfel*, std::size_t)>& visit) const {
+  forEachLiveOnGpu(visit);
+  host_.forEach([&](std::uint32_t, const GpuSurfel* s, std::size_t n) { visit(s, n); });
 }
 
 }  // namespace suma::mapping

@@ -2,12 +2,18 @@
 // Host memory of the surfel map: surfels that left the active area, grouped by the scan that created
 // them (pose_id), each group in its GPU order. Surfels stay in their creating frame, so a pose
 // correction moves them too, with no rewrite. Iteration is by ascending pose_id: deterministic.
+//
+// Bounded: beyond a memory budget the oldest groups (lowest pose id) are written to a spill file
+// (an unnamed file in TMPDIR, gone when the process ends) and read back when they return to the
+// GPU or the map is exported, so that memory stays flat on long drives (docs/decisions.md 37).
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <functional>
 #include <map>
+#include <memory>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "suma/shaders/layouts.hpp"
 
@@ -17,30 +23,66 @@ class HostSurfelStore {
  public:
   using Surfel = shaders::glsl::Surfel;
 
+  /// memory_budget_bytes: surfel payload kept in memory before groups spill to disk; 0: no limit.
+  explicit HostSurfelStore(std::size_t memory_budget_bytes = 0);
+  ~HostSurfelStore();
+  HostSurfelStore(HostSurfelStore&&) noexcept;
+  HostSurfelStore& operator=(HostSurfelStore&&) noexcept;
+  HostSurfelStore(const HostSurfelStore&) = delete;
+  HostSurfelStore& operator=(const HostSurfelStore&) = delete;
+
   /// Appends surfels (any pose ids) to their pose's group, keeping their order.
   void add(const Surfel* surfels, std::size_t count);
   void add(const std::vector<Surfel>& surfels) { add(surfels.data(), surfels.size()); }
 
   std::size_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
-  /// Surfel payload on the host (size() x 48 bytes).
+  /// Surfel payload held, in memory and spilled (size() x 48 bytes).
   std::size_t bytes() const { return size_ * sizeof(Surfel); }
+  /// Payload in memory, and in the spill file.
+  std::size_t memoryBytes() const { return memory_size_ * sizeof(Surfel); }
+  std::size_t spilledBytes() const { return (size_ - memory_size_) * sizeof(Surfel); }
+  /// Bytes the spill file has grown to (space of groups read back is not reused).
+  std::size_t spillFileBytes() const { return static_cast<std::size_t>(file_end_); }
+  std::size_t memoryBudgetBytes() const { return budget_; }
   /// Host memory held, including the groups' spare vector capacity.
   std::size_t reservedBytes() const;
 
-  /// The groups, by ascending pose id (only non-empty ones).
-  const std::map<std::uint32_t, std::vector<Surfel>>& groups() const { return groups_; }
-  /// Removes and returns the group of `pose_id` (empty if none).
+  /// Pose ids of every group (in memory or spilled), ascending.
+  std::vector<std::uint32_t> poseIds() const;
+  /// Surfels in the group of `pose_id` (0 if none).
+  std::size_t groupSize(std::uint32_t pose_id) const;
+  /// A copy of the group of `pose_id` (empty if none), read back if spilled.
+  std::vector<Surfel> group(std::uint32_t pose_id) const;
+  /// Removes and returns the group of `pose_id` (empty if none), reading it back if spilled.
   std::vector<Surfel> take(std::uint32_t pose_id);
   /// Puts a group back (replacing it; used for the part of a group that did not return).
   void put(std::uint32_t pose_id, std::vector<Surfel> surfels);
 
-  /// All host-held surfels, by ascending pose id, each group in order.
+  /// Calls visit(pose_id, surfels, count) for every group, by ascending pose id; spilled groups
+  /// are read into a scratch buffer (no copy of the whole store).
+  void forEach(const std::function<void(std::uint32_t, const Surfel*, std::size_t)>& visit) const;
+  /// All host-held surfels, by ascending pose id, each group in order (tests; export uses forEach).
   std::vector<Surfel> all() const;
 
  private:
-  std::map<std::uint32_t, std::vector<Surfel>> groups_;
+  struct Extent {
+    std::int64_t offset;
+    std::size_t count;
+  };
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  void spillOverBudget();
+  std::vector<Surfel> readBack(const Extent& e) const;
+
+  std::map<std::uint32_t, std::vector<Surfel>> memory_;
+  std::map<std::uint32_t, Extent> spilled_;
   std::size_t size_ = 0;
+  std::size_t memory_size_ = 0;
+  std::size_t budget_ = 0;
+  std::unique_ptr<std::FILE, FileCloser> file_;
+  std::int64_t file_end_ = 0;
 };
 
 /// Per pose id: 1 where the pose's position lies farther than `threshold_m` (3D distance) from
@@ -49,7 +91,8 @@ std::vector<std::uint32_t> farPoseFlags(const std::vector<Eigen::Isometry3d>& po
                                         const Eigen::Vector3d& sensor_position, double threshold_m);
 
 /// Whether the pose lies within `radius_m` (3D) of `sensor_position` (the return test).
-inline bool withinRadius(const Eigen::Isometry3d& pose, const Eigen::Vector3d& sensor_position, double radius_m) {
+inline bool withinRadius(const Eigen::Isometry3d& pose, const Eigen::Vector3d& sensor_position,
+                         double radius_m) {
   return (pose.translation() - sensor_position).squaredNorm() <= radius_m * radius_m;
 }
 

@@ -1,11 +1,11 @@
 #pragma once
 // The surfel map on the GPU: surfels in the frame of the scan that created them, and the pose of
 // every scan. A pose-graph correction rewrites poses only; the surfels follow.
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/mapping/host_store.hpp"
@@ -21,11 +21,11 @@ class SurfelMap {
   SurfelMap(const gpu::Context& ctx, const MapConfig& config);
 
   const MapConfig& config() const { return config_; }
-  std::uint32_t size() const { return count_; }      ///< slots in use (live or awaiting compaction)
+  std::uint32_t size() const { return count_; }        ///< slots in use (live or awaiting compaction)
   std::uint32_t gpuSurfels() const { return count_; }  ///< = size(): slots in use on the GPU
   /// Surfels held in host memory (outside the active area, MapConfig::active_area_radius_m).
   std::size_t offloaded() const { return host_.size(); }
-  std::size_t offloadedBytes() const { return host_.bytes(); }      ///< their payload, 48 bytes each
+  std::size_t offloadedBytes() const { return host_.bytes(); }          ///< their payload, 48 bytes each
   std::size_t hostStoreBytes() const { return host_.reservedBytes(); }  ///< host memory the store holds
   const HostSurfelStore& hostStore() const { return host_; }
   HostSurfelStore& hostStore() { return host_; }
@@ -61,8 +61,14 @@ class SurfelMap {
   void swapAfterCompaction(std::uint32_t count);
   void setSize(std::uint32_t count) { count_ = count; }
 
-  /// Host copy of all live surfels, the GPU's (in slot order) then the host-held ones (by pose id),
-  /// for export and tests; positions stay in their scan frames.
+  /// Visits all live surfels in runs, the GPU's (in slot order, downloaded a chunk at a time) then
+  /// the host-held ones (by pose id, spilled groups read back one at a time): export without a
+  /// copy of the whole map. Positions stay in their scan frames.
+  void forEachLive(const std::function<void(const GpuSurfel*, std::size_t)>& visit) const;
+  void forEachLiveOnGpu(const std::function<void(const GpuSurfel*, std::size_t)>& visit) const;
+  /// Live surfels on the GPU (one pass over the slots); offloaded() counts the host-held ones.
+  std::size_t liveOnGpu() const;
+  /// Host copy of all live surfels in forEachLive order (tests, small maps).
   std::vector<GpuSurfel> download() const;
   /// The live surfels on the GPU only, in slot order.
   std::vector<GpuSurfel> downloadGpu() const;
