@@ -11,9 +11,16 @@ uint sumaExclusivePrefix(uint value) {
   uint inclusive = subgroupInclusiveAdd(value);
   if (gl_SubgroupInvocationID == gl_SubgroupSize - 1u) suma_subgroup_totals[gl_SubgroupID] = inclusive;
   barrier();
-  uint before = 0u;
-  for (uint s = 0u; s < gl_SubgroupID; ++s) before += suma_subgroup_totals[s];
-  return before + inclusive - value;
+  // The totals of the subgroups before this one: each lane adds `per` consecutive totals, then one
+  // subgroup sum. On lavapipe a shared-memory load is a loop over the lanes, so this is `per`
+  // (4 for 8-wide subgroups) of them per invocation instead of up to 31 in a row.
+  uint per = (gl_NumSubgroups + gl_SubgroupSize - 1u) / gl_SubgroupSize;
+  uint partial = 0u;
+  for (uint k = 0u; k < per; ++k) {
+    uint s = gl_SubgroupInvocationID * per + k;
+    if (s < gl_SubgroupID) partial += suma_subgroup_totals[s];
+  }
+  return subgroupAdd(partial) + inclusive - value;
 }
 
 #endif
