@@ -56,7 +56,9 @@ add_test(NAME cli.run_kitti_raw
 for f in poses_kitti.txt poses_kitti_cam0.txt poses_tum.txt map.ply stats.csv report.json ground_truth_oxts_gps.txt ground_truth_oxts_ins.txt; do test -s ${_run_out}/$f || { echo missing $f; exit 1; }; done && \
 test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/stats.csv) -eq 7 && \
 grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
-grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && echo run-outputs-ok")
+grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && \
+head -1 ${_run_out}/stats.csv | grep -q ',rss_mib,' && grep -q '\"peak_rss_before_export_mib\": [1-9]' ${_run_out}/report.json && \
+grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && echo run-outputs-ok")
 set_tests_properties(cli.run_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "run-outputs-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 
