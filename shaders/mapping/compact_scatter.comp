@@ -14,17 +14,25 @@ layout(push_constant) uniform Push { ScanParams p; } pc;
 // Inputs as texels (texels.glsl).
 layout(binding = 0) uniform usamplerBuffer src;  // Surfel[]
 layout(binding = 1) uniform usamplerBuffer offsets;
-layout(std430, binding = 2) writeonly buffer Dst { Surfel dst[]; };
+layout(std430, binding = 2) writeonly buffer Dst { uvec4 dst[]; };  // Surfel[], three uvec4 each (texels.glsl)
 layout(std430, binding = 3) buffer BlockBounds { uint block_bounds[]; };  // of dst, cleared to 0
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  Surfel s;
-  if (i < pc.p.num_items) s = sumaSurfel(src, i);
-  bool alive = i < pc.p.num_items && (s.flags & SUMA_SURFEL_ALIVE) != 0u;
+  // Copied as its three raw texels: three stores instead of one per field (each store is a loop
+  // over the lanes on lavapipe).
+  uvec4 t0 = uvec4(0u), t1 = uvec4(0u), t2 = uvec4(0u);
+  if (i < pc.p.num_items) {
+    t0 = texelFetch(src, int(3u * i));
+    t1 = texelFetch(src, int(3u * i + 1u));
+    t2 = texelFetch(src, int(3u * i + 2u));
+  }
+  bool alive = i < pc.p.num_items && (t2.SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) != 0u;
   uint slot = sumaTexelUint(offsets, gl_WorkGroupID.x) + sumaExclusivePrefix(alive ? 1u : 0u);
   if (alive) {
-    dst[slot] = s;
-    atomicMax(block_bounds[slot / SUMA_WG_1D], s.updated);
+    dst[3u * slot] = t0;
+    dst[3u * slot + 1u] = t1;
+    dst[3u * slot + 2u] = t2;
+    atomicMax(block_bounds[slot / SUMA_WG_1D], t2.SUMA_META_UPDATED);
   }
 }

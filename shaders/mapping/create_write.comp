@@ -18,7 +18,7 @@ layout(binding = 0) uniform usamplerBuffer assoc;
 layout(binding = 1) uniform usamplerBuffer offsets;
 layout(binding = 2) uniform usamplerBuffer data_vertices;
 layout(binding = 3) uniform usamplerBuffer data_normals;
-layout(std430, binding = 4) writeonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 4) writeonly buffer Surfels { uvec4 surfels[]; };  // Surfel[], three uvec4 each
 layout(binding = 5) uniform usamplerBuffer constants;  // MapConstants
 layout(std430, binding = 6) buffer BlockBounds { uint block_bounds[]; };
 
@@ -30,13 +30,11 @@ void main() {
   MapConstants k = sumaMapConstants(constants);
   vec3 v = sumaTexelVec4(data_vertices, pix).xyz;
   vec3 n = sumaTexelVec4(data_normals, pix).xyz;
-  Surfel s;
-  s.position = vec4(v, sumaMeasurementRadius(v, n, k.pixel_angle_rad, k.min_radius_m, k.max_radius_m));
-  s.normal = vec4(n, log(k.p_stable / (1.0 - k.p_stable)));
-  s.pose_id = pc.p.scan;
-  s.created = pc.p.scan;
-  s.updated = pc.p.scan;
-  s.flags = SUMA_SURFEL_ALIVE;
-  surfels[slot] = s;
+  // Position, normal, (pose_id, created, updated, flags): three stores (layouts.h Surfel).
+  vec4 position = vec4(v, sumaMeasurementRadius(v, n, k.pixel_angle_rad, k.min_radius_m, k.max_radius_m));
+  vec4 normal = vec4(n, log(k.p_stable / (1.0 - k.p_stable)));
+  surfels[3u * slot] = floatBitsToUint(position);
+  surfels[3u * slot + 1u] = floatBitsToUint(normal);
+  surfels[3u * slot + 2u] = uvec4(pc.p.scan, pc.p.scan, pc.p.scan, SUMA_SURFEL_ALIVE);
   atomicMax(block_bounds[slot / SUMA_WG_1D], pc.p.scan);
 }

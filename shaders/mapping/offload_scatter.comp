@@ -19,26 +19,35 @@ layout(binding = 0) uniform usamplerBuffer src;  // Surfel[]
 layout(binding = 1) uniform usamplerBuffer far;  // uint[] per pose
 layout(binding = 2) uniform usamplerBuffer keep_offsets;
 layout(binding = 3) uniform usamplerBuffer far_offsets;
-layout(std430, binding = 4) writeonly buffer Dst { Surfel dst[]; };
+layout(std430, binding = 4) writeonly buffer Dst { uvec4 dst[]; };  // Surfel[], three uvec4 each (texels.glsl)
 layout(std430, binding = 5) buffer BlockBounds { uint block_bounds[]; };  // of the kept range, cleared to 0
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   uint c = SUMA_OFFLOAD_DEAD;
-  Surfel s;
+  // Moved as its three raw texels: three stores instead of one per field.
+  uvec4 t0 = uvec4(0u), t1 = uvec4(0u), t2 = uvec4(0u);
   if (i < pc.p.num_items) {
-    s = sumaSurfel(src, i);
-    bool far_pose = s.pose_id < pc.p.num_poses && sumaTexelUint(far, s.pose_id) != 0u;
-    c = sumaOffloadClass(s.flags, s.updated, far_pose, pc.p.active_since);
+    t0 = texelFetch(src, int(3u * i));
+    t1 = texelFetch(src, int(3u * i + 1u));
+    t2 = texelFetch(src, int(3u * i + 2u));
+    uint pose_id = t2.SUMA_META_POSE_ID;
+    bool far_pose = pose_id < pc.p.num_poses && sumaTexelUint(far, pose_id) != 0u;
+    c = sumaOffloadClass(t2.SUMA_META_FLAGS, t2.SUMA_META_UPDATED, far_pose, pc.p.active_since);
   }
   uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
   uint before = sumaExclusivePrefix(packed);
   uint g = gl_WorkGroupID.x;
   if (c == SUMA_OFFLOAD_KEEP) {
     uint slot = sumaTexelUint(keep_offsets, g) + (before & 0xFFFFu);
-    dst[slot] = s;
-    atomicMax(block_bounds[slot / SUMA_WG_1D], s.updated);
+    dst[3u * slot] = t0;
+    dst[3u * slot + 1u] = t1;
+    dst[3u * slot + 2u] = t2;
+    atomicMax(block_bounds[slot / SUMA_WG_1D], t2.SUMA_META_UPDATED);
   } else if (c == SUMA_OFFLOAD_MOVE) {
-    dst[sumaTexelUint(keep_offsets, pc.p.num_groups) + sumaTexelUint(far_offsets, g) + (before >> 16)] = s;
+    uint slot = sumaTexelUint(keep_offsets, pc.p.num_groups) + sumaTexelUint(far_offsets, g) + (before >> 16);
+    dst[3u * slot] = t0;
+    dst[3u * slot + 1u] = t1;
+    dst[3u * slot + 2u] = t2;
   }
 }

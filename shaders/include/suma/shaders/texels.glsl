@@ -36,19 +36,6 @@ uvec2 sumaTexelU64Words(usamplerBuffer t, uint i) {
 }
 
 #ifdef SUMA_SHADERS_LAYOUTS_H
-// A whole Surfel (three texels).
-Surfel sumaSurfel(usamplerBuffer t, uint i) {
-  uvec4 meta = sumaSurfelMeta(t, i);
-  Surfel s;
-  s.position = sumaSurfelPosition(t, i);
-  s.normal = sumaSurfelNormal(t, i);
-  s.pose_id = meta.SUMA_META_POSE_ID;
-  s.created = meta.SUMA_META_CREATED;
-  s.updated = meta.SUMA_META_UPDATED;
-  s.flags = meta.SUMA_META_FLAGS;
-  return s;
-}
-
 // MapConstants (layouts.h: twelve floats) from its buffer read as three texels.
 MapConstants sumaMapConstants(usamplerBuffer t) {
   vec4 a = sumaTexelVec4(t, 0u), b = sumaTexelVec4(t, 1u), c = sumaTexelVec4(t, 2u);
