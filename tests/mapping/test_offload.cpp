@@ -78,6 +78,9 @@ TEST(HostSurfelStore, SpillsTheOldestGroupsAndReadsThemBack) {
   unlimited.add(in);
   bounded.add(in);
   EXPECT_EQ(bounded.size(), 60u);
+  // Groups hold exactly their payload (no doubling slack): 60 surfels plus the bookkeeping.
+  EXPECT_EQ(unlimited.reservedBytes(),
+            60 * sizeof(GpuSurfel) + 6 * (sizeof(std::vector<GpuSurfel>) + 4 * sizeof(void*)));
   EXPECT_LE(bounded.memoryBytes(), 10 * sizeof(GpuSurfel));
   EXPECT_EQ(bounded.spilledBytes(), 60 * sizeof(GpuSurfel) - bounded.memoryBytes());
   EXPECT_GE(bounded.spillFileBytes(), bounded.spilledBytes());

@@ -45,6 +45,12 @@ HostSurfelStore::HostSurfelStore(HostSurfelStore&&) noexcept = default;
 HostSurfelStore& HostSurfelStore::operator=(HostSurfelStore&&) noexcept = default;
 
 void HostSurfelStore::add(const Surfel* surfels, std::size_t count) {
+  // Room for exactly what arrives (push_back's doubling would hold up to twice the payload).
+  std::map<std::uint32_t, std::size_t> arriving;
+  for (std::size_t i = 0; i < count; ++i) ++arriving[surfels[i].pose_id];
+  for (const auto& [id, n] : arriving) {
+    if (auto m = memory_.find(id); m != memory_.end()) m->second.reserve(m->second.size() + n);
+  }
   for (std::size_t i = 0; i < count; ++i) {
     const std::uint32_t id = surfels[i].pose_id;
     auto it = memory_.find(id);
@@ -56,6 +62,7 @@ void HostSurfelStore::add(const Surfel* surfels, std::size_t count) {
         spilled_.erase(s);
         memory_size_ += group.size();
       }
+      group.reserve(group.size() + arriving[id]);
       it = memory_.emplace(id, std::move(group)).first;
     }
     it->second.push_back(surfels[i]);
