@@ -6,6 +6,7 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/texels.glsl"
+#include "suma/shaders/block_bounds.glsl"
 #include "suma/shaders/prefix.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
@@ -33,6 +34,6 @@ void main() {
     dst[3u * slot] = t0;
     dst[3u * slot + 1u] = t1;
     dst[3u * slot + 2u] = t2;
-    atomicMax(block_bounds[slot / SUMA_WG_1D], t2.SUMA_META_UPDATED);
   }
+  SUMA_RAISE_BLOCK_BOUND(block_bounds, alive, slot, t2.SUMA_META_UPDATED)
 }

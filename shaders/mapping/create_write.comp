@@ -7,6 +7,7 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/texels.glsl"
+#include "suma/shaders/block_bounds.glsl"
 #include "suma/shaders/geometry.glsl"
 #include "suma/shaders/prefix.glsl"
 
@@ -26,7 +27,9 @@ void main() {
   uint pix = gl_GlobalInvocationID.x;
   bool create = pix < pc.p.image.width * pc.p.image.height && sumaTexelUint(assoc, pix) == SUMA_ASSOC_CREATE;
   uint slot = sumaTexelUint(offsets, gl_WorkGroupID.x) + sumaExclusivePrefix(create ? 1u : 0u);
-  if (!create || slot >= pc.p.capacity) return;
+  bool write = create && slot < pc.p.capacity;
+  SUMA_RAISE_BLOCK_BOUND(block_bounds, write, slot, pc.p.scan)
+  if (!write) return;
   MapConstants k = sumaMapConstants(constants);
   vec3 v = sumaTexelVec4(data_vertices, pix).xyz;
   vec3 n = sumaTexelVec4(data_normals, pix).xyz;
@@ -36,5 +39,4 @@ void main() {
   surfels[3u * slot] = floatBitsToUint(position);
   surfels[3u * slot + 1u] = floatBitsToUint(normal);
   surfels[3u * slot + 2u] = uvec4(pc.p.scan, pc.p.scan, pc.p.scan, SUMA_SURFEL_ALIVE);
-  atomicMax(block_bounds[slot / SUMA_WG_1D], pc.p.scan);
 }

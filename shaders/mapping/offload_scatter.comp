@@ -8,6 +8,7 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/texels.glsl"
+#include "suma/shaders/block_bounds.glsl"
 #include "suma/shaders/prefix.glsl"
 #include "suma/shaders/offload.glsl"
 
@@ -38,12 +39,13 @@ void main() {
   uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
   uint before = sumaExclusivePrefix(packed);
   uint g = gl_WorkGroupID.x;
+  uint keep_slot = sumaTexelUint(keep_offsets, g) + (before & 0xFFFFu);
+  SUMA_RAISE_BLOCK_BOUND(block_bounds, c == SUMA_OFFLOAD_KEEP, keep_slot, t2.SUMA_META_UPDATED)
   if (c == SUMA_OFFLOAD_KEEP) {
-    uint slot = sumaTexelUint(keep_offsets, g) + (before & 0xFFFFu);
+    uint slot = keep_slot;
     dst[3u * slot] = t0;
     dst[3u * slot + 1u] = t1;
     dst[3u * slot + 2u] = t2;
-    atomicMax(block_bounds[slot / SUMA_WG_1D], t2.SUMA_META_UPDATED);
   } else if (c == SUMA_OFFLOAD_MOVE) {
     uint slot = sumaTexelUint(keep_offsets, pc.p.num_groups) + sumaTexelUint(far_offsets, g) + (before >> 16);
     dst[3u * slot] = t0;
