@@ -132,6 +132,17 @@ TEST(HostSurfelStore, UnwritableTempDirectoryIsAClearError) {
   }
 }
 
+TEST_F(GpuTest, NegativeHostMemoryBudgetIsAConfigError) {
+  MapConfig config;
+  config.host_memory_mib = -1.0;
+  try {
+    SurfelMap map(ctx(), config);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("map.host_memory_mib"), std::string::npos) << e.what();
+  }
+}
+
 // OffloadPass on its own against offloadCpu on synthetic slots: every live/dead/far/active mix,
 // runs across workgroup borders, partial last workgroup, tiny counts; byte-identical arrays.
 TEST_F(GpuTest, OffloadPassMatchesCpu) {
