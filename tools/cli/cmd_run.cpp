@@ -35,12 +35,17 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
   ground_truth_*.txt    the input's ground-truth references (KITTI format, velodyne frame), if any
   map.ply               surfels (position, normal, radius, stability) in the world frame
   map_top.png           top view of the map with the trajectory (red)
-  stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status
+  stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status,
+                        resident memory (rss_mib)
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
 
 Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
 CHOLMOD) optimised in the background; the written poses and map are the optimised ones.
+
+Memory is bounded by configuration: map.capacity surfels on the GPU (the active area around the
+sensor), and map.host_memory_mib (256) of the old map in host memory; beyond that the oldest
+scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits and for map.ply).
 
   --out DIR                    output directory (created; existing files are replaced)
   --sensor S                   sensor preset or YAML file (default kitti_hdl64)
