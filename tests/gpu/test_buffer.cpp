@@ -77,6 +77,8 @@ TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
   EXPECT_EQ(a.texelBytes(), 112u);
   Buffer small(ctx(), 4, MemoryUsage::HostUpload, "small");
   EXPECT_EQ(small.texelBytes(), 16u);
+  Buffer staging(ctx(), 100, MemoryUsage::HostUpload, "staging", TexelView::None);
+  EXPECT_EQ(staging.texelView(), VkBufferView(VK_NULL_HANDLE));
   Buffer moved(std::move(a));
   EXPECT_NE(moved.texelView(), VkBufferView(VK_NULL_HANDLE));
   EXPECT_EQ(a.texelView(), VkBufferView(VK_NULL_HANDLE));
@@ -87,7 +89,8 @@ TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
   Buffer count_buffer(ctx(), counts.size() * 4, MemoryUsage::HostUpload, "counts");
   count_buffer.uploadVector(counts);
   Buffer offsets(ctx(), (counts.size() + 1) * 4, MemoryUsage::HostReadback, "offsets");
-  const ComputePipeline scan(ctx(), "mapping/scan_groups", 2, sizeof(shaders::glsl::ScanParams), texelBindings(0));
+  const ComputePipeline scan(ctx(), "mapping/scan_groups", 2, sizeof(shaders::glsl::ScanParams),
+                             texelBindings(0));
   CommandBuffer cmd(ctx());
   cmd.begin();
   const shaders::glsl::ScanParams p{27u * 256u, 27u, 0u, 0u};
@@ -97,6 +100,10 @@ TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
   const auto out = offsets.downloadVector<std::uint32_t>(counts.size() + 1);
   EXPECT_EQ(out[26], 26u * 27u / 2u);
   EXPECT_EQ(out[27], 27u * 28u / 2u);
+  // A buffer without a view cannot take a texel binding.
+  cmd.begin();
+  EXPECT_THROW(scan.dispatch(cmd, {&staging, &offsets}, p, 1), VulkanError);
+  cmd.end();
 }
 
 TEST_F(GpuTest, TimerMeasuresEachScope) {

@@ -31,13 +31,15 @@ int findMemoryType(const VkPhysicalDeviceMemoryProperties& mem, std::uint32_t bi
 
 }  // namespace
 
-Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const std::string& name)
+Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const std::string& name,
+               TexelView texel_view)
     : ctx_(&ctx), size_(bytes), name_(name) {
   if (bytes == 0) throw VulkanError("buffer '" + name + "': size must be > 0");
   auto bi = detail::vkInit<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
-  bi.size = (bytes + 15) / 16 * 16;  // whole texels, so that the texel view covers every byte
-  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
-             VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const bool with_view = texel_view == TexelView::Create;
+  bi.size = with_view ? (bytes + 15) / 16 * 16 : bytes;  // whole texels: the view covers every byte
+  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+             VK_BUFFER_USAGE_TRANSFER_DST_BIT | (with_view ? VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT : 0u);
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   SUMA_VK(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_));
   try {
@@ -74,9 +76,9 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
       SUMA_VK(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
     }
     ctx.setName(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<std::uint64_t>(buffer_), name.c_str());
-    const VkDeviceSize max_texel_bytes = VkDeviceSize(ctx.limits().maxTexelBufferElements) * 16;
-    texel_bytes_ = std::min(bi.size, max_texel_bytes);
-    {
+    if (with_view) {
+      const VkDeviceSize max_texel_bytes = VkDeviceSize(ctx.limits().maxTexelBufferElements) * 16;
+      texel_bytes_ = std::min(bi.size, max_texel_bytes);
       auto vi = detail::vkInit<VkBufferViewCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO);
       vi.buffer = buffer_;
       vi.format = VK_FORMAT_R32G32B32A32_UINT;
@@ -155,7 +157,7 @@ void Buffer::upload(const void* data, VkDeviceSize bytes, VkDeviceSize offset) {
     std::memcpy(static_cast<char*>(mapped_) + offset, data, bytes);
     return;
   }
-  Buffer staging(*ctx_, bytes, MemoryUsage::HostUpload, name_ + " (staging)");
+  Buffer staging(*ctx_, bytes, MemoryUsage::HostUpload, name_ + " (staging)", TexelView::None);
   staging.upload(data, bytes);
   CommandBuffer cmd(*ctx_);
   cmd.begin();
@@ -171,7 +173,7 @@ void Buffer::download(void* data, VkDeviceSize bytes, VkDeviceSize offset) const
     std::memcpy(data, static_cast<const char*>(mapped_) + offset, bytes);
     return;
   }
-  Buffer staging(*ctx_, bytes, MemoryUsage::HostReadback, name_ + " (staging)");
+  Buffer staging(*ctx_, bytes, MemoryUsage::HostReadback, name_ + " (staging)", TexelView::None);
   CommandBuffer cmd(*ctx_);
   cmd.begin();
   cmd.copy(*this, staging, bytes, offset, 0);

@@ -103,9 +103,10 @@ void ComputePipeline::dispatch(CommandBuffer& cmd, std::initializer_list<const B
   for (const Buffer* b : buffers) {
     const std::uint32_t binding = index++;
     if (isTexel(binding)) {
-      if (b->texelBytes() < b->size()) {
+      if (!b->texelView() || b->texelBytes() < b->size()) {
         throw VulkanError("buffer '" + b->name() + "' (" + std::to_string(b->size()) +
-                          " bytes) exceeds maxTexelBufferElements for shader '" + shader_ + "'");
+                          " bytes) has no texel view covering it (maxTexelBufferElements) for shader '" +
+                          shader_ + "'");
       }
       views[binding] = b->texelView();
     }

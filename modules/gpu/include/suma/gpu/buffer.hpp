@@ -17,9 +17,14 @@ enum class MemoryUsage {
   HostReadback  ///< host-visible, coherent, cached where possible: read by the CPU
 };
 
+/// Whether a buffer gets its texel view (texelView()): every buffer a shader reads does; the
+/// staging buffers of upload() / download() only take part in copies.
+enum class TexelView { Create, None };
+
 class Buffer {
  public:
-  Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const std::string& name);
+  Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const std::string& name,
+         TexelView texel_view = TexelView::Create);
   ~Buffer();
   Buffer(Buffer&& other) noexcept;
   Buffer& operator=(Buffer&& other) noexcept;
@@ -32,7 +37,8 @@ class Buffer {
   bool hostVisible() const { return mapped_ != nullptr; }
   /// A uniform texel buffer view of the whole buffer as RGBA32UI texels (16 bytes each), for
   /// shaders that read through texelFetch (cheaper than storage-buffer loads on lavapipe:
-  /// docs/decisions.md 36). The allocation is rounded up to whole texels for it.
+  /// docs/decisions.md 36). The allocation is rounded up to whole texels for it. Null with
+  /// TexelView::None.
   VkBufferView texelView() const { return texel_view_; }
   /// Bytes the texel view covers: the size rounded up to whole texels, or less where that exceeds
   /// maxTexelBufferElements (a texel binding of such a buffer is an error).
