@@ -91,6 +91,31 @@ TEST(PipelineYaml, OverlaysEverySectionIncludingLoops) {
   EXPECT_DOUBLE_EQ(c.loops.min_travel_m, pipeline::PipelineConfig{}.loops.min_travel_m) << "untouched keys keep defaults";
 }
 
+TEST(PipelineYaml, SensorAndOtherSectionsInOneFile) {
+  // docs/configuration.md shows one overlay with every section; a sensor section beside the others
+  // was once rejected ("unknown top-level key 'map'").
+  const auto path = writeYaml("all_sections.yaml",
+                              "sensor:\n  height: 128\nmap:\n  capacity: 2750000\nodometry:\n  huber_k: 0.3\n");
+  pipeline::PipelineConfig c;
+  loadPipelineYaml(path, c);
+  EXPECT_EQ(c.sensor.height, 128);
+  EXPECT_EQ(c.sensor.width, pipeline::PipelineConfig{}.sensor.width) << "untouched sensor keys keep defaults";
+  EXPECT_EQ(c.map.capacity, 2750000u);
+  EXPECT_DOUBLE_EQ(c.odometry.huber_k, 0.3);
+  // A sensor file on its own still holds nothing but the sensor section.
+  expectConfigError(path, "unknown top-level key 'map'");
+  // Errors inside the section name the overlay file and the line.
+  const auto bad = writeYaml("bad_sensor_section.yaml", "map:\n  capacity: 10\nsensor:\n  hieght: 64\n");
+  try {
+    loadPipelineYaml(bad, c);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sensor.hieght"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PipelineYaml, UnknownLoopKeyNamesItsLine) {
   const auto path = writeYaml("bad_loops.yaml", "loops:\n  enabled: true\n  radius: 30\n");
   pipeline::PipelineConfig c;

@@ -53,7 +53,7 @@ void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
       throw ConfigError(path + ": unknown top-level key '" + key + "' (known: sensor, map, odometry, loops)");
     }
   }
-  if (root["sensor"]) c.sensor = loadSensorYaml(path, c.sensor);
+  c.sensor = detail::overlaySensorSection(root["sensor"], path, c.sensor);
   auto& m = c.map;
   if (root["map"]) {
     overlaySection(root["map"], "map",

@@ -33,8 +33,12 @@ SensorGeometry loadSensorYaml(const std::string& path, const SensorGeometry& bas
     const auto key = kv.first.as<std::string>();
     if (key != "sensor") throw ConfigError(path + ": unknown top-level key '" + key + "'");
   }
+  return detail::overlaySensorSection(root["sensor"], path, base);
+}
+
+SensorGeometry detail::overlaySensorSection(const YAML::Node& s, const std::string& path,
+                                            const SensorGeometry& base) {
   SensorGeometry g = base;
-  const YAML::Node s = root["sensor"];
   if (!s) return g;
   if (!s.IsMap()) throw ConfigError(path + ": 'sensor' must be a mapping");
   static const std::set<std::string> kKeys = {"preset",       "name",        "width",

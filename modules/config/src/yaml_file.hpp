@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/sensor.hpp"
 
 namespace suma::config::detail {
 
@@ -18,5 +19,9 @@ inline YAML::Node loadYamlFile(const std::string& path) {
     throw ConfigError(path + ": YAML syntax error: " + e.what());
   }
 }
+
+/// The `sensor:` section `s` (may be undefined: `base` unchanged) over `base`; errors name `path`.
+/// Shared by sensor files (nothing but `sensor:`) and --config overlays (every section).
+SensorGeometry overlaySensorSection(const YAML::Node& s, const std::string& path, const SensorGeometry& base);
 
 }  // namespace suma::config::detail
