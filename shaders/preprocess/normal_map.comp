@@ -1,7 +1,12 @@
 #version 460
-// Paper step 2c: normal map from the cross product of the down and right neighbour differences,
-// wrapping around horizontally; invalid (w = 0) where the pixel or a neighbour is empty. The order
-// cross(down - v, right - v) makes normals point towards the sensor.
+// Paper step 2c: normal map from the cross product of the vertical and horizontal differences
+// (docs/decisions.md 38). Horizontally a central difference (left and right neighbours, wrapping
+// around), one-sided where one of them is empty: mirror-symmetric, so the result does not depend on
+// which side of the road the structures are. Vertically the difference to the neighbour above: the
+// pixel below an object's lowest row is the ground in front of it (a valid return, so a one-sided
+// difference downwards gives every object's base a mixed normal), while above an object there is
+// mostly no return. Invalid (w = 0) where the pixel, the upper neighbour or both horizontal
+// neighbours are empty, and in the top row. cross(vertical, horizontal) points towards the sensor.
 #extension GL_GOOGLE_include_directive : require
 
 #include "suma/shaders/layouts.h"
@@ -21,11 +26,14 @@ void main() {
   if (px.x >= w || px.y >= h) return;
   uint pix = px.y * w + px.x;
   vec4 c = sumaTexelVec4(vertices, pix);
-  if (c.w <= 0.0 || px.y + 1 >= h) { normals[pix] = vec4(0.0); return; }
-  vec4 r = sumaTexelVec4(vertices, px.y * w + (px.x + 1) % w);
-  vec4 d = sumaTexelVec4(vertices, (px.y + 1) * w + px.x);
-  if (r.w <= 0.0 || d.w <= 0.0) { normals[pix] = vec4(0.0); return; }
-  vec3 n = cross(d.xyz - c.xyz, r.xyz - c.xyz);
+  if (c.w <= 0.0 || px.y == 0u) { normals[pix] = vec4(0.0); return; }
+  vec4 up = sumaTexelVec4(vertices, (px.y - 1u) * w + px.x);
+  vec4 r = sumaTexelVec4(vertices, px.y * w + (px.x + 1u) % w);
+  vec4 l = sumaTexelVec4(vertices, px.y * w + (px.x + w - 1u) % w);
+  if (up.w <= 0.0 || (r.w <= 0.0 && l.w <= 0.0)) { normals[pix] = vec4(0.0); return; }
+  vec3 right = r.w > 0.0 ? r.xyz : c.xyz;
+  vec3 left = l.w > 0.0 ? l.xyz : c.xyz;
+  vec3 n = cross(c.xyz - up.xyz, right - left);
   float len = length(n);
   if (!(len > 1e-12)) { normals[pix] = vec4(0.0); return; }
   normals[pix] = vec4(n / len, 1.0);

@@ -89,9 +89,9 @@ TEST_F(GpuTest, KittiDrive0048Accuracy) {
   for (const ScanResult& r : results) EXPECT_NE(r.status, TrackingStatus::Lost) << "scan " << r.index;
   expectNoLoop(ctx(), *src, est, events);
   const auto gts = src->groundTruth();
-  // Thresholds: measured 1.08 % / 1.32 deg/100 m (INS) and 1.99 % (GPS), plus a margin; the peer's
+  // Thresholds: measured 1.06 % / 1.35 deg/100 m (INS) and 1.93 % (GPS), plus a margin; the peer's
   // figures (KISS-ICP 1.3.0) are 0.96 % / 1.79 deg/100 m (INS) and 1.91 % (GPS).
-  const double max_t[] = {2.3, 1.4};  // oxts_gps, oxts_ins
+  const double max_t[] = {2.2, 1.25};  // oxts_gps, oxts_ins
   for (std::size_t k = 0; k < gts.size(); ++k) {
     const auto m = eval::computeSegmentMetric(est, gts[k].poses, eval::SegmentOptions::shortDrives());
     SCOPED_TRACE(gts[k].name);

@@ -92,17 +92,19 @@ TEST_F(GpuTest, ColumnsRunClockwiseFromBehind) {
   EXPECT_EQ(column(2), 675);
 }
 
-TEST_F(GpuTest, NormalsWrapAroundTheLastColumn) {
+TEST_F(GpuTest, NormalsWrapAroundTheImageEdges) {
   // A wall behind the sensor (x = -10) is seen at both image edges; the last column's right
-  // neighbour is column 0.
+  // neighbour is column 0 and column 0's left neighbour the last column.
   const SensorGeometry g;
   sim::AnalyticScene wall;
   wall.add(sim::Plane{Eigen::Vector3d::UnitX(), -10.0});
   const Scan scan = wall.renderPixelCentres(g, Eigen::Isometry3d::Identity(), 100.0);
   const RangeImage img = runBoth(ctx(), scan, g);
-  const Eigen::Vector4f n = img.normals[img.pixel(g.width - 1, 10)];
-  ASSERT_EQ(n.w(), 1.0f);
-  EXPECT_NEAR(n.x(), 1.0f, 1e-4f);  // facing the sensor at the origin
+  for (const int u : {0, g.width - 1}) {
+    const Eigen::Vector4f n = img.normals[img.pixel(u, 10)];
+    ASSERT_EQ(n.w(), 1.0f) << "column " << u;
+    EXPECT_NEAR(n.x(), 1.0f, 1e-4f) << "column " << u;  // facing the sensor at the origin
+  }
 }
 
 TEST_F(GpuTest, IsolatedPointHasNoNormal) {

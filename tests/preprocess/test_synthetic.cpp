@@ -55,12 +55,14 @@ TEST_P(SyntheticTest, NormalsAreTheTrueSurfaceNormals) {
 
   std::size_t planar = 0, checked = 0;
   float worst_deg = 0.0f;
-  for (int v = 0; v + 1 < g.height; ++v) {
+  for (int v = 1; v < g.height; ++v) {
     for (int u = 0; u < g.width; ++u) {
+      // The stencil of normal_map.comp: the pixel above and the left / right neighbours.
       const std::uint32_t c = img.indices[img.pixel(u, v)];
+      const std::uint32_t up = img.indices[img.pixel(u, v - 1)];
       const std::uint32_t r = img.indices[img.pixel((u + 1) % g.width, v)];
-      const std::uint32_t d = img.indices[img.pixel(u, v + 1)];
-      if (c == kInvalidIndex || r == kInvalidIndex || d == kInvalidIndex) {
+      const std::uint32_t l = img.indices[img.pixel((u + g.width - 1) % g.width, v)];
+      if (c == kInvalidIndex || up == kInvalidIndex || (r == kInvalidIndex && l == kInvalidIndex)) {
         EXPECT_EQ(img.normals[img.pixel(u, v)].w(), 0.0f) << "normal without neighbours at " << u << "," << v;
         continue;
       }
@@ -68,11 +70,12 @@ TEST_P(SyntheticTest, NormalsAreTheTrueSurfaceNormals) {
       auto p = [&](std::uint32_t i) {
         return Eigen::Vector3f(scan.points[i].x, scan.points[i].y, scan.points[i].z);
       };
-      // The three points lie on one plane when they share its normal and offset.
-      if (!n_true.isApprox(true_normals[r], 1e-5f) || !n_true.isApprox(true_normals[d], 1e-5f) ||
-          std::abs(n_true.dot(p(r) - p(c))) > 1e-3f || std::abs(n_true.dot(p(d) - p(c))) > 1e-3f) {
-        continue;
-      }
+      // The points lie on one plane when they share its normal and offset.
+      auto onPlane = [&](std::uint32_t i) {
+        return i == kInvalidIndex ||
+               (n_true.isApprox(true_normals[i], 1e-5f) && std::abs(n_true.dot(p(i) - p(c))) <= 1e-3f);
+      };
+      if (!onPlane(up) || !onPlane(r) || !onPlane(l)) continue;
       ++planar;
       const Eigen::Vector4f n = img.normals[img.pixel(u, v)];
       ASSERT_EQ(n.w(), 1.0f) << u << "," << v;

@@ -45,12 +45,14 @@ ImageAgreement compareImages(const RangeImage& a, const RangeImage& b) {
   }
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
+      // The normal's stencil (normal_map.comp): the pixel, the one above, left and right.
       const std::size_t c = a.pixel(u, v);
       const std::size_t rgt = a.pixel((u + 1) % w, v);
-      const std::size_t dn = v + 1 < h ? a.pixel(u, v + 1) : c;
-      if (a.indices[c] != b.indices[c] || a.indices[rgt] != b.indices[rgt] || a.indices[dn] != b.indices[dn]) {
-        continue;
-      }
+      const std::size_t lft = a.pixel((u + w - 1) % w, v);
+      const std::size_t up = v > 0 ? a.pixel(u, v - 1) : c;
+      bool same = true;
+      for (const std::size_t i : {c, rgt, lft, up}) same = same && a.indices[i] == b.indices[i];
+      if (!same) continue;
       ++r.normals_compared;
       const bool na = a.normals[c].w() > 0.0f, nb = b.normals[c].w() > 0.0f;
       if (na != nb) {

@@ -57,11 +57,14 @@ void normalsCpu(RangeImage& img) {
       Eigen::Vector4f& n = img.normals[img.pixel(u, v)];
       n.setZero();
       const Eigen::Vector4f& c = img.vertices[img.pixel(u, v)];
-      if (c.w() <= 0.0f || v + 1 >= h) continue;
+      if (c.w() <= 0.0f || v == 0) continue;
+      const Eigen::Vector4f& up = img.vertices[img.pixel(u, v - 1)];
       const Eigen::Vector4f& r = img.vertices[img.pixel((u + 1) % w, v)];
-      const Eigen::Vector4f& d = img.vertices[img.pixel(u, v + 1)];
-      if (r.w() <= 0.0f || d.w() <= 0.0f) continue;
-      const Eigen::Vector3f cr = (d.head<3>() - c.head<3>()).cross(r.head<3>() - c.head<3>());
+      const Eigen::Vector4f& l = img.vertices[img.pixel((u + w - 1) % w, v)];
+      if (up.w() <= 0.0f || (r.w() <= 0.0f && l.w() <= 0.0f)) continue;
+      const Eigen::Vector3f right = r.w() > 0.0f ? r.head<3>() : c.head<3>();
+      const Eigen::Vector3f left = l.w() > 0.0f ? l.head<3>() : c.head<3>();
+      const Eigen::Vector3f cr = (c.head<3>() - up.head<3>()).cross(right - left);
       const float len = cr.norm();
       if (!(len > 1e-12f)) continue;
       n = Eigen::Vector4f(cr.x() / len, cr.y() / len, cr.z() / len, 1.0f);

@@ -27,7 +27,8 @@ Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d);
 /// Vertex and index maps: nearest point per pixel, ties to the lower index.
 void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, const Deskew& deskew = {});
 
-/// Normal map from the vertex map (cross(down - v, right - v), horizontal wrap).
+/// Normal map from the vertex map (cross(v - up, right - left), horizontal wrap, one-sided where a
+/// horizontal neighbour is empty; the same rule as normal_map.comp, docs/decisions.md 38).
 void normalsCpu(RangeImage& img);
 
 /// Both steps.
