@@ -111,6 +111,47 @@ TEST(HostSurfelStore, SpillsTheOldestGroupsAndReadsThemBack) {
   EXPECT_LE(bounded.memoryBytes(), 10 * sizeof(GpuSurfel));
 }
 
+// Groups that go back and forth between memory and the file (a drive that keeps returning to the
+// same places) reuse the file's space: on the simulated KITTI 00 drive the file once grew to 3 GiB
+// while never more than 0.6 GiB was spilled at a time.
+TEST(HostSurfelStore, SpillFileReusesTheSpaceOfGroupsReadBack) {
+  std::vector<GpuSurfel> in;
+  for (std::uint32_t i = 0; i < 80; ++i) {
+    GpuSurfel s{};
+    s.position = {float(i), 1.0f, 2.0f, 0.1f};
+    s.pose_id = i % 8;  // eight groups of 10
+    s.flags = SUMA_SURFEL_ALIVE;
+    s.updated = i;
+    in.push_back(s);
+  }
+  HostSurfelStore unlimited, bounded(20 * sizeof(GpuSurfel));
+  unlimited.add(in);
+  bounded.add(in);
+  const std::size_t group_bytes = 10 * sizeof(GpuSurfel);
+  std::size_t most_spilled = bounded.spilledBytes();
+  for (int cycle = 0; cycle < 200; ++cycle) {
+    // Take an old group (read back from the file), change its size, put it back (now the newest
+    // in memory: another group spills), and grow a spilled one (read back whole, re-spilled).
+    const std::uint32_t id = static_cast<std::uint32_t>(cycle % 6);
+    std::vector<GpuSurfel> g = bounded.take(id);
+    ASSERT_TRUE(sameBytes(g, unlimited.take(id))) << "cycle " << cycle;
+    g.resize(cycle % 3 == 0 ? 10 : (cycle % 3 == 1 ? 7 : 13), g.front());
+    bounded.put(id, g);
+    unlimited.put(id, g);
+    const std::vector<GpuSurfel> one(1, g.front());
+    bounded.add(one);
+    unlimited.add(one);
+    most_spilled = std::max(most_spilled, bounded.spilledBytes());
+  }
+  EXPECT_TRUE(sameBytes(bounded.all(), unlimited.all()));
+  for (const std::uint32_t id : unlimited.poseIds()) EXPECT_TRUE(sameBytes(bounded.group(id), unlimited.group(id)));
+  // Appending every spill would have written over 400 groups; reuse keeps the file within a few
+  // groups of the most spilled at once.
+  EXPECT_LE(bounded.spillFileBytes(), most_spilled + 4 * group_bytes)
+      << "file " << bounded.spillFileBytes() << " B, most spilled " << most_spilled << " B";
+  EXPECT_EQ(bounded.spillFileBytes(), bounded.spilledBytes() + bounded.spillFileFreeBytes());
+}
+
 TEST(HostSurfelStore, UnwritableTempDirectoryIsAClearError) {
   const char* old = std::getenv("TMPDIR");
   const std::string saved = old ? old : "";

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <string>
 
 #include "suma/core/errors.hpp"
@@ -59,6 +60,7 @@ void HostSurfelStore::add(const Surfel* surfels, std::size_t count) {
       std::vector<Surfel> group;
       if (auto s = spilled_.find(id); s != spilled_.end()) {
         group = readBack(s->second);
+        release(s->second);
         spilled_.erase(s);
         memory_size_ += group.size();
       }
@@ -78,16 +80,62 @@ void HostSurfelStore::spillOverBudget() {
     auto it = memory_.begin();  // the oldest scan's group
     if (!file_) file_.reset(openSpillFile());
     const std::vector<Surfel>& g = it->second;
-    if (std::fseek(file_.get(), static_cast<long>(file_end_), SEEK_SET) != 0 ||
+    const std::int64_t offset = allocate(static_cast<std::int64_t>(g.size() * sizeof(Surfel)));
+    if (std::fseek(file_.get(), static_cast<long>(offset), SEEK_SET) != 0 ||
         std::fwrite(g.data(), sizeof(Surfel), g.size(), file_.get()) != g.size()) {
       throw Error("cannot write the surfel map's spill file (" + systemError() +
                   "): is the temporary directory full? (set TMPDIR, or raise map.host_memory_mib)");
     }
-    spilled_[it->first] = Extent{file_end_, g.size()};
-    file_end_ += static_cast<std::int64_t>(g.size() * sizeof(Surfel));
+    spilled_[it->first] = Extent{offset, g.size()};
     memory_size_ -= g.size();
     memory_.erase(it);
   }
+}
+
+std::int64_t HostSurfelStore::allocate(std::int64_t bytes) {
+  for (auto f = free_.begin(); f != free_.end(); ++f) {
+    if (f->second < bytes) continue;
+    const std::int64_t offset = f->first, left = f->second - bytes;
+    free_.erase(f);
+    if (left > 0) free_.emplace(offset + bytes, left);
+    return offset;
+  }
+  // Nothing fits: append, using a free range that ends the file (it is extended, not skipped).
+  std::int64_t offset = file_end_;
+  if (!free_.empty()) {
+    const auto last = std::prev(free_.end());
+    if (last->first + last->second == file_end_) {
+      offset = last->first;
+      free_.erase(last);
+    }
+  }
+  file_end_ = offset + bytes;
+  return offset;
+}
+
+void HostSurfelStore::release(const Extent& e) {
+  std::int64_t offset = e.offset, bytes = static_cast<std::int64_t>(e.count * sizeof(Surfel));
+  if (bytes == 0) return;
+  auto next = free_.lower_bound(offset);
+  if (next != free_.end() && offset + bytes == next->first) {  // merge with the range after
+    bytes += next->second;
+    next = free_.erase(next);
+  }
+  if (next != free_.begin()) {  // and with the one before
+    const auto prev = std::prev(next);
+    if (prev->first + prev->second == offset) {
+      offset = prev->first;
+      bytes += prev->second;
+      free_.erase(prev);
+    }
+  }
+  free_.emplace(offset, bytes);
+}
+
+std::size_t HostSurfelStore::spillFileFreeBytes() const {
+  std::size_t bytes = 0;
+  for (const auto& [offset, n] : free_) bytes += static_cast<std::size_t>(n);
+  return bytes;
 }
 
 std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) const {
@@ -102,7 +150,8 @@ std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) 
 std::size_t HostSurfelStore::reservedBytes() const {
   std::size_t bytes = 0;
   for (const auto& [id, g] : memory_) bytes += g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);
-  return bytes + spilled_.size() * (sizeof(Extent) + 4 * sizeof(void*));
+  return bytes + spilled_.size() * (sizeof(Extent) + 4 * sizeof(void*)) +
+         free_.size() * (2 * sizeof(std::int64_t) + 4 * sizeof(void*));
 }
 
 std::vector<std::uint32_t> HostSurfelStore::poseIds() const {
@@ -142,6 +191,7 @@ std::vector<HostSurfelStore::Surfel> HostSurfelStore::take(std::uint32_t pose_id
   }
   if (auto s = spilled_.find(pose_id); s != spilled_.end()) {
     std::vector<Surfel> out = readBack(s->second);
+    release(s->second);
     spilled_.erase(s);
     size_ -= out.size();
     return out;

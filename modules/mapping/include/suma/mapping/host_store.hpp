@@ -42,8 +42,11 @@ class HostSurfelStore {
   /// Payload in memory, and in the spill file.
   std::size_t memoryBytes() const { return memory_size_ * sizeof(Surfel); }
   std::size_t spilledBytes() const { return (size_ - memory_size_) * sizeof(Surfel); }
-  /// Bytes the spill file has grown to (space of groups read back is not reused).
+  /// Bytes the spill file has grown to. The space of groups read back is reused (first fit, free
+  /// neighbours merged), so this stays near the most ever spilled at once, not the total written.
   std::size_t spillFileBytes() const { return static_cast<std::size_t>(file_end_); }
+  /// Bytes of the spill file that are free for reuse.
+  std::size_t spillFileFreeBytes() const;
   std::size_t memoryBudgetBytes() const { return budget_; }
   /// Host memory held, including the groups' spare vector capacity.
   std::size_t reservedBytes() const;
@@ -75,6 +78,10 @@ class HostSurfelStore {
   };
   void spillOverBudget();
   std::vector<Surfel> readBack(const Extent& e) const;
+  /// Where a group of `bytes` goes in the spill file: the first free range that holds it, else the end.
+  std::int64_t allocate(std::int64_t bytes);
+  /// Returns a spilled group's range to the free list (merged with free neighbours).
+  void release(const Extent& e);
 
   std::map<std::uint32_t, std::vector<Surfel>> memory_;
   std::map<std::uint32_t, Extent> spilled_;
@@ -83,6 +90,7 @@ class HostSurfelStore {
   std::size_t budget_ = 0;
   std::unique_ptr<std::FILE, FileCloser> file_;
   std::int64_t file_end_ = 0;
+  std::map<std::int64_t, std::int64_t> free_;  // offset -> bytes, disjoint, never adjacent
 };
 
 /// Per pose id: 1 where the pose's position lies farther than `threshold_m` (3D distance) from
