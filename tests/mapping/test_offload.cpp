@@ -112,8 +112,8 @@ TEST(HostSurfelStore, SpillsTheOldestGroupsAndReadsThemBack) {
 }
 
 // Groups that go back and forth between memory and the file (a drive that keeps returning to the
-// same places) reuse the file's space: on the simulated KITTI 00 drive the file once grew to 3 GiB
-// while never more than 0.6 GiB was spilled at a time.
+// same places) reuse the file's space: on the simulated KITTI 00 drive the file once grew to 3.1 GiB
+// while about 0.3 GiB was spilled at a time.
 TEST(HostSurfelStore, SpillFileReusesTheSpaceOfGroupsReadBack) {
   std::vector<GpuSurfel> in;
   for (std::uint32_t i = 0; i < 80; ++i) {
