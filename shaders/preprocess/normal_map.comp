@@ -2,10 +2,10 @@
 // Paper step 2c: normal map from the cross product of the vertical and horizontal differences
 // (docs/decisions.md 38). Horizontally a central difference (left and right neighbours, wrapping
 // around), one-sided where one of them is empty: mirror-symmetric, so the result does not depend on
-// which side of the road the structures are. Vertically the difference to the neighbour above: the
-// pixel below an object's lowest row is the ground in front of it (a valid return, so a one-sided
-// difference downwards gives every object's base a mixed normal), while above an object there is
-// mostly no return. Invalid (w = 0) where the pixel, the upper neighbour or both horizontal
+// which side of the road the structures are. Vertically the difference to the neighbour above,
+// measured better than below; the likely reason: the pixel below an object's lowest row is the
+// ground in front of it (a valid return, so a difference downwards gives every object's base a
+// mixed normal), while above an object there is mostly no return. Invalid (w = 0) where the pixel, the upper neighbour or both horizontal
 // neighbours are empty, and in the top row. cross(vertical, horizontal) points towards the sensor.
 #extension GL_GOOGLE_include_directive : require
 
