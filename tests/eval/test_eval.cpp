@@ -65,6 +65,48 @@ TEST(EvalSegments, OnePercentScaleErrorIsPooledOverAllSegments) {
   }
 }
 
+// A sideways slip and a short forward motion: est position i = (0.99 i, -0.02 i, 0) on gt's line along
+// x (identity rotations). Every segment f -> f + L + 1 has error (-0.01, -0.02, 0) (L + 1) / L in the
+// sensor axes; the signed means keep the signs that the mean of norms (t_err) loses.
+TEST(EvalSegments, SignedErrorComponentsShowTheDirection) {
+  const Trajectory gt = straightLine(1001, 1.0);
+  Trajectory est = gt;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double x = static_cast<double>(i);
+    est[i].T_world_sensor.translation() = Eigen::Vector3d(0.99 * x, -0.02 * x, 0.0);
+  }
+  const SegmentMetric m = computeSegmentMetric(est, gt);
+  ASSERT_EQ(m.segments.size(), 440u);
+  for (const SegmentError& s : m.segments) {
+    const double k = (s.length_m + 1.0) / s.length_m;
+    EXPECT_NEAR(s.t_err_xyz.x(), -0.01 * k, 1e-13);
+    EXPECT_NEAR(s.t_err_xyz.y(), -0.02 * k, 1e-13);
+    EXPECT_EQ(s.t_err_xyz.z(), 0.0);
+    EXPECT_NEAR(s.t_err_xyz.norm(), s.t_err, 1e-15);
+  }
+  EXPECT_NEAR(m.t_err_xyz.y(), 2.0 * m.t_err_xyz.x(), 1e-13);
+  EXPECT_NEAR(m.t_err_xyz.norm(), m.t_err, 1e-13);  // one direction everywhere: mean of norms = norm of mean
+  // The axes are the sensor's (ground truth at the segment end): the same positions with both
+  // sensors turned 90 deg left (driving sideways, world x is the sensor's -y) give the world error
+  // (-0.01, -0.02, 0) k in sensor axes: Rz(90)^T (-0.01, -0.02, 0) = (-0.02, +0.01, 0).
+  Trajectory gt_turned = gt, est_turned = est;
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    gt_turned[i].T_world_sensor.linear() = Rz;
+    est_turned[i].T_world_sensor.linear() = Rz;
+  }
+  const SegmentMetric turned = computeSegmentMetric(est_turned, gt_turned);
+  ASSERT_EQ(turned.segments.size(), 440u);
+  for (const SegmentError& s : turned.segments) {
+    const double k = (s.length_m + 1.0) / s.length_m;
+    EXPECT_NEAR(s.t_err_xyz.x(), -0.02 * k, 1e-13);
+    EXPECT_NEAR(s.t_err_xyz.y(), 0.01 * k, 1e-13);
+  }
+  // With no segment the means are NaN (printed n/a / null).
+  const SegmentMetric none = computeSegmentMetric(straightLine(5, 1.0), straightLine(5, 1.0));
+  EXPECT_TRUE(std::isnan(none.t_err_xyz.x()));
+}
+
 // A constant yaw rate error: est pose i = (Rz(w i), gt position). A segment f -> l = f + L + 1 then
 // has rotation error Rz(w (L + 1)), so r_err = w (L + 1) / L (rad/m); in deg/100 m times 18000/pi.
 TEST(EvalSegments, ConstantYawRateError) {

@@ -69,6 +69,8 @@ std::string formatJson(const EvalReport& r) {
     << "    \"segments\": " << m.segments.size() << ",\n"
     << "    \"t_err_percent\": " << num(SegmentMetric::percent(m.t_err)) << ",\n"
     << "    \"r_err_deg_per_100m\": " << num(SegmentMetric::degPer100m(m.r_err)) << ",\n"
+    << "    \"t_err_xyz_percent\": [" << num(SegmentMetric::percent(m.t_err_xyz.x())) << ", "
+    << num(SegmentMetric::percent(m.t_err_xyz.y())) << ", " << num(SegmentMetric::percent(m.t_err_xyz.z())) << "],\n"
     << "    \"per_length\": [\n" << lengthRows(m) << "\n    ]\n  },\n"
     << "  \"ate\": {\n    \"alignment\": " << jsonString(alignmentName(a.alignment)) << ",\n"
     << "    \"scale\": " << num(a.est_to_gt.scale) << ",\n"

@@ -36,6 +36,11 @@ void segmentsTable(std::ostringstream& out, const EvalReport& r) {
   std::snprintf(line, sizeof line, "  %8s  %8zu  %8s  %14s\n", "all", m.segments.size(),
                 num(SegmentMetric::percent(m.t_err)).c_str(), num(SegmentMetric::degPer100m(m.r_err)).c_str());
   out << line;
+  if (!m.segments.empty()) {
+    out << "  signed mean error, ground-truth sensor axes at the segment end: x " << num(SegmentMetric::percent(m.t_err_xyz.x()), "%+.4f")
+        << " %, y " << num(SegmentMetric::percent(m.t_err_xyz.y()), "%+.4f") << " %, z "
+        << num(SegmentMetric::percent(m.t_err_xyz.z()), "%+.4f") << " % of the length\n";
+  }
   if (m.segments.empty()) {
     out << "  no segment fits: the ground truth travels " << num(r.drift.path_length_m, "%.2f")
         << " m, not more than the shortest length (for short drives use --short)\n";

@@ -28,12 +28,15 @@ double mean(double sum, std::size_t n) {
 /// Pooled means over all segments, and the means of each length.
 void summarise(SegmentMetric& m) {
   double t_sum = 0.0, r_sum = 0.0;
+  Eigen::Vector3d xyz_sum = Eigen::Vector3d::Zero();
   for (const SegmentError& s : m.segments) {
     t_sum += s.t_err;
     r_sum += s.r_err;
+    xyz_sum += s.t_err_xyz;
   }
   m.t_err = mean(t_sum, m.segments.size());
   m.r_err = mean(r_sum, m.segments.size());
+  for (int k = 0; k < 3; ++k) m.t_err_xyz[k] = mean(xyz_sum[k], m.segments.size());
   for (double len : m.options.lengths_m) {
     LengthRow row;
     row.length_m = len;
@@ -102,6 +105,7 @@ SegmentError segmentError(const Trajectory& est, const Trajectory& gt, std::size
   s.last = last;
   s.length_m = length_m;
   s.t_err = (e.t - g.t).norm() / length_m;
+  s.t_err_xyz = g.R.transpose() * (e.t - g.t) / length_m;
   s.r_err = rotationAngle(E) / length_m;
   return s;
 }

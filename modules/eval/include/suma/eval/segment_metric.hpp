@@ -30,6 +30,9 @@ struct SegmentError {
   double length_m = 0;
   double t_err = 0;  ///< |translation error| / length (m per m)
   double r_err = 0;  ///< rotation error angle / length (rad per m)
+  /// The translation of the error inv(G) D, divided by the length, signed: its axes are the ground
+  /// truth's sensor axes at the segment's end (velodyne: x forward, y left, z up). |t_err_xyz| = t_err.
+  Eigen::Vector3d t_err_xyz = Eigen::Vector3d::Zero();
 };
 
 /// Mean errors of the segments of one length (NaN when none fits).
@@ -46,6 +49,9 @@ struct SegmentMetric {
   std::vector<LengthRow> per_length;
   double t_err = std::numeric_limits<double>::quiet_NaN();  ///< mean over ALL segments (m per m)
   double r_err = std::numeric_limits<double>::quiet_NaN();  ///< mean over ALL segments (rad per m)
+  /// Mean of the segments' signed t_err_xyz (NaN when none fits): a systematic direction of the
+  /// error (e.g. too short forward, or a sideways slip) that t_err, a mean of norms, cannot show.
+  Eigen::Vector3d t_err_xyz = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 
   static double percent(double t_err) { return 100.0 * t_err; }
   static double degPer100m(double r_err);
