@@ -77,8 +77,9 @@ TEST_F(GpuTest, StaticSceneIsConfirmedNotDuplicated) {
   for (const GpuSurfel& s : surfels) stable += s.normal.w >= f.map.config().stability_stable;
   EXPECT_GT(stable, surfels.size() * 9 / 10) << "confirmed three times: stable";
   for (const GpuSurfel& s : surfels) {
-    ASSERT_GE(s.position.w, f.map.config().min_radius_m);
-    ASSERT_LE(s.position.w, f.map.config().max_radius_m);
+    // The radii are floats: the bounds as the GPU sees them (float(0.3) > 0.3).
+    ASSERT_GE(s.position.w, static_cast<float>(f.map.config().min_radius_m));
+    ASSERT_LE(s.position.w, static_cast<float>(f.map.config().max_radius_m));
     ASSERT_NEAR(Eigen::Vector3f(s.normal.x, s.normal.y, s.normal.z).norm(), 1.0f, 1e-4f);
   }
 }

@@ -89,14 +89,16 @@ TEST_F(GpuTest, KittiDrive0048Accuracy) {
   for (const ScanResult& r : results) EXPECT_NE(r.status, TrackingStatus::Lost) << "scan " << r.index;
   expectNoLoop(ctx(), *src, est, events);
   const auto gts = src->groundTruth();
-  // Thresholds: measured 1.06 % / 1.35 deg/100 m (INS) and 1.93 % (GPS), plus a margin; the peer's
-  // figures (KISS-ICP 1.3.0) are 0.96 % / 1.79 deg/100 m (INS) and 1.91 % (GPS).
-  const double max_t[] = {2.2, 1.25};  // oxts_gps, oxts_ins
+  // The targets: no worse than the peer (KISS-ICP 1.3.0 on the same scans and references,
+  // reproduced in docs/benchmarks.md): t_err 1.91 % (GPS) and 0.96 % (INS), r_err 1.79 deg/100 m.
+  // Measured (decision 39): 1.86 % and 0.93 %, r_err 1.38.
+  const double max_t[] = {1.91, 0.96};  // oxts_gps, oxts_ins
   for (std::size_t k = 0; k < gts.size(); ++k) {
     const auto m = eval::computeSegmentMetric(est, gts[k].poses, eval::SegmentOptions::shortDrives());
     SCOPED_TRACE(gts[k].name);
     EXPECT_LT(eval::SegmentMetric::percent(m.t_err), max_t[k]);
     EXPECT_LT(eval::SegmentMetric::degPer100m(m.r_err), 1.79);
+    ::testing::Test::RecordProperty("t_err_percent_" + gts[k].name, std::to_string(eval::SegmentMetric::percent(m.t_err)));
   }
 }
 

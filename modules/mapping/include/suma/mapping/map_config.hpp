@@ -20,7 +20,7 @@ struct MapConfig {
   double stability_penalty = 0.405;    ///< subtracted when contradicted (log-odds of 0.6)
   std::uint32_t unstable_max_age = 3;  ///< unstable surfels older than this (scans) go
   double min_radius_m = 0.05;
-  double max_radius_m = 1.0;
+  double max_radius_m = 0.3;  ///< the reference uses 1.0; smaller discs render a truer model (decision 39)
   std::uint32_t compact_every = 10;  ///< compaction period (scans)
   /// Active area (bounded GPU memory): at compaction, inactive surfels whose creating scan's pose
   /// lies farther than active_area_radius_m + offload_hysteresis_m (3D, current poses) from the
