@@ -59,9 +59,7 @@ void HostSurfelStore::add(const Surfel* surfels, std::size_t count) {
       // A spilled group that grows comes back to memory first: one extent per group.
       std::vector<Surfel> group;
       if (auto s = spilled_.find(id); s != spilled_.end()) {
-        group = readBack(s->second);
-        release(s->second);
-        spilled_.erase(s);
+        group = unspill(s);
         memory_size_ += group.size();
       }
       group.reserve(group.size() + arriving[id]);
@@ -132,6 +130,13 @@ void HostSurfelStore::release(const Extent& e) {
   free_.emplace(offset, bytes);
 }
 
+std::vector<HostSurfelStore::Surfel> HostSurfelStore::unspill(std::map<std::uint32_t, Extent>::iterator s) {
+  std::vector<Surfel> out = readBack(s->second);
+  release(s->second);
+  spilled_.erase(s);
+  return out;
+}
+
 std::size_t HostSurfelStore::spillFileFreeBytes() const {
   std::size_t bytes = 0;
   for (const auto& [offset, n] : free_) bytes += static_cast<std::size_t>(n);
@@ -190,9 +195,7 @@ std::vector<HostSurfelStore::Surfel> HostSurfelStore::take(std::uint32_t pose_id
     return out;
   }
   if (auto s = spilled_.find(pose_id); s != spilled_.end()) {
-    std::vector<Surfel> out = readBack(s->second);
-    release(s->second);
-    spilled_.erase(s);
+    std::vector<Surfel> out = unspill(s);
     size_ -= out.size();
     return out;
   }

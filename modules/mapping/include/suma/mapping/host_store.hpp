@@ -82,6 +82,9 @@ class HostSurfelStore {
   std::int64_t allocate(std::int64_t bytes);
   /// Returns a spilled group's range to the free list (merged with free neighbours).
   void release(const Extent& e);
+  /// Reads a spilled group back, frees its range and forgets it (the memory/size counts are the
+  /// caller's).
+  std::vector<Surfel> unspill(std::map<std::uint32_t, Extent>::iterator s);
 
   std::map<std::uint32_t, std::vector<Surfel>> memory_;
   std::map<std::uint32_t, Extent> spilled_;
