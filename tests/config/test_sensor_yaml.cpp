@@ -1,7 +1,7 @@
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
@@ -76,7 +76,6 @@ TEST(SensorYaml, WrongTypeAndInvalidGeometryAreErrors) {
   expectConfigError((std::filesystem::temp_directory_path() / "suma_missing.yaml").string(), "cannot open");
 }
 
-
 TEST(PipelineYaml, OverlaysEverySectionIncludingLoops) {
   const auto path = writeYaml("pipeline.yaml",
                               "map:\n  capacity: 123456\nodometry:\n  huber_k: 0.25\n"
@@ -88,14 +87,15 @@ TEST(PipelineYaml, OverlaysEverySectionIncludingLoops) {
   EXPECT_FALSE(c.loops.enabled);
   EXPECT_DOUBLE_EQ(c.loops.search_radius_m, 30.0);
   EXPECT_EQ(c.loops.verify_scans, 7u);
-  EXPECT_DOUBLE_EQ(c.loops.min_travel_m, pipeline::PipelineConfig{}.loops.min_travel_m) << "untouched keys keep defaults";
+  EXPECT_DOUBLE_EQ(c.loops.min_travel_m, pipeline::PipelineConfig{}.loops.min_travel_m)
+      << "untouched keys keep defaults";
 }
 
 TEST(PipelineYaml, SensorAndOtherSectionsInOneFile) {
   // docs/configuration.md shows one overlay with every section; a sensor section beside the others
   // was once rejected ("unknown top-level key 'map'").
-  const auto path = writeYaml("all_sections.yaml",
-                              "sensor:\n  height: 128\nmap:\n  capacity: 2750000\nodometry:\n  huber_k: 0.3\n");
+  const auto path = writeYaml(
+      "all_sections.yaml", "sensor:\n  height: 128\nmap:\n  capacity: 2750000\nodometry:\n  huber_k: 0.3\n");
   pipeline::PipelineConfig c;
   loadPipelineYaml(path, c);
   EXPECT_EQ(c.sensor.height, 128);

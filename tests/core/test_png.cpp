@@ -1,10 +1,10 @@
 // The PNG writer, checked by an independent decoder (Python's zlib and struct), not by itself.
-#include <gtest/gtest.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/core/png.hpp"
@@ -54,10 +54,12 @@ TEST(Png, LargeImageSpansSeveralDeflateBlocks) {
   std::vector<std::uint8_t> px(900 * 100);
   for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(i * 7);
   writePng(path.string(), 900, 100, 1, px);
-  const std::string cmd = "python3 -c \"import zlib,sys; d=open(sys.argv[1],'rb').read(); "
-                          "i=d.index(b'IDAT'); n=int.from_bytes(d[i-4:i],'big'); "
-                          "r=zlib.decompress(d[i+4:i+4+n]); sys.exit(0 if len(r)==100*901 and r[1:4]==bytes([0,7,14]) else 1)\" " +
-                          path.string();
+  const std::string cmd =
+      "python3 -c \"import zlib,sys; d=open(sys.argv[1],'rb').read(); "
+      "i=d.index(b'IDAT'); n=int.from_bytes(d[i-4:i],'big'); "
+      "r=zlib.decompress(d[i+4:i+4+n]); sys.exit(0 if len(r)==100*901 and r[1:4]==bytes([0,7,14]) else "
+      "1)\" " +
+      path.string();
   EXPECT_EQ(std::system(cmd.c_str()), 0);
 }
 

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/core/sensor.hpp"

@@ -16,7 +16,8 @@ namespace suma::test {
 
 /// Path of testdata/kitti_odometry_poses/<seq>.txt, or "" if absent.
 inline std::string kittiOdometryPoses(const std::string& seq) {
-  const std::filesystem::path p = std::filesystem::path(testDataDir()) / "kitti_odometry_poses" / (seq + ".txt");
+  const std::filesystem::path p =
+      std::filesystem::path(testDataDir()) / "kitti_odometry_poses" / (seq + ".txt");
   std::error_code ec;
   return std::filesystem::is_regular_file(p, ec) ? p.string() : std::string();
 }
@@ -56,8 +57,9 @@ inline Trajectory transformed(Trajectory t, const Eigen::Isometry3d& T) {
 
 inline Eigen::Isometry3d someRigidTransform() {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() = Eigen::Vector3d(120.5, -43.25, 7.0);
   return T;
 }
@@ -66,26 +68,27 @@ inline Eigen::Isometry3d someRigidTransform() {
 
 /// Sets `var` to the path of KITTI odometry ground-truth sequence `seq`, or skips (locally) / fails
 /// (CI) the current test.
-#define SUMA_REQUIRE_KITTI_POSES(var, seq)                                                               \
-  const std::string var = ::suma::test::kittiOdometryPoses(seq);                                         \
-  if (var.empty()) {                                                                                     \
-    const std::string why_ = std::string("KITTI odometry poses ") + seq + ".txt not found under " +      \
-                             ::suma::test::testDataDir() +                                               \
-                             "/kitti_odometry_poses (put kitti_odometry_poses_00-10.tar.xz in "          \
-                             "../shared/data or set SUMA_DATA_DIR, then rerun)";                         \
-    if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                       \
-    GTEST_SKIP() << why_;                                                                                \
+#define SUMA_REQUIRE_KITTI_POSES(var, seq)                                                          \
+  const std::string var = ::suma::test::kittiOdometryPoses(seq);                                    \
+  if (var.empty()) {                                                                                \
+    const std::string why_ = std::string("KITTI odometry poses ") + seq + ".txt not found under " + \
+                             ::suma::test::testDataDir() +                                          \
+                             "/kitti_odometry_poses (put kitti_odometry_poses_00-10.tar.xz in "     \
+                             "../shared/data or set SUMA_DATA_DIR, then rerun)";                    \
+    if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                  \
+    GTEST_SKIP() << why_;                                                                           \
   }
 
 /// Expects `stmt` to throw suma::InputError whose message contains each of the strings.
-#define SUMA_EXPECT_INPUT_ERROR(stmt, ...)                                                               \
-  do {                                                                                                   \
-    try {                                                                                                \
-      stmt;                                                                                              \
-      ADD_FAILURE() << "no InputError from " #stmt;                                                     \
-    } catch (const ::suma::InputError& e_) {                                                             \
-      for (const std::string& s_ : std::initializer_list<std::string>{__VA_ARGS__}) {                                                   \
-        EXPECT_NE(std::string(e_.what()).find(s_), std::string::npos) << "'" << s_ << "' not in: " << e_.what(); \
-      }                                                                                                  \
-    }                                                                                                    \
+#define SUMA_EXPECT_INPUT_ERROR(stmt, ...)                                            \
+  do {                                                                                \
+    try {                                                                             \
+      stmt;                                                                           \
+      ADD_FAILURE() << "no InputError from " #stmt;                                   \
+    } catch (const ::suma::InputError& e_) {                                          \
+      for (const std::string& s_ : std::initializer_list<std::string>{__VA_ARGS__}) { \
+        EXPECT_NE(std::string(e_.what()).find(s_), std::string::npos)                 \
+            << "'" << s_ << "' not in: " << e_.what();                                \
+      }                                                                               \
+    }                                                                                 \
   } while (0)

@@ -27,7 +27,8 @@ suma::Trajectory drifting(const suma::Trajectory& gt) {
     Eigen::Isometry3d step = gt[i - 1].T_world_sensor.inverse() * gt[i].T_world_sensor;
     step.translation() *= 1.005;
     step.translation() += 0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    step.linear() = (Eigen::AngleAxisd(2e-5 + 1e-4 * noise(rng), Eigen::Vector3d::UnitY()) * step.linear()).eval();
+    step.linear() =
+        (Eigen::AngleAxisd(2e-5 + 1e-4 * noise(rng), Eigen::Vector3d::UnitY()) * step.linear()).eval();
     pose = pose * step;
     est[i].T_world_sensor = pose;
   }
@@ -65,8 +66,8 @@ int main(int argc, char** argv) {
     suma::io::writeTumTrajectory(dir + "/est_scaled.tum", scaled);
     suma::io::writeKittiPoses(dir + "/est_kitti.txt", full);
     suma::io::writeKittiPoses(dir + "/gt_kitti.txt", gt);
-    std::printf("wrote %s/{gt,est,est_scaled}.tum, {est,gt}_kitti.txt (%zu and %zu poses)\n", dir.c_str(), gt.size(),
-                est.size());
+    std::printf("wrote %s/{gt,est,est_scaled}.tum, {est,gt}_kitti.txt (%zu and %zu poses)\n", dir.c_str(),
+                gt.size(), est.size());
   } catch (const suma::Error& e) {
     std::fprintf(stderr, "make_evo_inputs: %s\n", e.what());
     return 1;

@@ -30,7 +30,8 @@ TEST(EvalSegments, DevkitSegmentsOnAStraightLine) {
   EXPECT_EQ(m.options.step, 10u);
   EXPECT_EQ(m.options.lengths_m, kDevkitLengths);
   ASSERT_EQ(m.per_length.size(), 8u);
-  for (std::size_t k = 0; k < 8; ++k) EXPECT_EQ(m.per_length[k].segments, 90u - 10u * k) << "length " << kDevkitLengths[k];
+  for (std::size_t k = 0; k < 8; ++k)
+    EXPECT_EQ(m.per_length[k].segments, 90u - 10u * k) << "length " << kDevkitLengths[k];
   ASSERT_EQ(m.segments.size(), 440u);
   for (const SegmentError& s : m.segments) {
     EXPECT_EQ(s.first % 10, 0u);
@@ -55,8 +56,8 @@ TEST(EvalSegments, OnePercentScaleErrorIsPooledOverAllSegments) {
     EXPECT_NEAR(s.t_err, 0.01 * (s.length_m + 1.0) / s.length_m, 1e-14);
     EXPECT_EQ(s.r_err, 0.0);
   }
-  const double sum_n_over_l = 90.0 / 100 + 80.0 / 200 + 70.0 / 300 + 60.0 / 400 + 50.0 / 500 + 40.0 / 600 +
-                              30.0 / 700 + 20.0 / 800;
+  const double sum_n_over_l =
+      90.0 / 100 + 80.0 / 200 + 70.0 / 300 + 60.0 / 400 + 50.0 / 500 + 40.0 / 600 + 30.0 / 700 + 20.0 / 800;
   EXPECT_NEAR(m.t_err, 0.01 * (1.0 + sum_n_over_l / 440.0), 1e-14);
   EXPECT_NEAR(SegmentMetric::percent(m.t_err), 1.0043587662337662, 1e-12);
   for (std::size_t k = 0; k < 8; ++k) {
@@ -114,7 +115,8 @@ TEST(EvalSegments, ConstantYawRateError) {
   const Trajectory gt = straightLine(1001, 1.0);
   Trajectory est = gt;
   for (std::size_t i = 0; i < est.size(); ++i) {
-    est[i].T_world_sensor.linear() = Eigen::AngleAxisd(w * static_cast<double>(i), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    est[i].T_world_sensor.linear() =
+        Eigen::AngleAxisd(w * static_cast<double>(i), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   }
   const SegmentMetric m = computeSegmentMetric(est, gt);
   ASSERT_EQ(m.segments.size(), 440u);
@@ -216,14 +218,16 @@ TEST(EvalKitti00, OnePercentScaleError) {
   const std::vector<double> dist = trajectoryDistances(gt);
   double sum = 0.0;
   for (const SegmentError& s : r.segments.segments) {
-    const double chord = (gt[s.last].T_world_sensor.translation() - gt[s.first].T_world_sensor.translation()).norm();
+    const double chord =
+        (gt[s.last].T_world_sensor.translation() - gt[s.first].T_world_sensor.translation()).norm();
     EXPECT_NEAR(s.t_err, 0.01 * chord / s.length_m, 1e-12);
     EXPECT_LE(s.t_err, 0.01 * (dist[s.last] - dist[s.first]) / s.length_m + 1e-12);
     EXPECT_EQ(s.r_err, 0.0);
     sum += 0.01 * chord / s.length_m;
   }
   EXPECT_NEAR(r.segments.t_err, sum / static_cast<double>(r.segments.segments.size()), 1e-12);
-  const double end = (gt.back().T_world_sensor.translation() - gt.front().T_world_sensor.translation()).norm();
+  const double end =
+      (gt.back().T_world_sensor.translation() - gt.front().T_world_sensor.translation()).norm();
   EXPECT_NEAR(r.drift.end_error_m, 0.01 * end, 1e-9);
   // Sim(3) alignment undoes the scale: scale 1/1.01, residual ~0.
   const AteResult sim = computeAte(est, gt, Alignment::kSim3);
@@ -276,7 +280,9 @@ TEST(EvalAlignment, RecoversAKnownSimilarity) {
   EXPECT_TRUE(s.t.isApprox(T.translation(), 1e-12));
   EXPECT_NEAR(alignPoints(src, dst, Alignment::kSe3).scale, 1.0, 0.0);
   EXPECT_THROW(alignPoints(src, {}, Alignment::kSe3), Error);
-  EXPECT_THROW(alignPoints({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()}, Alignment::kSim3), Error);
+  EXPECT_THROW(alignPoints({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()},
+                           {Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()}, Alignment::kSim3),
+               Error);
 }
 
 // Errors 1, 2, 3, 10 (no alignment): rmse sqrt((1+4+9+100)/4) = sqrt(28.5), mean 4, median
@@ -327,7 +333,8 @@ TEST(EvalAssociation, ByTimestampNearestWithinMaxDt) {
   const PairedTrajectories p = pairByTimestamp(est, gt, "est", "gt", 0.01);
   EXPECT_EQ(p.gt.size(), 9u);  // gt 0.5 s has no est within 10 ms
   EXPECT_NEAR(p.worst_dt_s, 0.004, 1e-12);
-  for (std::size_t k = 0; k < p.gt.size(); ++k) EXPECT_NEAR(p.est[k].timestamp_s - p.gt[k].timestamp_s, 0.004, 1e-12);
+  for (std::size_t k = 0; k < p.gt.size(); ++k)
+    EXPECT_NEAR(p.est[k].timestamp_s - p.gt[k].timestamp_s, 0.004, 1e-12);
   // Equidistant: est at 1.0 and 2.0 s, gt at 1.5 s pairs with 1.0 s.
   Trajectory e2 = straightLine(2, 1.0), g2 = straightLine(2, 1.0);
   e2[0].timestamp_s = 1.0, e2[1].timestamp_s = 2.0, g2[0].timestamp_s = 1.5, g2[1].timestamp_s = 2.0;
@@ -335,7 +342,8 @@ TEST(EvalAssociation, ByTimestampNearestWithinMaxDt) {
   EXPECT_EQ(p2.est[0].timestamp_s, 1.0);
   // Clocks that do not overlap: a clear error.
   for (auto& x : est) x.timestamp_s += 1000.0;
-  SUMA_EXPECT_INPUT_ERROR(pairByTimestamp(est, gt, "est.tum", "gt.tum", 0.01), "est.tum", "only 0 of 10", "same clock");
+  SUMA_EXPECT_INPUT_ERROR(pairByTimestamp(est, gt, "est.tum", "gt.tum", 0.01), "est.tum", "only 0 of 10",
+                          "same clock");
 }
 
 // ---- reports ----
@@ -368,7 +376,8 @@ TEST(EvalSvgPlot, TopViewPicksThePlaneOfTheGroundTruth) {
   EXPECT_NE(svg.find("est &lt;a&amp;b&gt;"), std::string::npos);
   EXPECT_NE(svg.find(" m</text>"), std::string::npos);  // scale bar
   std::size_t polylines = 0;
-  for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++polylines;
+  for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1))
+    ++polylines;
   EXPECT_EQ(polylines, 2u);
   EXPECT_NE(svgPlot(in, PlotPlane::kXY).find("x to the right, y up"), std::string::npos);
   EXPECT_THROW(parsePlotPlane("top"), ConfigError);

@@ -21,7 +21,8 @@ Trajectory randomTrajectory(std::size_t n) {
   Trajectory t(n);
   for (std::size_t i = 0; i < n; ++i) {
     t[i].timestamp_s = 1317384506.0 + 0.1036 * static_cast<double>(i) + 1e-7 * u(rng);
-    t[i].T_world_sensor.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    t[i].T_world_sensor.linear() =
+        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
     t[i].T_world_sensor.translation() = Eigen::Vector3d(1e3 * u(rng), 1e2 * u(rng), u(rng) / 3.0);
   }
   return t;
@@ -60,13 +61,17 @@ TEST(TrajectoryIo, KittiGroundTruthReadWriteReadIsBitExact) {
   const Trajectory a = readKittiPoses(path);
   ASSERT_EQ(a.size(), 4541u);
   for (const auto& p : a) {
-    ASSERT_LT((p.T_world_sensor.linear() * p.T_world_sensor.linear().transpose() - Eigen::Matrix3d::Identity())
-                  .cwiseAbs().maxCoeff(), 1e-12);
+    ASSERT_LT(
+        (p.T_world_sensor.linear() * p.T_world_sensor.linear().transpose() - Eigen::Matrix3d::Identity())
+            .cwiseAbs()
+            .maxCoeff(),
+        1e-12);
   }
   const std::string copy = tempFile("kitti00_copy.txt");
   writeKittiPoses(copy, a);
   const Trajectory b = readKittiPoses(copy);
-  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(bitIdentical(a[i].T_world_sensor.matrix(), b[i].T_world_sensor.matrix()));
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_TRUE(bitIdentical(a[i].T_world_sensor.matrix(), b[i].T_world_sensor.matrix()));
 }
 
 // TUM keeps the rotation as a quaternion: timestamps and positions come back bit for bit, the
@@ -83,7 +88,8 @@ TEST(TrajectoryIo, TumRoundTrip) {
     EXPECT_EQ(back[i].timestamp_s, t[i].timestamp_s);
     const Eigen::Vector3d a = back[i].T_world_sensor.translation(), b = t[i].T_world_sensor.translation();
     EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 3), 0) << "pose " << i;
-    worst = std::max(worst, (back[i].T_world_sensor.linear() - t[i].T_world_sensor.linear()).cwiseAbs().maxCoeff());
+    worst = std::max(worst,
+                     (back[i].T_world_sensor.linear() - t[i].T_world_sensor.linear()).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst, 4e-15);
 }
@@ -108,7 +114,8 @@ TEST(TrajectoryIo, KittiTimes) {
   ASSERT_EQ(t.size(), 3u);
   EXPECT_EQ(t[2].timestamp_s, 0.2072);
   SUMA_EXPECT_INPUT_ERROR(readKittiPoses(poses, std::vector<double>{0.0, 0.1}), poses, "3 poses but 2 times");
-  SUMA_EXPECT_INPUT_ERROR(readKittiPoses(poses, std::vector<double>{0.0, 0.1, 0.1}), "line 3", "does not increase");
+  SUMA_EXPECT_INPUT_ERROR(readKittiPoses(poses, std::vector<double>{0.0, 0.1, 0.1}), "line 3",
+                          "does not increase");
 }
 
 TEST(TrajectoryIo, DetectsTheFormatByColumns) {
@@ -118,7 +125,8 @@ TEST(TrajectoryIo, DetectsTheFormatByColumns) {
   EXPECT_EQ(detectTrajectoryFormat(tum), TrajectoryFormat::kTum);
   const std::string seven = writeTempFile("detect7.txt", "1 2 3 4 5 6 7\n");
   SUMA_EXPECT_INPUT_ERROR(detectTrajectoryFormat(seven), seven, "line 1", "7 values", "neither KITTI");
-  EXPECT_EQ(readTrajectory(tum, TrajectoryFormat::kTum).front().T_world_sensor.translation(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(readTrajectory(tum, TrajectoryFormat::kTum).front().T_world_sensor.translation(),
+            Eigen::Vector3d(1, 2, 3));
   EXPECT_THROW(parseFormatName("csv", "--format"), InputError);
 }
 
@@ -136,9 +144,11 @@ TEST(TrajectoryIo, ReorthonormalisesNearlyOrthonormalRotations) {
 // ---- bad input: each names the file and the line ----
 
 TEST(TrajectoryIoBadInput, WrongNumberOfValues) {
-  const std::string p = writeTempFile("short_line.txt", kIdentityLine + kIdentityLine + "1 0 0 0 0 1 0 0 0 0 1\n");
+  const std::string p =
+      writeTempFile("short_line.txt", kIdentityLine + kIdentityLine + "1 0 0 0 0 1 0 0 0 0 1\n");
   SUMA_EXPECT_INPUT_ERROR(readKittiPoses(p), p, "(frame 2)", "line 3", "expected 12 values", "got 11");
-  const std::string t = writeTempFile("short_line.tum", "# t x y z qx qy qz qw\n0 1 2 3 0 0 0 1\n0.1 1 2 3 0 0 1\n");
+  const std::string t =
+      writeTempFile("short_line.tum", "# t x y z qx qy qz qw\n0 1 2 3 0 0 0 1\n0.1 1 2 3 0 0 1\n");
   SUMA_EXPECT_INPUT_ERROR(readTumTrajectory(t), t, "line 3", "expected 8 values", "got 7");
 }
 
@@ -184,7 +194,8 @@ TEST(TrajectoryIoBadInput, TumTimestampsMustIncrease) {
 }
 
 TEST(TrajectoryIoBadInput, UnwritablePath) {
-  SUMA_EXPECT_INPUT_ERROR(writeKittiPoses("/nonexistent/dir/out.txt", randomTrajectory(2)), "/nonexistent/dir/out.txt");
+  SUMA_EXPECT_INPUT_ERROR(writeKittiPoses("/nonexistent/dir/out.txt", randomTrajectory(2)),
+                          "/nonexistent/dir/out.txt");
   SUMA_EXPECT_INPUT_ERROR(writeTumTrajectory("/nonexistent/dir/out.tum", randomTrajectory(2)), "cannot open");
 }
 

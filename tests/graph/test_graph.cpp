@@ -1,14 +1,13 @@
 // The pose graph: SE(3) Jacobians against finite differences, exact recovery of a known trajectory,
 // noisy graphs, the robust loop kernel, degenerate information, reuse of the symbolic analysis and
 // the background optimiser's protocol.
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <cmath>
 #include <random>
 #include <thread>
 
 #include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/graph/background_optimiser.hpp"
@@ -22,9 +21,10 @@ namespace {
 Eigen::Isometry3d makePose(const Eigen::Vector3d& t, double yaw, double pitch, double roll) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = t;
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   return T;
 }
 
@@ -99,7 +99,8 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
   for (int i = 0; i + 1 < n; ++i) measure(i, i + 1, Edge::Kind::Odometry);
   for (int i = 63; i < n; i += loop_every) measure(i - 63, i, Edge::Kind::Loop);
   p.initial.push_back(p.truth[0]);
-  for (int i = 0; i + 1 < n; ++i) p.initial.push_back(orthonormalised(p.initial.back() * p.edges[i].T_from_to));
+  for (int i = 0; i + 1 < n; ++i)
+    p.initial.push_back(orthonormalised(p.initial.back() * p.edges[i].T_from_to));
   return p;
 }
 
@@ -148,7 +149,8 @@ TEST(Se3, ExpLogRoundTrip) {
     const Vector6d back = se3Log(se3Exp(xi));
     EXPECT_LT((back - xi).norm(), 1e-12 * std::max(1.0, xi.norm())) << "trial " << trial;
     // exp agrees with Eigen's angle-axis rotation.
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(xi.tail<3>().norm(), xi.tail<3>().normalized()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(xi.tail<3>().norm(), xi.tail<3>().normalized()).toRotationMatrix();
     EXPECT_LT((se3Exp(xi).linear() - R).norm(), 1e-14);
   }
 }
@@ -191,8 +193,8 @@ TEST(EdgeResidual, JacobiansMatchCentralFiniteDifferences) {
   const double h = 1e-6;
   for (int trial = 0; trial < 100; ++trial) {
     const Eigen::Isometry3d Tf = randomPose(rng, 10.0, 1.5), Tt = randomPose(rng, 10.0, 1.5);
-    const Eigen::Isometry3d Z = trial % 2 == 0 ? se3Exp(randomTwist(rng, 0.05, 0.01)) * Tf.inverse() * Tt
-                                               : randomPose(rng, 3.0, 1.0);
+    const Eigen::Isometry3d Z =
+        trial % 2 == 0 ? se3Exp(randomTwist(rng, 0.05, 0.01)) * Tf.inverse() * Tt : randomPose(rng, 3.0, 1.0);
     Matrix6d Jf, Jt;
     const Vector6d r = edgeResidual(Tf, Tt, Z, &Jf, &Jt);
     // r is Log(T_from^-1 T_to Z^-1): the prediction equals exp(r) Z.
@@ -220,7 +222,8 @@ TEST(PoseGraph, RecoversTheTruthFromExactMeasurements) {
   std::mt19937 rng(12);
   std::vector<Eigen::Isometry3d> initial{p.truth[0]};
   for (int i = 1; i < 200; ++i) {
-    initial.push_back(orthonormalised(initial.back() * p.edges[i - 1].T_from_to * randomPose(rng, 0.05, 0.01)));
+    initial.push_back(
+        orthonormalised(initial.back() * p.edges[i - 1].T_from_to * randomPose(rng, 0.05, 0.01)));
   }
   const Errors before = errorsOf(p.truth, initial);
   ASSERT_GT(before.max_t, 1.0);  // the perturbation is real
@@ -345,10 +348,12 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   // A 20-pose chain; the odometry edge 9 -> 10 has zero information (lost tracking) and every other
   // odometry edge knows nothing about x (a featureless corridor).
   std::vector<Eigen::Isometry3d> truth;
-  for (int i = 0; i < 20; ++i) truth.push_back(makePose(Eigen::Vector3d(i, 0.1 * i, 0.0), 0.05 * i, 0.0, 0.0));
+  for (int i = 0; i < 20; ++i)
+    truth.push_back(makePose(Eigen::Vector3d(i, 0.1 * i, 0.0), 0.05 * i, 0.0, 0.0));
   PoseGraph g;
   std::mt19937 rng(51);
-  for (int i = 0; i < 20; ++i) g.addPose(static_cast<std::uint32_t>(i), truth[i] * randomPose(rng, 0.1, 0.02));
+  for (int i = 0; i < 20; ++i)
+    g.addPose(static_cast<std::uint32_t>(i), truth[i] * randomPose(rng, 0.1, 0.02));
   g.addPose(0, truth[0]);  // re-adding replaces the estimate
   Matrix6d corridor = Matrix6d::Identity() * 1e6;
   corridor(0, 0) = 0.0;
@@ -370,8 +375,9 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   // along the corridor, and where the second half sits, stay unconstrained).
   for (int i = 0; i + 1 < 20; ++i) {
     if (i == 9) continue;
-    const Vector6d res = edgeResidual(g.pose(static_cast<std::uint32_t>(i)),
-                                      g.pose(static_cast<std::uint32_t>(i + 1)), truth[i].inverse() * truth[i + 1]);
+    const Vector6d res =
+        edgeResidual(g.pose(static_cast<std::uint32_t>(i)), g.pose(static_cast<std::uint32_t>(i + 1)),
+                     truth[i].inverse() * truth[i + 1]);
     EXPECT_LT(res.tail<5>().cwiseAbs().maxCoeff(), 1e-9) << i;
   }
 }
@@ -416,7 +422,8 @@ TEST(PoseGraph, RejectsInvalidInputNamingTheIds) {
   e.information = Matrix6d::Identity() * 1e6;
   e.information(0, 0) = -1e-3;
   g.addEdge(e);
-  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Matrix6d>(g.edges().back().information).eigenvalues().minCoeff(), -1e-9);
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Matrix6d>(g.edges().back().information).eigenvalues().minCoeff(),
+            -1e-9);
   EXPECT_EQ(g.numEdges(), 2u);
   EXPECT_THROW(g.pose(4), suma::Error);
   EXPECT_THROW(g.setFixed(4), suma::Error);
@@ -635,10 +642,12 @@ TEST(BackgroundOptimiser, FeedingNeverWaitsForAnOptimisation) {
     e.to = i;
     bg.addEdge(e);
     bg.requestOptimisation();  // while busy: runs once more afterwards
-    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    worst_ms = std::max(
+        worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
   bg.waitIdle();
-  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double total_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const BackgroundStats st = bg.stats();
   EXPECT_GE(st.optimisations, 2u);  // the requests during the first one ran once more
   EXPECT_LE(st.optimisations, 21u);
@@ -653,7 +662,8 @@ TEST(BackgroundOptimiser, DestructorWithPendingRequestsReturns) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     BackgroundOptimiser bg;
-    for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
+    for (std::size_t i = 0; i < p.initial.size(); ++i)
+      bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
     for (const Edge& e : p.edges) bg.addEdge(e);
     bg.requestOptimisation();
     bg.requestOptimisation();

@@ -1,9 +1,9 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/io/kitti_bin.hpp"
@@ -100,8 +100,6 @@ TEST(KittiBin, RealKittiScanHasPlausibleValues) {
   }
 }
 
-TEST(Versions, MrptIsReported) {
-  EXPECT_EQ(mrptVersion().rfind("2.", 0), 0u) << mrptVersion();
-}
+TEST(Versions, MrptIsReported) { EXPECT_EQ(mrptVersion().rfind("2.", 0), 0u) << mrptVersion(); }
 
 }  // namespace suma::io

@@ -1,6 +1,4 @@
 // KITTI odometry and raw sources on the real drives of ../shared/data, and their bad-input errors.
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -10,6 +8,8 @@
 #include <sstream>
 
 #include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/io/kitti_bin.hpp"
@@ -26,8 +26,9 @@ namespace fs = std::filesystem;
 // One directory per test and process: ctest runs tests in parallel processes.
 fs::path freshDir(const std::string& name) {
   const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() / "suma_test_sources" /
-                     (std::string(test->test_suite_name()) + "." + test->name() + "." + std::to_string(getpid())) / name;
+  const fs::path d =
+      fs::temp_directory_path() / "suma_test_sources" /
+      (std::string(test->test_suite_name()) + "." + test->name() + "." + std::to_string(getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -128,9 +129,12 @@ TEST(KittiRaw, Drive0048GroundTruthReferences) {
     EXPECT_DOUBLE_EQ(g.poses[5].timestamp_s, src->timestamp(5));
   }
   // Same orientation in both references; positions agree to the GPS's accuracy class.
-  EXPECT_TRUE(gt[0].poses[10].T_world_sensor.linear().isApprox(gt[1].poses[10].T_world_sensor.linear(), 1e-9));
-  EXPECT_LT((gt[0].poses.back().T_world_sensor.translation() - gt[1].poses.back().T_world_sensor.translation()).norm(),
-            1.0);
+  EXPECT_TRUE(
+      gt[0].poses[10].T_world_sensor.linear().isApprox(gt[1].poses[10].T_world_sensor.linear(), 1e-9));
+  EXPECT_LT(
+      (gt[0].poses.back().T_world_sensor.translation() - gt[1].poses.back().T_world_sensor.translation())
+          .norm(),
+      1.0);
 }
 
 TEST(KittiRaw, Drive0048OxtsAsGnssFixes) {
@@ -245,7 +249,8 @@ TEST(Sources, UnknownPathsAndLayouts) {
   // A raw drive whose date directory lacks the calibration files.
   const fs::path drive = freshDir("2011_01_01") / "2011_01_01_drive_0001_sync";
   fs::create_directories(drive / "velodyne_points" / "data");
-  std::ofstream(drive / "velodyne_points" / "data" / "0000000000.bin", std::ios::binary) << std::string(16, '\0');
+  std::ofstream(drive / "velodyne_points" / "data" / "0000000000.bin", std::ios::binary)
+      << std::string(16, '\0');
   std::ofstream(drive / "velodyne_points" / "timestamps.txt") << "2011-01-01 00:00:00.000000000\n";
   expectInputError([&] { openSource(drive.string()); }, "calib_velo_to_cam.txt", "missing calibration file");
 }

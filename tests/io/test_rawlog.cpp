@@ -1,13 +1,14 @@
 // MRPT rawlogs: the real VLP-16 and RTK recordings Debian's mrpt-common ships, round trips through
 // writeRawlog (synthetic scans, KITTI raw drive 0048) and bad input.
-#include <gtest/gtest.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/io/rawlog_writer.hpp"
@@ -40,13 +41,13 @@ class RemoveTmpDir : public ::testing::Environment {
 std::string tmpFile(const std::string& name) { return (tmpDir() / name).string(); }
 
 /// A file of Debian's mrpt-common (/usr/share/mrpt/datasets), or skip (fail when CI=true).
-#define SUMA_REQUIRE_MRPT_DATASET(var, name)                                                   \
-  const std::string var = std::string("/usr/share/mrpt/datasets/") + name;                     \
-  if (!fs::exists(var)) {                                                                      \
-    if (::suma::test::inCi()) {                                                                \
-      FAIL() << var << " missing: install Debian's mrpt-common";                               \
-    }                                                                                          \
-    GTEST_SKIP() << var << " missing: install Debian's mrpt-common";                           \
+#define SUMA_REQUIRE_MRPT_DATASET(var, name)                               \
+  const std::string var = std::string("/usr/share/mrpt/datasets/") + name; \
+  if (!fs::exists(var)) {                                                  \
+    if (::suma::test::inCi()) {                                            \
+      FAIL() << var << " missing: install Debian's mrpt-common";           \
+    }                                                                      \
+    GTEST_SKIP() << var << " missing: install Debian's mrpt-common";       \
   }
 
 /// Serves synthetic scans: awkward float bit patterns, per-source label, optional GNSS fixes.

@@ -1,7 +1,7 @@
 // A scan through real LCM (memq://, in-process and deterministic) arrives bit-identical.
-#include <gtest/gtest.h>
-
 #include <cstring>
+
+#include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include "suma/core/errors.hpp"
@@ -45,9 +45,7 @@ TEST(LcmScan, SyntheticScanRoundTripsBitExact) {
   EXPECT_NEAR(r.timestamp_s, s.timestamp_s, 1e-6);
 }
 
-TEST(LcmScan, EmptyScanRoundTrips) {
-  EXPECT_TRUE(roundTrip(Scan{}, 0).points.empty());
-}
+TEST(LcmScan, EmptyScanRoundTrips) { EXPECT_TRUE(roundTrip(Scan{}, 0).points.empty()); }
 
 TEST(LcmScan, RealKittiScanRoundTripsBitExact) {
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");

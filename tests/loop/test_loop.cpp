@@ -21,8 +21,8 @@ namespace suma::loop {
 namespace {
 
 using pipeline::PipelineConfig;
-using test::GpuTest;
 using pipeline::SumaPipeline;
+using test::GpuTest;
 
 double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
 
@@ -62,7 +62,8 @@ TEST_F(GpuTest, ComposePassFillsGapsOfTheNewViewFromTheOld) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   auto random = [&](float valid_fraction) {
     std::vector<Eigen::Vector4f> v(n);
-    for (auto& x : v) x = Eigen::Vector4f(u(rng), u(rng), u(rng), (u(rng) + 1.0f) * 0.5f < valid_fraction ? 1.0f : 0.0f);
+    for (auto& x : v)
+      x = Eigen::Vector4f(u(rng), u(rng), u(rng), (u(rng) + 1.0f) * 0.5f < valid_fraction ? 1.0f : 0.0f);
     return v;
   };
   const auto av = random(0.6f), an = random(0.9f), iv = random(0.5f), in = random(0.5f);
@@ -72,7 +73,8 @@ TEST_F(GpuTest, ComposePassFillsGapsOfTheNewViewFromTheOld) {
     return b;
   };
   auto bav = upload(av), ban = upload(an), biv = upload(iv), bin = upload(in);
-  gpu::Buffer cv(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cv"), cn(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cn");
+  gpu::Buffer cv(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cv"),
+      cn(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cn");
   ComposePass pass(ctx());
   gpu::CommandBuffer cmd(ctx());
   cmd.begin();
@@ -107,17 +109,21 @@ class RecordingLink : public pipeline::PoseGraphLink {
  public:
   void addPose(std::uint32_t id, double t, const Eigen::Isometry3d& T) override { link.addPose(id, t, T); }
   void addEdge(const pipeline::PoseGraphEdge& e) override {
-    if (e.kind == pipeline::PoseGraphEdge::Kind::Loop) loops.push_back(e);
-    else odometry.push_back(e);
+    if (e.kind == pipeline::PoseGraphEdge::Kind::Loop)
+      loops.push_back(e);
+    else
+      odometry.push_back(e);
     link.addEdge(e);
   }
-  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections() override { return link.takeCorrections(); }
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections() override {
+    return link.takeCorrections();
+  }
   pipeline::OptimiserLink link;
   std::vector<pipeline::PoseGraphEdge> loops, odometry;
 };
 
-DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::CityOptions& city_in, double speed,
-                  std::size_t scans) {
+DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::CityOptions& city_in,
+                  double speed, std::size_t scans) {
   sim::CityOptions city = city_in;
   sim::RouteOptions ro;
   ro.speed_mps = speed;
@@ -154,7 +160,8 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
     chain = chain * e.T_from_to;
     out.odometry_chain.push_back({out.truth[e.to].timestamp_s, chain});
   }
-  for (std::uint32_t i = 0; i < poses.size(); ++i) out.final_estimate.push_back({out.truth[i].timestamp_s, suma.map().pose(i)});
+  for (std::uint32_t i = 0; i < poses.size(); ++i)
+    out.final_estimate.push_back({out.truth[i].timestamp_s, suma.map().pose(i)});
   out.events = suma.loopEvents();
   out.loop_edges = link.loops;
   out.optimisations = link.link.optimiser().stats().optimisations;
@@ -179,9 +186,9 @@ std::size_t count(const DriveResult& d, LoopEvent::Kind k) {
 
 void printEvents(const DriveResult& d) {
   for (const auto& e : d.events) {
-    std::printf("  scan %u candidate %u %s %s: inliers %.2f rms %.3f correction %.2f m %s\n", e.scan, e.candidate,
-                e.stage.c_str(), toString(e.kind), e.scores.inlier_ratio, e.scores.rms_m, e.scores.correction_m,
-                e.reason.c_str());
+    std::printf("  scan %u candidate %u %s %s: inliers %.2f rms %.3f correction %.2f m %s\n", e.scan,
+                e.candidate, e.stage.c_str(), toString(e.kind), e.scores.inlier_ratio, e.scores.rms_m,
+                e.scores.correction_m, e.reason.c_str());
   }
 }
 

@@ -33,8 +33,11 @@ inline std::vector<std::string> asSet(const std::vector<GpuSurfel>& v) {
 
 struct MapFixture {
   explicit MapFixture(gpu::Context& ctx, const MapConfig& config = {})
-      : pre(ctx, geometry), map(ctx, config), updater(ctx, geometry, config),
-        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"), cmd(ctx) {}
+      : pre(ctx, geometry),
+        map(ctx, config),
+        updater(ctx, geometry, config),
+        view(ctx, modelGeometry(geometry, config.model_max_range_m), "test view"),
+        cmd(ctx) {}
 
   /// Compaction (with offload / return) for the next scan, if due. `nothing_lost`: the live
   /// surfels, GPU + host, are the same multiset before and after.

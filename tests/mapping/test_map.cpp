@@ -1,17 +1,17 @@
 // Paper steps 3 and 5 on the GPU: rendering against its CPU reference, and the map update's
 // behaviour on scans of known geometry (confirmation, stability, creation, removal, compaction).
-#include <gtest/gtest.h>
-
 #include <iostream>
 
+#include <gtest/gtest.h>
+
 #include "gpu_test.hpp"
+#include "map_fixture.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/mapping/map_updater.hpp"
 #include "suma/mapping/mapping_cpu.hpp"
 #include "suma/preprocess/compare.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 #include "suma/sim/analytic_scene.hpp"
-#include "map_fixture.hpp"
 
 namespace suma::mapping {
 
@@ -41,7 +41,8 @@ TEST_F(GpuTest, RenderMatchesCpuReference) {
     f.cmd.end();
     f.cmd.submitAndWait();
     const RangeImage gpu = view.download();
-    const RangeImage cpu = renderCpu(all, f.poses(), req, modelGeometry(f.geometry, 100.0), f.map.config().max_splat_px);
+    const RangeImage cpu =
+        renderCpu(all, f.poses(), req, modelGeometry(f.geometry, 100.0), f.map.config().max_splat_px);
     const auto a = preprocess::compareImages(gpu, cpu);
     SCOPED_TRACE(std::string(points ? "points: " : "discs: ") + a.summary());
     // Same float arithmetic. Points: only a projection rounding at a pixel border may move a
@@ -67,7 +68,8 @@ TEST_F(GpuTest, StaticSceneIsConfirmedNotDuplicated) {
   const auto scene = sim::AnalyticScene::courtyard();
   const UpdateStats first = f.integrate(scene, at(0, 0));
   EXPECT_EQ(first.surfels_before, 0u);
-  EXPECT_GT(first.created, f.geometry.width * f.geometry.height * 8u / 10u);  // nearly every pixel has a normal
+  EXPECT_GT(first.created,
+            f.geometry.width * f.geometry.height * 8u / 10u);  // nearly every pixel has a normal
   // The same view again: measurements match their surfels; almost nothing new.
   const UpdateStats second = f.integrate(scene, at(0, 0));
   EXPECT_LT(second.created, first.created / 50) << "created " << second.created;
@@ -96,8 +98,10 @@ TEST_F(GpuTest, MovingObjectIsRemovedStaticOnesStay) {
   }
   std::size_t old_on_box = 0, recent_on_box = 0, static_old = 0, total = 0;
   for (const GpuSurfel& s : f.map.download()) {
-    const Eigen::Vector3d p = f.map.pose(s.pose_id) * Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
-    const bool on_box = p.x() > -8.05 && p.x() < -5.95 && std::abs(p.y()) < 11.5 && p.z() > 0.05 && p.z() < 2.05;
+    const Eigen::Vector3d p =
+        f.map.pose(s.pose_id) * Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
+    const bool on_box =
+        p.x() > -8.05 && p.x() < -5.95 && std::abs(p.y()) < 11.5 && p.z() > 0.05 && p.z() < 2.05;
     // Unconfirmed surfels older than unstable_max_age (3) scans are removed: the box's copies
     // from scans 0..3 must be gone; those of scans 6 and 7 may still be there.
     if (on_box && s.created <= 3) ++old_on_box;

@@ -2,14 +2,14 @@
 // synthetic drive that leaves the area and comes back: surfels move to host memory when their
 // creating pose is far, come back unchanged when the sensor returns, nothing is lost, pose
 // corrections move host-held surfels too, capacity is respected and the result is deterministic.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "map_fixture.hpp"
@@ -32,9 +32,7 @@ using test_support::at;
 // update so that each compaction can be checked on its own.
 using Drive = test_support::MapFixture;
 
-bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) {
-  return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0;
-}
+bool sameBytes(const GpuSurfel& a, const GpuSurfel& b) { return std::memcmp(&a, &b, sizeof(GpuSurfel)) == 0; }
 
 bool sameBytes(const std::vector<GpuSurfel>& a, const std::vector<GpuSurfel>& b) {
   return a.size() == b.size() &&
@@ -144,7 +142,8 @@ TEST(HostSurfelStore, SpillFileReusesTheSpaceOfGroupsReadBack) {
     most_spilled = std::max(most_spilled, bounded.spilledBytes());
   }
   EXPECT_TRUE(sameBytes(bounded.all(), unlimited.all()));
-  for (const std::uint32_t id : unlimited.poseIds()) EXPECT_TRUE(sameBytes(bounded.group(id), unlimited.group(id)));
+  for (const std::uint32_t id : unlimited.poseIds())
+    EXPECT_TRUE(sameBytes(bounded.group(id), unlimited.group(id)));
   // Appending every spill would have written over 400 groups; reuse keeps the file within a few
   // groups of the most spilled at once.
   EXPECT_LE(bounded.spillFileBytes(), most_spilled + 4 * group_bytes)

@@ -1,8 +1,6 @@
 // Paper step 5 on the GPU against its CPU reference (mapping_cpu.hpp) on real KITTI scans: every
 // update pass on its own (associate, update, maintain, create), whole MapUpdater updates, compaction,
 // and the map at capacity. Tolerances and measured figures: modules/mapping/README.md.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/gpu/commands.hpp"
@@ -73,9 +73,7 @@ struct SurfelDiff {
   }
 };
 
-Eigen::Vector3f p3(const shaders::glsl::vec4& v) {
-  return {v.x, v.y, v.z};
-}
+Eigen::Vector3f p3(const shaders::glsl::vec4& v) { return {v.x, v.y, v.z}; }
 
 std::string describe(const GpuSurfel& s) {
   std::ostringstream o;
@@ -131,9 +129,7 @@ bool bitExactDriver(const gpu::Context& ctx) {
          __builtin_cpu_supports("fma");
 }
 
-std::size_t allowedFlips(bool exact, std::size_t n) {
-  return exact ? 0 : n / 1000;
-}
+std::size_t allowedFlips(bool exact, std::size_t n) { return exact ? 0 : n / 1000; }
 
 void expectCountMatches(std::size_t gpu, std::size_t cpu, bool exact, const char* what) {
   const std::size_t diff = gpu > cpu ? gpu - cpu : cpu - gpu;
@@ -387,7 +383,9 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
     total.add(d);
 
     // maintain
-    m.submit([&](gpu::CommandBuffer& cmd) { maintain.record(cmd, p, m.map.surfels(), m.map.blockBounds(), work); });
+    m.submit([&](gpu::CommandBuffer& cmd) {
+      maintain.record(cmd, p, m.map.surfels(), m.map.blockBounds(), work);
+    });
     const std::vector<GpuSurfel> s3 = m.slots();
     cpu = s2;
     penalized += maintainCpu(cpu, p, k).penalized;
@@ -504,7 +502,8 @@ TEST_F(GpuTest, KittiBlockSkippingChangesNothing) {
       skippable += bounds[b] < next_active;
     }
   }
-  std::printf("blocks in use over 8 scans: %zu, of them skippable at the next scan: %zu\n", blocks_in_use, skippable);
+  std::printf("blocks in use over 8 scans: %zu, of them skippable at the next scan: %zu\n", blocks_in_use,
+              skippable);
   EXPECT_GT(skippable, 0u) << "an active window of 2 scans must leave blocks inactive";
 }
 

@@ -1,8 +1,8 @@
 // Paper step 3: the point-to-plane Jacobian, the GPU linearisation against the CPU reference, and
 // Gauss-Newton recovering known motions.
-#include <gtest/gtest.h>
-
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/io/scan_source.hpp"
@@ -21,9 +21,10 @@ using test::GpuTest;
 Eigen::Isometry3d pose(double x, double y, double z, double yaw, double pitch = 0.0, double roll = 0.0) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(x, y, z);
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   return T;
 }
 
@@ -46,7 +47,8 @@ TEST(PointToPlane, AnalyticJacobianMatchesFiniteDifferences) {
       const double rp = pointToPlane(se3Exp(xi) * q0, m, n);
       xi[k] = -h;
       const double rm = pointToPlane(se3Exp(xi) * q0, m, n);
-      EXPECT_NEAR((rp - rm) / (2 * h), J[k], 1e-6 * (1.0 + std::abs(J[k]))) << "trial " << trial << " k " << k;
+      EXPECT_NEAR((rp - rm) / (2 * h), J[k], 1e-6 * (1.0 + std::abs(J[k])))
+          << "trial " << trial << " k " << k;
     }
   }
 }
@@ -76,7 +78,8 @@ TEST_F(GpuTest, GpuLinearisationMatchesCpuOnSyntheticScans) {
   const OdometryConfig c;
   IcpSolver solver(ctx(), g, c);
   const Eigen::Isometry3d T = pose(0.7, 0.05, 0.0, 0.015);
-  const NormalEquations gpu = solver.linearize(data.vertexMap(), data.normalMap(), model.vertexMap(), model.normalMap(), T);
+  const NormalEquations gpu =
+      solver.linearize(data.vertexMap(), data.normalMap(), model.vertexMap(), model.normalMap(), T);
   const NormalEquations cpu = linearizeCpu(data.download(), model.download(), g, T, c);
   EXPECT_EQ(gpu.valid, cpu.valid);
   EXPECT_NEAR(gpu.inliers, cpu.inliers, 1e-3 * cpu.inliers);  // border pixels may round differently
@@ -120,13 +123,14 @@ TEST_F(GpuTest, RealKittiScansAlignFrameToFrame) {
   const Eigen::Isometry3d truth = gt[0].T_world_sensor.inverse() * gt[1].T_world_sensor;
   const Eigen::Isometry3d err = truth.inverse() * r.T_model_data;
   EXPECT_NE(r.status, IcpStatus::Lost);
-  EXPECT_LT(err.translation().norm(), 0.1) << "estimate " << r.T_model_data.translation().transpose() << " truth "
-                                           << truth.translation().transpose();
+  EXPECT_LT(err.translation().norm(), 0.1) << "estimate " << r.T_model_data.translation().transpose()
+                                           << " truth " << truth.translation().transpose();
   EXPECT_LT(angleOf(err), 0.3 * M_PI / 180.0);
   // CPU reference at the solution.
-  const NormalEquations cpu = linearizeCpu(data.download(), model.download(), g, r.T_model_data, OdometryConfig{});
-  const NormalEquations gpu =
-      solver.linearize(data.vertexMap(), data.normalMap(), model.vertexMap(), model.normalMap(), r.T_model_data);
+  const NormalEquations cpu =
+      linearizeCpu(data.download(), model.download(), g, r.T_model_data, OdometryConfig{});
+  const NormalEquations gpu = solver.linearize(data.vertexMap(), data.normalMap(), model.vertexMap(),
+                                               model.normalMap(), r.T_model_data);
   EXPECT_NEAR(gpu.inliers, cpu.inliers, 2e-3 * cpu.inliers);
   EXPECT_LT((gpu.H - cpu.H).norm(), 5e-3 * cpu.H.norm());
 }

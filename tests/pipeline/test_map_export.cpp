@@ -1,7 +1,5 @@
 // map.ply export (streamed: GPU chunks, then host groups, spilled ones read back) against the map's
 // own content, and the same bytes whatever the host memory budget.
-#include <gtest/gtest.h>
-
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -9,6 +7,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/mapping/surfel_map.hpp"

@@ -1,9 +1,9 @@
 // The per-scan loop on a synthetic drive with exact ground truth and on the real KITTI drives:
 // accuracy, a stopped car, determinism. Thresholds and measured values: docs/benchmarks.md.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstring>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/eval/segment_metric.hpp"
@@ -36,7 +36,8 @@ Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<Sc
   }
   graph.waitIdle();
   suma.applyCorrections();
-  for (std::size_t i = 0; i < t.size(); ++i) t[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < t.size(); ++i)
+    t[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
   if (events) *events = suma.loopEvents();
   return t;
 }
@@ -45,12 +46,15 @@ Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<Sc
 void expectNoLoop(gpu::Context& ctx, const io::ScanSource& src, const Trajectory& with_loops,
                   const std::vector<loop::LoopEvent>& events) {
   for (const auto& e : events) {
-    EXPECT_NE(e.kind, loop::LoopEvent::Kind::Confirmed) << "loop accepted at scan " << e.scan << " with " << e.candidate;
+    EXPECT_NE(e.kind, loop::LoopEvent::Kind::Confirmed)
+        << "loop accepted at scan " << e.scan << " with " << e.candidate;
   }
   const Trajectory without = runDrive(ctx, src, nullptr, false);
   ASSERT_EQ(without.size(), with_loops.size());
   for (std::size_t i = 0; i < without.size(); ++i) {
-    ASSERT_EQ(std::memcmp(without[i].T_world_sensor.data(), with_loops[i].T_world_sensor.data(), 16 * sizeof(double)), 0)
+    ASSERT_EQ(std::memcmp(without[i].T_world_sensor.data(), with_loops[i].T_world_sensor.data(),
+                          16 * sizeof(double)),
+              0)
         << "loop closure changed pose " << i;
   }
 }
@@ -98,7 +102,8 @@ TEST_F(GpuTest, KittiDrive0048Accuracy) {
     SCOPED_TRACE(gts[k].name);
     EXPECT_LT(eval::SegmentMetric::percent(m.t_err), max_t[k]);
     EXPECT_LT(eval::SegmentMetric::degPer100m(m.r_err), 1.79);
-    ::testing::Test::RecordProperty("t_err_percent_" + gts[k].name, std::to_string(eval::SegmentMetric::percent(m.t_err)));
+    ::testing::Test::RecordProperty("t_err_percent_" + gts[k].name,
+                                    std::to_string(eval::SegmentMetric::percent(m.t_err)));
   }
 }
 
@@ -130,7 +135,8 @@ TEST_F(GpuTest, TwoRunsGiveBitIdenticalPoses) {
   const Trajectory a = runDrive(ctx(), *src), b = runDrive(ctx(), *src);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(std::memcmp(a[i].T_world_sensor.matrix().data(), b[i].T_world_sensor.matrix().data(), 16 * sizeof(double)),
+    EXPECT_EQ(std::memcmp(a[i].T_world_sensor.matrix().data(), b[i].T_world_sensor.matrix().data(),
+                          16 * sizeof(double)),
               0)
         << "scan " << i;
   }

@@ -1,8 +1,7 @@
 // The seam to the pose-graph optimiser: every scan's pose and odometry edge go out, corrected
 // poses come back and move the map; tracking continues from the corrected poses.
-#include <gtest/gtest.h>
-
 #include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
@@ -58,7 +57,8 @@ TEST_F(GpuTest, OdometryEdgesOutCorrectionsIn) {
     Scan scan = scene.renderPixelCentres(g, truthAt(i), 120.0);
     scan.timestamp_s = 0.1 * i;
     const ScanResult r = suma.process(scan);
-    const Eigen::Isometry3d expected = (i >= 10 ? link.shift : Eigen::Isometry3d::Identity()) * first_inv * truthAt(i);
+    const Eigen::Isometry3d expected =
+        (i >= 10 ? link.shift : Eigen::Isometry3d::Identity()) * first_inv * truthAt(i);
     EXPECT_LT((r.T_world_sensor.translation() - expected.translation()).norm(), 0.05) << "scan " << i;
     if (i == 9) {
       // Before the correction, the map pose of scan 5 is the odometry's.

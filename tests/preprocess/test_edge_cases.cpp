@@ -1,7 +1,7 @@
 // Paper step 2 on hand-made scans: depth test, ties, range and field-of-view limits, wrap-around.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/preprocess/preprocess_cpu.hpp"
@@ -63,11 +63,11 @@ TEST_F(GpuTest, RangeAndFieldOfViewLimitsDropPoints) {
   const SensorGeometry g;  // 2 .. 75 m, +3 .. -25 deg
   Scan scan;
   scan.points = {
-      along(sim::pixelCentreRay(g, 300, 30), 1.5),                 // closer than min_range_m
-      along(sim::pixelCentreRay(g, 301, 30), 80.0),                // farther than max_range_m
+      along(sim::pixelCentreRay(g, 300, 30), 1.5),                           // closer than min_range_m
+      along(sim::pixelCentreRay(g, 301, 30), 80.0),                          // farther than max_range_m
       along(Eigen::Vector3d(1.0, 0.0, std::tan(10.0 * M_PI / 180)), 20.0),   // above +3 deg
       along(Eigen::Vector3d(1.0, 0.0, -std::tan(30.0 * M_PI / 180)), 20.0),  // below -25 deg
-      along(sim::pixelCentreRay(g, 302, 30), 74.9),                // inside: kept
+      along(sim::pixelCentreRay(g, 302, 30), 74.9),                          // inside: kept
   };
   const RangeImage img = runBoth(ctx(), scan, g);
   EXPECT_EQ(validCount(img), 1u);
@@ -123,8 +123,8 @@ TEST_F(GpuTest, PointBufferGrowsForLargeScans) {
   for (std::int64_t i = 0; i < 600000; ++i) {
     const double a = static_cast<double>(i) * 2.399963;  // golden angle: spread over all azimuths
     const double el = (-24.0 + 26.0 * static_cast<double>((i * 7919) % 600000) / 600000.0) * M_PI / 180.0;
-    scan.points.push_back(along({std::cos(el) * std::cos(a), std::cos(el) * std::sin(a), std::sin(el)},
-                                3.0 + (i % 500) * 0.1));
+    scan.points.push_back(
+        along({std::cos(el) * std::cos(a), std::cos(el) * std::sin(a), std::sin(el)}, 3.0 + (i % 500) * 0.1));
   }
   Preprocessor pre(ctx(), g, 1024);
   pre.run(scan);

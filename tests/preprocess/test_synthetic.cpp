@@ -1,7 +1,7 @@
 // Paper step 2 on scans of known geometry: GPU vs CPU reference, and both vs the true surfaces.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
 #include "suma/preprocess/compare.hpp"
@@ -112,6 +112,7 @@ TEST_P(SyntheticTest, GroundPointsKeepTheirHeight) {
   EXPECT_GT(ground, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Sensors, SyntheticTest, ::testing::Values("kitti_hdl64", "vlp16", "vlp32c", "os1_64", "os1_128"));
+INSTANTIATE_TEST_SUITE_P(Sensors, SyntheticTest,
+                         ::testing::Values("kitti_hdl64", "vlp16", "vlp32c", "os1_64", "os1_128"));
 
 }  // namespace suma::preprocess

@@ -48,7 +48,8 @@ TEST(SimCity, DeterministicPerSeed) {
     ASSERT_EQ(a.boxes()[i].max, b.boxes()[i].max);
   }
   bool differs = a.boxes().size() != c.boxes().size();
-  for (std::size_t i = 0; !differs && i < a.boxes().size(); ++i) differs = a.boxes()[i].max != c.boxes()[i].max;
+  for (std::size_t i = 0; !differs && i < a.boxes().size(); ++i)
+    differs = a.boxes()[i].max != c.boxes()[i].max;
   EXPECT_TRUE(differs) << "seeds 7 and 8 gave the same city";
 
   const LidarModel m = LidarModel::preset("kitti_hdl64");
@@ -103,7 +104,8 @@ TEST(SimLidar, ElevationsRangeAndNoise) {
   }
   // A flat wall 10 m ahead: range residuals have the 2 cm noise.
   Scene wall;
-  wall.add(SceneBox{Eigen::Vector3d(10, -50, -50), Eigen::Vector3d(11, 50, 50), Material::Facade, 0.5f, 1.0f});
+  wall.add(
+      SceneBox{Eigen::Vector3d(10, -50, -50), Eigen::Vector3d(11, 50, 50), Material::Facade, 0.5f, 1.0f});
   wall.build();
   LidarModel m = LidarModel::preset("kitti_hdl64");
   const Scan scan = simulateScan(wall, m, Eigen::Isometry3d::Identity(), ScanOptions{});
@@ -154,7 +156,8 @@ TEST(SimLidar, KittiElevationTableMatchesRealScan) {
 
 TEST(SimLidar, KittiHdl64SimulatedRingsAtTheTable) {
   const LidarModel m = LidarModel::preset("kitti_hdl64");
-  for (std::size_t r = 1; r < m.elevations_deg.size(); ++r) ASSERT_LT(m.elevations_deg[r], m.elevations_deg[r - 1]) << r;
+  for (std::size_t r = 1; r < m.elevations_deg.size(); ++r)
+    ASSERT_LT(m.elevations_deg[r], m.elevations_deg[r - 1]) << r;
   const CityOptions c = smallCity(6);
   const Scan scan = simulateScan(generateCity(c), m, startPose(c), ScanOptions{});
   const auto rings = splitRings(scan, 180.0);  // the simulator's rings start behind
@@ -204,7 +207,8 @@ TEST(SimLidar, MotionDistortionShiftsTheEndOfTheSweep) {
     const float t = d.time_offset_s[i];
     ASSERT_GE(t, 0.0f);
     ASSERT_LT(t, 0.1f);
-    const Eigen::Vector3f pu(u.points[i].x, u.points[i].y, u.points[i].z), pd(d.points[i].x, d.points[i].y, d.points[i].z);
+    const Eigen::Vector3f pu(u.points[i].x, u.points[i].y, u.points[i].z),
+        pd(d.points[i].x, d.points[i].y, d.points[i].z);
     if (std::abs(pu.x() - 20.0f) > 1e-3f) continue;  // the front wall only: 20 m ahead
     // Cast from x = speed t, the same sensor-frame ray is shorter by speed t / (its x component).
     const double want = speed * t * pu.norm() / pu.x();
@@ -272,7 +276,8 @@ TEST(SimVehicles, HitAtDifferentPlacesFromAStillSensor) {
       const Eigen::Vector3d w = T * Eigen::Vector3d(p.x, p.y, p.z);
       for (std::size_t i = 0; i < vehicles.size(); ++i) {
         const SceneBox& b = boxes[i];
-        if ((w.array() > b.min.array() - 0.1).all() && (w.array() < b.max.array() + 0.1).all()) per[i].push_back(w);
+        if ((w.array() > b.min.array() - 0.1).all() && (w.array() < b.max.array() + 0.1).all())
+          per[i].push_back(w);
       }
     }
     return per;
@@ -315,11 +320,13 @@ TEST(SimRoutes, ConstantSpeedNoJumps) {
       const Eigen::Vector3d d = t[i].T_world_sensor.translation() - t[i - 1].T_world_sensor.translation();
       const double v = d.norm() / (t[i].timestamp_s - t[i - 1].timestamp_s);
       ASSERT_NEAR(v, 8.0, 0.4) << name << " step " << i;
-      const Eigen::AngleAxisd turn(t[i - 1].T_world_sensor.linear().transpose() * t[i].T_world_sensor.linear());
+      const Eigen::AngleAxisd turn(t[i - 1].T_world_sensor.linear().transpose() *
+                                   t[i].T_world_sensor.linear());
       ASSERT_LT(turn.angle(), 6.0 * 3.14159265358979323846 / 180.0) << name << " step " << i;
     }
     // Closed loops: the end comes back near the start.
-    EXPECT_LT((t.back().T_world_sensor.translation() - t.front().T_world_sensor.translation()).norm(), 10.0) << name;
+    EXPECT_LT((t.back().T_world_sensor.translation() - t.front().T_world_sensor.translation()).norm(), 10.0)
+        << name;
   }
   EXPECT_THROW(builtinWaypoints("nowhere", 74.0), ConfigError);
 }
@@ -381,7 +388,8 @@ TEST(SimGnss, NoiseAndOutage) {
   EXPECT_LT(fixes.size(), 3000u - 150u + 1u);  // the 15 s outage and the dropped fixes
   EXPECT_GT(fixes.size(), 2700u);
   double max_gap = 0;
-  for (std::size_t i = 1; i < fixes.size(); ++i) max_gap = std::max(max_gap, fixes[i].timestamp_s - fixes[i - 1].timestamp_s);
+  for (std::size_t i = 1; i < fixes.size(); ++i)
+    max_gap = std::max(max_gap, fixes[i].timestamp_s - fixes[i - 1].timestamp_s);
   EXPECT_NEAR(max_gap, 15.0, 0.5);
   EXPECT_NEAR(fixes.front().latitude_deg, 49.0, 1e-4);
 }
@@ -408,12 +416,13 @@ TEST(SimStatistics, CloseToRealKitti) {
   const auto src = io::openSource(drive);
   const ScanStats real = stats(src->read(0));
   const CityOptions c = smallCity(1);
-  const Scan sim = simulateScan(generateCity(c), LidarModel::preset("kitti_hdl64"), startPose(c), ScanOptions{});
+  const Scan sim =
+      simulateScan(generateCity(c), LidarModel::preset("kitti_hdl64"), startPose(c), ScanOptions{});
   const ScanStats s = stats(sim);
-  std::printf("real KITTI 0048 scan 0: %.0f points, median range %.1f m, ground %.2f, beyond 30 m %.2f\n", real.points,
-              real.median_range, real.ground_fraction, real.far_fraction);
-  std::printf("simulated HDL-64E:      %.0f points, median range %.1f m, ground %.2f, beyond 30 m %.2f\n", s.points,
-              s.median_range, s.ground_fraction, s.far_fraction);
+  std::printf("real KITTI 0048 scan 0: %.0f points, median range %.1f m, ground %.2f, beyond 30 m %.2f\n",
+              real.points, real.median_range, real.ground_fraction, real.far_fraction);
+  std::printf("simulated HDL-64E:      %.0f points, median range %.1f m, ground %.2f, beyond 30 m %.2f\n",
+              s.points, s.median_range, s.ground_fraction, s.far_fraction);
   // Generous bounds (docs/simulator.md): the same sensor in a similar street, not the same street.
   EXPECT_GT(s.points / real.points, 0.7);
   EXPECT_LT(s.points / real.points, 1.3);

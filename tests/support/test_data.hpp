@@ -19,12 +19,12 @@ bool inCi();
 }  // namespace suma::test
 
 /// Sets `var` to the drive's path, or skips (locally) / fails (CI) the current test.
-#define SUMA_REQUIRE_KITTI_DRIVE(var, drive)                                                         \
-  const std::string var = ::suma::test::kittiRawDrive(drive);                                        \
-  if (var.empty()) {                                                                                 \
-    const std::string why_ = std::string("KITTI drive ") + drive + " not found under " +             \
-                             ::suma::test::testDataDir() +                                           \
+#define SUMA_REQUIRE_KITTI_DRIVE(var, drive)                                                           \
+  const std::string var = ::suma::test::kittiRawDrive(drive);                                          \
+  if (var.empty()) {                                                                                   \
+    const std::string why_ = std::string("KITTI drive ") + drive + " not found under " +               \
+                             ::suma::test::testDataDir() +                                             \
                              " (put the archives in ../shared/data or set SUMA_DATA_DIR, then rerun)"; \
-    if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                   \
-    GTEST_SKIP() << why_;                                                                            \
+    if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                     \
+    GTEST_SKIP() << why_;                                                                              \
   }

@@ -17,7 +17,8 @@ class UsageError : public std::runtime_error {
 class Args {
  public:
   /// `value_options` take a value; `flags` do not.
-  Args(const std::vector<std::string>& argv, std::set<std::string> value_options, std::set<std::string> flags);
+  Args(const std::vector<std::string>& argv, std::set<std::string> value_options,
+       std::set<std::string> flags);
 
   bool flag(const std::string& name) const { return flags_set_.count(name) > 0; }
   std::optional<std::string> value(const std::string& name) const;

@@ -28,9 +28,9 @@ struct GraphBenchSetup {
   int loops = 500;
   int outliers = 0;
   std::uint32_t seed = 1;
-  double block_m = 100.0;   // street spacing
-  int grid = 5;             // intersections per side
-  double corner_m = 6.0;    // corner radius
+  double block_m = 100.0;  // street spacing
+  int grid = 5;            // intersections per side
+  double corner_m = 6.0;   // corner radius
   double odo_sigma_t = 0.02, odo_sigma_r = 1e-3;
   double loop_sigma_t = 0.05, loop_sigma_r = 2e-3;
 };
@@ -239,7 +239,8 @@ int benchGraph(const Args& args) {
   }
   std::shuffle(revisits.begin(), revisits.end(), rng);
   revisits.resize(std::min(revisits.size(), static_cast<std::size_t>(s.loops)));
-  std::sort(revisits.begin(), revisits.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  std::sort(revisits.begin(), revisits.end(),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
   for (const auto& [i, j] : revisits) {
     Edge e;
     e.from = static_cast<std::uint32_t>(i);
@@ -259,7 +260,8 @@ int benchGraph(const Args& args) {
     e.from = static_cast<std::uint32_t>(std::min(i, j));
     e.to = static_cast<std::uint32_t>(std::max(i, j));
     e.kind = Edge::Kind::Loop;
-    e.T_from_to = graph::se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
+    e.T_from_to =
+        graph::se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
     e.information = loop_info;
     edges.push_back(e);
   }
@@ -280,9 +282,11 @@ int benchGraph(const Args& args) {
   const graph::OptimiseResult r = g.optimise(options);
   const ErrorStats after = errorsAgainst(truth, g);
 
-  std::vector<double> true_w(r.loop_weights.begin(), r.loop_weights.begin() + static_cast<long>(revisits.size()));
+  std::vector<double> true_w(r.loop_weights.begin(),
+                             r.loop_weights.begin() + static_cast<long>(revisits.size()));
   std::size_t rejected = 0;
-  for (std::size_t k = revisits.size(); k < r.loop_weights.size(); ++k) rejected += r.loop_weights[k] < 0.1 ? 1 : 0;
+  for (std::size_t k = revisits.size(); k < r.loop_weights.size(); ++k)
+    rejected += r.loop_weights[k] < 0.1 ? 1 : 0;
   std::size_t true_rejected = 0;
   for (const double w : true_w) true_rejected += w < 0.1 ? 1 : 0;
 
@@ -301,29 +305,32 @@ int benchGraph(const Args& args) {
             << path_m / 1000.0 << " km grid drive (" << s.grid << " x " << s.grid << " intersections, "
             << s.block_m << " m blocks), seed " << s.seed << "\n"
             << "  noise        odometry " << std::setprecision(3) << s.odo_sigma_t << " m / "
-            << s.odo_sigma_r * 1e3 << " mrad per step, loops " << s.loop_sigma_t << " m / " << s.loop_sigma_r * 1e3
-            << " mrad (information = 1 / sigma^2)\n"
-            << "  solver       Levenberg-Marquardt, CHOLMOD " << graph::cholmodVersion() << " supernodal, ordering "
-            << r.ordering << ", " << r.variables << " variables, " << std::setprecision(0) << r.factor_nonzeros
-            << " entries in L; loop kernel " << kernel_desc.str() << "\n"
+            << s.odo_sigma_r * 1e3 << " mrad per step, loops " << s.loop_sigma_t << " m / "
+            << s.loop_sigma_r * 1e3 << " mrad (information = 1 / sigma^2)\n"
+            << "  solver       Levenberg-Marquardt, CHOLMOD " << graph::cholmodVersion()
+            << " supernodal, ordering " << r.ordering << ", " << r.variables << " variables, "
+            << std::setprecision(0) << r.factor_nonzeros << " entries in L; loop kernel " << kernel_desc.str()
+            << "\n"
             << "  BLAS         " << graph::blasDescription() << "\n"
             << "  iterations   " << r.iterations << " (" << r.accepted << " accepted), "
             << (r.converged ? "converged" : "not converged") << ": " << r.message << "\n"
-            << std::setprecision(1) << "  time         " << r.time_ms << " ms total: analysis " << r.analyse_ms
-            << " ms, factorisation " << r.factorise_ms << " ms (" << std::setprecision(2)
-            << r.factorise_ms / std::max(1, r.iterations) << " ms each), solves " << std::setprecision(1) << r.solve_ms
-            << " ms, linearisation " << r.linearise_ms << " ms, other (cost, updates) " << other_ms << " ms\n"
-            << std::scientific << std::setprecision(4) << "  cost         initial " << r.initial_cost << ", final "
-            << r.final_cost << std::fixed << std::setprecision(2);
+            << std::setprecision(1) << "  time         " << r.time_ms << " ms total: analysis "
+            << r.analyse_ms << " ms, factorisation " << r.factorise_ms << " ms (" << std::setprecision(2)
+            << r.factorise_ms / std::max(1, r.iterations) << " ms each), solves " << std::setprecision(1)
+            << r.solve_ms << " ms, linearisation " << r.linearise_ms << " ms, other (cost, updates) "
+            << other_ms << " ms\n"
+            << std::scientific << std::setprecision(4) << "  cost         initial " << r.initial_cost
+            << ", final " << r.final_cost << std::fixed << std::setprecision(2);
   const double dof = 6.0 * static_cast<double>(g.numEdges()) - static_cast<double>(r.variables);
   if (dof > 0) std::cout << " (" << r.final_cost / dof << " per degree of freedom)";
   std::cout << "\n"
-            << std::setprecision(3) << "  position     RMS error vs truth: before " << before.rms_t << " m (max "
-            << before.max_t << " m), after " << after.rms_t << " m (max " << after.max_t << " m)\n"
+            << std::setprecision(3) << "  position     RMS error vs truth: before " << before.rms_t
+            << " m (max " << before.max_t << " m), after " << after.rms_t << " m (max " << after.max_t
+            << " m)\n"
             << std::setprecision(3) << "  rotation     RMS error vs truth: before " << before.rms_r * 1e3
             << " mrad, after " << after.rms_r * 1e3 << " mrad\n"
-            << "  loop weights true loops: median " << quantile(true_w, 0.5) << ", min " << quantile(true_w, 0.0)
-            << ", " << true_rejected << " below 0.1";
+            << "  loop weights true loops: median " << quantile(true_w, 0.5) << ", min "
+            << quantile(true_w, 0.0) << ", " << true_rejected << " below 0.1";
   if (s.outliers > 0) std::cout << "; false loops: " << rejected << " of " << s.outliers << " below 0.1";
   std::cout << "\n";
   return r.converged ? 0 : 1;

@@ -49,9 +49,9 @@ and prints time (factorisation apart), cost, error against the truth and the BLA
 
 void printRow(const std::string& name, const std::vector<double>& v) {
   std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
-            << " median " << std::setw(8) << quantile(v, 0.5) << " ms   p5 " << std::setw(8) << quantile(v, 0.05)
-            << "   p95 " << std::setw(8) << quantile(v, 0.95) << "   max " << std::setw(8) << quantile(v, 1.0)
-            << "\n";
+            << " median " << std::setw(8) << quantile(v, 0.5) << " ms   p5 " << std::setw(8)
+            << quantile(v, 0.05) << "   p95 " << std::setw(8) << quantile(v, 0.95) << "   max "
+            << std::setw(8) << quantile(v, 1.0) << "\n";
 }
 
 int benchPreprocess(const Args& args) {
@@ -72,7 +72,8 @@ int benchPreprocess(const Args& args) {
   gpu::Context ctx(gpuOptions(args));
   preprocess::Preprocessor pre(ctx, geometry);
   pre.run(scans.front());
-  const auto agreement = preprocess::compareImages(pre.download(), preprocess::preprocessCpu(scans.front(), geometry));
+  const auto agreement =
+      preprocess::compareImages(pre.download(), preprocess::preprocessCpu(scans.front(), geometry));
   if (agreement.indexAgreement() < 0.999) {
     std::cerr << "GPU result differs from the CPU reference: " << agreement.summary() << "\n";
     return 1;
@@ -119,8 +120,8 @@ int benchPreprocess(const Args& args) {
 
 int cmdBench(const std::vector<std::string>& argv) {
   Args args(argv,
-            {"--sensor", "--repeat", "--warmup", "--max-scans", "--device", "--poses", "--loops", "--outliers", "--seed",
-             "--kernel", "--phi", "--cauchy", "--anneal", "--iterations"},
+            {"--sensor", "--repeat", "--warmup", "--max-scans", "--device", "--poses", "--loops",
+             "--outliers", "--seed", "--kernel", "--phi", "--cauchy", "--anneal", "--iterations"},
             {"--validation", "--help", "--verbose"});
   if (args.flag("--help") || args.positionals().empty()) {
     std::cout << kHelp;

@@ -1,11 +1,11 @@
 // suma convert: any scan source (KITTI raw / odometry, MRPT rawlog) -> MRPT rawlog.
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "args.hpp"
 #include "commands.hpp"

@@ -44,7 +44,8 @@ std::vector<double> parseLengths(const std::string& text) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !std::isfinite(v) || v <= 0.0) {
-      throw UsageError("--lengths: '" + item + "' is not a positive length in metres (e.g. --lengths 10,20,50)");
+      throw UsageError("--lengths: '" + item +
+                       "' is not a positive length in metres (e.g. --lengths 10,20,50)");
     }
     out.push_back(v);
   }
@@ -100,13 +101,14 @@ void writeText(const std::string& path, const std::string& text, const char* wha
   std::cout << "wrote " << what << " " << path << "\n";
 }
 
-void writePlot(const std::string& path, const eval::PairedTrajectories& paired, const eval::EvalReport& report,
-               eval::PlotPlane plane) {
+void writePlot(const std::string& path, const eval::PairedTrajectories& paired,
+               const eval::EvalReport& report, eval::PlotPlane plane) {
   eval::PlotInput in;
   in.gt = eval::positions(paired.gt);
   for (const auto& p : eval::positions(paired.est)) in.est.push_back(report.ate.est_to_gt.apply(p));
   in.gt_label = "ground truth: " + paired.gt_name;
-  in.est_label = "estimate: " + paired.est_name + " (aligned " + eval::alignmentName(report.ate.alignment) + ")";
+  in.est_label =
+      "estimate: " + paired.est_name + " (aligned " + eval::alignmentName(report.ate.alignment) + ")";
   in.title = "suma eval: top view";
   eval::writeSvgPlot(path, in, plane);
   std::cout << "wrote plot " << path << "\n";
@@ -123,7 +125,8 @@ eval::PlotPlane plotPlane(const Args& args) {
 }  // namespace
 
 int cmdEval(const std::vector<std::string>& argv) {
-  Args args(argv, {"--format", "--lengths", "--step", "--align", "--max-dt", "--json", "--plot", "--plot-plane"},
+  Args args(argv,
+            {"--format", "--lengths", "--step", "--align", "--max-dt", "--json", "--plot", "--plot-plane"},
             {"--short", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;

@@ -37,9 +37,11 @@ void writeImages(const RangeImage& img, const SensorGeometry& g, const std::stri
   std::vector<std::uint8_t> grey(img.vertices.size()), rgb(3 * img.vertices.size());
   for (std::size_t i = 0; i < img.vertices.size(); ++i) {
     const float r = img.vertices[i].w();
-    grey[i] = r > 0.0f ? static_cast<std::uint8_t>(
-                             255.0 - 235.0 * std::clamp((r - g.min_range_m) / (g.max_range_m - g.min_range_m), 0.0, 1.0))
-                       : 0;
+    grey[i] =
+        r > 0.0f
+            ? static_cast<std::uint8_t>(
+                  255.0 - 235.0 * std::clamp((r - g.min_range_m) / (g.max_range_m - g.min_range_m), 0.0, 1.0))
+            : 0;
     for (int c = 0; c < 3; ++c) {
       rgb[3 * i + c] = img.normals[i].w() > 0.0f
                            ? static_cast<std::uint8_t>(std::lround(127.5f * (img.normals[i][c] + 1.0f)))
@@ -78,8 +80,7 @@ int cmdPreprocess(const std::vector<std::string>& argv) {
             << " points\n"
             << "device:  " << ctx.info().name << "\n"
             << "image:   " << geometry.name << " " << geometry.width << " x " << geometry.height << ", "
-            << img.validVertices() << " valid pixels ("
-            << std::fixed << std::setprecision(1)
+            << img.validVertices() << " valid pixels (" << std::fixed << std::setprecision(1)
             << 100.0 * static_cast<double>(img.validVertices()) / static_cast<double>(img.vertices.size())
             << " %), " << img.validNormals() << " valid normals\n"
             << std::setprecision(3) << "GPU:    ";
@@ -89,10 +90,13 @@ int cmdPreprocess(const std::vector<std::string>& argv) {
 
   int rc = 0;
   if (args.flag("--check")) {
-    const preprocess::ImageAgreement a = preprocess::compareImages(img, preprocess::preprocessCpu(scan, geometry));
+    const preprocess::ImageAgreement a =
+        preprocess::compareImages(img, preprocess::preprocessCpu(scan, geometry));
     std::cout << std::defaultfloat << "check:   " << a.summary() << "\n";
-    const bool ok = a.indexAgreement() >= 0.999 && a.max_vertex_error_m == 0.0f && a.max_normal_angle_deg < 0.1f;
-    std::cout << "check:   " << (ok ? "GPU matches the CPU reference" : "GPU DIFFERS from the CPU reference") << "\n";
+    const bool ok =
+        a.indexAgreement() >= 0.999 && a.max_vertex_error_m == 0.0f && a.max_normal_angle_deg < 0.1f;
+    std::cout << "check:   " << (ok ? "GPU matches the CPU reference" : "GPU DIFFERS from the CPU reference")
+              << "\n";
     rc = ok ? 0 : 1;
   }
   if (ctx.validationMessageCount() > 0) {

@@ -110,7 +110,8 @@ int estimateElevations(const std::string& list) {
   }
   auto median = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : quantile(v, 0.5); };
   std::cout << "suma sim --estimate-elevations: " << used << " scans with 64 rings (" << skipped
-            << " skipped) from " << dirs.size() << " drive(s)\n ring  elevation_deg  spread_deg  offset_m  scans\n";
+            << " skipped) from " << dirs.size()
+            << " drive(s)\n ring  elevation_deg  spread_deg  offset_m  scans\n";
   double worst = 0.0;
   std::vector<double> table(64);
   for (std::size_t r = 0; r < 64; ++r) {
@@ -122,7 +123,8 @@ int estimateElevations(const std::string& list) {
     std::printf(" %4zu  %13.3f  %10.3f  %8.3f  %5zu\n", r, table[r], spread, median(off[r]), el[r].size());
   }
   std::printf("largest spread over the scans: %.3f deg\nC++ table, top first:\n", worst);
-  for (std::size_t r = 0; r < 64; ++r) std::printf("%s%.3f%s", r % 8 == 0 ? "    " : " ", table[r], r % 8 == 7 ? ",\n" : ",");
+  for (std::size_t r = 0; r < 64; ++r)
+    std::printf("%s%.3f%s", r % 8 == 0 ? "    " : " ", table[r], r % 8 == 7 ? ",\n" : ",");
   return 0;
 }
 
@@ -130,8 +132,8 @@ int estimateElevations(const std::string& list) {
 
 int cmdSim(const std::vector<std::string>& argv) {
   Args args(argv,
-            {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads", "--block",
-             "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations"},
+            {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads",
+             "--block", "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations"},
             {"--identical-blocks", "--motion-distortion", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
@@ -153,7 +155,8 @@ int cmdSim(const std::vector<std::string>& argv) {
   }
   const auto rawlog = args.value("--rawlog");
   if (rawlog && fs::path(*rawlog).filename().string().find(".rawlog") == std::string::npos) {
-    throw UsageError("--rawlog " + *rawlog + ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
+    throw UsageError("--rawlog " + *rawlog +
+                     ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
   }
   const bool distortion = args.flag("--motion-distortion");
   sim::GnssOptions gnss;
@@ -176,7 +179,8 @@ int cmdSim(const std::vector<std::string>& argv) {
   Trajectory poses;
   const bool from_file = fs::path(route).extension() == ".txt";
   if (from_file) {
-    if (args.value("--speed")) throw UsageError("--speed applies to built-in routes only (a pose file has its own)");
+    if (args.value("--speed"))
+      throw UsageError("--speed applies to built-in routes only (a pose file has its own)");
     poses = sim::kittiFileRoute(route, static_cast<std::size_t>(scans));
     city.ground = sim::groundUnderRoute(poses);
     for (const auto& p : poses) city.corridor.push_back(p.T_world_sensor.translation().head<2>());
@@ -221,8 +225,8 @@ int cmdSim(const std::vector<std::string>& argv) {
       // The sweep ends at the next scan's pose; the last scan goes on with the previous motion.
       const auto& T = poses[i].T_world_sensor;
       so.sweep_end = i + 1 < poses.size() ? poses[i + 1].T_world_sensor
-                     : i > 0               ? T * (poses[i - 1].T_world_sensor.inverse() * T)
-                                           : T;
+                     : i > 0              ? T * (poses[i - 1].T_world_sensor.inverse() * T)
+                                          : T;
     }
     Scan scan = sim::simulateScan(scene, model, poses[i].T_world_sensor, so);
     scan.timestamp_s = poses[i].timestamp_s;
@@ -235,13 +239,14 @@ int cmdSim(const std::vector<std::string>& argv) {
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   const auto fixes = sim::simulateGnss(poses, gnss);
   writer.finish(poses, fixes);
-  std::cout << "suma sim: " << poses.size() << " scans in " << sim_s << " s: "
-            << static_cast<double>(poses.size()) / sim_s << " scans/s, "
+  std::cout << "suma sim: " << poses.size() << " scans in " << sim_s
+            << " s: " << static_cast<double>(poses.size()) / sim_s << " scans/s, "
             << points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << so.threads
             << " threads\n  sequence in " << writer.sequenceDir() << "\n";
   if (rawlog) {
     writer.writeRawlog(*rawlog, fixes);
-    std::cout << "  rawlog " << *rawlog << " (" << poses.size() << " scans, " << fixes.size() << " GNSS fixes)\n";
+    std::cout << "  rawlog " << *rawlog << " (" << poses.size() << " scans, " << fixes.size()
+              << " GNSS fixes)\n";
   }
   return 0;
 }

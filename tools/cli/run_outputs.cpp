@@ -1,11 +1,11 @@
 #include "run_outputs.hpp"
 
-#include <sys/resource.h>
-#include <unistd.h>
-
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "stats.hpp"
 #include "suma/core/errors.hpp"

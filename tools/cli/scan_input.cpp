@@ -10,7 +10,8 @@ namespace suma::cli {
 
 namespace fs = std::filesystem;
 
-ScanInput::ScanInput(const std::string& spec, const SensorGeometry& geometry) : spec_(spec), geometry_(geometry) {
+ScanInput::ScanInput(const std::string& spec, const SensorGeometry& geometry)
+    : spec_(spec), geometry_(geometry) {
   if (spec == "synthetic:courtyard") {
     synthetic_ = true;
     return;

@@ -1,9 +1,9 @@
 #include "suma/config/pipeline_yaml.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <functional>
 #include <map>
+
+#include <yaml-cpp/yaml.h>
 
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"

@@ -5,9 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "yaml_file.hpp"
-
 #include "suma/core/errors.hpp"
+#include "yaml_file.hpp"
 
 namespace suma::config {
 
@@ -41,9 +40,8 @@ SensorGeometry detail::overlaySensorSection(const YAML::Node& s, const std::stri
   SensorGeometry g = base;
   if (!s) return g;
   if (!s.IsMap()) throw ConfigError(path + ": 'sensor' must be a mapping");
-  static const std::set<std::string> kKeys = {"preset",       "name",        "width",
-                                              "height",       "fov_up_deg",  "fov_down_deg",
-                                              "min_range_m",  "max_range_m"};
+  static const std::set<std::string> kKeys = {"preset",     "name",         "width",       "height",
+                                              "fov_up_deg", "fov_down_deg", "min_range_m", "max_range_m"};
   for (const auto& kv : s) {
     const auto key = kv.first.as<std::string>();
     if (!kKeys.count(key)) {
@@ -68,8 +66,8 @@ SensorGeometry detail::overlaySensorSection(const YAML::Node& s, const std::stri
 }
 
 SensorGeometry resolveSensor(const std::string& name_or_path) {
-  const bool yaml_suffix = name_or_path.size() > 5 &&
-                           name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0;
+  const bool yaml_suffix =
+      name_or_path.size() > 5 && name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0;
   if (yaml_suffix || name_or_path.find('/') != std::string::npos) {
     return loadSensorYaml(name_or_path);
   }

@@ -14,13 +14,11 @@ struct Preset {
   double up, down, min_r, max_r;
 };
 // Vertical fields of view: the data sheets' outermost beams plus about half a beam spacing, so the
-// outermost rings fall inside the image (VLP-16: rings at +-15 deg land on row centres). Widths: KITTI 900 as the original
-// SuMa (0.4 deg, about 4 returns per pixel); Velodyne 1800 (0.2 deg at 10 Hz); Ouster 1024 mode.
+// outermost rings fall inside the image (VLP-16: rings at +-15 deg land on row centres). Widths: KITTI 900 as
+// the original SuMa (0.4 deg, about 4 returns per pixel); Velodyne 1800 (0.2 deg at 10 Hz); Ouster 1024 mode.
 constexpr Preset kPresets[] = {
-    {"kitti_hdl64", 900, 64, 3.0, -25.0, 2.0, 75.0},
-    {"vlp16", 1800, 16, 16.0, -16.0, 0.5, 75.0},
-    {"vlp32c", 1800, 32, 15.5, -25.5, 0.5, 75.0},
-    {"os1_64", 1024, 64, 16.9, -16.9, 0.5, 75.0},
+    {"kitti_hdl64", 900, 64, 3.0, -25.0, 2.0, 75.0}, {"vlp16", 1800, 16, 16.0, -16.0, 0.5, 75.0},
+    {"vlp32c", 1800, 32, 15.5, -25.5, 0.5, 75.0},    {"os1_64", 1024, 64, 16.9, -16.9, 0.5, 75.0},
     {"os1_128", 1024, 128, 22.7, -22.7, 0.5, 75.0},
 };
 }  // namespace
@@ -31,9 +29,7 @@ double SensorGeometry::pixelAngleRad() const {
 }
 
 void SensorGeometry::validate() const {
-  auto fail = [this](const std::string& what) {
-    throw ConfigError("sensor '" + name + "': " + what);
-  };
+  auto fail = [this](const std::string& what) { throw ConfigError("sensor '" + name + "': " + what); };
   if (width < 8 || width > 16384) fail("width must be in [8, 16384], got " + std::to_string(width));
   if (height < 2 || height > 1024) fail("height must be in [2, 1024], got " + std::to_string(height));
   if (!(fov_up_deg > fov_down_deg)) fail("fov_up_deg must be greater than fov_down_deg");

@@ -18,9 +18,12 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& p) {
 
 std::string alignmentName(Alignment a) {
   switch (a) {
-    case Alignment::kNone: return "none";
-    case Alignment::kSe3: return "se3";
-    case Alignment::kSim3: return "sim3";
+    case Alignment::kNone:
+      return "none";
+    case Alignment::kSe3:
+      return "se3";
+    case Alignment::kSim3:
+      return "sim3";
   }
   return "?";
 }
@@ -56,7 +59,8 @@ Similarity alignPoints(const std::vector<Eigen::Vector3d>& src, const std::vecto
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) d.z() = -1.0;  // no reflection
   s.R = svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
   if (mode == Alignment::kSim3) {
-    if (!(var_src > 0.0)) throw Error("sim3 alignment: the estimated positions are all equal (no scale to fit)");
+    if (!(var_src > 0.0))
+      throw Error("sim3 alignment: the estimated positions are all equal (no scale to fit)");
     s.scale = svd.singularValues().dot(d) / var_src;
   }
   s.t = mu_dst - s.scale * (s.R * mu_src);

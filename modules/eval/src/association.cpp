@@ -35,7 +35,8 @@ PairedTrajectories pairByIndex(const Trajectory& est, const Trajectory& gt, cons
   if (est.size() != gt.size()) {
     throw InputError(est_name, InputError::kNoFrame,
                      std::to_string(est.size()) + " poses, but the ground truth " + gt_name + " has " +
-                         std::to_string(gt.size()) + ": KITTI files are paired line by line and must have equal lengths");
+                         std::to_string(gt.size()) +
+                         ": KITTI files are paired line by line and must have equal lengths");
   }
   if (est.empty()) throw InputError(est_name, InputError::kNoFrame, "no poses");
   PairedTrajectories p{est_name, gt_name, est, gt, est.size(), gt.size(), false, 0.0, 0.0};
@@ -66,9 +67,9 @@ PairedTrajectories pairByTimestamp(const Trajectory& est, const Trajectory& gt, 
   if (p.gt.size() < 2) {
     std::ostringstream msg;
     msg << "only " << p.gt.size() << " of " << gt.size() << " ground-truth poses (" << gt_name
-        << ") have an estimated pose within " << max_dt_s << " s (est times " << est.front().timestamp_s << " .. "
-        << est.back().timestamp_s << ", gt times " << gt.front().timestamp_s << " .. " << gt.back().timestamp_s
-        << "): do both use the same clock? (--max-dt widens the bound)";
+        << ") have an estimated pose within " << max_dt_s << " s (est times " << est.front().timestamp_s
+        << " .. " << est.back().timestamp_s << ", gt times " << gt.front().timestamp_s << " .. "
+        << gt.back().timestamp_s << "): do both use the same clock? (--max-dt widens the bound)";
     throw InputError(est_name, InputError::kNoFrame, msg.str());
   }
   return p;

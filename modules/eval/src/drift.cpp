@@ -21,7 +21,8 @@ EndDrift computeEndDrift(const Trajectory& est, const Trajectory& gt) {
   // The norm drops R_g0; each side is the end position seen from its own first pose.
   const auto fromFirst = [](const Trajectory& t) {
     const Eigen::Isometry3d& first = t.front().T_world_sensor;
-    return Eigen::Vector3d(first.linear().transpose() * (t.back().T_world_sensor.translation() - first.translation()));
+    return Eigen::Vector3d(first.linear().transpose() *
+                           (t.back().T_world_sensor.translation() - first.translation()));
   };
   EndDrift d;
   d.path_length_m = trajectoryDistances(gt).back();

@@ -20,8 +20,9 @@ std::string lengthRows(const SegmentMetric& m) {
   std::string s;
   for (const LengthRow& row : m.per_length) {
     s += std::string(s.empty() ? "" : ",\n") + "      {\"length_m\": " + num(row.length_m) +
-         ", \"segments\": " + std::to_string(row.segments) + ", \"t_err_percent\": " +
-         num(SegmentMetric::percent(row.t_err)) + ", \"r_err_deg_per_100m\": " + num(SegmentMetric::degPer100m(row.r_err)) + "}";
+         ", \"segments\": " + std::to_string(row.segments) +
+         ", \"t_err_percent\": " + num(SegmentMetric::percent(row.t_err)) +
+         ", \"r_err_deg_per_100m\": " + num(SegmentMetric::degPer100m(row.r_err)) + "}";
   }
   return s;
 }
@@ -60,7 +61,8 @@ std::string formatJson(const EvalReport& r) {
     << "  \"est\": " << jsonString(r.est_name) << ",\n"
     << "  \"gt\": " << jsonString(r.gt_name) << ",\n"
     << "  \"format\": " << jsonString(r.format) << ",\n"
-    << "  \"est_poses\": " << r.est_total << ",\n  \"gt_poses\": " << r.gt_total << ",\n  \"pairs\": " << r.pairs << ",\n"
+    << "  \"est_poses\": " << r.est_total << ",\n  \"gt_poses\": " << r.gt_total
+    << ",\n  \"pairs\": " << r.pairs << ",\n"
     << "  \"paired_by\": " << jsonString(r.by_timestamp ? "timestamp" : "index") << ",\n"
     << "  \"max_dt_s\": " << (r.by_timestamp ? num(r.max_dt_s) : "null") << ",\n"
     << "  \"path_length_m\": " << num(r.drift.path_length_m) << ",\n"
@@ -70,8 +72,10 @@ std::string formatJson(const EvalReport& r) {
     << "    \"t_err_percent\": " << num(SegmentMetric::percent(m.t_err)) << ",\n"
     << "    \"r_err_deg_per_100m\": " << num(SegmentMetric::degPer100m(m.r_err)) << ",\n"
     << "    \"t_err_xyz_percent\": [" << num(SegmentMetric::percent(m.t_err_xyz.x())) << ", "
-    << num(SegmentMetric::percent(m.t_err_xyz.y())) << ", " << num(SegmentMetric::percent(m.t_err_xyz.z())) << "],\n"
-    << "    \"per_length\": [\n" << lengthRows(m) << "\n    ]\n  },\n"
+    << num(SegmentMetric::percent(m.t_err_xyz.y())) << ", " << num(SegmentMetric::percent(m.t_err_xyz.z()))
+    << "],\n"
+    << "    \"per_length\": [\n"
+    << lengthRows(m) << "\n    ]\n  },\n"
     << "  \"ate\": {\n    \"alignment\": " << jsonString(alignmentName(a.alignment)) << ",\n"
     << "    \"scale\": " << num(a.est_to_gt.scale) << ",\n"
     << "    \"rmse_m\": " << num(a.rmse_m) << ",\n    \"mean_m\": " << num(a.mean_m) << ",\n"

@@ -24,21 +24,24 @@ std::string lengthsText(const SegmentOptions& o) {
 
 void segmentsTable(std::ostringstream& out, const EvalReport& r) {
   const SegmentMetric& m = r.segments;
-  out << "KITTI odometry metric (devkit): lengths " << lengthsText(m.options) << " m, a segment starting every "
-      << m.options.step << " frame(s), errors pooled over all segments\n";
+  out << "KITTI odometry metric (devkit): lengths " << lengthsText(m.options)
+      << " m, a segment starting every " << m.options.step << " frame(s), errors pooled over all segments\n";
   out << "  length_m  segments   t_err_%  r_err_deg/100m\n";
   char line[128];
   for (const LengthRow& row : m.per_length) {
-    std::snprintf(line, sizeof line, "  %8s  %8zu  %8s  %14s\n", num(row.length_m, "%g").c_str(), row.segments,
-                  num(SegmentMetric::percent(row.t_err)).c_str(), num(SegmentMetric::degPer100m(row.r_err)).c_str());
+    std::snprintf(line, sizeof line, "  %8s  %8zu  %8s  %14s\n", num(row.length_m, "%g").c_str(),
+                  row.segments, num(SegmentMetric::percent(row.t_err)).c_str(),
+                  num(SegmentMetric::degPer100m(row.r_err)).c_str());
     out << line;
   }
   std::snprintf(line, sizeof line, "  %8s  %8zu  %8s  %14s\n", "all", m.segments.size(),
-                num(SegmentMetric::percent(m.t_err)).c_str(), num(SegmentMetric::degPer100m(m.r_err)).c_str());
+                num(SegmentMetric::percent(m.t_err)).c_str(),
+                num(SegmentMetric::degPer100m(m.r_err)).c_str());
   out << line;
   if (!m.segments.empty()) {
-    out << "  signed mean error, ground-truth sensor axes at the segment end: x " << num(SegmentMetric::percent(m.t_err_xyz.x()), "%+.4f")
-        << " %, y " << num(SegmentMetric::percent(m.t_err_xyz.y()), "%+.4f") << " %, z "
+    out << "  signed mean error, ground-truth sensor axes at the segment end: x "
+        << num(SegmentMetric::percent(m.t_err_xyz.x()), "%+.4f") << " %, y "
+        << num(SegmentMetric::percent(m.t_err_xyz.y()), "%+.4f") << " %, z "
         << num(SegmentMetric::percent(m.t_err_xyz.z()), "%+.4f") << " % of the length\n";
   }
   if (m.segments.empty()) {
@@ -55,8 +58,8 @@ std::string formatTable(const EvalReport& r) {
       << "ground truth:  " << r.gt_name << " (" << r.gt_total << " poses)\n"
       << "paired:        " << r.pairs << " poses";
   if (r.by_timestamp) {
-    out << " by timestamp (max dt " << num(r.max_dt_s, "%g") << " s, largest used " << num(r.worst_dt_s, "%.3g")
-        << " s)";
+    out << " by timestamp (max dt " << num(r.max_dt_s, "%g") << " s, largest used "
+        << num(r.worst_dt_s, "%.3g") << " s)";
   } else {
     out << " by index";
   }
@@ -67,8 +70,8 @@ std::string formatTable(const EvalReport& r) {
   if (a.alignment == Alignment::kSim3) out << ", scale " << num(a.est_to_gt.scale, "%.6f");
   out << "):\n  rmse " << num(a.rmse_m) << " m   mean " << num(a.mean_m) << " m   median " << num(a.median_m)
       << " m   max " << num(a.max_m) << " m\n";
-  out << "\nend-point drift (first poses aligned): " << num(r.drift.end_error_m) << " m = "
-      << num(r.drift.percent()) << " % of the path\n";
+  out << "\nend-point drift (first poses aligned): " << num(r.drift.end_error_m)
+      << " m = " << num(r.drift.percent()) << " % of the path\n";
   return out.str();
 }
 

@@ -70,15 +70,18 @@ double SegmentMetric::degPer100m(double r_err) { return r_err * (180.0 / M_PI) *
 std::vector<double> trajectoryDistances(const Trajectory& gt) {
   std::vector<double> dist(gt.empty() ? 0 : 1, 0.0);
   for (std::size_t i = 1; i < gt.size(); ++i) {
-    dist.push_back(dist.back() + (gt[i].T_world_sensor.translation() - gt[i - 1].T_world_sensor.translation()).norm());
+    dist.push_back(dist.back() +
+                   (gt[i].T_world_sensor.translation() - gt[i - 1].T_world_sensor.translation()).norm());
   }
   return dist;
 }
 
-std::optional<std::size_t> lastFrameOfSegment(const std::vector<double>& dist, std::size_t first, double length_m) {
+std::optional<std::size_t> lastFrameOfSegment(const std::vector<double>& dist, std::size_t first,
+                                              double length_m) {
   if (first >= dist.size()) return std::nullopt;
   // dist never decreases: the first element > dist[first] + length is an upper bound.
-  const auto it = std::upper_bound(dist.begin() + static_cast<std::ptrdiff_t>(first), dist.end(), dist[first] + length_m);
+  const auto it =
+      std::upper_bound(dist.begin() + static_cast<std::ptrdiff_t>(first), dist.end(), dist[first] + length_m);
   if (it == dist.end()) return std::nullopt;
   return static_cast<std::size_t>(it - dist.begin());
 }
@@ -110,7 +113,8 @@ SegmentError segmentError(const Trajectory& est, const Trajectory& gt, std::size
   return s;
 }
 
-SegmentMetric computeSegmentMetric(const Trajectory& est, const Trajectory& gt, const SegmentOptions& options) {
+SegmentMetric computeSegmentMetric(const Trajectory& est, const Trajectory& gt,
+                                   const SegmentOptions& options) {
   options.validate();
   if (est.size() != gt.size()) {
     throw Error("segment metric: " + std::to_string(est.size()) + " estimated poses but " +
@@ -121,7 +125,8 @@ SegmentMetric computeSegmentMetric(const Trajectory& est, const Trajectory& gt, 
   const std::vector<double> dist = trajectoryDistances(gt);
   for (std::size_t first = 0; first < gt.size(); first += options.step) {
     for (double len : options.lengths_m) {
-      if (const auto last = lastFrameOfSegment(dist, first, len)) m.segments.push_back(segmentError(est, gt, first, *last, len));
+      if (const auto last = lastFrameOfSegment(dist, first, len))
+        m.segments.push_back(segmentError(est, gt, first, *last, len));
     }
   }
   summarise(m);

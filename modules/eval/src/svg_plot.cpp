@@ -20,10 +20,14 @@ constexpr double kHeader = 70.0;  // title and legend above the plot
 /// Picks the two axes to draw (horizontal, vertical).
 std::array<int, 2> axesOf(PlotPlane plane, const std::vector<Eigen::Vector3d>& gt) {
   switch (plane) {
-    case PlotPlane::kXY: return {0, 1};
-    case PlotPlane::kXZ: return {0, 2};
-    case PlotPlane::kYZ: return {1, 2};
-    case PlotPlane::kAuto: break;
+    case PlotPlane::kXY:
+      return {0, 1};
+    case PlotPlane::kXZ:
+      return {0, 2};
+    case PlotPlane::kYZ:
+      return {1, 2};
+    case PlotPlane::kAuto:
+      break;
   }
   Eigen::Vector3d lo = gt.front(), hi = gt.front();
   for (const auto& p : gt) {
@@ -43,11 +47,16 @@ std::array<int, 2> axesOf(PlotPlane plane, const std::vector<Eigen::Vector3d>& g
 std::string xmlEscape(const std::string& s) {
   std::string out;
   for (const char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
   }
   return out;
 }
@@ -87,12 +96,13 @@ std::string polyline(const std::vector<Eigen::Vector3d>& p, const std::array<int
 std::string legend(const PlotInput& in) {
   std::ostringstream o;
   o << "<text x=\"" << kMargin << "\" y=\"22\" font-size=\"15\">" << xmlEscape(in.title) << "</text>\n";
-  const std::pair<const std::string*, const char*> entries[2] = {{&in.gt_label, "black"}, {&in.est_label, "#d62728"}};
+  const std::pair<const std::string*, const char*> entries[2] = {{&in.gt_label, "black"},
+                                                                 {&in.est_label, "#d62728"}};
   double y = 40;
   for (const auto& [label, colour] : entries) {
-    o << "<line x1=\"" << kMargin << "\" y1=\"" << y << "\" x2=\"" << kMargin + 30 << "\" y2=\"" << y << "\" stroke=\""
-      << colour << "\" stroke-width=\"2\"/><text x=\"" << kMargin + 38 << "\" y=\"" << y + 4 << "\">" << xmlEscape(*label)
-      << "</text>\n";
+    o << "<line x1=\"" << kMargin << "\" y1=\"" << y << "\" x2=\"" << kMargin + 30 << "\" y2=\"" << y
+      << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/><text x=\"" << kMargin + 38 << "\" y=\"" << y + 4
+      << "\">" << xmlEscape(*label) << "</text>\n";
     y += 18;
   }
   return o.str();
@@ -102,11 +112,11 @@ std::string legend(const PlotInput& in) {
 std::string scaleBar(double bar_m, double scale, double width, double y, const std::array<int, 2>& ax) {
   const char* names = "xyz";
   std::ostringstream o;
-  o << "<line x1=\"" << kMargin << "\" y1=\"" << y << "\" x2=\"" << fmt("%.2f", kMargin + bar_m * scale) << "\" y2=\""
-    << y << "\" stroke=\"black\" stroke-width=\"3\"/>\n"
+  o << "<line x1=\"" << kMargin << "\" y1=\"" << y << "\" x2=\"" << fmt("%.2f", kMargin + bar_m * scale)
+    << "\" y2=\"" << y << "\" stroke=\"black\" stroke-width=\"3\"/>\n"
     << "<text x=\"" << kMargin << "\" y=\"" << y - 6 << "\">" << fmt("%g", bar_m) << " m</text>\n"
-    << "<text x=\"" << fmt("%.0f", width - kMargin) << "\" y=\"" << y << "\" text-anchor=\"end\">" << names[ax[0]]
-    << " to the right, " << names[ax[1]] << " up (world frame of the ground truth)</text>\n";
+    << "<text x=\"" << fmt("%.0f", width - kMargin) << "\" y=\"" << y << "\" text-anchor=\"end\">"
+    << names[ax[0]] << " to the right, " << names[ax[1]] << " up (world frame of the ground truth)</text>\n";
   return o.str();
 }
 
@@ -137,8 +147,8 @@ std::string svgPlot(const PlotInput& in, PlotPlane plane) {
   const Frame f{lo[0], lo[1], scale, ev * scale};
   const double width = 2 * kMargin + eh * scale, height = kHeader + ev * scale + 2 * kMargin;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt("%.0f", std::max(width, 420.0)) << "\" height=\""
-    << fmt("%.0f", height) << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt("%.0f", std::max(width, 420.0))
+    << "\" height=\"" << fmt("%.0f", height) << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << legend(in) << polyline(in.gt, ax, f, "black") << polyline(in.est, ax, f, "#d62728");
   const std::string start = f.pt(in.gt.front()[ax[0]], in.gt.front()[ax[1]]);

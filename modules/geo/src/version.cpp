@@ -1,5 +1,5 @@
-#include <GeographicLib/Config.h>
-
 #include "suma/geo/version.hpp"
+
+#include <GeographicLib/Config.h>
 
 std::string suma::geo::geographiclibVersion() { return GEOGRAPHICLIB_VERSION_STRING; }

@@ -92,9 +92,7 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
   }
 }
 
-Buffer::~Buffer() {
-  release();
-}
+Buffer::~Buffer() { release(); }
 
 Buffer::Buffer(Buffer&& o) noexcept
     : ctx_(o.ctx_),

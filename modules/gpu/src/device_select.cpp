@@ -6,7 +6,6 @@
 
 #include "suma/gpu/error.hpp"
 #include "vk_init.hpp"
-#include "vk_init.hpp"
 
 namespace suma::gpu::detail {
 
@@ -14,11 +13,16 @@ namespace {
 
 const char* typeName(VkPhysicalDeviceType t) {
   switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
-    default: return "other";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "cpu";
+    default:
+      return "other";
   }
 }
 
@@ -28,8 +32,8 @@ std::string lower(std::string s) {
 }
 
 std::string versionString(std::uint32_t v) {
-  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
-         "." + std::to_string(VK_API_VERSION_PATCH(v));
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+         std::to_string(VK_API_VERSION_PATCH(v));
 }
 
 // Empty when the device has everything suma needs, else what it lacks.
@@ -49,7 +53,8 @@ std::string checkRequirements(VkPhysicalDevice dev, const VkPhysicalDeviceProper
   }
   if (!found) return "no compute queue with timestamp support";
 
-  auto f12 = detail::vkInit<VkPhysicalDeviceVulkan12Features>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES);
+  auto f12 =
+      detail::vkInit<VkPhysicalDeviceVulkan12Features>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES);
   auto f2 = detail::vkInit<VkPhysicalDeviceFeatures2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12);
   vkGetPhysicalDeviceFeatures2(dev, &f2);
   if (!f2.features.shaderInt64) return "shaderInt64 not supported";
@@ -64,7 +69,8 @@ std::string checkRequirements(VkPhysicalDevice dev, const VkPhysicalDeviceProper
   });
   if (!push) return VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME " not supported";
 
-  auto sub = detail::vkInit<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
+  auto sub = detail::vkInit<VkPhysicalDeviceSubgroupProperties>(
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
   auto p2 = detail::vkInit<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &sub);
   vkGetPhysicalDeviceProperties2(dev, &p2);
   const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
@@ -77,11 +83,16 @@ std::string checkRequirements(VkPhysicalDevice dev, const VkPhysicalDeviceProper
 
 int autoRank(const Candidate& c) {
   switch (c.type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
-    default: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 3;
+    default:
+      return 4;
   }
 }
 
@@ -96,8 +107,10 @@ std::vector<Candidate> enumerateCandidates(VkInstance instance) {
   for (std::uint32_t i = 0; i < n; ++i) {
     Candidate c;
     c.handle = devs[i];
-    auto driver = detail::vkInit<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
-    auto p2 = detail::vkInit<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver);
+    auto driver =
+        detail::vkInit<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
+    auto p2 =
+        detail::vkInit<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver);
     vkGetPhysicalDeviceProperties2(devs[i], &p2);
     c.type = p2.properties.deviceType;
     c.is_lavapipe = driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE;
@@ -142,20 +155,20 @@ const Candidate& selectDevice(const std::vector<Candidate>& candidates, const st
     }
   }
   if (!best) {
-    throw VulkanError("no Vulkan device matches '" + selector + "' (SUMA_VK_DEVICE / --device); devices:" +
-                      describe());
+    throw VulkanError("no Vulkan device matches '" + selector +
+                      "' (SUMA_VK_DEVICE / --device); devices:" + describe());
   }
   if (!best->info.suitable) {
-    throw VulkanError("Vulkan device '" + best->info.name + "' cannot run suma: " +
-                      best->info.unsuitable_reason + "; devices:" + describe());
+    throw VulkanError("Vulkan device '" + best->info.name +
+                      "' cannot run suma: " + best->info.unsuitable_reason + "; devices:" + describe());
   }
   return *best;
 }
 
 std::string lavapipeIcdFile() {
-  for (const char* p : {"/usr/share/vulkan/icd.d/lvp_icd.x86_64.json",
-                        "/usr/share/vulkan/icd.d/lvp_icd.aarch64.json",
-                        "/usr/share/vulkan/icd.d/lvp_icd.json"}) {
+  for (const char* p :
+       {"/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", "/usr/share/vulkan/icd.d/lvp_icd.aarch64.json",
+        "/usr/share/vulkan/icd.d/lvp_icd.json"}) {
     if (std::filesystem::exists(p)) return p;
   }
   return {};

@@ -40,8 +40,7 @@ const char* resultName(VkResult r) {
 
 void check(VkResult r, const char* call) {
   if (r != VK_SUCCESS) {
-    throw VulkanError(std::string(call) + " failed: " + resultName(r) + " (" + std::to_string(r) + ")",
-                      r);
+    throw VulkanError(std::string(call) + " failed: " + resultName(r) + " (" + std::to_string(r) + ")", r);
   }
 }
 

@@ -66,9 +66,7 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, 
   }
 }
 
-ComputePipeline::~ComputePipeline() {
-  release();
-}
+ComputePipeline::~ComputePipeline() { release(); }
 
 void ComputePipeline::release() {
   VkDevice d = ctx_->device();

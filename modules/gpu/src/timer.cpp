@@ -26,7 +26,8 @@ void GpuTimer::reset(CommandBuffer& cmd) {
 
 void GpuTimer::begin(CommandBuffer& cmd, const std::string& name) {
   if (open_) throw VulkanError("GpuTimer: scope '" + names_.back() + "' is still open");
-  if (names_.size() >= max_scopes_) throw VulkanError("GpuTimer: more than " + std::to_string(max_scopes_) + " scopes");
+  if (names_.size() >= max_scopes_)
+    throw VulkanError("GpuTimer: more than " + std::to_string(max_scopes_) + " scopes");
   const auto q = static_cast<std::uint32_t>(2 * names_.size());
   vkCmdWriteTimestamp(cmd.handle(), VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, pool_, q);
   names_.push_back(name);

@@ -1,4 +1,5 @@
 #include "suma/graph/background_optimiser.hpp"
+
 #include <algorithm>
 
 #include "suma/core/errors.hpp"
@@ -133,7 +134,8 @@ void BackgroundOptimiser::run() {
     const std::vector<std::uint32_t> ids = order_;
     const std::vector<Eigen::Isometry3d> initial =
         published_ ? applyResult(estimates_, published_->poses) : estimates_;
-    const std::vector<Edge> new_edges(edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()), edges_.end());
+    const std::vector<Edge> new_edges(edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()),
+                                      edges_.end());
     OptimiseOptions options = options_;
     options.cancel = &stop_;
     lock.unlock();

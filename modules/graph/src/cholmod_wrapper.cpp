@@ -24,11 +24,21 @@ void CholmodCommon::check(const char* call) {
   if (c_.status >= CHOLMOD_OK) return;
   std::string why;
   switch (c_.status) {
-    case CHOLMOD_NOT_INSTALLED: why = "method not installed"; break;
-    case CHOLMOD_OUT_OF_MEMORY: why = "out of memory"; break;
-    case CHOLMOD_TOO_LARGE: why = "integer overflow (problem too large)"; break;
-    case CHOLMOD_INVALID: why = "invalid input"; break;
-    default: why = "status " + std::to_string(c_.status); break;
+    case CHOLMOD_NOT_INSTALLED:
+      why = "method not installed";
+      break;
+    case CHOLMOD_OUT_OF_MEMORY:
+      why = "out of memory";
+      break;
+    case CHOLMOD_TOO_LARGE:
+      why = "integer overflow (problem too large)";
+      break;
+    case CHOLMOD_INVALID:
+      why = "invalid input";
+      break;
+    default:
+      why = "status " + std::to_string(c_.status);
+      break;
   }
   throw Error(std::string("pose graph: CHOLMOD ") + call + " failed: " + why);
 }
@@ -36,13 +46,20 @@ void CholmodCommon::check(const char* call) {
 std::string CholmodCommon::selectedOrdering() const {
   if (c_.selected < 0 || c_.selected >= CHOLMOD_MAXMETHODS) return "unknown";
   switch (c_.method[c_.selected].ordering) {
-    case CHOLMOD_NATURAL: return "natural";
-    case CHOLMOD_GIVEN: return "given";
-    case CHOLMOD_AMD: return "AMD";
-    case CHOLMOD_METIS: return "METIS";
-    case CHOLMOD_NESDIS: return "NESDIS";
-    case CHOLMOD_COLAMD: return "COLAMD";
-    default: return "other";
+    case CHOLMOD_NATURAL:
+      return "natural";
+    case CHOLMOD_GIVEN:
+      return "given";
+    case CHOLMOD_AMD:
+      return "AMD";
+    case CHOLMOD_METIS:
+      return "METIS";
+    case CHOLMOD_NESDIS:
+      return "NESDIS";
+    case CHOLMOD_COLAMD:
+      return "COLAMD";
+    default:
+      return "other";
   }
 }
 
@@ -52,7 +69,8 @@ void CholmodCommon::useMatrixOrder() {
   c_.postorder = 0;
 }
 
-std::vector<int> fillReducingOrder(int n, const std::vector<std::pair<int, int>>& entries, std::string* method) {
+std::vector<int> fillReducingOrder(int n, const std::vector<std::pair<int, int>>& entries,
+                                   std::string* method) {
   CholmodCommon common;
   cholmod_common* c = common.get();
   c->supernodal = CHOLMOD_SIMPLICIAL;  // only the ordering is wanted

@@ -34,7 +34,8 @@ class CholmodCommon {
 /// A fill-reducing, postordered order of the n x n symmetric pattern with the diagonal and the
 /// entries (lo, hi) given (CHOLMOD's default choice, AMD or METIS, on a simplicial analysis):
 /// order[k] is the index placed at position k. `method` receives the ordering's name.
-std::vector<int> fillReducingOrder(int n, const std::vector<std::pair<int, int>>& entries, std::string* method);
+std::vector<int> fillReducingOrder(int n, const std::vector<std::pair<int, int>>& entries,
+                                   std::string* method);
 
 /// A square real sparse matrix, one triangle stored, sorted and packed.
 class CholmodSparse {

@@ -107,8 +107,8 @@ struct PoseGraph::Solver {
 
 // Unique block pairs (lo, hi), sorted, of the edges between free poses.
 namespace {
-std::vector<std::pair<int, int>> blockPairs(const std::vector<int>& var,
-                                            const std::vector<std::pair<std::size_t, std::size_t>>& edge_poses) {
+std::vector<std::pair<int, int>> blockPairs(
+    const std::vector<int>& var, const std::vector<std::pair<std::size_t, std::size_t>>& edge_poses) {
   std::vector<std::pair<int, int>> pairs;
   pairs.reserve(edge_poses.size());
   for (const auto& [pf, pt] : edge_poses) {
@@ -136,7 +136,8 @@ bool PoseGraph::Solver::setStructure(const std::vector<int>& new_var,
     // Renumber the blocks in a fill-reducing order.
     const std::vector<int> order = fillReducingOrder(blocks, key_pairs, &ordering);
     std::vector<int> position(static_cast<std::size_t>(blocks));
-    for (int k = 0; k < blocks; ++k) position[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k;
+    for (int k = 0; k < blocks; ++k)
+      position[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k;
     var = key_var;
     for (int& v : var) {
       if (v >= 0) v = position[static_cast<std::size_t>(v)];
@@ -210,10 +211,11 @@ PoseGraph& PoseGraph::operator=(const PoseGraph& other) {
 
 void PoseGraph::checkPose(std::uint32_t id, const Eigen::Isometry3d& T) {
   if (!T.matrix().allFinite()) throw Error("pose graph: pose " + std::to_string(id) + " is not finite");
-  const double dev = (T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double dev =
+      (T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (dev > 1e-6 || T.linear().determinant() < 0.0) {
-    throw Error("pose graph: the rotation of pose " + std::to_string(id) + " is not orthonormal (|R^T R - I| = " +
-                std::to_string(dev) + ")");
+    throw Error("pose graph: the rotation of pose " + std::to_string(id) +
+                " is not orthonormal (|R^T R - I| = " + std::to_string(dev) + ")");
   }
 }
 
@@ -221,9 +223,11 @@ void PoseGraph::checkEdge(const Edge& e) {
   if (e.from == e.to) throw Error(edgeName(e) + " connects a pose to itself");
   const Eigen::Isometry3d& Z = e.T_from_to;
   if (!Z.matrix().allFinite()) throw Error(edgeName(e) + ": the transform is not finite");
-  const double dev = (Z.linear().transpose() * Z.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double dev =
+      (Z.linear().transpose() * Z.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (dev > 1e-6 || Z.linear().determinant() < 0.0) {
-    throw Error(edgeName(e) + ": the rotation is not orthonormal (|R^T R - I| = " + std::to_string(dev) + ")");
+    throw Error(edgeName(e) + ": the rotation is not orthonormal (|R^T R - I| = " + std::to_string(dev) +
+                ")");
   }
   const Matrix6d& I = e.information;
   if (!I.allFinite()) throw Error(edgeName(e) + ": the information is not finite");
@@ -268,7 +272,8 @@ void PoseGraph::addEdge(const Edge& edge) {
   e.information = 0.5 * (edge.information + edge.information.transpose());
   const Eigen::SelfAdjointEigenSolver<Matrix6d> es(e.information);
   if (es.eigenvalues().minCoeff() < 0.0) {  // slightly negative (see checkEdge): project onto PSD
-    e.information = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+    e.information =
+        es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   }
   edges_.push_back(e);
   edge_poses_.emplace_back(index_.at(edge.from), index_.at(edge.to));
@@ -372,7 +377,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
       const Vector6d r = edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to);
       max_chi2 = std::max(max_chi2, r.dot(e.information * r));
     }
-    const double width = options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
+    const double width =
+        options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
     widen = std::max(1.0, max_chi2 / width);
   }
   const auto setWiden = [&](double f) {
@@ -392,8 +398,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
       const Edge& e = edges_[k];
       const int vf = var[edge_poses[k].first], vt = var[edge_poses[k].second];
       Matrix6d Jf, Jt;
-      const Vector6d r = edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to,
-                                      &Jf, &Jt);
+      const Vector6d r =
+          edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to, &Jf, &Jt);
       const Vector6d Or = e.information * r;
       double wk;
       total += robustCost(r.dot(Or), e.kind == Edge::Kind::Loop, kernel, &wk);
@@ -425,7 +431,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
 
   double cost = linearise();
   double max_diag = 0.0;
-  for (std::size_t c = 0; c < n; ++c) max_diag = std::max(max_diag, s.Hx[static_cast<std::size_t>(s.diag_pos[c])]);
+  for (std::size_t c = 0; c < n; ++c)
+    max_diag = std::max(max_diag, s.Hx[static_cast<std::size_t>(s.diag_pos[c])]);
   // Damping scale: the Hessian's diagonal (Marquardt), floored so that unconstrained directions
   // (zero or rank-deficient information) still get a small positive pivot.
   const double floor = std::max(1e-12, 1e-9 * max_diag);
@@ -485,7 +492,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
     res.factorise_ms += msSince(t0);
     if (!posdef) {
       if (options.verbose) {
-        std::fprintf(stderr, "pose graph: it %d not positive definite, lambda %.3g\n", res.iterations, lambda);
+        std::fprintf(stderr, "pose graph: it %d not positive definite, lambda %.3g\n", res.iterations,
+                     lambda);
       }
       lambda = std::min(kLambdaMax, lambda * nu);
       nu *= 2.0;
@@ -502,7 +510,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
     const double rho = (cost - new_cost) / predicted;
     const double step = dx.lpNorm<Eigen::Infinity>();
     if (options.verbose) {
-      std::fprintf(stderr, "pose graph: it %d cost %.9g -> %.9g (rho %.3f) lambda %.3g step %.3g kernel x%.3g\n",
+      std::fprintf(stderr,
+                   "pose graph: it %d cost %.9g -> %.9g (rho %.3f) lambda %.3g step %.3g kernel x%.3g\n",
                    res.iterations, cost, new_cost, rho, lambda, step, widen);
     }
     if (new_cost < cost && predicted > 0.0 && rho > 0.0) {

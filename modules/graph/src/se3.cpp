@@ -135,8 +135,8 @@ Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& T) {
   return out;
 }
 
-Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to, const Eigen::Isometry3d& Z,
-                      Matrix6d* J_from, Matrix6d* J_to) {
+Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to,
+                      const Eigen::Isometry3d& Z, Matrix6d* J_from, Matrix6d* J_to) {
   const Eigen::Isometry3d E = T_from.inverse(Eigen::Isometry) * T_to;
   const Vector6d r = se3Log(E * Z.inverse(Eigen::Isometry));
   if (J_from != nullptr || J_to != nullptr) {

@@ -1,11 +1,12 @@
-#include <cholmod.h>
-#include <dlfcn.h>
+#include "suma/graph/version.hpp"
 
 #include <climits>
 #include <cstdlib>
 #include <cstring>
 
-#include "suma/graph/version.hpp"
+#include <dlfcn.h>
+
+#include <cholmod.h>
 
 std::string suma::graph::cholmodVersion() {
   int v[3] = {0, 0, 0};

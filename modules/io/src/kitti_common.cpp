@@ -48,8 +48,8 @@ double parseKittiRawTime(const std::string& text, const std::string& path, std::
   int sec = 0;
   if (std::sscanf(text.c_str(), "%d-%d-%d %d:%d:%d.%31[0-9]", &y, &mo, &d, &h, &mi, &sec, frac_text) < 6) {
     throw InputError(path, static_cast<std::int64_t>(line_no),
-                     "line " + std::to_string(line_no + 1) + ": expected 'YYYY-MM-DD hh:mm:ss.fffffffff', got '" +
-                         text + "'");
+                     "line " + std::to_string(line_no + 1) +
+                         ": expected 'YYYY-MM-DD hh:mm:ss.fffffffff', got '" + text + "'");
   }
   std::tm tm{};
   tm.tm_year = y - 1900;
@@ -63,7 +63,8 @@ double parseKittiRawTime(const std::string& text, const std::string& path, std::
   return whole + frac;
 }
 
-Eigen::Isometry3d isometryFrom3x4(const std::vector<double>& v, const std::string& path, std::size_t line_no) {
+Eigen::Isometry3d isometryFrom3x4(const std::vector<double>& v, const std::string& path,
+                                  std::size_t line_no) {
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
   for (int r = 0; r < 3; ++r) {
@@ -73,8 +74,8 @@ Eigen::Isometry3d isometryFrom3x4(const std::vector<double>& v, const std::strin
   const double err = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (err > 1e-3 || R.determinant() < 0.0) {
     throw InputError(path, static_cast<std::int64_t>(line_no),
-                     "line " + std::to_string(line_no + 1) + ": the 3x3 part is not a rotation (|R R^T - I| = " +
-                         std::to_string(err) + ")");
+                     "line " + std::to_string(line_no + 1) +
+                         ": the 3x3 part is not a rotation (|R R^T - I| = " + std::to_string(err) + ")");
   }
   // Re-orthonormalise (files carry 6-7 significant digits).
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -91,9 +92,9 @@ std::vector<double> calibValues(const std::string& path, const std::string& key,
     if (l.compare(0, key.size() + 1, key + ":") != 0) continue;
     auto v = parseNumbers(l.substr(key.size() + 1), path, i);
     if (v.size() != count) {
-      throw InputError(path, static_cast<std::int64_t>(i),
-                       "'" + key + ":' has " + std::to_string(v.size()) + " values, expected " +
-                           std::to_string(count));
+      throw InputError(
+          path, static_cast<std::int64_t>(i),
+          "'" + key + ":' has " + std::to_string(v.size()) + " values, expected " + std::to_string(count));
     }
     return v;
   }
@@ -114,7 +115,8 @@ void applyVerticalCorrection(Scan& scan, double angle_rad) {
   }
 }
 
-Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s, bool vertical_correction) {
+Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s,
+                    bool vertical_correction) {
   Scan s = readKittiBin(file, static_cast<std::int64_t>(frame));
   if (s.points.empty()) {
     throw InputError(file, static_cast<std::int64_t>(frame), "empty scan (0 points): nothing to register");
@@ -127,9 +129,9 @@ Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp
 void checkMonotonic(const std::vector<double>& t, const std::string& path) {
   for (std::size_t i = 1; i < t.size(); ++i) {
     if (t[i] < t[i - 1]) {
-      throw InputError(path, static_cast<std::int64_t>(i),
-                       "timestamp goes backwards (" + std::to_string(t[i]) + " after " + std::to_string(t[i - 1]) +
-                           ")");
+      throw InputError(
+          path, static_cast<std::int64_t>(i),
+          "timestamp goes backwards (" + std::to_string(t[i]) + " after " + std::to_string(t[i - 1]) + ")");
     }
   }
 }

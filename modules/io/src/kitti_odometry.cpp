@@ -46,7 +46,8 @@ KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOpt
   }
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto v = parseNumbers(lines[i], times_path, i);
-    if (v.size() != 1) throw InputError(times_path, static_cast<std::int64_t>(i), "expected one number per line");
+    if (v.size() != 1)
+      throw InputError(times_path, static_cast<std::int64_t>(i), "expected one number per line");
     times_.push_back(v[0]);
   }
   checkMonotonic(times_, times_path);
@@ -62,7 +63,8 @@ KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOpt
   std::string poses = options.kitti_poses_file;
   if (poses.empty()) {
     const fs::path seq = fs::path(dir).lexically_normal();
-    const std::string name = seq.has_filename() ? seq.filename().string() : seq.parent_path().filename().string();
+    const std::string name =
+        seq.has_filename() ? seq.filename().string() : seq.parent_path().filename().string();
     const fs::path candidate = seq.parent_path().parent_path() / "poses" / (name + ".txt");
     if (fs::exists(candidate)) poses = candidate.string();
   } else if (!fs::exists(poses)) {
@@ -78,13 +80,15 @@ void KittiOdometrySource::loadPoses(const std::string& path) {
                      std::to_string(lines.size()) + " poses for " + std::to_string(files_.size()) +
                          " scans: a KITTI pose file has one line per scan");
   }
-  GroundTruth gt{"kitti_poses", "KITTI odometry ground truth (" + path + "), moved to the velodyne frame", {}};
+  GroundTruth gt{
+      "kitti_poses", "KITTI odometry ground truth (" + path + "), moved to the velodyne frame", {}};
   const Eigen::Isometry3d Tr_inv = Tr_.inverse();
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto v = parseNumbers(lines[i], path, i);
     if (v.size() != 12) {
-      throw InputError(path, static_cast<std::int64_t>(i),
-                       "line " + std::to_string(i + 1) + " has " + std::to_string(v.size()) + " values, expected 12");
+      throw InputError(
+          path, static_cast<std::int64_t>(i),
+          "line " + std::to_string(i + 1) + " has " + std::to_string(v.size()) + " values, expected 12");
     }
     // Poses are of cam0 in the first cam0 frame: P_velo = Tr^-1 P_cam Tr.
     gt.poses.push_back({times_[i], Tr_inv * isometryFrom3x4(v, path, i) * Tr_});

@@ -74,8 +74,8 @@ KittiRawSource::KittiRawSource(const std::string& dir, const SourceOptions& opti
   const fs::path c2c = date_dir / "calib_cam_to_cam.txt";
   if (fs::exists(c2c)) {
     const auto r = calibValues(c2c.string(), "R_rect_00", 9);
-    Eigen::Isometry3d R_rect = isometryFrom3x4({r[0], r[1], r[2], 0, r[3], r[4], r[5], 0, r[6], r[7], r[8], 0},
-                                               c2c.string(), 0);
+    Eigen::Isometry3d R_rect =
+        isometryFrom3x4({r[0], r[1], r[2], 0, r[3], r[4], r[5], 0, r[6], r[7], r[8], 0}, c2c.string(), 0);
     T = R_rect * T;
   }
   T_cam0_velo_ = T;
@@ -92,7 +92,8 @@ void KittiRawSource::loadOxts(const fs::path& oxts_dir, const fs::path& date_dir
                          " scans: a synced drive has one per scan");
   }
   for (const OxtsRecord& r : records) gnss_.push_back(toGnssFix(r));
-  const std::string i2v = requireCalib(date_dir, "calib_imu_to_velo.txt", "IMU -> velodyne, for ground truth");
+  const std::string i2v =
+      requireCalib(date_dir, "calib_imu_to_velo.txt", "IMU -> velodyne, for ground truth");
   const Eigen::Isometry3d T_imu_velo = calibRT(i2v).inverse();
 
   auto toVelodyne = [&](const std::vector<Eigen::Isometry3d>& T_w_imu) {
@@ -103,7 +104,8 @@ void KittiRawSource::loadOxts(const fs::path& oxts_dir, const fs::path& date_dir
     }
     return out;
   };
-  gt_.push_back({"oxts_gps", "OXTS GPS/INS poses (KITTI raw convention), velodyne frame", toVelodyne(oxtsGpsPoses(records))});
+  gt_.push_back({"oxts_gps", "OXTS GPS/INS poses (KITTI raw convention), velodyne frame",
+                 toVelodyne(oxtsGpsPoses(records))});
   gt_.push_back({"oxts_ins", "OXTS orientation with INS velocities integrated over the OXTS timestamps",
                  toVelodyne(oxtsInsPoses(records))});
 }

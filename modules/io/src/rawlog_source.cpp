@@ -2,6 +2,14 @@
 // file once to index the LiDAR observations and GNSS fixes; read(i) then deserializes forward from
 // an open stream (reopened for an earlier i), so no more than one object is in memory.
 // Decisions (intensity scaling, rotating-scan geometry, gzip checks): docs/io-rawlog.md.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/lazy_load_path.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
@@ -11,14 +19,6 @@
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/obs/CRawlog.h>
 #include <mrpt/serialization/CArchive.h>
-
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <fstream>
-#include <map>
-#include <optional>
-#include <sstream>
 
 #include "sources.hpp"
 #include "suma/core/crc32.hpp"
@@ -267,19 +267,20 @@ std::string chooseLabel(const RawlogIndex& index, const std::string& wanted, con
     }
     throw InputError(path, kNoFrame,
                      "no LiDAR observations (CObservationPointCloud, CObservationVelodyneScan, "
-                     "CObservationRotatingScan) in its " + std::to_string(index.objects) +
+                     "CObservationRotatingScan) in its " +
+                         std::to_string(index.objects) +
                          " objects; it holds: " + (found.empty() ? "nothing" : found));
   }
   if (!wanted.empty()) {
     if (index.lidar.count(wanted)) return wanted;
-    throw InputError(path, kNoFrame,
-                     "no LiDAR with sensor label '" + wanted + "'; the LiDAR labels are: " +
-                         listLabels(index));
+    throw InputError(
+        path, kNoFrame,
+        "no LiDAR with sensor label '" + wanted + "'; the LiDAR labels are: " + listLabels(index));
   }
   if (index.lidar.size() == 1) return index.lidar.begin()->first;
-  throw InputError(path, kNoFrame,
-                   "several LiDARs: " + listLabels(index) +
-                       "; choose one by its sensor label (--sensor-label)");
+  throw InputError(
+      path, kNoFrame,
+      "several LiDARs: " + listLabels(index) + "; choose one by its sensor label (--sensor-label)");
 }
 
 // ---- observations -> scans ----
@@ -335,7 +336,8 @@ void fromRotatingScan(const mrpt::obs::CObservationRotatingScan& o, const std::s
   if (o.lidarModel != "VLP-16" || rows != 16) {
     throw InputError(path, frame,
                      "CObservationRotatingScan of lidarModel '" + o.lidarModel + "' with " +
-                         std::to_string(rows) + " rows: MRPT 2.5 stores no beam elevations and suma knows "
+                         std::to_string(rows) +
+                         " rows: MRPT 2.5 stores no beam elevations and suma knows "
                          "them for VLP-16 (16 rows) only; store the scans as CObservationPointCloud or "
                          "CObservationVelodyneScan");
   }
@@ -411,9 +413,9 @@ class RawlogSource final : public ScanSource {
 
   Scan read(std::size_t i) const override {
     if (i >= scans_.size()) {
-      throw InputError(path_, static_cast<std::int64_t>(i),
-                       "no such scan: the rawlog has " + std::to_string(scans_.size()) + " scans of '" +
-                           label_ + "'");
+      throw InputError(
+          path_, static_cast<std::int64_t>(i),
+          "no such scan: the rawlog has " + std::to_string(scans_.size()) + " scans of '" + label_ + "'");
     }
     const auto frame = static_cast<std::int64_t>(i);
     const ScanRef& ref = scans_[i];

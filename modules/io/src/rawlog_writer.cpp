@@ -2,6 +2,10 @@
 // time order, observation-only (default) or sensory-frame form, gzip (default) or plain. docs/io-rawlog.md.
 #include "suma/io/rawlog_writer.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
@@ -10,10 +14,6 @@
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
-
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
 
 #include "suma/core/errors.hpp"
 

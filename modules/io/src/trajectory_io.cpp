@@ -15,8 +15,8 @@ namespace suma::io {
 
 namespace {
 
-constexpr double kRotationTolerance = 1e-3;   // files with 6-7 digits are well inside
-constexpr double kOrthonormalAsIs = 1e-12;    // already orthonormal: keep the doubles as read
+constexpr double kRotationTolerance = 1e-3;  // files with 6-7 digits are well inside
+constexpr double kOrthonormalAsIs = 1e-12;   // already orthonormal: keep the doubles as read
 
 /// One non-empty line of a file with its 0-based line index.
 struct Line {
@@ -68,7 +68,8 @@ std::vector<double> parseValues(const Line& line, const std::string& path, std::
   while (tokens >> tok) {
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
-    const std::string where = lineRef(line.index) + "value " + std::to_string(values.size() + 1) + " '" + tok + "'";
+    const std::string where =
+        lineRef(line.index) + "value " + std::to_string(values.size() + 1) + " '" + tok + "'";
     if (end == tok.c_str() || *end != '\0') {
       throw InputError(path, static_cast<std::int64_t>(frame), where + " is not a number");
     }
@@ -78,13 +79,13 @@ std::vector<double> parseValues(const Line& line, const std::string& path, std::
   return values;
 }
 
-std::vector<double> parseCount(const Line& line, const std::string& path, std::size_t frame, std::size_t count,
-                               const char* layout) {
+std::vector<double> parseCount(const Line& line, const std::string& path, std::size_t frame,
+                               std::size_t count, const char* layout) {
   std::vector<double> v = parseValues(line, path, frame);
   if (v.size() != count) {
     throw InputError(path, static_cast<std::int64_t>(frame),
-                     lineRef(line.index) + "expected " + std::to_string(count) + " values (" + layout + "), got " +
-                         std::to_string(v.size()));
+                     lineRef(line.index) + "expected " + std::to_string(count) + " values (" + layout +
+                         "), got " + std::to_string(v.size()));
   }
   return v;
 }
@@ -96,8 +97,8 @@ Eigen::Matrix3d checkedRotation(const Eigen::Matrix3d& R, const std::string& pat
   const double det = R.determinant();
   if (!(err <= kRotationTolerance) || det <= 0.0) {
     std::ostringstream msg;
-    msg << lineRef(line_index) << "the 3x3 part is not a rotation (max |R R^T - I| = " << err << ", det = " << det
-        << "; tolerance " << kRotationTolerance << ")";
+    msg << lineRef(line_index) << "the 3x3 part is not a rotation (max |R R^T - I| = " << err
+        << ", det = " << det << "; tolerance " << kRotationTolerance << ")";
     throw InputError(path, static_cast<std::int64_t>(frame), msg.str());
   }
   if (err <= kOrthonormalAsIs) return R;
@@ -143,7 +144,9 @@ void checkStrictlyIncreasing(const Trajectory& t, const std::string& path, const
 
 }  // namespace
 
-std::string formatName(TrajectoryFormat format) { return format == TrajectoryFormat::kKitti ? "kitti" : "tum"; }
+std::string formatName(TrajectoryFormat format) {
+  return format == TrajectoryFormat::kKitti ? "kitti" : "tum";
+}
 
 TrajectoryFormat parseFormatName(const std::string& name, const std::string& what) {
   if (name == "kitti") return TrajectoryFormat::kKitti;
@@ -155,11 +158,12 @@ Eigen::Isometry3d veloToCam0(const Eigen::Isometry3d& T_world_velo, const Eigen:
   return T_cam0_velo * T_world_velo * T_cam0_velo.inverse();
 }
 
-void writeKittiPoses(const std::string& path, const Trajectory& trajectory, const KittiWriteOptions& options) {
+void writeKittiPoses(const std::string& path, const Trajectory& trajectory,
+                     const KittiWriteOptions& options) {
   Writer w(path);
   for (const StampedPose& p : trajectory) {
-    const Eigen::Isometry3d T = options.T_cam0_velo ? veloToCam0(p.T_world_sensor, *options.T_cam0_velo)
-                                                    : p.T_world_sensor;
+    const Eigen::Isometry3d T =
+        options.T_cam0_velo ? veloToCam0(p.T_world_sensor, *options.T_cam0_velo) : p.T_world_sensor;
     std::vector<double> v;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) v.push_back(T.matrix()(r, c));
@@ -224,8 +228,9 @@ Trajectory readTumTrajectory(const std::string& path) {
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     const double norm = q.norm();
     if (!(std::abs(norm - 1.0) <= kRotationTolerance)) {
-      throw InputError(path, static_cast<std::int64_t>(i),
-                       lineRef(lines[i].index) + "quaternion norm " + fmt17(norm) + " is not 1 (tolerance 1e-3)");
+      throw InputError(
+          path, static_cast<std::int64_t>(i),
+          lineRef(lines[i].index) + "quaternion norm " + fmt17(norm) + " is not 1 (tolerance 1e-3)");
     }
     if (norm != 1.0) q.normalize();
     StampedPose p;

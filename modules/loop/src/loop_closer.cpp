@@ -8,9 +8,12 @@ namespace suma::loop {
 
 const char* toString(LoopEvent::Kind k) {
   switch (k) {
-    case LoopEvent::Kind::Hypothesis: return "hypothesis";
-    case LoopEvent::Kind::Confirmed: return "confirmed";
-    case LoopEvent::Kind::Rejected: return "rejected";
+    case LoopEvent::Kind::Hypothesis:
+      return "hypothesis";
+    case LoopEvent::Kind::Confirmed:
+      return "confirmed";
+    case LoopEvent::Kind::Rejected:
+      return "rejected";
   }
   return "?";
 }
@@ -34,8 +37,9 @@ std::string fmt(const char* what, double value, const char* op, double limit) {
 
 }  // namespace
 
-LoopCloser::LoopCloser(const gpu::Context& ctx, const SensorGeometry& model_geometry, const LoopConfig& config,
-                       const odometry::OdometryConfig& odometry, const mapping::ModelRenderer& renderer)
+LoopCloser::LoopCloser(const gpu::Context& ctx, const SensorGeometry& model_geometry,
+                       const LoopConfig& config, const odometry::OdometryConfig& odometry,
+                       const mapping::ModelRenderer& renderer)
     : config_(config),
       pixels_(static_cast<std::uint32_t>(model_geometry.width * model_geometry.height)),
       renderer_(renderer),
@@ -129,7 +133,8 @@ std::string LoopCloser::gateFailure(const Alignment& a) const {
   if (st == odometry::IcpStatus::Degenerate) return "alignment degenerate";
   if (a.scores.inlier_ratio < config_.min_inlier_ratio)
     return fmt("inlier ratio", a.scores.inlier_ratio, "<", config_.min_inlier_ratio);
-  if (a.scores.rms_m > config_.max_rms_m) return fmt("rms residual (m)", a.scores.rms_m, ">", config_.max_rms_m);
+  if (a.scores.rms_m > config_.max_rms_m)
+    return fmt("rms residual (m)", a.scores.rms_m, ">", config_.max_rms_m);
   if (a.scores.correction_m > a.scores.drift_budget_m)
     return fmt("correction (m)", a.scores.correction_m, "> drift budget", a.scores.drift_budget_m);
   if (a.scores.correction_deg > config_.max_correction_deg)
@@ -144,19 +149,21 @@ std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput&
   const Eigen::Isometry3d T_world_view = map.pose(candidate) * a.icp.T_model_data * in.T_view_scan.inverse();
   renderOld(map, T_world_view, in.active_since, out);
   cmd_.begin();
-  compose_.record(cmd_, in.active_view->vertices, in.active_view->normals, old_view_.vertices, old_view_.normals,
-                  composed_vertices_, composed_normals_, pixels_);
+  compose_.record(cmd_, in.active_view->vertices, in.active_view->normals, old_view_.vertices,
+                  old_view_.normals, composed_vertices_, composed_normals_, pixels_);
   cmd_.barrier();
   cmd_.end();
   cmd_.submitAndWait();
   double ms_new = 0.0, ms_composed = 0.0;
   const auto eq_new = icp_.linearize(*in.data_vertices, *in.data_normals, in.active_view->vertices,
                                      in.active_view->normals, in.T_view_scan, &ms_new);
-  const auto eq_comp = icp_.linearize(*in.data_vertices, *in.data_normals, composed_vertices_, composed_normals_,
-                                      in.T_view_scan, &ms_composed);
+  const auto eq_comp = icp_.linearize(*in.data_vertices, *in.data_normals, composed_vertices_,
+                                      composed_normals_, in.T_view_scan, &ms_composed);
   out.gpu_ms += ms_new + ms_composed;
   if (eq_new.inliers < 1.0) return "";  // no new map to compare with (e.g. just after a lost track)
-  const auto rms = [](const odometry::NormalEquations& e) { return std::sqrt(e.sq_error / std::max(e.inliers, 1.0)); };
+  const auto rms = [](const odometry::NormalEquations& e) {
+    return std::sqrt(e.sq_error / std::max(e.inliers, 1.0));
+  };
   const auto outlier_fraction = [&](const odometry::NormalEquations& e) {
     return std::max((e.matched - e.inliers) / std::max(e.matched, 1.0), config_.outlier_fraction_floor);
   };
@@ -174,8 +181,9 @@ std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput&
 
 void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
   const Eigen::Isometry3d& T_world_scan = map.pose(in.scan);
-  const auto candidate = search_.nearest(in.scan, T_world_scan.translation(),
-                                         [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); });
+  const auto candidate =
+      search_.nearest(in.scan, T_world_scan.translation(),
+                      [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); });
   if (!candidate) return;
   out.searched = true;
   next_search_ = in.scan + config_.search_every_scans;
@@ -194,13 +202,15 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
     Alignment a = align(in, guess, name, out);
     setCorrection(map, c, in.scan, a);
     const std::string failure = gateFailure(a);
-    const bool better = !best || (failure.empty() && !best_failure.empty()) ||
-                        (failure.empty() == best_failure.empty() && a.scores.inlier_ratio > best->scores.inlier_ratio);
+    const bool better =
+        !best || (failure.empty() && !best_failure.empty()) ||
+        (failure.empty() == best_failure.empty() && a.scores.inlier_ratio > best->scores.inlier_ratio);
     if (better) {
       best = a;
       best_failure = failure;
     }
-    if (failure.empty() && name == std::string("odometry")) break;  // the first guess is usually right: save the rest
+    if (failure.empty() && name == std::string("odometry"))
+      break;  // the first guess is usually right: save the rest
   }
   LoopEvent e;
   e.scan = in.scan;
@@ -225,11 +235,14 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
   Pending& p = *pending_;
   // Odometry carries the loop transform along; re-anchor on the old scan nearest to where the loop
   // puts the current scan, so that the old map's view stays centred on the sensor.
-  const Eigen::Isometry3d T_c_scan = p.T_candidate_last * (map.pose(p.last_scan).inverse() * map.pose(in.scan));
+  const Eigen::Isometry3d T_c_scan =
+      p.T_candidate_last * (map.pose(p.last_scan).inverse() * map.pose(in.scan));
   const Eigen::Isometry3d T_world_loop = map.pose(p.candidate) * T_c_scan;  // the scan in the old map's frame
-  const std::uint32_t c = search_.nearest(in.scan, T_world_loop.translation(), [&](std::uint32_t id)
-                                          -> const Eigen::Isometry3d& { return map.pose(id); })
-                              .value_or(p.candidate);
+  const std::uint32_t c =
+      search_
+          .nearest(in.scan, T_world_loop.translation(),
+                   [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); })
+          .value_or(p.candidate);
   const Eigen::Isometry3d prediction = map.pose(c).inverse() * T_world_loop;
   renderOld(map, map.pose(c), in.active_since, out);
   Alignment a = align(in, prediction, "prediction", out);
@@ -240,7 +253,8 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
     failure = fmt("disagrees with the prediction by (m)", disagreement.translation().norm(), ">",
                   config_.verify_translation_m);
   if (failure.empty() && angleDeg(disagreement) > config_.verify_rotation_deg)
-    failure = fmt("disagrees with the prediction by (deg)", angleDeg(disagreement), ">", config_.verify_rotation_deg);
+    failure = fmt("disagrees with the prediction by (deg)", angleDeg(disagreement), ">",
+                  config_.verify_rotation_deg);
   LoopEvent e;
   e.scan = in.scan;
   e.candidate = c;

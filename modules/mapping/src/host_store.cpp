@@ -1,12 +1,12 @@
 #include "suma/mapping/host_store.hpp"
 
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <iterator>
 #include <string>
+
+#include <unistd.h>
 
 #include "suma/core/errors.hpp"
 
@@ -14,9 +14,7 @@ namespace suma::mapping {
 
 namespace {
 
-std::string systemError() {
-  return std::strerror(errno);
-}
+std::string systemError() { return std::strerror(errno); }
 
 // An unnamed file in TMPDIR (default /tmp): created, then unlinked at once, so that the system
 // removes it when the process ends, however it ends.

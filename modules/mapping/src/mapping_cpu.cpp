@@ -1,11 +1,11 @@
 #include "suma/mapping/mapping_cpu.hpp"
-#include "suma/mapping/update_passes.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
+#include "suma/mapping/update_passes.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 #include "suma/preprocess/preprocess_cpu.hpp"
 
@@ -77,7 +77,8 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
       const int v = hit->v + dy;
       if (v < 0 || v >= H) continue;
       for (int dx = -hx; dx <= hx; ++dx) {
-        const std::size_t pix = static_cast<std::size_t>(v) * W + static_cast<std::size_t>((hit->u + dx + W) % W);
+        const std::size_t pix =
+            static_cast<std::size_t>(v) * W + static_cast<std::size_t>((hit->u + dx + W) % W);
         const Eigen::Vector3f d = rays[pix].head<3>();
         const float denom = n.dot(d);
         if (denom > -1e-3f) continue;
@@ -129,39 +130,19 @@ namespace {
 struct F3 {
   float x, y, z;
 };
-F3 operator+(F3 a, F3 b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-F3 operator-(F3 a, F3 b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-F3 operator*(float s, F3 a) {
-  return {s * a.x, s * a.y, s * a.z};
-}
-F3 operator/(F3 a, float s) {
-  return {a.x / s, a.y / s, a.z / s};
-}
-F3 xyz(const shaders::glsl::vec4& v) {
-  return {v.x, v.y, v.z};
-}
-F3 xyz(const Eigen::Vector4f& v) {
-  return {v.x(), v.y(), v.z()};
-}
+F3 operator+(F3 a, F3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+F3 operator-(F3 a, F3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+F3 operator*(float s, F3 a) { return {s * a.x, s * a.y, s * a.z}; }
+F3 operator/(F3 a, float s) { return {a.x / s, a.y / s, a.z / s}; }
+F3 xyz(const shaders::glsl::vec4& v) { return {v.x, v.y, v.z}; }
+F3 xyz(const Eigen::Vector4f& v) { return {v.x(), v.y(), v.z()}; }
 
-float dot3(F3 a, F3 b) {
-  return (a.x * b.x + a.y * b.y) + a.z * b.z;
-}
-float length3(F3 a) {
-  return std::sqrt(dot3(a, a));
-}
-F3 normalize3(F3 a) {
-  return a / length3(a);
-}
+float dot3(F3 a, F3 b) { return (a.x * b.x + a.y * b.y) + a.z * b.z; }
+float length3(F3 a) { return std::sqrt(dot3(a, a)); }
+F3 normalize3(F3 a) { return a / length3(a); }
 
 // GLSL column-major mat4: element (row r, column c) at m[c * 4 + r].
-float at(const shaders::glsl::mat4& M, int r, int c) {
-  return M.m[c * 4 + r];
-}
+float at(const shaders::glsl::mat4& M, int r, int c) { return M.m[c * 4 + r]; }
 
 F3 transformPoint(const shaders::glsl::mat4& M, F3 p) {  // (M * vec4(p, 1)).xyz
   F3 out;
@@ -196,9 +177,7 @@ shaders::glsl::mat4 rigidInverse(const shaders::glsl::mat4& T) {
   return out;
 }
 
-float clampf(float x, float lo, float hi) {
-  return std::fmin(std::fmax(x, lo), hi);
-}
+float clampf(float x, float lo, float hi) { return std::fmin(std::fmax(x, lo), hi); }
 
 // gallivm's lp_build_polynomial: even and odd terms in x^2, each step a fused multiply-add.
 template <std::size_t N>
@@ -252,13 +231,9 @@ constexpr float kLog2e = static_cast<float>(M_LOG2E);
 constexpr float kLn2 = static_cast<float>(1.0 / M_LOG2E);
 
 // GLSL exp(-a * a * k), as NIR reassociates it.
-float glslExpNegSquare(float a, float k) {
-  return exp2Gallivm(((-a * kLog2e) * a) * k);
-}
+float glslExpNegSquare(float a, float k) { return exp2Gallivm(((-a * kLog2e) * a) * k); }
 // GLSL log(x).
-float glslLog(float x) {
-  return log2Gallivm(x) * kLn2;
-}
+float glslLog(float x) { return log2Gallivm(x) * kLn2; }
 
 // GLSL acos: NIR's polynomial, pi/2 - asin~(x) with
 // asin~(x) = sign(x) (pi/2 - sqrt(1 - |x|) (pi/2 + |x| (pi/4 - 1 + |x| (p0 + |x| p1)))).
@@ -281,9 +256,7 @@ float measurementRadius(F3 v, F3 n, const MapConstants& k) {
   return clampf(1.41421356f * d * k.pixel_angle_rad / c, k.min_radius_m, k.max_radius_m);
 }
 
-float logOdds(float p) {
-  return glslLog(p / (1.0f - p));
-}
+float logOdds(float p) { return glslLog(p / (1.0f - p)); }
 
 std::size_t pixelCount(const UpdateParams& p) {
   return static_cast<std::size_t>(p.image.width) * p.image.height;

@@ -11,9 +11,7 @@ using shaders::glsl::RenderParams;
 
 namespace {
 
-std::size_t pixels(const SensorGeometry& g) {
-  return static_cast<std::size_t>(g.width) * g.height;
-}
+std::size_t pixels(const SensorGeometry& g) { return static_cast<std::size_t>(g.width) * g.height; }
 
 RenderParams params(const SurfelMap& map, const RenderRequest& req, const SensorGeometry& g) {
   RenderParams p{};

@@ -28,9 +28,7 @@ MapConstants mapConstants(const MapConfig& c, const SensorGeometry& g) {
 }
 
 namespace {
-std::uint32_t pixelCount(const UpdateParams& p) {
-  return p.image.width * p.image.height;
-}
+std::uint32_t pixelCount(const UpdateParams& p) { return p.image.width * p.image.height; }
 std::uint32_t pixelGroups(const UpdateParams& p) {
   return gpu::ComputePipeline::groups(pixelCount(p), SUMA_WG_1D);
 }

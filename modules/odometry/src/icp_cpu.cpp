@@ -6,7 +6,8 @@
 
 namespace suma::odometry {
 
-double pointToPlane(const Eigen::Vector3d& q, const Eigen::Vector3d& m, const Eigen::Vector3d& n, Vector6d* J) {
+double pointToPlane(const Eigen::Vector3d& q, const Eigen::Vector3d& m, const Eigen::Vector3d& n,
+                    Vector6d* J) {
   if (J) {
     J->head<3>() = n;
     J->tail<3>() = q.cross(n);

@@ -6,10 +6,14 @@ namespace suma::odometry {
 
 const char* toString(IcpStatus s) {
   switch (s) {
-    case IcpStatus::Converged: return "converged";
-    case IcpStatus::MaxIterations: return "max_iterations";
-    case IcpStatus::Degenerate: return "degenerate";
-    case IcpStatus::Lost: return "lost";
+    case IcpStatus::Converged:
+      return "converged";
+    case IcpStatus::MaxIterations:
+      return "max_iterations";
+    case IcpStatus::Degenerate:
+      return "degenerate";
+    case IcpStatus::Lost:
+      return "lost";
   }
   return "?";
 }
@@ -19,7 +23,8 @@ IcpSolver::IcpSolver(const gpu::Context& ctx, const SensorGeometry& geometry, co
       geometry_(geometry),
       pass_(ctx),
       groups_(IcpPass::groups(geometry)),
-      sums_(ctx, VkDeviceSize(groups_) * SUMA_ICP_SUMS * sizeof(float), gpu::MemoryUsage::HostReadback, "icp sums"),
+      sums_(ctx, VkDeviceSize(groups_) * SUMA_ICP_SUMS * sizeof(float), gpu::MemoryUsage::HostReadback,
+            "icp sums"),
       cmd_(ctx),
       timer_(ctx, 2),
       host_sums_(static_cast<std::size_t>(groups_) * SUMA_ICP_SUMS) {}
@@ -39,8 +44,8 @@ NormalEquations IcpSolver::linearize(const gpu::Buffer& dv, const gpu::Buffer& d
   return sumPartials(host_sums_.data(), groups_);
 }
 
-IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const gpu::Buffer& mv, const gpu::Buffer& mn,
-                           const Eigen::Isometry3d& initial) {
+IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const gpu::Buffer& mv,
+                           const gpu::Buffer& mn, const Eigen::Isometry3d& initial) {
   IcpResult res;
   res.T_model_data = initial;
   res.status = IcpStatus::MaxIterations;
@@ -64,7 +69,8 @@ IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const g
   res.rms_residual_m = eq.inliers > 0.0 ? std::sqrt(eq.sq_error / eq.inliers) : 0.0;
   res.condition = conditionRatio(eq);
   res.information = eq.H;
-  if (res.status != IcpStatus::Lost && res.condition < config_.degenerate_ratio) res.status = IcpStatus::Degenerate;
+  if (res.status != IcpStatus::Lost && res.condition < config_.degenerate_ratio)
+    res.status = IcpStatus::Degenerate;
   return res;
 }
 

@@ -13,9 +13,8 @@ void OptimiserLink::addPose(std::uint32_t id, double /*timestamp_s*/, const Eige
 
 Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_m) {
   const Eigen::Matrix3d Htt = 0.5 * (icp.topLeftCorner<3, 3>() + icp.topLeftCorner<3, 3>().transpose());
-  const double lambda_max = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Htt, Eigen::EigenvaluesOnly)
-                                .eigenvalues()
-                                .maxCoeff();
+  const double lambda_max =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Htt, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
   if (!(lambda_max > 0.0)) return Matrix6d::Zero();  // tracking lost: the edge constrains nothing
   const Matrix6d sym = 0.5 * (icp + icp.transpose());
   return sym / (lambda_max * sigma_m * sigma_m);

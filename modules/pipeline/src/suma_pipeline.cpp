@@ -9,12 +9,18 @@ using odometry::IcpStatus;
 
 const char* toString(TrackingStatus s) {
   switch (s) {
-    case TrackingStatus::Initialized: return "initialized";
-    case TrackingStatus::Tracking: return "tracking";
-    case TrackingStatus::Degenerate: return "degenerate";
-    case TrackingStatus::RecoveredFrameToFrame: return "frame_to_frame";
-    case TrackingStatus::Lost: return "lost";
-    case TrackingStatus::Skipped: return "skipped";
+    case TrackingStatus::Initialized:
+      return "initialized";
+    case TrackingStatus::Tracking:
+      return "tracking";
+    case TrackingStatus::Degenerate:
+      return "degenerate";
+    case TrackingStatus::RecoveredFrameToFrame:
+      return "frame_to_frame";
+    case TrackingStatus::Lost:
+      return "lost";
+    case TrackingStatus::Skipped:
+      return "skipped";
   }
   return "?";
 }
@@ -23,7 +29,8 @@ namespace {
 
 std::size_t pixels(const SensorGeometry& g) { return static_cast<std::size_t>(g.width) * g.height; }
 
-bool jumped(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& result, const odometry::OdometryConfig& c) {
+bool jumped(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& result,
+            const odometry::OdometryConfig& c) {
   const Eigen::Isometry3d d = predicted.inverse() * result;
   return d.translation().norm() > c.fallback_translation_m ||
          Eigen::AngleAxisd(d.linear()).angle() > c.fallback_rotation_rad;
@@ -51,8 +58,9 @@ SumaPipeline::SumaPipeline(const gpu::Context& ctx, const PipelineConfig& config
       cmd_(ctx),
       timer_(ctx, 16) {
   if (config.loops.enabled) {
-    loops_ = std::make_unique<loop::LoopCloser>(ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m),
-                                                config.loops, config.odometry, updater_.renderer());
+    loops_ = std::make_unique<loop::LoopCloser>(
+        ctx, mapping::modelGeometry(config.sensor, config.map.model_max_range_m), config.loops,
+        config.odometry, updater_.renderer());
   }
 }
 
@@ -82,14 +90,15 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   for (const auto& [name, ms] : pt.gpu_ms) pre_ms += ms;
   r.gpu_ms.emplace_back("preprocess", pre_ms);
 
-  const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
+  const Eigen::Isometry3d T =
+      next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
   r.T_world_sensor = T;
   map_.setPose(next_, T);
   const std::vector<loop::LoopEdge> loop_edges = closeLoops(r, T);  // step 4
   updateMap(r);
 
-  const Eigen::Isometry3d increment = next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T)
-                                                : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d increment =
+      next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
   emitToGraph(r, increment, last_information_);
   if (link_) {
     for (const loop::LoopEdge& le : loop_edges) {
@@ -127,8 +136,8 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
 void SumaPipeline::applyCorrections() {
   if (!link_) return;
   for (const auto& [id, T] : link_->takeCorrections()) {
-    if (id >= next_) continue;  // the optimiser cannot know scans it has not seen
-    map_.setPose(id, odometry::orthonormalized(T));  // surfels of scan id follow (stored in its frame)
+    if (id >= next_) continue;                        // the optimiser cannot know scans it has not seen
+    map_.setPose(id, odometry::orthonormalized(T));   // surfels of scan id follow (stored in its frame)
     if (id + 1 == next_) last_pose_ = map_.pose(id);  // tracking continues from the corrected pose
   }
 }
@@ -205,15 +214,17 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   r.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
   // The jump test needs a velocity: the second scan has none (its prediction is "no motion").
   const bool check_jump = next_ >= 2;
-  if (res.status == IcpStatus::Lost || (check_jump && jumped(predicted, res.T_model_data, config_.odometry))) {
+  if (res.status == IcpStatus::Lost ||
+      (check_jump && jumped(predicted, res.T_model_data, config_.odometry))) {
     // Fall back to frame-to-frame against the previous scan. When both alignments agree, the
     // prediction was wrong (a sharp turn begins). A car cannot change its motion by more than the
     // jump thresholds within one scan otherwise, so when frame-to-frame jumps too, keep the prediction.
-    odometry::IcpResult f2f =
-        icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_, prev_normals_, predicted);
+    odometry::IcpResult f2f = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_,
+                                         prev_normals_, predicted);
     icp_ms += f2f.gpu_ms;
     const bool f2f_ok = f2f.status != IcpStatus::Lost;
-    if (res.status != IcpStatus::Lost && f2f_ok && agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
+    if (res.status != IcpStatus::Lost && f2f_ok &&
+        agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
       // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins):
       // the prediction was wrong, not the map. Keep the frame-to-model result.
     } else if (f2f_ok && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {

@@ -39,8 +39,8 @@ ImageAgreement compareImages(const RangeImage& a, const RangeImage& b) {
       ++r.same_index;
       r.max_vertex_error_m =
           std::max(r.max_vertex_error_m, (a.vertices[i].head<3>() - b.vertices[i].head<3>()).norm());
-      r.max_range_rel_error = std::max(
-          r.max_range_rel_error, std::abs(a.vertices[i].w() - b.vertices[i].w()) / a.vertices[i].w());
+      r.max_range_rel_error = std::max(r.max_range_rel_error,
+                                       std::abs(a.vertices[i].w() - b.vertices[i].w()) / a.vertices[i].w());
     }
   }
   for (int v = 0; v < h; ++v) {

@@ -28,8 +28,8 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const SensorGeometry& geomet
       cmd_(ctx),
       timer_(ctx, 8) {
   point_capacity_ = std::max<std::uint32_t>(initial_point_capacity, 1024);
-  points_ = std::make_unique<gpu::Buffer>(ctx, point_capacity_ * sizeof(Point),
-                                          gpu::MemoryUsage::HostUpload, "scan points");
+  points_ = std::make_unique<gpu::Buffer>(ctx, point_capacity_ * sizeof(Point), gpu::MemoryUsage::HostUpload,
+                                          "scan points");
 }
 
 void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew& deskew) {
@@ -62,7 +62,8 @@ void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew&
 
   if (timing) {
     timing->gpu_ms = timer_.read();
-    timing->wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    timing->wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
 }
 

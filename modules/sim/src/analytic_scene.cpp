@@ -28,8 +28,14 @@ std::optional<Hit> castBox(const Box& b, const Eigen::Vector3d& o, const Eigen::
     double t0 = (b.min[a] - o[a]) / d[a];
     double t1 = (b.max[a] - o[a]) / d[a];
     if (t0 > t1) std::swap(t0, t1);
-    if (t0 > t_near) { t_near = t0; axis_near = a; }
-    if (t1 < t_far) { t_far = t1; axis_far = a; }
+    if (t0 > t_near) {
+      t_near = t0;
+      axis_near = a;
+    }
+    if (t1 < t_far) {
+      t_far = t1;
+      axis_far = a;
+    }
   }
   if (t_near > t_far || t_far <= 0.0) return std::nullopt;
   const bool inside = t_near <= 0.0;
@@ -73,8 +79,8 @@ Scan AnalyticScene::renderPixelCentres(const SensorGeometry& g, const Eigen::Iso
       const auto hit = cast(origin, R * d_s, max_t);
       if (!hit) continue;
       const Eigen::Vector3d p = d_s * hit->t;
-      scan.points.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
-                             static_cast<float>(p.z()), 0.5f});
+      scan.points.push_back(
+          {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 0.5f});
       if (normals) normals->push_back((R.transpose() * hit->normal).cast<float>());
     }
   }
@@ -83,7 +89,7 @@ Scan AnalyticScene::renderPixelCentres(const SensorGeometry& g, const Eigen::Iso
 
 AnalyticScene AnalyticScene::courtyard() {
   AnalyticScene s;
-  s.add(Plane{Eigen::Vector3d::UnitZ(), 0.0});                      // ground
+  s.add(Plane{Eigen::Vector3d::UnitZ(), 0.0});                             // ground
   s.add(Box{Eigen::Vector3d(-30, -12, -1), Eigen::Vector3d(30, 12, 10)});  // walls (seen from inside)
   s.add(Box{Eigen::Vector3d(6, 3, 0), Eigen::Vector3d(11, 5, 2.5)});       // a van
   return s;

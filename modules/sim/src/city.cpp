@@ -51,7 +51,8 @@ struct Side {
 
 class Builder {
  public:
-  Builder(const CityOptions& o, Scene& scene) : o_(o), scene_(scene), rng_(o.seed), corridor_(o.corridor, o.clearance_m) {}
+  Builder(const CityOptions& o, Scene& scene)
+      : o_(o), scene_(scene), rng_(o.seed), corridor_(o.corridor, o.clearance_m) {}
 
   double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
   bool chance(double p) { return uni(0.0, 1.0) < p; }
@@ -62,8 +63,8 @@ class Builder {
   }
 
   /// A box in side-local coordinates; z absolute.
-  void box(const Side& s, double u0, double u1, double v0, double v1, double z0, double z1, Material m, float refl,
-           float density = 1.0f) {
+  void box(const Side& s, double u0, double u1, double v0, double v1, double z0, double z1, Material m,
+           float refl, float density = 1.0f) {
     const Eigen::Vector2d a = s.origin + u0 * s.u_dir + v0 * s.in_dir;
     const Eigen::Vector2d b = s.origin + u1 * s.u_dir + v1 * s.in_dir;
     SceneBox bx;
@@ -129,11 +130,12 @@ void Builder::building(const Side& s, double u0, double u1) {
   const double depth = uni(10.0, 18.0);
   const double height = uni(7.0, 28.0);
   const float refl = static_cast<float>(uni(0.15, 0.6));
-  const double g = std::min({groundAt(s, u0, vf), groundAt(s, u1, vf), groundAt(s, u0, vf + depth),
-                             groundAt(s, u1, vf + depth)});
+  const double g = std::min(
+      {groundAt(s, u0, vf), groundAt(s, u1, vf), groundAt(s, u0, vf + depth), groundAt(s, u1, vf + depth)});
   const double gf = groundAt(s, 0.5 * (u0 + u1), vf);  // street-level reference of this facade
   const double top = gf + height;
-  box(s, u0, u1, vf + 0.4, vf + depth, g - kFoot, top, Material::Facade, refl);  // body behind the front layer
+  box(s, u0, u1, vf + 0.4, vf + depth, g - kFoot, top, Material::Facade,
+      refl);  // body behind the front layer
   // The front layer (0.4 m) with a recessed bay over the full height and recessed doors below.
   std::vector<std::pair<double, double>> gaps;
   if (u1 - u0 > 10.0 && chance(0.4)) {
@@ -213,8 +215,9 @@ void Builder::ground() {
       const Eigen::Vector3d p10(a[0] + (i + 1) * c, a[1] + j * c, at(i + 1, j));
       const Eigen::Vector3d p01(a[0] + i * c, a[1] + (j + 1) * c, at(i, j + 1));
       const Eigen::Vector3d p11(a[0] + (i + 1) * c, a[1] + (j + 1) * c, at(i + 1, j + 1));
-      const float refl = static_cast<float>(0.12 + 0.16 * hashUniform(mixHash(o_.seed ^ (static_cast<std::uint64_t>(j) << 32 |
-                                                                                     static_cast<std::uint32_t>(i)))));
+      const float refl = static_cast<float>(
+          0.12 + 0.16 * hashUniform(mixHash(o_.seed ^ (static_cast<std::uint64_t>(j) << 32 |
+                                                       static_cast<std::uint32_t>(i)))));
       scene_.add(SceneTriangle{p00, p10, p11, Material::Ground, refl});
       scene_.add(SceneTriangle{p00, p11, p01, Material::Ground, refl});
     }
@@ -223,7 +226,8 @@ void Builder::ground() {
 }  // namespace
 
 double defaultGround(double x, double y) {
-  return 0.01 * x + 0.005 * y + 0.4 * std::sin(x / 60.0 * 6.283185307179586) * std::cos(y / 75.0 * 6.283185307179586) +
+  return 0.01 * x + 0.005 * y +
+         0.4 * std::sin(x / 60.0 * 6.283185307179586) * std::cos(y / 75.0 * 6.283185307179586) +
          0.05 * std::sin(x * 0.7 + 1.3) * std::sin(y * 0.9 + 0.4);
 }
 

@@ -82,7 +82,8 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
   for (const auto& p : poses) {
     const double phi_gm = std::exp(-(p.timestamp_s - t_prev) / 60.0);
     t_prev = p.timestamp_s;
-    for (int k = 0; k < 3; ++k) bias[k] = phi_gm * bias[k] + std::sqrt(1.0 - phi_gm * phi_gm) * o.bias_sigma_m * gauss(rng);
+    for (int k = 0; k < 3; ++k)
+      bias[k] = phi_gm * bias[k] + std::sqrt(1.0 - phi_gm * phi_gm) * o.bias_sigma_m * gauss(rng);
     const Eigen::Vector3d noise(gauss(rng), gauss(rng), 1.5 * gauss(rng));
     const bool dropped = uni(rng) < o.drop;
     if (dropped || (p.timestamp_s >= out0 && p.timestamp_s < out1)) continue;
@@ -100,11 +101,14 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
 }
 
 KittiDatasetWriter::KittiDatasetWriter(const std::string& out_dir, const std::string& sequence)
-    : out_dir_(out_dir), seq_dir_((fs::path(out_dir) / "sequences" / sequence).string()), sequence_(sequence) {
+    : out_dir_(out_dir),
+      seq_dir_((fs::path(out_dir) / "sequences" / sequence).string()),
+      sequence_(sequence) {
   std::error_code ec;
   fs::create_directories(fs::path(seq_dir_) / "velodyne", ec);
   fs::create_directories(fs::path(out_dir) / "poses", ec);
-  if (ec) throw InputError(out_dir, InputError::kNoFrame, "cannot create the output directories: " + ec.message());
+  if (ec)
+    throw InputError(out_dir, InputError::kNoFrame, "cannot create the output directories: " + ec.message());
   for (const auto& e : fs::directory_iterator(fs::path(seq_dir_) / "velodyne")) {  // a fresh sequence
     if (e.path().extension() == ".bin") fs::remove(e.path());
   }
@@ -128,8 +132,10 @@ void KittiDatasetWriter::finish(const Trajectory& poses, const std::vector<GnssF
     // Camera matrices of KITTI sequence 00 (no images are simulated; kept for tools that parse them).
     const double P0[12] = {718.856, 0, 607.1928, 0, 0, 718.856, 185.2157, 0, 0, 0, 1, 0};
     const double P1[12] = {718.856, 0, 607.1928, -386.1448, 0, 718.856, 185.2157, 0, 0, 0, 1, 0};
-    const double P2[12] = {718.856, 0, 607.1928, 45.38225, 0, 718.856, 185.2157, -0.1130887, 0, 0, 1, 0.003779761};
-    const double P3[12] = {718.856, 0, 607.1928, -337.2877, 0, 718.856, 185.2157, 2.369057, 0, 0, 1, 0.004915215};
+    const double P2[12] = {718.856,  0,          607.1928, 45.38225, 0, 718.856,
+                           185.2157, -0.1130887, 0,        0,        1, 0.003779761};
+    const double P3[12] = {718.856,  0,        607.1928, -337.2877, 0, 718.856,
+                           185.2157, 2.369057, 0,        0,         1, 0.004915215};
     writeMatrixLine(f, "P0", P0);
     writeMatrixLine(f, "P1", P1);
     writeMatrixLine(f, "P2", P2);
@@ -153,8 +159,9 @@ void KittiDatasetWriter::finish(const Trajectory& poses, const std::vector<GnssF
   auto f = openOut((fs::path(out_dir_) / "gnss.csv").string());
   f << "time_s,lat_deg,lon_deg,alt_m,horizontal_accuracy_m\n";
   for (const auto& g : gnss) {
-    f << std::setprecision(6) << std::fixed << g.timestamp_s << "," << std::setprecision(9) << g.latitude_deg << ","
-      << g.longitude_deg << "," << std::setprecision(3) << g.altitude_m << "," << g.horizontal_accuracy_m << "\n";
+    f << std::setprecision(6) << std::fixed << g.timestamp_s << "," << std::setprecision(9) << g.latitude_deg
+      << "," << g.longitude_deg << "," << std::setprecision(3) << g.altitude_m << ","
+      << g.horizontal_accuracy_m << "\n";
   }
 }
 

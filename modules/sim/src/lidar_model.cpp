@@ -138,7 +138,8 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
       const Eigen::Vector3d d_s = beamDirection(m, r, c);
       const Eigen::Vector3d& from = distort ? col_origin[cu] : origin;
       const Eigen::Vector3d d_w = distort ? Eigen::Vector3d(col_R[cu] * d_s) : Eigen::Vector3d(R * d_s);
-      const std::uint64_t key = mixHash(scan_key + static_cast<std::uint64_t>(r) * 1000003ull + static_cast<std::uint64_t>(c));
+      const std::uint64_t key =
+          mixHash(scan_key + static_cast<std::uint64_t>(r) * 1000003ull + static_cast<std::uint64_t>(c));
       // Draw both numbers for every ray, so one ray's outcome never shifts another's noise.
       const double n = noise(rng);
       const double drop = uni(rng);
@@ -154,7 +155,8 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
       const double range = hit->t + m.range_noise_m * n;
       if (range < m.min_range_m || range > m.max_range_m) continue;
       const double cos_inc = std::abs(hit->normal.dot(d_w));
-      const double intensity = std::clamp(hit->reflectance * (0.4 + 0.6 * cos_inc) + 0.03 * (jitter - 0.5), 0.0, 1.0);
+      const double intensity =
+          std::clamp(hit->reflectance * (0.4 + 0.6 * cos_inc) + 0.03 * (jitter - 0.5), 0.0, 1.0);
       const Eigen::Vector3d p = range * d_s;
       out.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
                      static_cast<float>(intensity)});
@@ -180,7 +182,8 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
   for (const auto& v : per_row) scan.points.insert(scan.points.end(), v.begin(), v.end());
   if (distort) {
     scan.time_offset_s.reserve(total);
-    for (const auto& v : per_row_time) scan.time_offset_s.insert(scan.time_offset_s.end(), v.begin(), v.end());
+    for (const auto& v : per_row_time)
+      scan.time_offset_s.insert(scan.time_offset_s.end(), v.begin(), v.end());
   }
   return scan;
 }

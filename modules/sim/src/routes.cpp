@@ -16,9 +16,10 @@ namespace {
 /// A line or a circular arc of the rounded polygon.
 struct Piece {
   bool arc = false;
-  Eigen::Vector2d p0 = Eigen::Vector2d::Zero(), dir = Eigen::Vector2d::UnitX();  ///< line: start, unit direction
+  Eigen::Vector2d p0 = Eigen::Vector2d::Zero(),
+                  dir = Eigen::Vector2d::UnitX();    ///< line: start, unit direction
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< arc
-  double radius = 0.0, angle0 = 0.0, sweep = 0.0;  ///< arc: signed sweep (left turn > 0)
+  double radius = 0.0, angle0 = 0.0, sweep = 0.0;    ///< arc: signed sweep (left turn > 0)
   double length = 0.0;
 
   void at(double s, Eigen::Vector2d& p, double& heading) const {
@@ -99,7 +100,8 @@ std::vector<Eigen::Vector2d> builtinWaypoints(const std::string& name, double pi
   } else if (name == "ladder") {
     g = {{0, 0}, {4, 0}, {4, 1}, {0, 1}};
   } else {
-    throw ConfigError("unknown route '" + name + "' (built-in: block, eight, revisit, ladder; or a KITTI pose file .txt)");
+    throw ConfigError("unknown route '" + name +
+                      "' (built-in: block, eight, revisit, ladder; or a KITTI pose file .txt)");
   }
   std::vector<Eigen::Vector2d> out;
   for (const auto& [x, y] : g) out.emplace_back(x * pitch, y * pitch);
@@ -158,8 +160,8 @@ Eigen::Isometry3d simTrVeloToCam0() {
 Trajectory kittiFileRoute(const std::string& path, std::size_t scans) {
   const Trajectory cam = io::readKittiPoses(path);
   if (scans > cam.size()) {
-    throw ConfigError(path + " has " + std::to_string(cam.size()) + " poses; asked for " + std::to_string(scans) +
-                      " scans");
+    throw ConfigError(path + " has " + std::to_string(cam.size()) + " poses; asked for " +
+                      std::to_string(scans) + " scans");
   }
   const std::size_t n = scans == 0 ? cam.size() : scans;
   const Eigen::Isometry3d Tr = simTrVeloToCam0();

@@ -24,8 +24,8 @@ Aabb boundsOf(const SceneTriangle& t) {
 }
 
 /// Slab test: entry and exit distances of the ray through the box, or false when it misses.
-bool slab(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o, const Eigen::Vector3d& inv,
-          double& t0, double& t1, int& axis) {
+bool slab(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o,
+          const Eigen::Vector3d& inv, double& t0, double& t1, int& axis) {
   t0 = -std::numeric_limits<double>::infinity();
   t1 = std::numeric_limits<double>::infinity();
   axis = 0;
@@ -111,8 +111,8 @@ void Scene::build(double cell_m) {
   }
 }
 
-void Scene::test(std::uint32_t id, const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& inv,
-                 std::uint64_t ray_key, SceneHit& best, bool& found) const {
+void Scene::test(std::uint32_t id, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                 const Eigen::Vector3d& inv, std::uint64_t ray_key, SceneHit& best, bool& found) const {
   if (id < boxes_.size()) {
     const SceneBox& b = boxes_[id];
     double t0, t1;
@@ -159,8 +159,8 @@ void Scene::test(std::uint32_t id, const Eigen::Vector3d& o, const Eigen::Vector
   found = true;
 }
 
-std::optional<SceneHit> Scene::castBruteForce(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_t,
-                                              std::uint64_t ray_key) const {
+std::optional<SceneHit> Scene::castBruteForce(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                              double max_t, std::uint64_t ray_key) const {
   const Eigen::Vector3d inv = dir.cwiseInverse();
   SceneHit best;
   best.t = max_t;

@@ -12,8 +12,12 @@
 #include <cstdint>
 namespace suma::shaders::glsl {
 using uint = std::uint32_t;
-struct alignas(16) vec4 { float x, y, z, w; };
-struct alignas(16) mat4 { float m[16]; }; /* column-major, as GLSL */
+struct alignas(16) vec4 {
+  float x, y, z, w;
+};
+struct alignas(16) mat4 {
+  float m[16];
+}; /* column-major, as GLSL */
 #endif
 
 /* Workgroup sizes. */
@@ -29,8 +33,8 @@ struct alignas(16) mat4 { float m[16]; }; /* column-major, as GLSL */
 struct ImageGeometry {
   uint width;
   uint height;
-  float fov_up_rad;   /* elevation of the top image edge */
-  float fov_rad;      /* fov_up - fov_down, > 0 */
+  float fov_up_rad; /* elevation of the top image edge */
+  float fov_rad;    /* fov_up - fov_down, > 0 */
   float min_range_m;
   float max_range_m;
   uint pad0;
@@ -43,8 +47,8 @@ struct ImageGeometry {
  * rotation, forward at the reference: KITTI's convention), and is moved by exp(s xi) ~ (I + s [w]x, s v)
  * with xi = (v, w) the motion over one sweep (constant velocity). deskew_v.w = 1 enables it. */
 struct ProjectParams {
-  vec4 deskew_v;   /* translation per sweep (m), w = enabled */
-  vec4 deskew_w;   /* rotation vector per sweep (rad) */
+  vec4 deskew_v; /* translation per sweep (m), w = enabled */
+  vec4 deskew_w; /* rotation vector per sweep (rad) */
   vec4 pad_a;
   vec4 pad_b;
   ImageGeometry image;
@@ -95,22 +99,22 @@ struct RenderParams {
   mat4 T_view_world;
   ImageGeometry image;
   uint num_surfels;
-  uint mode;            /* SUMA_RENDER_* */
-  uint active_since;    /* surfels with updated >= active_since are active */
-  uint max_splat_px;    /* half-size cap of a splat window, pixels */
-  float min_stability;  /* draw only surfels at least this stable (log-odds) */
-  uint points_only;     /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
-  uint skip_blocks;     /* 1 (active views): skip blocks whose updated bound is below active_since */
+  uint mode;           /* SUMA_RENDER_* */
+  uint active_since;   /* surfels with updated >= active_since are active */
+  uint max_splat_px;   /* half-size cap of a splat window, pixels */
+  float min_stability; /* draw only surfels at least this stable (log-odds) */
+  uint points_only;    /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
+  uint skip_blocks;    /* 1 (active views): skip blocks whose updated bound is below active_since */
   uint pad2;
 };
 
 /* Push constants of odometry/icp.comp (one Gauss-Newton linearisation, paper step 3). */
 struct IcpParams {
-  mat4 T_model_data;   /* current estimate: data (sensor) frame -> model view frame */
+  mat4 T_model_data; /* current estimate: data (sensor) frame -> model view frame */
   ImageGeometry image;
-  float max_distance_m;   /* reject pairs farther apart */
-  float min_normal_cos;   /* reject pairs whose normals differ more (cos of the angle) */
-  float huber_k;          /* Huber threshold on the point-to-plane residual, m */
+  float max_distance_m; /* reject pairs farther apart */
+  float min_normal_cos; /* reject pairs whose normals differ more (cos of the angle) */
+  float huber_k;        /* Huber threshold on the point-to-plane residual, m */
   uint pad0;
 };
 
@@ -123,10 +127,10 @@ struct IcpParams {
 
 /* Push constants of the map-update passes (paper step 5). */
 struct UpdateParams {
-  ImageGeometry image;  /* the view is the current scan's pose: surfels arrive through view poses */
-  uint scan;            /* index of the current scan (= its pose id) */
-  uint num_surfels;     /* surfels in use before this update */
-  uint capacity;        /* surfels the buffer holds */
+  ImageGeometry image;   /* the view is the current scan's pose: surfels arrive through view poses */
+  uint scan;             /* index of the current scan (= its pose id) */
+  uint num_surfels;      /* surfels in use before this update */
+  uint capacity;         /* surfels the buffer holds */
   uint unstable_max_age; /* unstable surfels older than this (scans) are removed */
   uint evict_before;     /* capacity pressure: surfels not updated since this scan are removed */
   uint skip_below;       /* maintain skips blocks whose bound is below this (and >= evict_before) */
@@ -136,9 +140,9 @@ struct UpdateParams {
 
 /* Push constants of the prefix-sum helpers (mapping/scan_groups.comp, compaction). */
 struct ScanParams {
-  uint num_items;   /* items of the per-item passes */
-  uint num_groups;  /* workgroups of those passes (SUMA_WG_1D items each) */
-  uint base;        /* added to every offset (e.g. surfels already in use) */
+  uint num_items;  /* items of the per-item passes */
+  uint num_groups; /* workgroups of those passes (SUMA_WG_1D items each) */
+  uint base;       /* added to every offset (e.g. surfels already in use) */
   uint pad0;
 };
 

@@ -14,8 +14,8 @@ struct PairedTrajectories {
   Trajectory est, gt;
   std::size_t est_total = 0, gt_total = 0;  ///< poses in the inputs, before pairing
   bool by_timestamp = false;
-  double max_dt_s = 0;      ///< by timestamp: the bound used
-  double worst_dt_s = 0;    ///< by timestamp: the largest |t_est - t_gt| of the pairs
+  double max_dt_s = 0;    ///< by timestamp: the bound used
+  double worst_dt_s = 0;  ///< by timestamp: the largest |t_est - t_gt| of the pairs
 };
 
 /// Pairs pose i with pose i. Different lengths throw InputError naming both files and counts.

@@ -11,8 +11,8 @@ namespace suma::eval {
 
 struct AteResult {
   Alignment alignment = Alignment::kSe3;
-  Similarity est_to_gt;       ///< the alignment applied to the estimate
-  std::vector<double> errors; ///< per pose, metres
+  Similarity est_to_gt;        ///< the alignment applied to the estimate
+  std::vector<double> errors;  ///< per pose, metres
   double rmse_m = 0, mean_m = 0, median_m = 0, max_m = 0;
 };
 

@@ -61,7 +61,8 @@ struct SegmentMetric {
 std::vector<double> trajectoryDistances(const Trajectory& gt);
 
 /// The first frame i >= first with dist[i] > dist[first] + length (strictly, as the devkit), if any.
-std::optional<std::size_t> lastFrameOfSegment(const std::vector<double>& dist, std::size_t first, double length_m);
+std::optional<std::size_t> lastFrameOfSegment(const std::vector<double>& dist, std::size_t first,
+                                              double length_m);
 
 /// Rotation angle of R in [0, pi]: atan2(|axis part| / 2, (trace - 1) / 2). The same angle as the
 /// devkit's acos(clamp((trace - 1) / 2)), without acos's loss of precision near 0 (exactly 0 for R = I).

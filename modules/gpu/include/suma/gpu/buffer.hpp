@@ -1,11 +1,11 @@
 #pragma once
 // A storage buffer with its own memory allocation. Buffers are few and large in suma (point lists,
 // images, the surfel map), so one allocation per buffer is fine.
-#include <vulkan/vulkan.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <vulkan/vulkan.h>
 
 namespace suma::gpu {
 

@@ -1,11 +1,11 @@
 #pragma once
 // A compute pipeline built from embedded SPIR-V: N buffers at bindings 0..N-1 (push descriptors),
 // each a storage buffer or, for read-only inputs, a uniform texel buffer; one push-constant block.
-#include <vulkan/vulkan.h>
-
 #include <cstdint>
 #include <initializer_list>
 #include <string>
+
+#include <vulkan/vulkan.h>
 
 namespace suma::gpu {
 

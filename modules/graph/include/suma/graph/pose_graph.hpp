@@ -39,8 +39,8 @@ struct Edge {
 
 /// Robust kernel of the loop edges (odometry edges are never robustified).
 enum class Robust {
-  None,    ///< plain least squares
-  DCS,     ///< Dynamic Covariance Scaling (Agarwal et al. 2013): s = min(1, 2 phi / (phi + chi2)), Omega *= s^2
+  None,  ///< plain least squares
+  DCS,   ///< Dynamic Covariance Scaling (Agarwal et al. 2013): s = min(1, 2 phi / (phi + chi2)), Omega *= s^2
   Cauchy,  ///< rho(chi2) = c^2 log(1 + chi2 / c^2)
 };
 
@@ -64,24 +64,24 @@ struct OptimiseOptions {
   /// chi2: least squares) and narrows by this factor per accepted step down to dcs_phi (or
   /// cauchy_c^2). The stopping criteria apply once it has. <= 1: no annealing.
   double anneal_factor = 10.0;
-  bool verbose = false;   ///< one line per iteration on stderr
+  bool verbose = false;  ///< one line per iteration on stderr
   /// When set and true, optimise() stops at the next iteration with the best estimate so far.
   const std::atomic<bool>* cancel = nullptr;
 };
 
 struct OptimiseResult {
-  int iterations = 0;   ///< linear solves
-  int accepted = 0;     ///< of which accepted
+  int iterations = 0;  ///< linear solves
+  int accepted = 0;    ///< of which accepted
   double initial_cost = 0.0, final_cost = 0.0;
-  double time_ms = 0.0;       ///< the whole optimise() call
-  double factorise_ms = 0.0;  ///< numeric factorisations (cholmod_factorize), all iterations
-  double analyse_ms = 0.0;    ///< symbolic analysis (cholmod_analyze), 0 when reused
-  double linearise_ms = 0.0;  ///< residuals, Jacobians and Hessian assembly, all iterations
-  double solve_ms = 0.0;      ///< triangular solves (cholmod_solve2), all iterations
-  std::string ordering;       ///< the fill-reducing ordering CHOLMOD chose ("AMD", "METIS", ...)
+  double time_ms = 0.0;          ///< the whole optimise() call
+  double factorise_ms = 0.0;     ///< numeric factorisations (cholmod_factorize), all iterations
+  double analyse_ms = 0.0;       ///< symbolic analysis (cholmod_analyze), 0 when reused
+  double linearise_ms = 0.0;     ///< residuals, Jacobians and Hessian assembly, all iterations
+  double solve_ms = 0.0;         ///< triangular solves (cholmod_solve2), all iterations
+  std::string ordering;          ///< the fill-reducing ordering CHOLMOD chose ("AMD", "METIS", ...)
   double factor_nonzeros = 0.0;  ///< entries of the Cholesky factor L
   std::size_t variables = 0;     ///< 6 x free poses
-  bool converged = false;     ///< a stopping criterion was met (not max_iterations, not cancelled)
+  bool converged = false;        ///< a stopping criterion was met (not max_iterations, not cancelled)
   bool cancelled = false;
   bool analysed = false;  ///< this call ran a symbolic analysis (false: the previous one was reused)
   /// Per loop edge, in insertion order: the factor its information was scaled by at the final
@@ -146,7 +146,7 @@ class PoseGraph {
   std::vector<char> fixed_;
   std::vector<Edge> edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_poses_;  // per edge: indices of from, to
-  std::vector<double> weights_;  // per edge, after the last optimisation
+  std::vector<double> weights_;                                  // per edge, after the last optimisation
   std::unique_ptr<Solver> solver_;
   std::size_t analyses_ = 0;
 };

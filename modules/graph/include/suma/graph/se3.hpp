@@ -41,7 +41,7 @@ Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& T);
 /// T_from^-1 T_to equals exp(r^) Z, which is the convention of the information matrices.
 ///   J_to   = J_r^-1(r) Ad_Z,
 ///   J_from = -J_l^-1(r) = -J_to Ad_(T_to^-1 T_from).
-Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to, const Eigen::Isometry3d& Z,
-                      Matrix6d* J_from = nullptr, Matrix6d* J_to = nullptr);
+Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to,
+                      const Eigen::Isometry3d& Z, Matrix6d* J_from = nullptr, Matrix6d* J_to = nullptr);
 
 }  // namespace suma::graph

@@ -36,7 +36,8 @@ struct KittiWriteOptions {
 };
 
 /// Writes a KITTI pose file (timestamps are not written). Throws InputError if it cannot write.
-void writeKittiPoses(const std::string& path, const Trajectory& trajectory, const KittiWriteOptions& options = {});
+void writeKittiPoses(const std::string& path, const Trajectory& trajectory,
+                     const KittiWriteOptions& options = {});
 
 /// Writes a TUM trajectory file (quaternion with qw >= 0).
 void writeTumTrajectory(const std::string& path, const Trajectory& trajectory);
@@ -46,7 +47,8 @@ std::vector<double> readKittiTimes(const std::string& path);
 
 /// Reads a KITTI pose file. With `times` (one per pose, else InputError naming both counts), pose i
 /// gets times[i]; without, its timestamp is its index i (in seconds).
-Trajectory readKittiPoses(const std::string& path, const std::optional<std::vector<double>>& times = std::nullopt);
+Trajectory readKittiPoses(const std::string& path,
+                          const std::optional<std::vector<double>>& times = std::nullopt);
 
 /// Reads a TUM trajectory file (timestamps must not decrease).
 Trajectory readTumTrajectory(const std::string& path);

@@ -23,13 +23,13 @@ namespace suma::loop {
 
 /// Figures of one alignment against the old map, for the report.
 struct LoopScores {
-  std::string guess;              ///< "odometry", "rotation_only", "half_translation", "prediction"
+  std::string guess;  ///< "odometry", "rotation_only", "half_translation", "prediction"
   std::uint32_t iterations = 0;
-  double inlier_ratio = 0.0;      ///< inliers / valid data pixels against the old map's view
+  double inlier_ratio = 0.0;  ///< inliers / valid data pixels against the old map's view
   double rms_m = 0.0;
-  double correction_m = 0.0;      ///< how far the loop moves the scan from its odometry pose
+  double correction_m = 0.0;  ///< how far the loop moves the scan from its odometry pose
   double correction_deg = 0.0;
-  double drift_budget_m = 0.0;    ///< the most the correction may be
+  double drift_budget_m = 0.0;  ///< the most the correction may be
   // Map-based criterion (composed view / new map alone); 0 when not evaluated.
   double residual_ratio = 0.0;
   double valid_ratio = 0.0;
@@ -59,13 +59,13 @@ struct LoopEdge {
 /// What process() needs of the scan just tracked.
 struct LoopInput {
   std::uint32_t scan = 0;
-  std::uint32_t active_since = 0;    ///< surfels updated before this scan form the old map
-  double step_m = 0.0;               ///< odometry translation since the previous scan
+  std::uint32_t active_since = 0;              ///< surfels updated before this scan form the old map
+  double step_m = 0.0;                         ///< odometry translation since the previous scan
   const gpu::Buffer* data_vertices = nullptr;  ///< sensor frame
   const gpu::Buffer* data_normals = nullptr;
   const mapping::ModelView* active_view = nullptr;  ///< the new map rendered at the previous pose
   Eigen::Isometry3d T_view_scan = Eigen::Isometry3d::Identity();  ///< scan in active_view's frame
-  bool tracked = true;               ///< false: tracking lost; no loop work on this scan
+  bool tracked = true;  ///< false: tracking lost; no loop work on this scan
 };
 
 struct LoopOutput {
@@ -103,15 +103,16 @@ class LoopCloser {
 
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
-  void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view, std::uint32_t active_since,
-                 LoopOutput& out);
+  void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
+                 std::uint32_t active_since, LoopOutput& out);
   Alignment align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name, LoopOutput& out);
   /// Why an alignment fails the per-alignment gates ("" when it passes).
   std::string gateFailure(const Alignment& a) const;
   /// Fills the map-based ratios; why they fail ("" when they pass).
   std::string mapCheck(const mapping::SurfelMap& map, const LoopInput& in, std::uint32_t candidate,
                        Alignment& a, LoopOutput& out);
-  void setCorrection(const mapping::SurfelMap& map, std::uint32_t candidate, std::uint32_t scan, Alignment& a) const;
+  void setCorrection(const mapping::SurfelMap& map, std::uint32_t candidate, std::uint32_t scan,
+                     Alignment& a) const;
 
   LoopConfig config_;
   std::uint32_t pixels_;

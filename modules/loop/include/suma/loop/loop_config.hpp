@@ -16,8 +16,8 @@ struct LoopConfig {
 
   // One alignment of the current scan against the inactive map's view.
   std::uint32_t max_icp_iterations = 20;
-  double min_inlier_ratio = 0.3;   ///< ICP inliers / valid data pixels
-  double max_rms_m = 0.2;          ///< RMS point-to-plane residual over the inliers
+  double min_inlier_ratio = 0.3;  ///< ICP inliers / valid data pixels
+  double max_rms_m = 0.2;         ///< RMS point-to-plane residual over the inliers
   /// The loop may correct the odometry by at most drift_min_m + drift_fraction x the travel since
   /// the candidate (the odometry drifts ~1-2 % on real drives): farther is an aliased place.
   double drift_min_m = 3.0;

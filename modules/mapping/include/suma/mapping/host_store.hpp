@@ -6,7 +6,6 @@
 // Bounded: beyond a memory budget the oldest groups (lowest pose id) are written to a spill file
 // (an unnamed file in TMPDIR, gone when the process ends) and read back when they return to the
 // GPU or the map is exported, so that memory stays flat on long drives (docs/decisions.md 37).
-#include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +13,8 @@
 #include <map>
 #include <memory>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "suma/shaders/layouts.hpp"
 

@@ -18,10 +18,10 @@ namespace suma::mapping {
 
 struct UpdateStats {
   std::uint32_t surfels_before = 0;
-  std::uint32_t surfels_after = 0;   ///< slots in use (live + removed-not-yet-compacted)
+  std::uint32_t surfels_after = 0;  ///< slots in use (live + removed-not-yet-compacted)
   std::uint32_t created = 0;
   std::uint32_t dropped_at_capacity = 0;  ///< new surfels that did not fit
-  std::uint32_t evict_before = 0;         ///< > 0: capacity pressure evicted surfels not updated since this scan
+  std::uint32_t evict_before = 0;  ///< > 0: capacity pressure evicted surfels not updated since this scan
   bool compacted = false;
   // Active area (MapConfig::active_area_radius_m), decided at compaction:
   std::uint32_t offloaded = 0;        ///< surfels moved to host memory by this compaction
@@ -52,8 +52,9 @@ class MapUpdater {
   /// Records step 5 for scan `scan` (map.setPose(scan, ...) done) with the data maps in the sensor
   /// frame. `view` is the scratch model view for the index map at the new pose.
   /// With `timer`, each pass gets a scope (update_render, associate, update, maintain, create).
-  void recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan, const gpu::Buffer& data_vertices,
-                    const gpu::Buffer& data_normals, ModelView& view, gpu::GpuTimer* timer = nullptr);
+  void recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
+                    const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, ModelView& view,
+                    gpu::GpuTimer* timer = nullptr);
 
   /// After the submission: read back counts, update the map's size.
   UpdateStats finish(SurfelMap& map);

@@ -19,7 +19,11 @@ class CommandBuffer;
 
 namespace suma::mapping {
 
-enum class RenderMode : std::uint32_t { Active = SUMA_RENDER_ACTIVE, Inactive = SUMA_RENDER_INACTIVE, All = SUMA_RENDER_ALL };
+enum class RenderMode : std::uint32_t {
+  Active = SUMA_RENDER_ACTIVE,
+  Inactive = SUMA_RENDER_INACTIVE,
+  All = SUMA_RENDER_ALL
+};
 
 /// What a render draws and from where.
 struct RenderRequest {

@@ -1,11 +1,12 @@
 #pragma once
 // The surfel map on the GPU: surfels in the frame of the scan that created them, and the pose of
 // every scan. A pose-graph correction rewrites poses only; the surfels follow.
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/mapping/host_store.hpp"

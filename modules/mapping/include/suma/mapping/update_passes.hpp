@@ -9,8 +9,8 @@
 //                   (count, two group scans, scatter), for one download to the host
 #include <cstdint>
 
-#include "suma/gpu/buffer.hpp"
 #include "suma/core/sensor.hpp"
+#include "suma/gpu/buffer.hpp"
 #include "suma/gpu/pipeline.hpp"
 #include "suma/mapping/map_config.hpp"
 #include "suma/shaders/layouts.hpp"
@@ -41,8 +41,8 @@ shaders::glsl::MapConstants mapConstants(const MapConfig& config, const SensorGe
 class GroupScan {
  public:
   explicit GroupScan(const gpu::Context& ctx);
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& counts, gpu::Buffer& offsets, std::uint32_t num_items,
-              std::uint32_t num_groups, std::uint32_t base) const;
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& counts, gpu::Buffer& offsets,
+              std::uint32_t num_items, std::uint32_t num_groups, std::uint32_t base) const;
 
  private:
   gpu::ComputePipeline pipeline_;
@@ -91,8 +91,8 @@ class MaintainPass {
  public:
   explicit MaintainPass(const gpu::Context& ctx);
   /// Skips blocks that `block_bounds` shows hold nothing that can change (p.active_since, p.evict_before).
-  void record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels, const gpu::Buffer& block_bounds,
-              const UpdateBuffers& work) const;
+  void record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
+              const gpu::Buffer& block_bounds, const UpdateBuffers& work) const;
 
  private:
   gpu::ComputePipeline pipeline_;
@@ -121,9 +121,9 @@ class CompactPass {
 class OffloadPass {
  public:
   OffloadPass(const gpu::Context& ctx, std::uint32_t capacity);
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, const gpu::Buffer& far_flags,
-              std::uint32_t num_poses, std::uint32_t active_since, gpu::Buffer& dst, gpu::Buffer& block_bounds,
-              UpdateBuffers& work) const;
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
+              const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
+              gpu::Buffer& dst, gpu::Buffer& block_bounds, UpdateBuffers& work) const;
   struct Counts {
     std::uint32_t kept = 0;
     std::uint32_t moved = 0;

@@ -23,10 +23,10 @@ struct IcpResult {
   std::uint32_t iterations = 0;
   double inliers = 0.0;
   double valid = 0.0;
-  double rms_residual_m = 0.0;  ///< over inliers, at the last linearisation
-  double condition = 0.0;       ///< conditionRatio() of the last system
+  double rms_residual_m = 0.0;              ///< over inliers, at the last linearisation
+  double condition = 0.0;                   ///< conditionRatio() of the last system
   Matrix6d information = Matrix6d::Zero();  ///< J^T W J of the last linearisation (left perturbation)
-  double gpu_ms = 0.0;          ///< sum of the linearisation dispatches
+  double gpu_ms = 0.0;                      ///< sum of the linearisation dispatches
 };
 
 class IcpSolver {
@@ -34,8 +34,9 @@ class IcpSolver {
   IcpSolver(const gpu::Context& ctx, const SensorGeometry& geometry, const OdometryConfig& config);
 
   /// Aligns the data maps (sensor frame) to the model maps (model view frame) from `initial`.
-  IcpResult solve(const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, const gpu::Buffer& model_vertices,
-                  const gpu::Buffer& model_normals, const Eigen::Isometry3d& initial);
+  IcpResult solve(const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
+                  const gpu::Buffer& model_vertices, const gpu::Buffer& model_normals,
+                  const Eigen::Isometry3d& initial);
 
   /// One linearisation at T (for tests against the CPU reference).
   NormalEquations linearize(const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,

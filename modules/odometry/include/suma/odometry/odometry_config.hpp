@@ -6,14 +6,14 @@ namespace suma::odometry {
 
 struct OdometryConfig {
   std::uint32_t max_iterations = 10;
-  double convergence = 1e-4;           ///< stop when |delta t| + |delta w| falls below this
-  double max_distance_m = 2.0;         ///< reject pairs farther apart
-  double max_normal_angle_deg = 30.0;  ///< reject pairs whose normals differ more
-  double huber_k = 0.5;                ///< Huber threshold, metres
-  double fallback_translation_m = 0.4; ///< result this far from the prediction: try frame-to-frame
+  double convergence = 1e-4;            ///< stop when |delta t| + |delta w| falls below this
+  double max_distance_m = 2.0;          ///< reject pairs farther apart
+  double max_normal_angle_deg = 30.0;   ///< reject pairs whose normals differ more
+  double huber_k = 0.5;                 ///< Huber threshold, metres
+  double fallback_translation_m = 0.4;  ///< result this far from the prediction: try frame-to-frame
   double fallback_rotation_rad = 0.1;
-  double min_inlier_ratio = 0.1;       ///< fewer inliers / valid data pixels: tracking lost
-  double degenerate_ratio = 1e-4;      ///< smallest / largest eigenvalue of J^T W J below: degenerate
+  double min_inlier_ratio = 0.1;   ///< fewer inliers / valid data pixels: tracking lost
+  double degenerate_ratio = 1e-4;  ///< smallest / largest eigenvalue of J^T W J below: degenerate
   /// Motion-compensate each sweep with the last motion estimate (constant velocity) before
   /// projection. Azimuth gives each point's time (counter-clockwise, forward at the scan time: KITTI).
   bool deskew = false;  // KITTI scans are already motion-compensated (docs/decisions.md)

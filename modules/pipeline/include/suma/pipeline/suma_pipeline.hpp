@@ -34,16 +34,16 @@ struct ScanResult {
   double inliers = 0.0;
   double valid_pixels = 0.0;
   double rms_residual_m = 0.0;
-  std::uint32_t surfels = 0;          ///< slots in use after the update
+  std::uint32_t surfels = 0;  ///< slots in use after the update
   std::uint32_t surfels_created = 0;
-  std::uint32_t surfels_dropped = 0;  ///< did not fit the capacity
-  std::uint32_t evict_before = 0;     ///< > 0: capacity pressure evicts surfels not updated since this scan
-  std::uint64_t surfels_host = 0;     ///< surfels held in host memory (outside the active area)
+  std::uint32_t surfels_dropped = 0;    ///< did not fit the capacity
+  std::uint32_t evict_before = 0;       ///< > 0: capacity pressure evicts surfels not updated since this scan
+  std::uint64_t surfels_host = 0;       ///< surfels held in host memory (outside the active area)
   std::uint32_t surfels_offloaded = 0;  ///< moved to host memory by this scan's compaction
   std::uint32_t surfels_returned = 0;   ///< brought back to the GPU by this scan's compaction
   std::uint32_t return_deferred = 0;    ///< back in the area but kept on the host (capacity)
-  bool loop_searched = false;         ///< step 4 found a candidate and tried it
-  std::uint32_t loop_edges = 0;       ///< verified loop edges handed to the pose graph at this scan
+  bool loop_searched = false;           ///< step 4 found a candidate and tried it
+  std::uint32_t loop_edges = 0;         ///< verified loop edges handed to the pose graph at this scan
   /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "loop", "map_update", "compact").
   std::vector<std::pair<std::string, double>> gpu_ms;
   double wall_ms = 0.0;
@@ -75,7 +75,8 @@ class SumaPipeline {
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
-  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const odometry::Matrix6d& information);
+  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
+                   const odometry::Matrix6d& information);
   void runCompactionIfDue(ScanResult& r);
   Eigen::Isometry3d track(ScanResult& r);
   void updateMap(ScanResult& r);
@@ -88,7 +89,7 @@ class SumaPipeline {
   mapping::ModelView model_;
   mapping::ModelView update_view_;
   odometry::IcpSolver icp_;
-  std::unique_ptr<loop::LoopCloser> loops_;  ///< null with loop closure off
+  std::unique_ptr<loop::LoopCloser> loops_;   ///< null with loop closure off
   gpu::Buffer prev_vertices_, prev_normals_;  ///< last scan's data maps, for the frame-to-frame fallback
   gpu::CommandBuffer cmd_;
   gpu::GpuTimer timer_;

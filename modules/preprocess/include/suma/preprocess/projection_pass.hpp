@@ -22,9 +22,8 @@ class ProjectionPass {
 
   /// Records: clear `keys` (W*H uint64) to ~0, barrier, project `num_points` vec4 points of `points`
   /// after deskewing them.
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points,
-              gpu::Buffer& keys, const SensorGeometry& geometry,
-              const Deskew& deskew = {}) const;
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points, gpu::Buffer& keys,
+              const SensorGeometry& geometry, const Deskew& deskew = {}) const;
 
  private:
   gpu::ComputePipeline pipeline_;

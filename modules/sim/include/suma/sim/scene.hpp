@@ -27,11 +27,11 @@ struct SceneTriangle {
 };
 
 struct SceneHit {
-  double t = 0.0;                          ///< distance along the unit ray
+  double t = 0.0;                                     ///< distance along the unit ray
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, facing the ray origin
   Material material = Material::Ground;
   float reflectance = 0.0f;
-  std::uint32_t primitive = 0;             ///< index: boxes first, then triangles
+  std::uint32_t primitive = 0;  ///< index: boxes first, then triangles
 };
 
 class Scene {
@@ -49,8 +49,8 @@ class Scene {
   std::optional<SceneHit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_t,
                                std::uint64_t ray_key) const;
   /// The same by testing every primitive (reference for tests).
-  std::optional<SceneHit> castBruteForce(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_t,
-                                         std::uint64_t ray_key) const;
+  std::optional<SceneHit> castBruteForce(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                         double max_t, std::uint64_t ray_key) const;
 
   Eigen::Vector3d boundsMin() const { return lo_; }
   Eigen::Vector3d boundsMax() const { return hi_; }

@@ -1,10 +1,11 @@
 #pragma once
 // Moving vehicles for the simulator: car-sized boxes driving along the city's streets, each a pure
 // function of time and the seed. They are cast against next to the static scene (not in its grid).
-#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "suma/sim/city.hpp"
 #include "suma/sim/scene.hpp"
