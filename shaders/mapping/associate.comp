@@ -1,5 +1,5 @@
 #version 460
-// Paper step 5a: pair each measurement of the current scan with the surfel the index map (rendered
+// Paper step 5b: pair each measurement of the current scan with the surfel the index map (rendered
 // at the new pose) puts in its pixel. Compatible (|n_s . (v - p_s)| < max_distance_m and normals
 // within acos(min_normal_cos)): the measurement bids for that surfel; the closest bid wins
 // (atomicMin(distance bits << 32 | pixel)). Otherwise the measurement creates a new surfel, and a

@@ -1,5 +1,5 @@
 #version 460
-// Compaction, part 1: live surfels per workgroup.
+// Paper step 5e, compaction part 1: live surfels per workgroup.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require

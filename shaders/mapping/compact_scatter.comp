@@ -1,5 +1,5 @@
 #version 460
-// Compaction, part 2: copy live surfels to their new slots, keeping their order.
+// Paper step 5e, compaction part 2: copy live surfels to their new slots, keeping their order.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require

@@ -1,5 +1,5 @@
 #version 460
-// Paper step 5c, part 1: how many new surfels each workgroup of pixels creates.
+// Paper step 5e, part 1: how many new surfels each workgroup of pixels creates.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require

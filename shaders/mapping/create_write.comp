@@ -1,5 +1,5 @@
 #version 460
-// Paper step 5c, part 2: write the new surfels in pixel order (offsets from scan_groups.comp), in
+// Paper step 5e, part 2: write the new surfels in pixel order (offsets from scan_groups.comp), in
 // the frame of the current scan (pose_id = scan), up to the capacity.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require

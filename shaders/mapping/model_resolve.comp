@@ -1,5 +1,5 @@
 #version 460
-// Paper step 3: the winning surfel of each pixel into the model vertex, normal and index maps (view
+// Paper step 3a: the winning surfel of each pixel into the model vertex, normal and index maps (view
 // frame). The vertex is where the pixel's ray meets the surfel's disc, at the depth the render pass
 // tested, so model points do not carry the pixel quantisation.
 #extension GL_GOOGLE_include_directive : require

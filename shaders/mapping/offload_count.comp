@@ -1,5 +1,5 @@
 #version 460
-// Offload, part 1: per workgroup, the live surfels kept on the GPU and those moving to the host
+// Paper step 5f, offload part 1: per workgroup, the live surfels kept on the GPU and those moving to the host
 // (creating pose far from the sensor, not active). Both counts go through one prefix sum, packed
 // as kept | offloaded << 16 (at most SUMA_WG_1D = 256 each: no carry between the halves).
 #extension GL_GOOGLE_include_directive : require

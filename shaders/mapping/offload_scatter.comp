@@ -1,5 +1,5 @@
 #version 460
-// Offload, part 2: kept surfels to dst[keep_offsets[g] + rank], order kept (as compaction);
+// Paper step 5f, offload part 2: kept surfels to dst[keep_offsets[g] + rank], order kept (as compaction);
 // offloaded ones right after all kept ones, dst[kept total + far_offsets[g] + rank], order kept,
 // so that the host downloads them as one range.
 #extension GL_GOOGLE_include_directive : require

@@ -1,5 +1,5 @@
 #version 460
-// Paper step 5b: the winning measurement of each surfel updates it. Stability rises by the log-odds
+// Paper step 5c: the winning measurement of each surfel updates it. Stability rises by the log-odds
 // of p_stable exp(-a^2/sigma_a^2) exp(-d^2/sigma_d^2) (a: angle between the normals, d: point-to-plane
 // distance), bounded; position and normal become the radius-weighted average (weights 1/r^2) only when
 // the measurement's radius is smaller than the surfel's.

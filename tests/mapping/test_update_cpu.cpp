@@ -14,15 +14,22 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
+#include "suma/core/errors.hpp"
 #include "suma/gpu/commands.hpp"
+#include "suma/gpu/layouts.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/mapping/map_updater.hpp"
 #include "suma/mapping/mapping_cpu.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
 #include "suma/preprocess/preprocessor.hpp"
 #include "test_data.hpp"
 
 namespace suma::mapping {
+
+/// This test drives the update passes one at a time, in MapUpdater's place: it moves the map's
+/// count after the create pass as MapUpdater::finish does.
+struct SurfelMapTestAccess {
+  static void setSize(SurfelMap& map, std::uint32_t count) { map.setSize(count); }
+};
 
 namespace {
 
@@ -194,7 +201,7 @@ struct KittiMap {
   }
   UpdateParams params(std::uint32_t scan, std::uint32_t evict_before = 0) const {
     UpdateParams p{};
-    p.image = preprocess::toGpu(geometry);
+    p.image = gpu::toGpu(geometry);
     p.scan = scan;
     p.num_surfels = map.size();
     p.capacity = map.capacity();
@@ -347,7 +354,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
     const std::vector<GpuSurfel> s0 = m.slots();
     m.submit([&](gpu::CommandBuffer& cmd) {
       associate.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.view.indices, m.map.surfels(),
-                       m.map.viewPoseBuffer(), work);
+                       m.view.viewPoses(), work);
     });
     const std::vector<GpuSurfel> s1 = m.slots();
     const auto gpu_assoc = work.assoc.downloadVector<std::uint32_t>(pixels);
@@ -370,7 +377,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
 
     // update (from the GPU's associate results)
     m.submit([&](gpu::CommandBuffer& cmd) {
-      update.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.viewPoseBuffer(),
+      update.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.view.viewPoses(),
                     m.map.blockBounds(), work);
     });
     const std::vector<GpuSurfel> s2 = m.slots();
@@ -398,7 +405,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
       create.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.blockBounds(), work);
     });
     const std::uint32_t wanted = SurfelCreatePass::newCount(work, pixels);
-    m.map.setSize(std::min(wanted, m.map.capacity()));
+    SurfelMapTestAccess::setSize(m.map, std::min(wanted, m.map.capacity()));
     const std::vector<GpuSurfel> s4 = m.slots();
     cpu = s3;
     createCpu(cpu, data, p, k, cw);
@@ -587,6 +594,21 @@ TEST_F(GpuTest, KittiCapacityPressureMatchesCpu) {
   EXPECT_GT(evicted, 1000u) << "capacity pressure must evict";
   std::printf("10 scans at capacity %u: dropped %zu, evicted %zu; %s\n", config.capacity, dropped, evicted,
               total.summary().c_str());
+}
+
+// A broken precondition of a CPU reference is the project's error type (a caller catching
+// suma::Error sees it), not a std:: logic error.
+TEST(MappingCpu, BrokenPreconditionsThrowSumaError) {
+  const MapConstants k = mapConstantsCpu(MapConfig{}, SensorGeometry{});
+  UpdateParams p{};
+  p.num_surfels = 3;
+  std::vector<GpuSurfel> two(2);
+  EXPECT_THROW(maintainCpu(two, p, k), suma::Error);
+  std::vector<GpuSurfel> three(3);
+  UpdateWork work;  // associateCpu has not run: no association per pixel
+  p.image.width = 4;
+  p.image.height = 2;
+  EXPECT_THROW(createCpu(three, RangeImage{}, p, k, work), suma::Error);
 }
 
 }  // namespace suma::mapping

@@ -57,8 +57,7 @@ void fill(mapping::SurfelMap& map, std::uint32_t gpu, std::uint32_t host) {
   std::vector<GpuSurfel> slots, held;
   for (std::uint32_t i = 0; i < gpu; ++i) slots.push_back(surfel(i, i % 3 != 0));
   for (std::uint32_t i = 0; i < host; ++i) held.push_back(surfel(gpu + i, true));
-  map.surfels().uploadVector(slots);
-  map.setSize(gpu);
+  map.append(slots);
   map.hostStore().add(held);
 }
 

@@ -57,4 +57,26 @@ std::vector<std::pair<std::string, double>> GpuTimer::read() const {
   return out;
 }
 
+void GpuTimer::scope(CommandBuffer& cmd, const std::string& name, const std::function<void()>& record) {
+  begin(cmd, name);
+  record();
+  cmd.barrier();
+  end(cmd);
+}
+
+std::vector<std::pair<std::string, double>> submitTimed(CommandBuffer& cmd, GpuTimer& timer,
+                                                        const std::function<void()>& record) {
+  cmd.begin();
+  timer.reset(cmd);
+  record();
+  cmd.end();
+  cmd.submitAndWait();
+  return timer.read();
+}
+
+double submitTimed(CommandBuffer& cmd, GpuTimer& timer, const std::string& name,
+                   const std::function<void()>& record) {
+  return submitTimed(cmd, timer, [&] { timer.scope(cmd, name, record); }).front().second;
+}
+
 }  // namespace suma::gpu

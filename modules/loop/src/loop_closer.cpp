@@ -94,15 +94,8 @@ void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3
   req.T_world_view = T_world_view;
   req.mode = mapping::RenderMode::Inactive;
   req.active_since = active_since;
-  cmd_.begin();
-  timer_.reset(cmd_);
-  timer_.begin(cmd_, "render_old");
-  renderer_.record(cmd_, map, req, old_view_);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  cmd_.end();
-  cmd_.submitAndWait();
-  out.gpu_ms += timer_.read().front().second;
+  out.gpu_ms +=
+      gpu::submitTimed(cmd_, timer_, "render_old", [&] { renderer_.record(cmd_, map, req, old_view_); });
 }
 
 LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name,

@@ -2,15 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 
 #include "suma/core/errors.hpp"
 #include "suma/gpu/commands.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
+#include "suma/gpu/layouts.hpp"
 
 namespace suma::mapping {
 
 using shaders::glsl::MapConstants;
+
+const char* toString(UpdatePass pass) {
+  switch (pass) {
+    case UpdatePass::Render:
+      return "update_render";
+    case UpdatePass::Associate:
+      return "associate";
+    case UpdatePass::Update:
+      return "update";
+    case UpdatePass::Maintain:
+      return "maintain";
+    case UpdatePass::Create:
+      return "create";
+  }
+  return "?";
+}
 
 MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, const MapConfig& config)
     : config_(config),
@@ -116,25 +131,16 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
     back.insert(back.end(), go.begin(), go.end());
     store.put(id, std::move(stay));
   }
-  if (stats.return_deferred > 0 && !warned_return_capacity_) {
-    std::cerr << "suma: warning: the surfel map is full: " << stats.return_deferred
-              << " surfels of the old map back in the active area stay in host memory (map.capacity "
-              << map.capacity() << ")\n";
-    warned_return_capacity_ = true;
-  }
   if (back.empty()) return;
-  map.surfels().upload(back.data(), back.size() * sizeof(GpuSurfel),
-                       VkDeviceSize(map.size()) * sizeof(GpuSurfel));
-  map.boundAppended(map.size(), back);
-  map.setSize(map.size() + static_cast<std::uint32_t>(back.size()));
+  map.append(back);
   stats.returned = static_cast<std::uint32_t>(back.size());
 }
 
 void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
                               const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
                               ModelView& view, gpu::GpuTimer* timer) {
-  auto scope = [&](const char* name) {
-    if (timer) timer->begin(cmd, name);
+  auto scope = [&](UpdatePass pass) {
+    if (timer) timer->begin(cmd, toString(pass));
   };
   auto done = [&] {
     cmd.barrier();
@@ -148,12 +154,12 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   req.mode = RenderMode::Active;
   req.active_since = activeSince(scan);
   req.points_only = true;  // associate each measurement with the surfel whose centre falls in its pixel
-  scope("update_render");
+  scope(UpdatePass::Render);
   renderer_.record(cmd, map, req, view);
   done();
 
   UpdateParams p{};
-  p.image = preprocess::toGpu(sensor_);
+  p.image = gpu::toGpu(sensor_);
   p.scan = scan;
   p.num_surfels = map.size();
   p.capacity = map.capacity();
@@ -172,18 +178,18 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   }
   p.evict_before = evict_before_;
   p.skip_below = maintainSkipBelow(scan);
-  scope("associate");
-  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), map.viewPoseBuffer(),
+  scope(UpdatePass::Associate);
+  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), view.viewPoses(),
                     work_);
   done();
-  scope("update");
-  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.viewPoseBuffer(), map.blockBounds(),
+  scope(UpdatePass::Update);
+  update_.record(cmd, p, data_vertices, data_normals, map.surfels(), view.viewPoses(), map.blockBounds(),
                  work_);
   done();
-  scope("maintain");
+  scope(UpdatePass::Maintain);
   maintain_.record(cmd, p, map.surfels(), map.blockBounds(), work_);
   done();
-  scope("create");
+  scope(UpdatePass::Create);
   create_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.blockBounds(), work_);
   done();
   pending_ = UpdateStats{};

@@ -3,18 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 
+#include "suma/core/errors.hpp"
+#include "suma/gpu/layouts.hpp"
 #include "suma/mapping/update_passes.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
-#include "suma/preprocess/preprocess_cpu.hpp"
 
 namespace suma::mapping {
 
 namespace {
 
 Eigen::Matrix4f gpuMatrix(const Eigen::Isometry3d& T) {
-  const auto m = preprocess::toGpu(T);
+  const auto m = gpu::toGpu(T);
   Eigen::Matrix4f out;
   for (int c = 0; c < 4; ++c) {
     for (int r = 0; r < 4; ++r) out(r, c) = m.m[c * 4 + r];
@@ -39,11 +38,11 @@ bool drawn(const GpuSurfel& s, const RenderRequest& req) {
 
 RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Eigen::Isometry3d>& poses,
                      const RenderRequest& req, const SensorGeometry& geometry, std::uint32_t max_splat_px) {
-  const auto g = preprocess::toGpu(geometry);
+  const auto g = gpu::toGpu(geometry);
   const int W = static_cast<int>(g.width), H = static_cast<int>(g.height);
   std::vector<std::uint64_t> keys(static_cast<std::size_t>(W) * H, ~0ull);
   const Eigen::Isometry3d T_view_world = req.T_world_view.inverse();
-  std::vector<Eigen::Matrix4f> T_view_pose(poses.size());  // as SurfelMap::setView: double, then float
+  std::vector<Eigen::Matrix4f> T_view_pose(poses.size());  // as ModelView::setView: double, then float
   for (std::size_t i = 0; i < poses.size(); ++i) T_view_pose[i] = gpuMatrix(T_view_world * poses[i]);
 
   auto surfelInView = [&](const GpuSurfel& s, Eigen::Vector3f& c, Eigen::Vector3f& n) {
@@ -59,7 +58,7 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
     Eigen::Vector3f c, n;
     surfelInView(s, c, n);
     if (n.dot(c) >= 0.0f) continue;
-    const auto hit = preprocess::projectPoint(c, geometry);
+    const auto hit = gpu::projectPoint(c, geometry);
     if (!hit) continue;
     if (req.points_only) {
       std::uint64_t& k = keys[static_cast<std::size_t>(hit->v) * W + hit->u];
@@ -263,10 +262,9 @@ std::size_t pixelCount(const UpdateParams& p) {
 }
 
 void checkInputs(const std::vector<GpuSurfel>& surfels, const RangeImage& data, const UpdateParams& p) {
-  if (surfels.size() < p.num_surfels)
-    throw std::invalid_argument("mapping_cpu: fewer slots than p.num_surfels");
+  if (surfels.size() < p.num_surfels) throw Error("mapping_cpu: fewer slots than p.num_surfels");
   if (data.vertices.size() != pixelCount(p) || data.normals.size() != pixelCount(p)) {
-    throw std::invalid_argument("mapping_cpu: data maps do not match the image geometry");
+    throw Error("mapping_cpu: data maps do not match the image geometry");
   }
 }
 
@@ -282,7 +280,7 @@ std::vector<shaders::glsl::mat4> viewPosesCpu(const std::vector<Eigen::Isometry3
                                               const Eigen::Isometry3d& T_world_view) {
   const Eigen::Isometry3d T_view_world = T_world_view.inverse();
   std::vector<shaders::glsl::mat4> out(poses.size());
-  for (std::size_t i = 0; i < poses.size(); ++i) out[i] = preprocess::toGpu(T_view_world * poses[i]);
+  for (std::size_t i = 0; i < poses.size(); ++i) out[i] = gpu::toGpu(T_view_world * poses[i]);
   return out;
 }
 
@@ -291,7 +289,7 @@ void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::gl
                   const UpdateParams& p, const MapConstants& k, UpdateWork& work) {
   checkInputs(surfels, data, p);
   const std::size_t pixels = pixelCount(p);
-  if (model_indices.size() != pixels) throw std::invalid_argument("associateCpu: index map size");
+  if (model_indices.size() != pixels) throw Error("associateCpu: index map size");
   work.assoc.assign(pixels, SUMA_ASSOC_NONE);
   work.claims.assign(p.num_surfels, ~0ull);
   for (std::size_t pix = 0; pix < pixels; ++pix) {
@@ -306,7 +304,7 @@ void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::gl
       work.assoc[pix] = SUMA_ASSOC_CREATE;
       continue;
     }
-    if (si >= p.num_surfels) throw std::out_of_range("associateCpu: index map names a slot not in use");
+    if (si >= p.num_surfels) throw Error("associateCpu: index map names a slot not in use");
     GpuSurfel& s = surfels[si];
     const shaders::glsl::mat4& T = viewPose(view_poses, s);
     const F3 c = transformPoint(T, xyz(s.position));
@@ -329,7 +327,7 @@ std::uint32_t updateSurfelsCpu(std::vector<GpuSurfel>& surfels,
   checkInputs(surfels, data, p);
   const std::size_t pixels = pixelCount(p);
   if (work.assoc.size() != pixels || work.claims.size() != p.num_surfels) {
-    throw std::invalid_argument("updateSurfelsCpu: run associateCpu first");
+    throw Error("updateSurfelsCpu: run associateCpu first");
   }
   std::uint32_t updated = 0;
   for (std::size_t pix = 0; pix < pixels; ++pix) {
@@ -366,8 +364,7 @@ std::uint32_t updateSurfelsCpu(std::vector<GpuSurfel>& surfels,
 }
 
 MaintainCounts maintainCpu(std::vector<GpuSurfel>& surfels, const UpdateParams& p, const MapConstants& k) {
-  if (surfels.size() < p.num_surfels)
-    throw std::invalid_argument("maintainCpu: fewer slots than p.num_surfels");
+  if (surfels.size() < p.num_surfels) throw Error("maintainCpu: fewer slots than p.num_surfels");
   MaintainCounts counts;
   for (std::uint32_t i = 0; i < p.num_surfels; ++i) {
     GpuSurfel& s = surfels[i];
@@ -398,7 +395,7 @@ void createCpu(std::vector<GpuSurfel>& surfels, const RangeImage& data, const Up
                const MapConstants& k, UpdateWork& work) {
   checkInputs(surfels, data, p);
   const std::size_t pixels = pixelCount(p);
-  if (work.assoc.size() != pixels) throw std::invalid_argument("createCpu: run associateCpu first");
+  if (work.assoc.size() != pixels) throw Error("createCpu: run associateCpu first");
   surfels.resize(p.num_surfels);
   std::uint32_t slot = p.num_surfels;  // prefix sums over pixels: slot = base + creations before
   const float stability0 = logOdds(k.p_stable);
@@ -422,8 +419,7 @@ void createCpu(std::vector<GpuSurfel>& surfels, const RangeImage& data, const Up
 CpuUpdateStats updateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::glsl::mat4>& view_poses,
                          const RangeImage& data, const std::vector<std::uint32_t>& model_indices,
                          const UpdateParams& p, const MapConstants& k, UpdateWork* work) {
-  if (surfels.size() != p.num_surfels)
-    throw std::invalid_argument("updateCpu: surfels.size() != p.num_surfels");
+  if (surfels.size() != p.num_surfels) throw Error("updateCpu: surfels.size() != p.num_surfels");
   UpdateWork local;
   UpdateWork& w = work ? *work : local;
   CpuUpdateStats stats;

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "suma/gpu/commands.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
+#include "suma/gpu/layouts.hpp"
 
 namespace suma::mapping {
 
@@ -15,8 +15,8 @@ std::size_t pixels(const SensorGeometry& g) { return static_cast<std::size_t>(g.
 
 RenderParams params(const SurfelMap& map, const RenderRequest& req, const SensorGeometry& g) {
   RenderParams p{};
-  p.T_view_world = preprocess::toGpu(req.T_world_view.inverse());
-  p.image = preprocess::toGpu(g);
+  p.T_view_world = gpu::toGpu(req.T_world_view.inverse());
+  p.image = gpu::toGpu(g);
   p.num_surfels = map.size();
   p.mode = static_cast<std::uint32_t>(req.mode);
   p.active_since = req.active_since;
@@ -30,7 +30,7 @@ RenderParams params(const SurfelMap& map, const RenderRequest& req, const Sensor
 }  // namespace
 
 std::vector<Eigen::Vector4f> rayTable(const SensorGeometry& geometry) {
-  const auto g = preprocess::toGpu(geometry);
+  const auto g = gpu::toGpu(geometry);
   std::vector<Eigen::Vector4f> rays(pixels(geometry));
   const float pi = 3.14159265358979323846f;
   for (std::uint32_t v = 0; v < g.height; ++v) {
@@ -58,9 +58,27 @@ ModelView::ModelView(const gpu::Context& ctx, const SensorGeometry& geometry, co
       normals(ctx, pixels(geometry) * 16, gpu::MemoryUsage::DeviceLocal, std::string(name) + " normals"),
       indices(ctx, pixels(geometry) * 4, gpu::MemoryUsage::DeviceLocal, std::string(name) + " indices"),
       rays(ctx, pixels(geometry) * 16, gpu::MemoryUsage::DeviceLocal, std::string(name) + " rays"),
-      geometry_(geometry) {
+      ctx_(&ctx),
+      geometry_(geometry),
+      name_(name),
+      view_poses_(std::make_unique<gpu::Buffer>(ctx, 1024 * sizeof(shaders::glsl::mat4),
+                                                gpu::MemoryUsage::HostUpload, name_ + " view poses")) {
   const auto table = rayTable(geometry);
   rays.upload(table.data(), table.size() * 16);
+}
+
+void ModelView::setView(const std::vector<Eigen::Isometry3d>& poses, const Eigen::Isometry3d& T_world_view) {
+  const VkDeviceSize bytes = VkDeviceSize(poses.size()) * sizeof(shaders::glsl::mat4);
+  if (view_poses_->size() < bytes) {  // grow geometrically: there is no limit on the number of scans
+    VkDeviceSize capacity = view_poses_->size();
+    while (capacity < bytes) capacity *= 2;
+    view_poses_ =
+        std::make_unique<gpu::Buffer>(*ctx_, capacity, gpu::MemoryUsage::HostUpload, name_ + " view poses");
+  }
+  const Eigen::Isometry3d T_view_world = T_world_view.inverse();
+  staging_.resize(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) staging_[i] = gpu::toGpu(T_view_world * poses[i]);
+  if (!staging_.empty()) view_poses_->upload(staging_.data(), bytes);
 }
 
 RangeImage ModelView::download() const {
@@ -77,12 +95,12 @@ SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
-  map.setView(req.T_world_view);
+  view.setView(map.poses(), req.T_world_view);
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  pipeline_.dispatch(cmd, {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.rays, &map.blockBounds()},
-                     p, gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
+  pipeline_.dispatch(cmd, {&map.surfels(), &view.viewPoses(), &view.keys, &view.rays, &map.blockBounds()}, p,
+                     gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
 }
 
 ModelResolvePass::ModelResolvePass(const gpu::Context& ctx)
@@ -92,7 +110,7 @@ void ModelResolvePass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
                               ModelView& view) const {
   const RenderParams p = params(map, req, view.geometry());
   pipeline_.dispatch(cmd,
-                     {&map.surfels(), &map.viewPoseBuffer(), &view.keys, &view.vertices, &view.normals,
+                     {&map.surfels(), &view.viewPoses(), &view.keys, &view.vertices, &view.normals,
                       &view.indices, &view.rays},
                      p, gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));

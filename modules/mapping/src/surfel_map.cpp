@@ -4,7 +4,6 @@
 #include <string>
 
 #include "suma/core/errors.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::mapping {
 
@@ -21,7 +20,7 @@ std::size_t hostBudgetBytes(const MapConfig& config) {
 }  // namespace
 
 SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config)
-    : ctx_(&ctx), config_(config), host_(hostBudgetBytes(config)) {
+    : config_(config), host_(hostBudgetBytes(config)) {
   if (config.capacity < 1024) throw ConfigError("map.capacity must be at least 1024 surfels");
   const VkDeviceSize bytes = VkDeviceSize(config.capacity) * sizeof(GpuSurfel);
   for (int i = 0; i < 2; ++i) {
@@ -31,41 +30,23 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config)
   block_bounds_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4,
                                                 gpu::MemoryUsage::DeviceLocal, "surfel block bounds");
   invalidateBlockBounds();
-  pose_capacity_ = 1024;
-  pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
-                                               gpu::MemoryUsage::HostUpload, "poses");
-  view_pose_buffer_ = std::make_unique<gpu::Buffer>(ctx, pose_capacity_ * sizeof(shaders::glsl::mat4),
-                                                    gpu::MemoryUsage::HostUpload, "view poses");
-}
-
-void SurfelMap::setView(const Eigen::Isometry3d& T_world_view) const {
-  if (view_pose_buffer_->size() < pose_buffer_->size()) {
-    view_pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_buffer_->size(),
-                                                      gpu::MemoryUsage::HostUpload, "view poses");
-  }
-  const Eigen::Isometry3d T_view_world = T_world_view.inverse();
-  view_poses_.resize(poses_.size());
-  for (std::size_t i = 0; i < poses_.size(); ++i)
-    view_poses_[i] = preprocess::toGpu(T_view_world * poses_[i]);
-  if (!view_poses_.empty())
-    view_pose_buffer_->upload(view_poses_.data(), view_poses_.size() * sizeof(view_poses_[0]));
 }
 
 void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {
   if (id >= poses_.size()) poses_.resize(id + 1, Eigen::Isometry3d::Identity());
   poses_[id] = T_world_scan;
-  if (id >= pose_capacity_) {  // grow geometrically: there is no limit on the number of scans
-    while (pose_capacity_ <= id) pose_capacity_ *= 2;
-    pose_buffer_ = std::make_unique<gpu::Buffer>(*ctx_, pose_capacity_ * sizeof(shaders::glsl::mat4),
-                                                 gpu::MemoryUsage::HostUpload, "poses");
-    for (std::uint32_t i = 0; i < poses_.size(); ++i) {
-      const auto m = preprocess::toGpu(poses_[i]);
-      pose_buffer_->upload(&m, sizeof(m), VkDeviceSize(i) * sizeof(m));
-    }
-    return;
+}
+
+void SurfelMap::append(const std::vector<GpuSurfel>& surfels) {
+  if (surfels.empty()) return;
+  if (surfels.size() > capacity() - count_) {
+    throw Error("SurfelMap::append: " + std::to_string(surfels.size()) + " surfels do not fit (" +
+                std::to_string(count_) + " of " + std::to_string(capacity()) + " slots in use)");
   }
-  const auto m = preprocess::toGpu(T_world_scan);
-  pose_buffer_->upload(&m, sizeof(m), VkDeviceSize(id) * sizeof(m));
+  this->surfels().upload(surfels.data(), surfels.size() * sizeof(GpuSurfel),
+                         VkDeviceSize(count_) * sizeof(GpuSurfel));
+  boundAppended(count_, surfels);
+  count_ += static_cast<std::uint32_t>(surfels.size());
 }
 
 void SurfelMap::invalidateBlockBounds() {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "suma/preprocess/preprocess_cpu.hpp"
+#include "suma/gpu/layouts.hpp"
 
 namespace suma::odometry {
 
@@ -26,7 +26,7 @@ NormalEquations linearizeCpu(const RangeImage& data, const RangeImage& model, co
     eq.valid += 1.0;
     const Eigen::Vector3d q = T * dv.head<3>().cast<double>();
     const Eigen::Vector3d nq = T.linear() * dn.head<3>().cast<double>();
-    const auto hit = preprocess::projectPoint(q.cast<float>(), g);
+    const auto hit = gpu::projectPoint(q.cast<float>(), g);
     if (!hit) continue;
     const std::size_t m = model.pixel(hit->u, hit->v);
     const Eigen::Vector4f& mv = model.vertices[m];

@@ -4,7 +4,7 @@
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
-#include "suma/preprocess/gpu_geometry.hpp"
+#include "suma/gpu/layouts.hpp"
 
 namespace suma::odometry {
 
@@ -24,8 +24,8 @@ void IcpPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& data_vertices,
                      const SensorGeometry& model_geometry, const Eigen::Isometry3d& T_model_data,
                      const OdometryConfig& config) const {
   IcpParams p{};
-  p.T_model_data = preprocess::toGpu(T_model_data);
-  p.image = preprocess::toGpu(model_geometry);
+  p.T_model_data = gpu::toGpu(T_model_data);
+  p.image = gpu::toGpu(model_geometry);
   p.max_distance_m = static_cast<float>(config.max_distance_m);
   p.min_normal_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   p.huber_k = static_cast<float>(config.huber_k);

@@ -31,15 +31,9 @@ IcpSolver::IcpSolver(const gpu::Context& ctx, const SensorGeometry& geometry, co
 
 NormalEquations IcpSolver::linearize(const gpu::Buffer& dv, const gpu::Buffer& dn, const gpu::Buffer& mv,
                                      const gpu::Buffer& mn, const Eigen::Isometry3d& T, double* gpu_ms) {
-  cmd_.begin();
-  timer_.reset(cmd_);
-  timer_.begin(cmd_, "icp");
-  pass_.record(cmd_, dv, dn, mv, mn, sums_, geometry_, T, config_);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  cmd_.end();
-  cmd_.submitAndWait();
-  if (gpu_ms) *gpu_ms += timer_.read().front().second;
+  const double ms = gpu::submitTimed(
+      cmd_, timer_, "icp", [&] { pass_.record(cmd_, dv, dn, mv, mn, sums_, geometry_, T, config_); });
+  if (gpu_ms) *gpu_ms += ms;
   sums_.download(host_sums_.data(), host_sums_.size() * sizeof(float));
   return sumPartials(host_sums_.data(), groups_);
 }

@@ -2,6 +2,7 @@
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
+#include "suma/gpu/layouts.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::preprocess {
@@ -14,7 +15,7 @@ NormalMapPass::NormalMapPass(const gpu::Context& ctx)
 void NormalMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& vertices, gpu::Buffer& normals,
                            const SensorGeometry& geometry) const {
   PixelParams p{};
-  p.image = toGpu(geometry);
+  p.image = gpu::toGpu(geometry);
   pipeline_.dispatch(cmd, {&vertices, &normals}, p, gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));
 }

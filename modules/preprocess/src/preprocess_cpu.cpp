@@ -4,25 +4,10 @@
 #include <cstring>
 #include <vector>
 
+#include "suma/gpu/layouts.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::preprocess {
-
-std::optional<PixelHit> projectPoint(const Eigen::Vector3f& p, const SensorGeometry& geometry) {
-  const shaders::glsl::ImageGeometry g = toGpu(geometry);  // the shader's float parameters
-  constexpr float kPi = 3.14159265358979323846f;
-  const float range = std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z());
-  if (!(range >= g.min_range_m && range <= g.max_range_m)) return std::nullopt;
-  const float yaw = std::atan2(p.y(), p.x());
-  const float pitch = std::asin(std::fmax(-1.0f, std::fmin(1.0f, p.z() / range)));
-  const float u = 0.5f * (1.0f - yaw / kPi) * static_cast<float>(g.width);
-  const float v = (g.fov_up_rad - pitch) / g.fov_rad * static_cast<float>(g.height);
-  if (!(v >= 0.0f && v < static_cast<float>(g.height))) return std::nullopt;
-  const int w = static_cast<int>(g.width), h = static_cast<int>(g.height);
-  const int iu = std::min(std::max(static_cast<int>(std::floor(u)), 0), w - 1);
-  const int iv = std::min(std::max(static_cast<int>(std::floor(v)), 0), h - 1);
-  return PixelHit{iu, iv, range};
-}
 
 Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d) {
   if (!d.enabled) return p;
@@ -37,7 +22,7 @@ void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, cons
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const Point& pt = scan.points[i];
     const Eigen::Vector3f q = deskewPoint({pt.x, pt.y, pt.z}, deskew);
-    const auto hit = projectPoint(q, g);
+    const auto hit = gpu::projectPoint(q, g);
     if (!hit) continue;
     const std::size_t pix = out.pixel(hit->u, hit->v);
     // Same order as the GPU key (range bits, index): strictly smaller range wins, ties keep the

@@ -43,25 +43,15 @@ void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew&
   }
   points_->upload(scan.points.data(), n * sizeof(Point));
 
-  cmd_.begin();
-  timer_.reset(cmd_);
-  timer_.begin(cmd_, "project");
-  project_.record(cmd_, *points_, n, keys_, geometry_, deskew);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  timer_.begin(cmd_, "vertex_map");
-  vertex_.record(cmd_, *points_, keys_, vertices_, indices_, geometry_, deskew);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  timer_.begin(cmd_, "normal_map");
-  normal_.record(cmd_, vertices_, normals_, geometry_);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  cmd_.end();
-  cmd_.submitAndWait();
+  auto passes = gpu::submitTimed(cmd_, timer_, [&] {
+    timer_.scope(cmd_, "project", [&] { project_.record(cmd_, *points_, n, keys_, geometry_, deskew); });
+    timer_.scope(cmd_, "vertex_map",
+                 [&] { vertex_.record(cmd_, *points_, keys_, vertices_, indices_, geometry_, deskew); });
+    timer_.scope(cmd_, "normal_map", [&] { normal_.record(cmd_, vertices_, normals_, geometry_); });
+  });
 
   if (timing) {
-    timing->gpu_ms = timer_.read();
+    timing->gpu_ms = std::move(passes);
     timing->wall_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }

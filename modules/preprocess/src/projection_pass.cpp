@@ -2,6 +2,7 @@
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
+#include "suma/gpu/layouts.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::preprocess {
@@ -15,7 +16,7 @@ void ProjectionPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, 
                             gpu::Buffer& keys, const SensorGeometry& geometry, const Deskew& deskew) const {
   ProjectParams p{};
   setDeskew(p, deskew);
-  p.image = toGpu(geometry);
+  p.image = gpu::toGpu(geometry);
   p.num_points = num_points;
   cmd.fill(keys, 0xFFFFFFFFu);
   cmd.barrier();

@@ -2,6 +2,7 @@
 
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
+#include "suma/gpu/layouts.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
 namespace suma::preprocess {
@@ -16,7 +17,7 @@ void VertexMapPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, c
                            const Deskew& deskew) const {
   ProjectParams p{};
   setDeskew(p, deskew);
-  p.image = toGpu(geometry);
+  p.image = gpu::toGpu(geometry);
   pipeline_.dispatch(cmd, {&points, &keys, &vertices, &indices}, p,
                      gpu::ComputePipeline::groups(p.image.width, SUMA_WG_2D_X),
                      gpu::ComputePipeline::groups(p.image.height, SUMA_WG_2D_Y));

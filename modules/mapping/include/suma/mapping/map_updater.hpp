@@ -2,6 +2,7 @@
 // Paper step 5, front door: integrate the current scan's vertex/normal maps into the surfel map at
 // its pose. Records render (index map at the new pose), associate, update, maintain and create in
 // one command buffer; finish() reads back the new surfel count after the submission.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,6 +17,12 @@
 
 namespace suma::mapping {
 
+/// The passes of one map update, in recording order; recordUpdate names its timer scopes with
+/// toString (update_render, associate, update, maintain, create).
+enum class UpdatePass : std::uint8_t { Render, Associate, Update, Maintain, Create };
+inline constexpr std::size_t kUpdatePassCount = 5;
+const char* toString(UpdatePass pass);
+
 struct UpdateStats {
   std::uint32_t surfels_before = 0;
   std::uint32_t surfels_after = 0;  ///< slots in use (live + removed-not-yet-compacted)
@@ -26,7 +33,8 @@ struct UpdateStats {
   // Active area (MapConfig::active_area_radius_m), decided at compaction:
   std::uint32_t offloaded = 0;        ///< surfels moved to host memory by this compaction
   std::uint32_t returned = 0;         ///< host-held surfels uploaded back by this compaction
-  std::uint32_t return_deferred = 0;  ///< host-held surfels back in the area that did not fit (capacity)
+  std::uint32_t return_deferred = 0;  ///< host-held surfels back in the area that did not fit (capacity):
+                                      ///< the caller decides whether to warn
   std::uint64_t host_surfels = 0;     ///< surfels held on the host after this step (SurfelMap::offloaded())
   std::uint64_t host_bytes = 0;       ///< their payload bytes (SurfelMap::offloadedBytes())
 };
@@ -51,7 +59,7 @@ class MapUpdater {
 
   /// Records step 5 for scan `scan` (map.setPose(scan, ...) done) with the data maps in the sensor
   /// frame. `view` is the scratch model view for the index map at the new pose.
-  /// With `timer`, each pass gets a scope (update_render, associate, update, maintain, create).
+  /// With `timer`, each pass gets a scope named toString(UpdatePass).
   void recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan,
                     const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals, ModelView& view,
                     gpu::GpuTimer* timer = nullptr);
@@ -84,7 +92,6 @@ class MapUpdater {
   std::unique_ptr<gpu::Buffer> far_flags_;  ///< uint per pose: 1 = far (host-computed per offload)
   std::uint32_t far_capacity_ = 0;
   bool offload_pending_ = false;
-  bool warned_return_capacity_ = false;
   void returnToGpu(SurfelMap& map, UpdateStats& stats);
   UpdateBuffers work_;
   UpdateStats pending_;

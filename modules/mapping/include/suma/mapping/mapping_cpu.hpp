@@ -1,14 +1,14 @@
 #pragma once
 // CPU references of the mapping shaders, the same float arithmetic in the same order, for tests and
 // debugging:
-//   renderCpu         shaders/mapping/render.comp + model_resolve.comp (paper step 3)
-//   associateCpu      mapping/associate.comp                                  (step 5a)
-//   updateSurfelsCpu  mapping/update.comp                                     (step 5b)
+//   renderCpu         shaders/mapping/render.comp + model_resolve.comp (paper steps 3a, 5a)
+//   associateCpu      mapping/associate.comp                                  (step 5b)
+//   updateSurfelsCpu  mapping/update.comp                                     (step 5c)
 //   maintainCpu       mapping/maintain.comp                                   (step 5d)
-//   createCpu         mapping/create_count.comp + scan_groups.comp + create_write.comp (step 5c)
-//   updateCpu         all four in MapUpdater's order: associate, update, maintain, create
-//   compactCpu        mapping/compact_count.comp + scan_groups.comp + compact_scatter.comp
-//   offloadCpu        mapping/offload_count.comp + scan_groups.comp + offload_scatter.comp
+//   createCpu         mapping/create_count.comp + scan_groups.comp + create_write.comp (step 5e)
+//   updateCpu         all four in MapUpdater's order: associate, update, maintain, create (5b-5e)
+//   compactCpu        mapping/compact_count.comp + scan_groups.comp + compact_scatter.comp (step 5e)
+//   offloadCpu        mapping/offload_count.comp + scan_groups.comp + offload_scatter.comp (step 5f)
 // The passes are deterministic on the GPU (64-bit atomicMin bids, prefix sums in pixel order), so
 // the CPU visits pixels and surfels in index order and gets the same decisions. Tolerances against
 // the GPU: modules/mapping/README.md.
@@ -45,7 +45,7 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
 /// MapConstants as MapUpdater uploads them (float from the double configuration).
 MapConstants mapConstantsCpu(const MapConfig& config, const SensorGeometry& sensor);
 
-/// T_view_scan of every pose as float column-major matrices, as SurfelMap::setView computes them
+/// T_view_scan of every pose as float column-major matrices, as ModelView::setView computes them
 /// (composed in double, then rounded).
 std::vector<shaders::glsl::mat4> viewPosesCpu(const std::vector<Eigen::Isometry3d>& poses,
                                               const Eigen::Isometry3d& T_world_view);
@@ -67,7 +67,7 @@ struct MaintainCounts {
 };
 
 /// associate.comp: fills work.assoc and work.claims (resized), sets SUMA_SURFEL_PENALTY on
-/// contradicted surfels. Throws std::out_of_range for an index map entry outside the slots.
+/// contradicted surfels. Throws suma::Error for an index map entry outside the slots.
 void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::glsl::mat4>& view_poses,
                   const RangeImage& data, const std::vector<std::uint32_t>& model_indices,
                   const UpdateParams& p, const MapConstants& k, UpdateWork& work);

@@ -3,6 +3,8 @@
 // maps. Two passes: SurfelRenderPass splats surfels into depth/index keys, ModelResolvePass turns
 // the winners into maps.
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -43,8 +45,19 @@ class ModelView {
   gpu::Buffer rays;  ///< unit ray through each pixel centre (constant, filled at construction)
   RangeImage download() const;
 
+  /// T_view_scan for every scan of `poses` (T_world_scan), computed in double on the host for the
+  /// view at T_world_view and uploaded, one mat4 per scan: the render passes, and the update's
+  /// associate and update passes, read it (one matrix per surfel instead of two products in float).
+  /// SurfelRenderPass::record sets it; render a view at most once per submission.
+  void setView(const std::vector<Eigen::Isometry3d>& poses, const Eigen::Isometry3d& T_world_view);
+  const gpu::Buffer& viewPoses() const { return *view_poses_; }
+
  private:
+  const gpu::Context* ctx_;
   SensorGeometry geometry_;
+  std::string name_;
+  std::unique_ptr<gpu::Buffer> view_poses_;  ///< host-visible, grown geometrically with the scans
+  std::vector<shaders::glsl::mat4> staging_;
 };
 
 /// Unit ray (view frame) through the centre of every pixel, row-major, w = 0: the table the render

@@ -32,7 +32,7 @@ class SurfelMap {
   HostSurfelStore& hostStore() { return host_; }
   std::uint32_t capacity() const { return config_.capacity; }
 
-  /// Sets the pose of scan `id` (T_world_scan), growing the pose buffer as needed.
+  /// Sets the pose of scan `id` (T_world_scan); the poses grow with the scans.
   void setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan);
   const Eigen::Isometry3d& pose(std::uint32_t id) const { return poses_.at(id); }
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
@@ -41,12 +41,6 @@ class SurfelMap {
   gpu::Buffer& surfels() { return *surfels_[current_]; }
   const gpu::Buffer& surfels() const { return *surfels_[current_]; }
   gpu::Buffer& spareSurfels() { return *surfels_[1 - current_]; }
-  const gpu::Buffer& poseBuffer() const { return *pose_buffer_; }
-  /// T_view_scan for every scan, computed in double on the host for one view and uploaded: the
-  /// render and update passes read it (one mat4 per surfel instead of two products in float).
-  /// One view per submission: call before recording, and submit before the next setView().
-  void setView(const Eigen::Isometry3d& T_world_view) const;
-  const gpu::Buffer& viewPoseBuffer() const { return *view_pose_buffer_; }
   /// Per block of SUMA_WG_1D slots, an upper bound of `updated` over its live surfels
   /// (SUMA_BLOCK_UNKNOWN: none known). Active renders and maintain skip blocks that it shows
   /// cannot be drawn or change; every pass that writes surfels keeps it a bound (docs/decisions.md 33).
@@ -55,12 +49,9 @@ class SurfelMap {
   std::uint32_t numBlocks() const { return config_.capacity / SUMA_WG_1D + 1; }
   /// Every block unknown (never skipped): after writing surfels to the GPU directly.
   void invalidateBlockBounds();
-  /// After `appended` were uploaded at slots [first, first + appended.size()): bounds their blocks
-  /// (the first one, shared with older surfels, becomes unknown).
-  void boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended);
-  /// After compaction into spareSurfels(): swap roles and set the new count.
-  void swapAfterCompaction(std::uint32_t count);
-  void setSize(std::uint32_t count) { count_ = count; }
+  /// Uploads `surfels` behind the slots in use, bounds their blocks and counts them (throws
+  /// suma::Error beyond the capacity). Uploads by hand through surfels() must invalidateBlockBounds().
+  void append(const std::vector<GpuSurfel>& surfels);
 
   /// Visits all live surfels in runs, the GPU's (in slot order, downloaded a chunk at a time) then
   /// the host-held ones (by pose id, spilled groups read back one at a time): export without a
@@ -75,17 +66,25 @@ class SurfelMap {
   std::vector<GpuSurfel> downloadGpu() const;
 
  private:
-  const gpu::Context* ctx_;
+  // The count of slots in use and the double buffer follow what the GPU passes wrote, which only
+  // the code that records them and reads their counts back knows: MapUpdater (compaction, offload,
+  // creation). Nothing else moves them; tests of single passes use SurfelMapTestAccess.
+  friend class MapUpdater;
+  friend struct SurfelMapTestAccess;
+  /// After `appended` were uploaded at slots [first, first + appended.size()): bounds their blocks
+  /// (the first one, shared with older surfels, becomes unknown).
+  void boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended);
+  /// After compaction into spareSurfels(): swap roles and set the new count.
+  void swapAfterCompaction(std::uint32_t count);
+  /// After the create pass appended surfels (count read back from the GPU).
+  void setSize(std::uint32_t count) { count_ = count; }
+
   MapConfig config_;
   std::unique_ptr<gpu::Buffer> surfels_[2];
   int current_ = 0;
   std::uint32_t count_ = 0;
   std::vector<Eigen::Isometry3d> poses_;
   std::unique_ptr<gpu::Buffer> block_bounds_;
-  std::unique_ptr<gpu::Buffer> pose_buffer_;
-  mutable std::unique_ptr<gpu::Buffer> view_pose_buffer_;
-  mutable std::vector<shaders::glsl::mat4> view_poses_;
-  std::uint32_t pose_capacity_ = 0;
   HostSurfelStore host_;
 };
 

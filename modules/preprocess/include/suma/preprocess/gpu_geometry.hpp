@@ -1,7 +1,6 @@
 #pragma once
 #include <Eigen/Geometry>
 
-#include "suma/core/sensor.hpp"
 #include "suma/shaders/layouts.hpp"
 
 namespace suma::preprocess {
@@ -16,11 +15,5 @@ struct Deskew {
 
 /// The deskew part of the projection push constants.
 void setDeskew(shaders::glsl::ProjectParams& p, const Deskew& d);
-
-/// The image geometry as the shaders see it (float, radians).
-shaders::glsl::ImageGeometry toGpu(const SensorGeometry& g);
-
-/// A rigid transform as a column-major float mat4 for push constants.
-shaders::glsl::mat4 toGpu(const Eigen::Isometry3d& T);
 
 }  // namespace suma::preprocess

@@ -13,14 +13,6 @@
 
 namespace suma::preprocess {
 
-struct PixelHit {
-  int u, v;
-  float range_m;
-};
-
-/// Pixel of a point (shaders/include/suma/shaders/projection.glsl); nullopt outside range or FOV.
-std::optional<PixelHit> projectPoint(const Eigen::Vector3f& p, const SensorGeometry& g);
-
 /// The deskewed point (same float formula as sumaDeskew in projection.glsl).
 Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d);
 
