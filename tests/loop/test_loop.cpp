@@ -152,8 +152,7 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
     EXPECT_NE(r.status, pipeline::TrackingStatus::Lost) << "scan " << i;
     out.truth.push_back({poses[i].timestamp_s, T0_inv * poses[i].T_world_sensor});
   }
-  link.link.waitIdle();
-  suma.applyCorrections();
+  const Trajectory final_estimate = suma.finish(&link.link);
   Eigen::Isometry3d chain = Eigen::Isometry3d::Identity();
   out.odometry_chain.push_back({out.truth[0].timestamp_s, chain});
   for (const auto& e : link.odometry) {
@@ -161,7 +160,7 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
     out.odometry_chain.push_back({out.truth[e.to].timestamp_s, chain});
   }
   for (std::uint32_t i = 0; i < poses.size(); ++i)
-    out.final_estimate.push_back({out.truth[i].timestamp_s, suma.map().pose(i)});
+    out.final_estimate.push_back({out.truth[i].timestamp_s, final_estimate[i].T_world_sensor});
   out.events = suma.loopEvents();
   out.loop_edges = link.loops;
   out.optimisations = link.link.optimiser().stats().optimisations;

@@ -28,16 +28,11 @@ Trajectory runDrive(gpu::Context& ctx, const io::ScanSource& src, std::vector<Sc
   SumaPipeline suma(ctx, config);
   OptimiserLink graph;
   if (loops) suma.setPoseGraphLink(&graph);
-  Trajectory t;
   for (std::size_t i = 0; i < src.size(); ++i) {
     const ScanResult r = suma.process(src.read(i));
-    t.push_back({r.timestamp_s, r.T_world_sensor});
     if (results) results->push_back(r);
   }
-  graph.waitIdle();
-  suma.applyCorrections();
-  for (std::size_t i = 0; i < t.size(); ++i)
-    t[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
+  const Trajectory t = suma.finish(loops ? &graph : nullptr);
   if (events) *events = suma.loopEvents();
   return t;
 }
@@ -69,6 +64,7 @@ TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
   const SensorGeometry g;
   SumaPipeline suma(ctx(), PipelineConfig{});
   Eigen::Isometry3d truth0 = Eigen::Isometry3d::Identity();
+  Trajectory tracked;
   for (int i = 0; i < 25; ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(-12.0 + 0.5 * i, -2.0 + 0.004 * i * i, 1.73);
@@ -81,6 +77,17 @@ TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
     const Eigen::Isometry3d err = (truth0.inverse() * T).inverse() * r.T_world_sensor;
     EXPECT_LT(err.translation().norm(), 0.05) << "scan " << i;
     EXPECT_LT(angleDeg(err), 0.2) << "scan " << i;
+    tracked.push_back({r.timestamp_s, r.T_world_sensor});
+  }
+  // Without a pose graph the end of the run changes nothing: finish() returns the tracked poses.
+  const Trajectory final_poses = suma.finish(nullptr);
+  ASSERT_EQ(final_poses.size(), tracked.size());
+  for (std::size_t i = 0; i < tracked.size(); ++i) {
+    EXPECT_EQ(final_poses[i].timestamp_s, tracked[i].timestamp_s) << "scan " << i;
+    EXPECT_EQ(std::memcmp(final_poses[i].T_world_sensor.data(), tracked[i].T_world_sensor.data(),
+                          16 * sizeof(double)),
+              0)
+        << "scan " << i;
   }
 }
 

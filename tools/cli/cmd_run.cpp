@@ -1,4 +1,5 @@
-// suma run: the SuMa pipeline over a dataset (paper steps 2, 3, 5), writing poses, map and stats.
+// suma run: the SuMa pipeline over a dataset (paper steps 1-5: corrections, preprocessing, odometry,
+// loop closure with the background pose graph, map update), writing poses, map and stats.
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
@@ -62,17 +63,140 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
 
 void summarize(RunSummary& s, const pipeline::ScanResult& r) {
   s.wall_ms.push_back(r.wall_ms);
-  for (const auto& [name, ms] : r.gpu_ms) {
+  auto add = [&](const std::string& name, double ms) {
     auto it = std::find_if(s.gpu_ms.begin(), s.gpu_ms.end(), [&](const auto& e) { return e.first == name; });
     if (it == s.gpu_ms.end()) {
       s.gpu_ms.push_back({name, {}});
       it = s.gpu_ms.end() - 1;
     }
     it->second.push_back(ms);
+  };
+  for (const pipeline::Stage stage : pipeline::kStages) {
+    if (r.gpu_ms.ran(stage)) add(pipeline::toString(stage), r.gpu_ms.ms(stage));
+  }
+  if (r.gpu_ms.ran(pipeline::Stage::MapUpdate)) {
+    for (std::size_t k = 0; k < mapping::kUpdatePassCount; ++k) {
+      add(std::string("map_update.") + mapping::toString(static_cast<mapping::UpdatePass>(k)),
+          r.map_pass_ms[k]);
+    }
   }
   s.lost += r.status == pipeline::TrackingStatus::Lost;
   s.recovered += r.status == pipeline::TrackingStatus::RecoveredFrameToFrame;
   s.degenerate += r.status == pipeline::TrackingStatus::Degenerate;
+  s.host_surfels_peak = std::max<std::uint64_t>(s.host_surfels_peak, r.surfels_host);
+}
+
+struct RunOptions {
+  std::string input, out_dir;
+  pipeline::PipelineConfig config;
+  io::SourceOptions source;
+  int max_scans = -1;  ///< -1: all
+  bool skip_bad_scans = false;
+};
+
+RunOptions parseOptions(const Args& args) {
+  if (args.positionals().size() != 1) throw UsageError("expected one INPUT (see --help)");
+  RunOptions o;
+  o.input = args.positionals()[0];
+  const auto out_dir = args.value("--out");
+  if (!out_dir) throw UsageError("--out DIR is required");
+  o.out_dir = *out_dir;
+  o.config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, o.config);
+  if (args.flag("--no-loops")) o.config.loops.enabled = false;
+  o.source.sensor_label = args.value("--sensor-label", "");
+  o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  o.max_scans = args.intValue("--max-scans", -1);
+  o.skip_bad_scans = args.flag("--skip-bad-scans");
+  return o;
+}
+
+/// A warning for the report and the terminal (once each).
+void warn(RunSummary& summary, const std::string& w) {
+  summary.warnings.push_back(w);
+  std::cerr << "\nwarning: " << w << "\n";
+}
+
+/// The per-scan loop: every input scan through the pipeline (or skipped, on request), a line of
+/// stats.csv each, and the capacity warnings once.
+void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
+              RunSummary& summary) {
+  StatsCsv stats((fs::path(o.out_dir) / "stats.csv").string());
+  Progress progress(n);
+  io::Prefetcher prefetch(source, 4, 0, n);
+  const std::string capacity = "surfel capacity (" + std::to_string(o.config.map.capacity) + ")";
+  bool warned_capacity = false, warned_return = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    pipeline::ScanResult r;
+    try {
+      auto item = prefetch.next();
+      if (!item) break;
+      r = suma.process(item->scan);
+    } catch (const InputError& e) {
+      if (!o.skip_bad_scans) throw;
+      warn(summary, std::string("skipped: ") + e.what());
+      r = suma.skip(source.timestamp(i));
+      ++summary.skipped;
+    }
+    stats.write(r);
+    summarize(summary, r);
+    if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity) {
+      warned_capacity = true;
+      warn(summary, capacity + " reached at scan " + std::to_string(r.index) +
+                        ": the oldest surfels are evicted (raise map.capacity to keep them)");
+    }
+    if (r.return_deferred > 0 && !warned_return) {
+      warned_return = true;
+      warn(summary, capacity + " full at scan " + std::to_string(r.index) + ": " +
+                        std::to_string(r.return_deferred) +
+                        " surfels of the old map stay in host memory (raise map.capacity)");
+    }
+    progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
+  }
+  progress.finish();
+}
+
+void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph) {
+  const auto st = graph.optimiser().stats();
+  summary.loop_edges = graph.loopEdges();
+  summary.optimisations = st.optimisations;
+  summary.optimiser_ms = st.total_ms;
+  if (const auto last = graph.optimiser().lastResult()) summary.optimiser_message = last->message;
+}
+
+/// Poses (three conventions), ground truth, map, top view and report.json.
+void writeOutputs(const std::string& out_dir, const io::ScanSource& source, const Trajectory& trajectory,
+                  const pipeline::SumaPipeline& suma, const gpu::Context& ctx, RunSummary& summary) {
+  const fs::path out(out_dir);
+  io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
+  if (const auto Tr = source.T_cam0_velo()) {
+    io::KittiWriteOptions o;
+    o.T_cam0_velo = *Tr;
+    io::writeKittiPoses((out / "poses_kitti_cam0.txt").string(), trajectory, o);
+  }
+  io::writeTumTrajectory((out / "poses_tum.txt").string(), trajectory);
+  for (GroundTruth gt : source.groundTruth()) {  // the references, for `suma eval`
+    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
+    io::writeKittiPoses((out / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
+  }
+  summary.peak_rss_before_export_mib = peakRssMib();
+  summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
+  summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
+  pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
+  summary.peak_rss_mib = peakRssMib();
+  if (ctx.validationMessageCount() > 0) {
+    summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
+  }
+  writeReportJson((out / "report.json").string(), summary);
+}
+
+void printSummary(const RunSummary& summary) {
+  std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
+            << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
+            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
+            << quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
+            << summary.map_surfels << " surfels\n"
+            << "  outputs in " << summary.output_dir << "\n";
 }
 
 }  // namespace
@@ -84,27 +208,17 @@ int cmdRun(const std::vector<std::string>& argv) {
     std::cout << kHelp;
     return 0;
   }
-  if (args.positionals().size() != 1) throw UsageError("expected one INPUT (see --help)");
-  const auto out_dir = args.value("--out");
-  if (!out_dir) throw UsageError("--out DIR is required");
-
-  pipeline::PipelineConfig config;
-  config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
-  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
-  if (args.flag("--no-loops")) config.loops.enabled = false;
-  io::SourceOptions so;
-  so.sensor_label = args.value("--sensor-label", "");
-  so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
-  const auto source = io::openSource(args.positionals()[0], so);
-  const std::size_t n = std::min<std::size_t>(
-      source->size(),
-      static_cast<std::size_t>(args.intValue("--max-scans", static_cast<int>(source->size()))));
-  fs::create_directories(*out_dir);
+  const RunOptions o = parseOptions(args);
+  const auto source = io::openSource(o.input, o.source);
+  const std::size_t n = o.max_scans < 0
+                            ? source->size()
+                            : std::min<std::size_t>(source->size(), static_cast<std::size_t>(o.max_scans));
+  fs::create_directories(o.out_dir);
 
   gpu::Context ctx(gpuOptions(args));
-  pipeline::SumaPipeline suma(ctx, config);
+  pipeline::SumaPipeline suma(ctx, o.config);
   std::unique_ptr<pipeline::OptimiserLink> graph;  // the pose graph, on its own thread
-  if (config.loops.enabled) {
+  if (o.config.loops.enabled) {
     graph = std::make_unique<pipeline::OptimiserLink>();
     suma.setPoseGraphLink(graph.get());
   }
@@ -112,91 +226,16 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.input = source->describe();
   summary.device = ctx.info().name;
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
-  summary.output_dir = *out_dir;
-  StatsCsv stats((fs::path(*out_dir) / "stats.csv").string());
-  Trajectory trajectory;
-  Progress progress(n);
-  io::Prefetcher prefetch(*source, 4, 0, n);
-  bool warned_capacity = false, warned_return = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    pipeline::ScanResult r;
-    try {
-      auto item = prefetch.next();
-      if (!item) break;
-      r = suma.process(item->scan);
-    } catch (const InputError& e) {
-      if (!args.flag("--skip-bad-scans")) throw;
-      summary.warnings.push_back(std::string("skipped: ") + e.what());
-      std::cerr << "\nwarning: skipped " << e.what() << "\n";
-      r = suma.skip(source->timestamp(i));
-      ++summary.skipped;
-    }
-    stats.write(r);
-    summarize(summary, r);
-    if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity) {
-      warned_capacity = true;
-      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) + ") reached at scan " +
-                            std::to_string(r.index) +
-                            ": the oldest surfels are evicted (raise map.capacity to keep them)";
-      summary.warnings.push_back(w);
-      std::cerr << "\nwarning: " << w << "\n";
-    }
-    if (r.return_deferred > 0 && !warned_return) {
-      warned_return = true;
-      const std::string w = "surfel capacity (" + std::to_string(config.map.capacity) + ") full at scan " +
-                            std::to_string(r.index) + ": " + std::to_string(r.return_deferred) +
-                            " surfels of the old map stay in host memory (raise map.capacity)";
-      summary.warnings.push_back(w);
-      std::cerr << "\nwarning: " << w << "\n";
-    }
-    summary.host_surfels_peak = std::max<std::uint64_t>(summary.host_surfels_peak, r.surfels_host);
-    trajectory.push_back({r.timestamp_s, r.T_world_sensor});
-    progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
-  }
-  progress.finish();
+  summary.output_dir = o.out_dir;
+  runScans(suma, *source, n, o, summary);
+  // The last optimisation's result moves the map and the poses written.
+  const Trajectory trajectory = suma.finish(graph.get());
   summary.frames = trajectory.size();
-  summary.loops_enabled = config.loops.enabled;
+  summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
-  if (graph) {  // the last optimisation's result moves the map and the poses written
-    graph->waitIdle();
-    suma.applyCorrections();
-    for (std::size_t i = 0; i < trajectory.size(); ++i) {
-      trajectory[i].T_world_sensor = suma.map().pose(static_cast<std::uint32_t>(i));
-    }
-    const auto st = graph->optimiser().stats();
-    summary.loop_edges = graph->loopEdges();
-    summary.optimisations = st.optimisations;
-    summary.optimiser_ms = st.total_ms;
-    if (const auto last = graph->optimiser().lastResult()) summary.optimiser_message = last->message;
-  }
-
-  io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti.txt").string(), trajectory);
-  if (const auto Tr = source->T_cam0_velo()) {
-    io::KittiWriteOptions o;
-    o.T_cam0_velo = *Tr;
-    io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti_cam0.txt").string(), trajectory, o);
-  }
-  io::writeTumTrajectory((fs::path(*out_dir) / "poses_tum.txt").string(), trajectory);
-  for (GroundTruth gt : source->groundTruth()) {  // the references, for `suma eval`
-    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
-    io::writeKittiPoses((fs::path(*out_dir) / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
-  }
-  summary.peak_rss_before_export_mib = peakRssMib();
-  summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
-  summary.map_surfels = pipeline::writeSurfelPly((fs::path(*out_dir) / "map.ply").string(), suma.map());
-  pipeline::writeTopViewPng((fs::path(*out_dir) / "map_top.png").string(), suma.map(), trajectory);
-  summary.peak_rss_mib = peakRssMib();
-  if (ctx.validationMessageCount() > 0) {
-    summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
-  }
-  writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
-
-  std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
-            << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
-            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
-            << quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
-            << summary.map_surfels << " surfels\n"
-            << "  outputs in " << *out_dir << "\n";
+  if (graph) summarizeOptimiser(summary, *graph);
+  writeOutputs(o.out_dir, *source, trajectory, suma, ctx, summary);
+  printSummary(summary);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }
 

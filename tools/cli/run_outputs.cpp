@@ -27,8 +27,6 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
-const char* kStages[] = {"preprocess", "render_model", "icp", "loop", "map_update", "compact"};
-
 void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
   const Eigen::Vector3d t = e.T_candidate_scan.translation();
   const Eigen::Quaterniond q(e.T_candidate_scan.linear());
@@ -53,7 +51,7 @@ StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")),
       "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
       "surfels_created,surfels_dropped,surfels_host,surfels_offloaded,surfels_returned,loop_searched,"
       "loop_edges,wall_ms,rss_mib");
-  for (const char* s : kStages) std::fprintf(f_, ",gpu_%s_ms", s);
+  for (const pipeline::Stage s : pipeline::kStages) std::fprintf(f_, ",gpu_%s_ms", pipeline::toString(s));
   std::fprintf(f_, "\n");
 }
 
@@ -67,13 +65,7 @@ void StatsCsv::write(const pipeline::ScanResult& r) {
                r.surfels, r.surfels_created, r.surfels_dropped,
                static_cast<unsigned long long>(r.surfels_host), r.surfels_offloaded, r.surfels_returned,
                r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms, currentRssMib());
-  for (const char* stage : kStages) {
-    double ms = 0.0;
-    for (const auto& [name, v] : r.gpu_ms) {
-      if (name == stage) ms = v;
-    }
-    std::fprintf(f_, ",%.3f", ms);
-  }
+  for (const pipeline::Stage s : pipeline::kStages) std::fprintf(f_, ",%.3f", r.gpu_ms.ms(s));
   std::fprintf(f_, "\n");
   if (std::ferror(f_)) throw Error("write error on '" + path_ + "'");
 }

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "suma/gpu/timer.hpp"
+
 namespace suma::pipeline {
 
 using odometry::IcpStatus;
@@ -21,6 +23,24 @@ const char* toString(TrackingStatus s) {
       return "lost";
     case TrackingStatus::Skipped:
       return "skipped";
+  }
+  return "?";
+}
+
+const char* toString(Stage s) {
+  switch (s) {
+    case Stage::Preprocess:
+      return "preprocess";
+    case Stage::RenderModel:
+      return "render_model";
+    case Stage::Icp:
+      return "icp";
+    case Stage::Loop:
+      return "loop";
+    case Stage::MapUpdate:
+      return "map_update";
+    case Stage::Compact:
+      return "compact";
   }
   return "?";
 }
@@ -74,43 +94,54 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   ScanResult r;
   r.index = next_;
   r.timestamp_s = scan.timestamp_s;
+  timestamps_.push_back(scan.timestamp_s);
   applyCorrections();  // step 1
-  runCompactionIfDue(r);
-
-  preprocess::PreprocessTiming pt;
-  preprocess::Deskew deskew;
-  if (config_.odometry.deskew && next_ >= 2) {  // needs a velocity
-    const Eigen::AngleAxisd aa(last_increment_.linear());
-    deskew.enabled = true;
-    deskew.translation_m = last_increment_.translation();
-    deskew.rotation_rad = aa.axis() * aa.angle();
+  if (const std::optional<MapStepResult> c = compactIfDue()) {
+    r.gpu_ms.set(Stage::Compact, c->gpu_ms);
+    r.surfels_offloaded = c->stats.offloaded;
+    r.surfels_returned = c->stats.returned;
+    r.return_deferred = c->stats.return_deferred;
   }
-  preprocessor_.run(scan, &pt, deskew);
-  double pre_ms = 0.0;
-  for (const auto& [name, ms] : pt.gpu_ms) pre_ms += ms;
-  r.gpu_ms.emplace_back("preprocess", pre_ms);
 
-  const Eigen::Isometry3d T =
-      next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
+  double pre_ms = 0.0;  // step 2
+  for (const auto& [name, ms] : preprocess(scan).gpu_ms) pre_ms += ms;
+  r.gpu_ms.set(Stage::Preprocess, pre_ms);
+
+  const TrackResult tracked = next_ == 0 ? TrackResult{} : track();  // step 3
+  const Eigen::Isometry3d& T = tracked.T_world_sensor;
   r.T_world_sensor = T;
+  r.status = tracked.status;
+  if (next_ > 0) {
+    r.gpu_ms.set(Stage::RenderModel, tracked.render_ms);
+    r.gpu_ms.set(Stage::Icp, tracked.icp_ms);
+  }
+  r.icp_iterations = tracked.icp_iterations;
+  r.inliers = tracked.inliers;
+  r.valid_pixels = tracked.valid_pixels;
+  r.rms_residual_m = tracked.rms_residual_m;
   map_.setPose(next_, T);
-  const std::vector<loop::LoopEdge> loop_edges = closeLoops(r, T);  // step 4
-  updateMap(r);
+
+  loop::LoopOutput loops;  // step 4
+  if (loops_) {
+    loops = closeLoops(T, tracked);
+    r.loop_searched = loops.searched;
+    r.loop_edges = static_cast<std::uint32_t>(loops.edges.size());
+    r.gpu_ms.set(Stage::Loop, loops.gpu_ms);
+  }
+
+  const MapStepResult update = updateMap();  // step 5
+  r.gpu_ms.set(Stage::MapUpdate, update.gpu_ms);
+  r.map_pass_ms = update.pass_ms;
+  r.surfels = update.stats.surfels_after;
+  r.surfels_created = update.stats.created;
+  r.surfels_dropped = update.stats.dropped_at_capacity;
+  r.evict_before = update.stats.evict_before;
+  r.surfels_host = update.stats.host_surfels;
 
   const Eigen::Isometry3d increment =
       next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
-  emitToGraph(r, increment, last_information_);
-  if (link_) {
-    for (const loop::LoopEdge& le : loop_edges) {
-      PoseGraphEdge e;
-      e.kind = PoseGraphEdge::Kind::Loop;
-      e.from = le.from;
-      e.to = le.to;
-      e.T_from_to = odometry::orthonormalized(le.T_from_to);
-      e.information = le.information;
-      link_->addEdge(e);
-    }
-  }
+  emitToGraph(r, increment, tracked.information);
+  emitLoops(loops.edges);  // after this scan's pose and odometry edge
   if (next_ > 0) last_increment_ = increment;
   last_pose_ = T;
   ++next_;
@@ -123,6 +154,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.index = next_;
   r.timestamp_s = timestamp_s;
   r.status = TrackingStatus::Skipped;
+  timestamps_.push_back(timestamp_s);
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
@@ -155,8 +187,33 @@ void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& inc
   link_->addEdge(e);
 }
 
-std::vector<loop::LoopEdge> SumaPipeline::closeLoops(ScanResult& r, const Eigen::Isometry3d& T) {
-  if (!loops_) return {};
+void SumaPipeline::emitLoops(const std::vector<loop::LoopEdge>& edges) {
+  if (!link_) return;
+  for (const loop::LoopEdge& le : edges) {
+    PoseGraphEdge e;
+    e.kind = PoseGraphEdge::Kind::Loop;
+    e.from = le.from;
+    e.to = le.to;
+    e.T_from_to = odometry::orthonormalized(le.T_from_to);
+    e.information = le.information;
+    link_->addEdge(e);
+  }
+}
+
+Trajectory SumaPipeline::trajectory() const {
+  Trajectory t;
+  t.reserve(timestamps_.size());
+  for (std::uint32_t i = 0; i < timestamps_.size(); ++i) t.push_back({timestamps_[i], map_.pose(i)});
+  return t;
+}
+
+Trajectory SumaPipeline::finish(OptimiserLink* optimiser) {
+  if (optimiser) optimiser->waitIdle();
+  applyCorrections();
+  return trajectory();
+}
+
+loop::LoopOutput SumaPipeline::closeLoops(const Eigen::Isometry3d& T, const TrackResult& tracked) {
   loop::LoopInput in;
   in.scan = next_;
   in.active_since = updater_.activeSince(next_);
@@ -164,32 +221,36 @@ std::vector<loop::LoopEdge> SumaPipeline::closeLoops(ScanResult& r, const Eigen:
   in.data_vertices = &preprocessor_.vertexMap();
   in.data_normals = &preprocessor_.normalMap();
   in.active_view = &model_;
-  in.T_view_scan = last_T_view_scan_;
-  in.tracked = r.status != TrackingStatus::Lost;
-  loop::LoopOutput out = loops_->process(map_, in);
-  r.loop_searched = out.searched;
-  r.loop_edges = static_cast<std::uint32_t>(out.edges.size());
-  r.gpu_ms.emplace_back("loop", out.gpu_ms);
-  return std::move(out.edges);
+  in.T_view_scan = tracked.T_view_scan;
+  in.tracked = tracked.status != TrackingStatus::Lost;
+  return loops_->process(map_, in);
 }
 
-void SumaPipeline::runCompactionIfDue(ScanResult& r) {
-  if (!updater_.compactionDue(map_, next_)) return;  // no submission on the other scans
-  cmd_.begin();
-  timer_.reset(cmd_);
-  timer_.begin(cmd_, "compact");
-  updater_.recordCompactionIfDue(cmd_, map_, next_);
-  timer_.end(cmd_);
-  cmd_.end();
-  cmd_.submitAndWait();
-  const mapping::UpdateStats s = updater_.finish(map_);
-  if (s.compacted) r.gpu_ms.emplace_back("compact", timer_.read().front().second);
-  r.surfels_offloaded = s.offloaded;
-  r.surfels_returned = s.returned;
-  r.return_deferred = s.return_deferred;
+std::optional<MapStepResult> SumaPipeline::compactIfDue() {
+  if (!updater_.compactionDue(map_, next_)) return std::nullopt;  // no submission on the other scans
+  MapStepResult c;
+  c.gpu_ms = gpu::submitTimed(cmd_, timer_, toString(Stage::Compact),
+                              [&] { updater_.recordCompactionIfDue(cmd_, map_, next_); });
+  c.stats = updater_.finish(map_);
+  if (!c.stats.compacted) return std::nullopt;
+  return c;
 }
 
-Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
+preprocess::PreprocessTiming SumaPipeline::preprocess(const Scan& scan) {
+  preprocess::Deskew deskew;
+  if (config_.odometry.deskew && next_ >= 2) {  // needs a velocity
+    const Eigen::AngleAxisd aa(last_increment_.linear());
+    deskew.enabled = true;
+    deskew.translation_m = last_increment_.translation();
+    deskew.rotation_rad = aa.axis() * aa.angle();
+  }
+  preprocess::PreprocessTiming timing;
+  preprocessor_.run(scan, &timing, deskew);
+  return timing;
+}
+
+TrackResult SumaPipeline::track() {
+  TrackResult t;
   // Model view of the active map at the last pose (paper step 3).
   mapping::RenderRequest req;
   req.T_world_view = last_pose_;
@@ -197,21 +258,14 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   if (config_.map.track_stable_only && next_ > config_.map.bootstrap_scans) {
     req.min_stability = static_cast<float>(config_.map.stability_stable);
   }
-  cmd_.begin();
-  timer_.reset(cmd_);
-  timer_.begin(cmd_, "render_model");
-  updater_.renderer().record(cmd_, map_, req, model_);
-  cmd_.barrier();
-  timer_.end(cmd_);
-  cmd_.end();
-  cmd_.submitAndWait();
-  r.gpu_ms.emplace_back("render_model", timer_.read().front().second);
+  t.render_ms = gpu::submitTimed(cmd_, timer_, toString(Stage::RenderModel),
+                                 [&] { updater_.renderer().record(cmd_, map_, req, model_); });
 
   const Eigen::Isometry3d predicted = last_increment_;  // constant velocity
   odometry::IcpResult res = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), model_.vertices,
                                        model_.normals, predicted);
-  double icp_ms = res.gpu_ms;
-  r.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
+  t.icp_ms = res.gpu_ms;
+  t.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
   // The jump test needs a velocity: the second scan has none (its prediction is "no motion").
   const bool check_jump = next_ >= 2;
   if (res.status == IcpStatus::Lost ||
@@ -221,7 +275,7 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
     // jump thresholds within one scan otherwise, so when frame-to-frame jumps too, keep the prediction.
     odometry::IcpResult f2f = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), prev_vertices_,
                                          prev_normals_, predicted);
-    icp_ms += f2f.gpu_ms;
+    t.icp_ms += f2f.gpu_ms;
     const bool f2f_ok = f2f.status != IcpStatus::Lost;
     if (res.status != IcpStatus::Lost && f2f_ok &&
         agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
@@ -229,44 +283,39 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
       // the prediction was wrong, not the map. Keep the frame-to-model result.
     } else if (f2f_ok && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {
       res = f2f;
-      r.status = TrackingStatus::RecoveredFrameToFrame;
+      t.status = TrackingStatus::RecoveredFrameToFrame;
     } else {
       res.T_model_data = predicted;
-      r.status = TrackingStatus::Lost;
+      t.status = TrackingStatus::Lost;
     }
   }
-  r.gpu_ms.emplace_back("icp", icp_ms);
-  r.icp_iterations = res.iterations;
-  last_information_ = r.status == TrackingStatus::Lost ? odometry::Matrix6d::Zero() : res.information;
-  r.inliers = res.inliers;
-  r.valid_pixels = res.valid;
-  r.rms_residual_m = res.rms_residual_m;
-  last_T_view_scan_ = res.T_model_data;
-  return last_pose_ * res.T_model_data;
+  t.icp_iterations = res.iterations;
+  t.information = t.status == TrackingStatus::Lost ? odometry::Matrix6d::Zero() : res.information;
+  t.inliers = res.inliers;
+  t.valid_pixels = res.valid;
+  t.rms_residual_m = res.rms_residual_m;
+  t.T_view_scan = res.T_model_data;
+  t.T_world_sensor = odometry::orthonormalized(last_pose_ * res.T_model_data);
+  return t;
 }
 
-void SumaPipeline::updateMap(ScanResult& r) {
-  cmd_.begin();
-  timer_.reset(cmd_);
-  updater_.recordUpdate(cmd_, map_, next_, preprocessor_.vertexMap(), preprocessor_.normalMap(), update_view_,
-                        &timer_);
-  cmd_.copy(preprocessor_.vertexMap(), prev_vertices_, prev_vertices_.size());
-  cmd_.copy(preprocessor_.normalMap(), prev_normals_, prev_normals_.size());
-  cmd_.barrier();
-  cmd_.end();
-  cmd_.submitAndWait();
-  double total = 0.0;
-  for (const auto& [name, ms] : timer_.read()) {
-    r.gpu_ms.emplace_back("map_" + name, ms);
-    total += ms;
+MapStepResult SumaPipeline::updateMap() {
+  MapStepResult u;
+  const auto passes = gpu::submitTimed(cmd_, timer_, [&] {
+    updater_.recordUpdate(cmd_, map_, next_, preprocessor_.vertexMap(), preprocessor_.normalMap(),
+                          update_view_, &timer_);
+    cmd_.copy(preprocessor_.vertexMap(), prev_vertices_, prev_vertices_.size());
+    cmd_.copy(preprocessor_.normalMap(), prev_normals_, prev_normals_.size());
+    cmd_.barrier();
+  });
+  for (const auto& [name, ms] : passes) {
+    for (std::size_t k = 0; k < mapping::kUpdatePassCount; ++k) {
+      if (name == mapping::toString(static_cast<mapping::UpdatePass>(k))) u.pass_ms[k] = ms;
+    }
+    u.gpu_ms += ms;
   }
-  r.gpu_ms.emplace_back("map_update", total);
-  const mapping::UpdateStats s = updater_.finish(map_);
-  r.surfels = s.surfels_after;
-  r.surfels_created = s.created;
-  r.surfels_dropped = s.dropped_at_capacity;
-  r.evict_before = s.evict_before;
-  r.surfels_host = s.host_surfels;
+  u.stats = updater_.finish(map_);
+  return u;
 }
 
 }  // namespace suma::pipeline

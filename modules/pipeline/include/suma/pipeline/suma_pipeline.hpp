@@ -2,19 +2,22 @@
 // The per-scan loop of SuMa (paper steps 1-5): integrate pose-graph corrections, preprocess,
 // frame-to-model odometry with a frame-to-frame fallback, loop-closure detection and verification,
 // map update. One instance per sequence.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <string>
-#include <utility>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "suma/core/scan.hpp"
+#include "suma/core/trajectory.hpp"
 #include "suma/gpu/context.hpp"
 #include "suma/loop/loop_closer.hpp"
 #include "suma/mapping/map_updater.hpp"
 #include "suma/odometry/icp_solver.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/pipeline_config.hpp"
 #include "suma/pipeline/pose_graph_link.hpp"
 #include "suma/preprocess/preprocessor.hpp"
@@ -23,6 +26,31 @@ namespace suma::pipeline {
 
 enum class TrackingStatus { Initialized, Tracking, Degenerate, RecoveredFrameToFrame, Lost, Skipped };
 const char* toString(TrackingStatus s);
+
+/// The GPU-timed stages of one scan (stats.csv's gpu_<stage>_ms columns, in this order).
+enum class Stage : std::uint8_t { Preprocess, RenderModel, Icp, Loop, MapUpdate, Compact };
+inline constexpr std::size_t kStageCount = 6;
+inline constexpr std::array<Stage, kStageCount> kStages = {
+    Stage::Preprocess, Stage::RenderModel, Stage::Icp, Stage::Loop, Stage::MapUpdate, Stage::Compact};
+/// "preprocess", "render_model", "icp", "loop", "map_update", "compact".
+const char* toString(Stage s);
+
+/// GPU milliseconds of one scan per stage; a stage that did not run on the scan (loop closure
+/// off, no compaction due, a skipped scan) has none.
+class StageTimes {
+ public:
+  void set(Stage s, double ms) {
+    ms_[index(s)] = ms;
+    ran_[index(s)] = true;
+  }
+  bool ran(Stage s) const { return ran_[index(s)]; }
+  double ms(Stage s) const { return ms_[index(s)]; }  ///< 0 when it did not run
+
+ private:
+  static std::size_t index(Stage s) { return static_cast<std::size_t>(s); }
+  std::array<double, kStageCount> ms_{};
+  std::array<bool, kStageCount> ran_{};
+};
 
 /// What happened to one scan: its pose and the figures of every stage.
 struct ScanResult {
@@ -44,9 +72,30 @@ struct ScanResult {
   std::uint32_t return_deferred = 0;    ///< back in the area but kept on the host (capacity)
   bool loop_searched = false;           ///< step 4 found a candidate and tried it
   std::uint32_t loop_edges = 0;         ///< verified loop edges handed to the pose graph at this scan
-  /// GPU milliseconds per stage ("preprocess", "render_model", "icp", "loop", "map_update", "compact").
-  std::vector<std::pair<std::string, double>> gpu_ms;
+  StageTimes gpu_ms;
+  /// The map update's passes (their sum is gpu_ms.ms(Stage::MapUpdate)); zero when it did not run.
+  std::array<double, mapping::kUpdatePassCount> map_pass_ms{};
   double wall_ms = 0.0;
+};
+
+/// What tracking (paper step 3) produced for one scan.
+struct TrackResult {
+  Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();  ///< orthonormalised
+  /// The accepted alignment in the frame of the model view (the map rendered at the last pose).
+  Eigen::Isometry3d T_view_scan = Eigen::Isometry3d::Identity();
+  /// J^T W J of the accepted alignment (the odometry edge's information); zero when lost.
+  odometry::Matrix6d information = odometry::Matrix6d::Zero();
+  TrackingStatus status = TrackingStatus::Initialized;
+  std::uint32_t icp_iterations = 0;
+  double inliers = 0.0, valid_pixels = 0.0, rms_residual_m = 0.0;
+  double render_ms = 0.0, icp_ms = 0.0;
+};
+
+/// What a map step (compaction or update, paper step 5) produced.
+struct MapStepResult {
+  mapping::UpdateStats stats;
+  double gpu_ms = 0.0;
+  std::array<double, mapping::kUpdatePassCount> pass_ms{};  ///< the update's passes
 };
 
 class SumaPipeline {
@@ -64,8 +113,15 @@ class SumaPipeline {
   ScanResult skip(double timestamp_s);
 
   /// Moves the map by the corrections the pose graph has published (process() does this first
-  /// thing on every scan; call it once more after the last scan, when the optimiser is idle).
+  /// thing on every scan; finish() once more after the last scan).
   void applyCorrections();
+
+  /// The end of a run, after the last scan: waits until `optimiser` (the in-process pose graph
+  /// behind the link; nullptr: none) is idle, moves the map by its last corrections and returns
+  /// every scan's final pose (the optimised ones, as the map holds them).
+  Trajectory finish(OptimiserLink* optimiser);
+  /// Every scan's timestamp and pose as the map holds them now.
+  Trajectory trajectory() const;
 
   /// Loop-closure decisions so far (empty with loop closure off).
   const std::vector<loop::LoopEvent>& loopEvents() const;
@@ -77,10 +133,12 @@ class SumaPipeline {
  private:
   void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
                    const odometry::Matrix6d& information);
-  void runCompactionIfDue(ScanResult& r);
-  Eigen::Isometry3d track(ScanResult& r);
-  void updateMap(ScanResult& r);
-  std::vector<loop::LoopEdge> closeLoops(ScanResult& r, const Eigen::Isometry3d& T);
+  void emitLoops(const std::vector<loop::LoopEdge>& edges);
+  std::optional<MapStepResult> compactIfDue();
+  preprocess::PreprocessTiming preprocess(const Scan& scan);
+  TrackResult track();
+  loop::LoopOutput closeLoops(const Eigen::Isometry3d& T, const TrackResult& tracked);
+  MapStepResult updateMap();
 
   PipelineConfig config_;
   preprocess::Preprocessor preprocessor_;
@@ -96,8 +154,7 @@ class SumaPipeline {
   std::uint32_t next_ = 0;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
-  odometry::Matrix6d last_information_ = odometry::Matrix6d::Zero();
-  Eigen::Isometry3d last_T_view_scan_ = Eigen::Isometry3d::Identity();  ///< tracking result in model_'s frame
+  std::vector<double> timestamps_;  ///< of every scan, for trajectory()
   PoseGraphLink* link_ = nullptr;
 };
 
