@@ -16,7 +16,8 @@ layout(std430, binding = 1) writeonly buffer GroupCounts { uint group_counts[]; 
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  uint flag = (i < pc.p.num_items && (sumaSurfelMeta(surfels, i).SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) != 0u) ? 1u : 0u;
+  bool alive = i < pc.p.num_items && (sumaSurfelMeta(surfels, i).SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) != 0u;
+  uint flag = alive ? 1u : 0u;
   uint before = sumaExclusivePrefix(flag);
   if (gl_LocalInvocationIndex == SUMA_WG_1D - 1) group_counts[gl_WorkGroupID.x] = before + flag;
 }

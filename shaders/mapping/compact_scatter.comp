@@ -15,7 +15,8 @@ layout(push_constant) uniform Push { ScanParams p; } pc;
 // Inputs as texels (texels.glsl).
 layout(binding = 0) uniform usamplerBuffer src;  // Surfel[]
 layout(binding = 1) uniform usamplerBuffer offsets;
-layout(std430, binding = 2) writeonly buffer Dst { uvec4 dst[]; };  // Surfel[], three uvec4 each (texels.glsl)
+// Surfel[], three uvec4 each (texels.glsl)
+layout(std430, binding = 2) writeonly buffer Dst { uvec4 dst[]; };
 layout(std430, binding = 3) buffer BlockBounds { uint block_bounds[]; };  // of dst, cleared to 0
 
 void main() {

@@ -40,7 +40,8 @@ void main() {
     changed = true;
   }
   bool unstable = stability < k.stability_stable;
-  if (stability < k.stability_remove || (unstable && pc.p.scan - meta.SUMA_META_CREATED > pc.p.unstable_max_age) ||
+  if (stability < k.stability_remove ||
+      (unstable && pc.p.scan - meta.SUMA_META_CREATED > pc.p.unstable_max_age) ||
       updated < pc.p.evict_before) {
     flags = 0u;
     changed = true;

@@ -36,7 +36,8 @@ void main() {
   vec3 n = mat3(T) * sumaSurfelNormal(surfels, i).xyz;
   float t = uintBitsToFloat(key.y);
   vec3 x = t * sumaTexelVec4(rays, pix).xyz;
-  if (pc.p.points_only != 0u) x = (T * vec4(sumaSurfelPosition(surfels, i).xyz, 1.0)).xyz;  // the centre itself
+  // the centre itself
+  if (pc.p.points_only != 0u) x = (T * vec4(sumaSurfelPosition(surfels, i).xyz, 1.0)).xyz;
   vertices[pix] = vec4(x, t);
   normals[pix] = vec4(n, 1.0);
   indices[pix] = i;

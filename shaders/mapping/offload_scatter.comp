@@ -20,7 +20,8 @@ layout(binding = 0) uniform usamplerBuffer src;  // Surfel[]
 layout(binding = 1) uniform usamplerBuffer far;  // uint[] per pose
 layout(binding = 2) uniform usamplerBuffer keep_offsets;
 layout(binding = 3) uniform usamplerBuffer far_offsets;
-layout(std430, binding = 4) writeonly buffer Dst { uvec4 dst[]; };  // Surfel[], three uvec4 each (texels.glsl)
+// Surfel[], three uvec4 each (texels.glsl)
+layout(std430, binding = 4) writeonly buffer Dst { uvec4 dst[]; };
 layout(std430, binding = 5) buffer BlockBounds { uint block_bounds[]; };  // of the kept range, cleared to 0
 
 void main() {

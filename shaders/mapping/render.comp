@@ -1,9 +1,9 @@
 #version 460
-// Paper steps 3a and 5a (and 4b): splat the surfels (active, inactive or all) at a view pose into a depth/index key
-// image. Each surfel is a disc: every pixel around its centre (at most max_splat_px away) whose ray
-// meets the disc gets the depth of that intersection; the nearest disc wins a pixel via 64-bit
-// atomicMin(depth bits << 32 | surfel index). Rays come from the view's ray table. With points_only
-// (the index map of the map update), a surfel covers only the pixel of its centre.
+// Paper steps 3a and 5a (and 4b): splat the surfels (active, inactive or all) at a view pose into a
+// depth/index key image. Each surfel is a disc: every pixel around its centre (at most max_splat_px
+// away) whose ray meets the disc gets the depth of that intersection; the nearest disc wins a pixel
+// via 64-bit atomicMin(depth bits << 32 | surfel index). Rays come from the view's ray table. With
+// points_only (the index map of the map update), a surfel covers only the pixel of its centre.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require

@@ -6,8 +6,8 @@
 // for the left perturbation exp(xi) T, xi = (t, w): J = (a, b) = (n_m, (T v) x n_m). Huber weights.
 //
 // Reduction: each invocation adds SUMA_ICP_PIXELS consecutive pixels, then subgroup sums, then the
-// subgroups' sums added in subgroup order by the first invocation: one barrier per workgroup. The order is fixed
-// for a device, so results repeat bit for bit; the host adds the groups in double, in order.
+// subgroups' sums added in subgroup order by the first invocation: one barrier per workgroup. The order
+// is fixed for a device, so results repeat bit for bit; the host adds the groups in double, in order.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require

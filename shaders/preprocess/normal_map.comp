@@ -5,8 +5,9 @@
 // which side of the road the structures are. Vertically the difference to the neighbour above,
 // measured better than below; the likely reason: the pixel below an object's lowest row is the
 // ground in front of it (a valid return, so a difference downwards gives every object's base a
-// mixed normal), while above an object there is mostly no return. Invalid (w = 0) where the pixel, the upper neighbour or both horizontal
-// neighbours are empty, and in the top row. cross(vertical, horizontal) points towards the sensor.
+// mixed normal), while above an object there is mostly no return. Invalid (w = 0) where the pixel,
+// the upper neighbour or both horizontal neighbours are empty, and in the top row.
+// cross(vertical, horizontal) points towards the sensor.
 #extension GL_GOOGLE_include_directive : require
 
 #include "suma/shaders/layouts.h"

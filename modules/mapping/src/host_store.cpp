@@ -152,7 +152,11 @@ std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) 
 
 std::size_t HostSurfelStore::reservedBytes() const {
   std::size_t bytes = 0;
-  for (const auto& [id, g] : memory_) bytes += g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);
+  // Per group: its payload, the vector object itself (sizeof on purpose) and the map node.
+  for (const auto& [id, g] : memory_) {
+    bytes +=
+        g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);  // NOLINT(bugprone-sizeof-container)
+  }
   return bytes + spilled_.size() * (sizeof(Extent) + 4 * sizeof(void*)) +
          free_.size() * (2 * sizeof(std::int64_t) + 4 * sizeof(void*));
 }
