@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/units.hpp"
 
 namespace suma {
 
@@ -24,8 +25,7 @@ constexpr Preset kPresets[] = {
 }  // namespace
 
 double SensorGeometry::pixelAngleRad() const {
-  const double kDeg = M_PI / 180.0;
-  return std::max(2.0 * M_PI / width, fovDeg() * kDeg / height);
+  return std::max(2.0 * kPi / width, deg2rad(fovDeg()) / height);
 }
 
 void SensorGeometry::validate() const {

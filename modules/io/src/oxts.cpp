@@ -5,6 +5,7 @@
 
 #include "kitti_common.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/core/units.hpp"
 
 namespace suma::io::detail {
 
@@ -12,7 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kEarthRadius_m = 6378137.0;  // KITTI raw devkit
-constexpr double kDeg = M_PI / 180.0;
 
 Eigen::Matrix3d oxtsRotation(const OxtsRecord& r) {
   return (Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ()) *
@@ -21,8 +21,12 @@ Eigen::Matrix3d oxtsRotation(const OxtsRecord& r) {
       .toRotationMatrix();
 }
 
-Eigen::Vector3d mercator(const OxtsRecord& r, double scale) {
-  return {scale * kEarthRadius_m * r.lon_deg * kDeg,
+/// The KITTI raw devkit's pose convention (convertOxtsToPose.m, latToScale / latlonToMercator): a
+/// spherical Mercator projection scaled by cos(latitude of the first record). It is the dataset's
+/// convention, not a geodetic conversion (it differs from true local ENU by ~0.6 m over 500 m), and
+/// stays here so that the ground truth matches the devkit's; geodesy proper is the geo module's.
+Eigen::Vector3d kittiDevkitMercator(const OxtsRecord& r, double scale) {
+  return {scale * kEarthRadius_m * deg2rad(r.lon_deg),
           scale * kEarthRadius_m * std::log(std::tan((90.0 + r.lat_deg) * M_PI / 360.0)), r.alt_m};
 }
 
@@ -72,11 +76,11 @@ std::vector<OxtsRecord> readOxts(const std::string& oxts_dir) {
 std::vector<Eigen::Isometry3d> oxtsGpsPoses(const std::vector<OxtsRecord>& r) {
   std::vector<Eigen::Isometry3d> out;
   if (r.empty()) return out;
-  const double scale = std::cos(r.front().lat_deg * kDeg);
+  const double scale = std::cos(deg2rad(r.front().lat_deg));
   for (const OxtsRecord& x : r) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = oxtsRotation(x);
-    T.translation() = mercator(x, scale);
+    T.translation() = kittiDevkitMercator(x, scale);
     out.push_back(T);
   }
   return out;
@@ -85,7 +89,7 @@ std::vector<Eigen::Isometry3d> oxtsGpsPoses(const std::vector<OxtsRecord>& r) {
 std::vector<Eigen::Isometry3d> oxtsInsPoses(const std::vector<OxtsRecord>& r) {
   std::vector<Eigen::Isometry3d> out;
   if (r.empty()) return out;
-  Eigen::Vector3d p = mercator(r.front(), std::cos(r.front().lat_deg * kDeg));
+  Eigen::Vector3d p = kittiDevkitMercator(r.front(), std::cos(deg2rad(r.front().lat_deg)));
   for (std::size_t i = 0; i < r.size(); ++i) {
     if (i > 0) {
       const double dt = r[i].timestamp_s - r[i - 1].timestamp_s;

@@ -23,7 +23,8 @@ struct OxtsRecord {
 /// oxts/data/*.txt (30 values per line) with oxts/timestamps.txt; throws InputError naming the file.
 std::vector<OxtsRecord> readOxts(const std::string& oxts_dir);
 
-/// T_world_imu by the KITTI raw convention: Mercator with scale cos(lat0), R = Rz(yaw) Ry(pitch) Rx(roll).
+/// T_world_imu by the KITTI raw devkit convention (its Mercator with scale cos(lat0), not geodetic ENU),
+/// R = Rz(yaw) Ry(pitch) Rx(roll).
 std::vector<Eigen::Isometry3d> oxtsGpsPoses(const std::vector<OxtsRecord>& r);
 
 /// T_world_imu with the same orientation and positions from integrating (ve, vn, vu) over the

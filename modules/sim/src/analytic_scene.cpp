@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "suma/core/units.hpp"
+
 namespace suma::sim {
 
 namespace {
@@ -61,8 +63,7 @@ std::optional<Hit> AnalyticScene::cast(const Eigen::Vector3d& origin, const Eige
 }
 
 Eigen::Vector3d pixelCentreRay(const SensorGeometry& g, int u, int v) {
-  const double kDeg = M_PI / 180.0;
-  const double elevation = (g.fov_up_deg - (v + 0.5) * g.fovDeg() / g.height) * kDeg;
+  const double elevation = deg2rad(g.fov_up_deg - (v + 0.5) * g.fovDeg() / g.height);
   const double yaw = M_PI * (1.0 - 2.0 * (u + 0.5) / g.width);
   return {std::cos(elevation) * std::cos(yaw), std::cos(elevation) * std::sin(yaw), std::sin(elevation)};
 }

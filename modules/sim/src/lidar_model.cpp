@@ -7,12 +7,11 @@
 #include <thread>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/units.hpp"
 
 namespace suma::sim {
 
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::vector<double> linear(double top, double bottom, int n) {
   std::vector<double> v(static_cast<std::size_t>(n));
@@ -72,8 +71,8 @@ LidarModel LidarModel::preset(const std::string& name) {
 }
 
 Eigen::Vector3d beamDirection(const LidarModel& m, int row, int col) {
-  const double el = m.elevations_deg[static_cast<std::size_t>(row)] * kDeg;
-  const double az = (180.0 - (col + 0.5) * m.azimuthStepDeg()) * kDeg;
+  const double el = deg2rad(m.elevations_deg[static_cast<std::size_t>(row)]);
+  const double az = deg2rad(180.0 - (col + 0.5) * m.azimuthStepDeg());
   return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
 }
 
