@@ -359,7 +359,6 @@ TEST(EvalReportText, JsonAndTableSayWhenNoSegmentFits) {
   }
   EXPECT_NE(table.find("no segment fits"), std::string::npos) << table;
   EXPECT_NE(table.find("n/a"), std::string::npos) << table;
-  EXPECT_EQ(jsonString("a\\b\n"), "\"a\\\\b\\u000a\"");
 }
 
 // A path in the x-z plane (KITTI's cam0 frame, y down) is drawn as x-z; equal scale; labels escaped.

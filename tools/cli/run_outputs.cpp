@@ -9,23 +9,14 @@
 
 #include "stats.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/core/json.hpp"
 
 namespace suma::cli {
 
 namespace {
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += ' ';
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
+/// The report's numbers: 6 significant digits, NaN and infinities as null.
+std::string num(double v) { return jsonNumber(v, 6); }
 
 const char* kStages[] = {"preprocess", "render_model", "icp", "loop", "map_update", "compact"};
 
@@ -35,13 +26,14 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
   const auto& s = e.scores;
   j << "{\"scan\": " << e.scan << ", \"candidate\": " << e.candidate << ", \"stage\": " << jsonString(e.stage)
     << ", \"decision\": " << jsonString(loop::toString(e.kind)) << ", \"reason\": " << jsonString(e.reason)
-    << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << t.x() << ", " << t.y()
-    << ", " << t.z() << "], \"q_xyzw\": [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}"
+    << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << num(t.x()) << ", "
+    << num(t.y()) << ", " << num(t.z()) << "], \"q_xyzw\": [" << num(q.x()) << ", " << num(q.y()) << ", "
+    << num(q.z()) << ", " << num(q.w()) << "]}"
     << ",\n      \"scores\": {\"guess\": " << jsonString(s.guess) << ", \"icp_iterations\": " << s.iterations
-    << ", \"inlier_ratio\": " << s.inlier_ratio << ", \"rms_m\": " << s.rms_m
-    << ", \"correction_m\": " << s.correction_m << ", \"correction_deg\": " << s.correction_deg
-    << ", \"drift_budget_m\": " << s.drift_budget_m << ", \"residual_ratio\": " << s.residual_ratio
-    << ", \"valid_ratio\": " << s.valid_ratio << ", \"outlier_ratio\": " << s.outlier_ratio << "}}";
+    << ", \"inlier_ratio\": " << num(s.inlier_ratio) << ", \"rms_m\": " << num(s.rms_m)
+    << ", \"correction_m\": " << num(s.correction_m) << ", \"correction_deg\": " << num(s.correction_deg)
+    << ", \"drift_budget_m\": " << num(s.drift_budget_m) << ", \"residual_ratio\": " << num(s.residual_ratio)
+    << ", \"valid_ratio\": " << num(s.valid_ratio) << ", \"outlier_ratio\": " << num(s.outlier_ratio) << "}}";
 }
 
 }  // namespace
@@ -89,17 +81,17 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"lost_frames\": " << s.lost << ",\n"
     << "  \"frame_to_frame_frames\": " << s.recovered << ",\n"
     << "  \"degenerate_frames\": " << s.degenerate << ",\n"
-    << "  \"median_scan_ms\": " << quantile(s.wall_ms, 0.5) << ",\n"
-    << "  \"p95_scan_ms\": " << quantile(s.wall_ms, 0.95) << ",\n"
-    << "  \"hz\": " << (quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
-    << "  \"peak_rss_mib\": " << s.peak_rss_mib << ",\n"
-    << "  \"peak_rss_before_export_mib\": " << s.peak_rss_before_export_mib << ",\n"
-    << "  \"spill_file_mib\": " << s.spill_file_mib << ",\n"
+    << "  \"median_scan_ms\": " << num(quantile(s.wall_ms, 0.5)) << ",\n"
+    << "  \"p95_scan_ms\": " << num(quantile(s.wall_ms, 0.95)) << ",\n"
+    << "  \"hz\": " << num(quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
+    << "  \"peak_rss_mib\": " << num(s.peak_rss_mib) << ",\n"
+    << "  \"peak_rss_before_export_mib\": " << num(s.peak_rss_before_export_mib) << ",\n"
+    << "  \"spill_file_mib\": " << num(s.spill_file_mib) << ",\n"
     << "  \"map_surfels\": " << s.map_surfels << ",\n"
     << "  \"host_surfels_peak\": " << s.host_surfels_peak << ",\n"
     << "  \"median_gpu_ms\": {";
   for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
-    j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << quantile(s.gpu_ms[i].second, 0.5);
+    j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << num(quantile(s.gpu_ms[i].second, 0.5));
   }
   std::size_t confirmed = 0, rejected = 0;
   for (const auto& e : s.loops) {
@@ -109,8 +101,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   j << "},\n  \"loop_closure\": {\"enabled\": " << (s.loops_enabled ? "true" : "false")
     << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected
     << ", \"loop_edges\": " << s.loop_edges << ", \"optimisations\": " << s.optimisations
-    << ", \"optimiser_ms\": " << s.optimiser_ms << ", \"optimiser_last\": " << jsonString(s.optimiser_message)
-    << ",\n    \"events\": [";
+    << ", \"optimiser_ms\": " << num(s.optimiser_ms)
+    << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"events\": [";
   for (std::size_t i = 0; i < s.loops.size(); ++i) {
     j << (i ? ",\n      " : "\n      ");
     writeLoopEvent(j, s.loops[i]);

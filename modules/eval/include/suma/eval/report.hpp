@@ -9,7 +9,4 @@ namespace suma::eval {
 std::string formatTable(const EvalReport& report);
 std::string formatJson(const EvalReport& report);
 
-/// `s` as a JSON string literal (quotes, backslashes and control characters escaped).
-std::string jsonString(const std::string& s);
-
 }  // namespace suma::eval
