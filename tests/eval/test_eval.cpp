@@ -7,6 +7,7 @@
 #include "eval_test_util.hpp"
 #include "suma/eval/evaluate.hpp"
 #include "suma/eval/report.hpp"
+#include "suma/eval/statistics.hpp"
 #include "suma/eval/svg_plot.hpp"
 #include "suma/io/trajectory_io.hpp"
 
@@ -248,6 +249,24 @@ TEST(EvalKitti00, RigidlyTransformedCopy) {
   EXPECT_LT(r.ate.rmse_m, 1e-9);
   EXPECT_TRUE(r.ate.est_to_gt.R.isApprox(T.linear().transpose(), 1e-12));
   EXPECT_GT(computeAte(est, gt, Alignment::kNone).rmse_m, 100.0);
+}
+
+// The one quantile: linear between the neighbouring ranks (numpy's default), NaN for no values.
+TEST(EvalStatistics, QuantileInterpolatesBetweenRanks) {
+  const std::vector<double> v = {10.0, 1.0, 4.0, 2.0, 3.0};  // sorted: 1 2 3 4 10
+  EXPECT_EQ(quantile(v, 0.0), 1.0);
+  EXPECT_EQ(quantile(v, 1.0), 10.0);
+  EXPECT_EQ(quantile(v, 0.5), 3.0);
+  EXPECT_EQ(quantile(v, 0.25), 2.0);
+  EXPECT_DOUBLE_EQ(quantile(v, 0.95), 4.0 + 0.8 * 6.0);  // position 3.8: numpy.quantile gives 8.8
+  EXPECT_DOUBLE_EQ(quantile(v, 0.1), 1.4);               // position 0.4
+  EXPECT_EQ(median({1.0, 2.0, 3.0, 10.0}), 2.5);         // the mean of the middle two, as numpy.median
+  EXPECT_EQ(median({0.1, 0.7}), 0.5 * (0.1 + 0.7));      // bit for bit
+  EXPECT_EQ(median({7.0}), 7.0);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+  EXPECT_TRUE(std::isnan(median({})));
+  EXPECT_THROW(quantile(v, 1.5), Error);
+  EXPECT_THROW(quantile(v, std::nan("")), Error);
 }
 
 // A constant position offset c: without alignment every error is |c| (rmse = mean = median = max);

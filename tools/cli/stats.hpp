@@ -1,7 +1,7 @@
 #pragma once
-#include <vector>
+// The CLI's statistics are eval's (suma/eval/statistics.hpp: linear interpolation, NaN for no values).
+#include "suma/eval/statistics.hpp"
 
 namespace suma::cli {
-/// The q-quantile (0..1) of `v` by linear interpolation; 0 for an empty vector.
-double quantile(std::vector<double> v, double q);
+using eval::quantile;
 }  // namespace suma::cli

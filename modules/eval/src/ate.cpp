@@ -5,22 +5,9 @@
 #include <string>
 
 #include "suma/core/errors.hpp"
+#include "suma/eval/statistics.hpp"
 
 namespace suma::eval {
-
-namespace {
-
-/// Median as numpy computes it: the mean of the two middle values for an even count.
-double median(std::vector<double> v) {
-  const std::size_t n = v.size(), mid = n / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double upper = v[mid];
-  if (n % 2 == 1) return upper;
-  const double lower = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
-  return 0.5 * (lower + upper);
-}
-
-}  // namespace
 
 std::vector<Eigen::Vector3d> positions(const Trajectory& t) {
   std::vector<Eigen::Vector3d> p;
