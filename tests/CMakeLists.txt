@@ -58,6 +58,7 @@ suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
 # up to 12 minutes on a loaded machine.
 suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 1800)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
-suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io)
+suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io suma::geo)
+suma_add_test(test_geo SOURCES geo/test_geo.cpp LIBS suma::geo)
 
 add_subdirectory(cli)

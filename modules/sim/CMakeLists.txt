@@ -3,4 +3,4 @@ suma_add_module(sim
   SOURCES src/analytic_scene.cpp src/scene.cpp src/city.cpp src/lidar_model.cpp src/routes.cpp
           src/dataset_writer.cpp src/rings.cpp src/vehicles.cpp
   PUBLIC_DEPS suma::core
-  PRIVATE_DEPS suma::io Threads::Threads)
+  PRIVATE_DEPS suma::io suma::geo Threads::Threads)

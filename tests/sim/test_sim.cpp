@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/geo/geodesy.hpp"
 #include "suma/io/rawlog_writer.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
@@ -392,6 +393,30 @@ TEST(SimGnss, NoiseAndOutage) {
     max_gap = std::max(max_gap, fixes[i].timestamp_s - fixes[i - 1].timestamp_s);
   EXPECT_NEAR(max_gap, 15.0, 0.5);
   EXPECT_NEAR(fixes.front().latitude_deg, 49.0, 1e-4);
+}
+
+TEST(SimGnss, FixesAreThePosesInTheOriginsLocalFrame) {
+  // Without noise, bias, drops or outage every fix is its pose's position, east-north-up around the
+  // origin on WGS84: geo::LocalFrame maps it back to within a micrometre, also 2 km out.
+  Trajectory t;
+  for (int i = 0; i < 50; ++i) {
+    StampedPose p;
+    p.timestamp_s = 0.1 * i;
+    p.T_world_sensor.translation() = Eigen::Vector3d(40.0 * i, -25.0 * i, 0.1 * i);
+    t.push_back(p);
+  }
+  GnssOptions o;
+  o.white_sigma_m = o.bias_sigma_m = o.outage_s = o.drop = 0.0;
+  o.origin_lat_deg = -33.9;
+  o.origin_lon_deg = 151.2;
+  const auto fixes = simulateGnss(t, o);
+  ASSERT_EQ(fixes.size(), t.size());
+  const geo::LocalFrame frame({o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m});
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    const Eigen::Vector3d enu =
+        frame.toEnu({fixes[i].latitude_deg, fixes[i].longitude_deg, fixes[i].altitude_m});
+    EXPECT_LT((enu - t[i].T_world_sensor.translation()).norm(), 1e-6) << "fix " << i;
+  }
 }
 
 struct ScanStats {

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "suma/core/errors.hpp"
+#include "suma/geo/geodesy.hpp"
 #include "suma/io/kitti_bin.hpp"
 #include "suma/io/rawlog_writer.hpp"
 #include "suma/io/scan_source.hpp"
@@ -72,10 +73,7 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
     out0 = t_begin + span / 3.0 + uni(rng) * (span / 3.0 - o.outage_s);
     out1 = out0 + o.outage_s;
   }
-  constexpr double kA = 6378137.0, kE2 = 6.69437999014e-3, kDeg = 3.14159265358979323846 / 180.0;
-  const double phi = o.origin_lat_deg * kDeg;
-  const double w = 1.0 - kE2 * std::sin(phi) * std::sin(phi);
-  const double M = kA * (1.0 - kE2) / std::pow(w, 1.5), N = kA / std::sqrt(w);
+  const geo::LocalFrame frame({o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m});
   Eigen::Vector3d bias(gauss(rng), gauss(rng), gauss(rng));
   bias *= o.bias_sigma_m;
   double t_prev = t_begin;
@@ -90,9 +88,10 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
     const Eigen::Vector3d enu = p.T_world_sensor.translation() + bias + o.white_sigma_m * noise;
     GnssFix f;
     f.timestamp_s = p.timestamp_s;
-    f.latitude_deg = o.origin_lat_deg + enu.y() / M / kDeg;
-    f.longitude_deg = o.origin_lon_deg + enu.x() / (N * std::cos(phi)) / kDeg;
-    f.altitude_m = o.origin_alt_m + enu.z();
+    const geo::Geodetic g = frame.toWgs84(enu);
+    f.latitude_deg = g.latitude_deg;
+    f.longitude_deg = g.longitude_deg;
+    f.altitude_m = g.altitude_m;
     f.horizontal_accuracy_m = std::hypot(o.white_sigma_m, o.bias_sigma_m);
     f.vertical_accuracy_m = 1.5 * f.horizontal_accuracy_m;
     out.push_back(f);

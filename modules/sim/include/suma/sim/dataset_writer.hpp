@@ -30,7 +30,7 @@ struct GnssOptions {
 };
 
 /// One fix per pose (10 Hz), outages left out. Positions from the pose's translation, read as
-/// east / north / up metres around the origin on the WGS84 ellipsoid (local tangent approximation).
+/// east / north / up metres in the local tangent frame at the origin (WGS84, geo::LocalFrame).
 std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& options);
 
 class KittiDatasetWriter {
