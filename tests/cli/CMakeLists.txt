@@ -3,6 +3,10 @@ set(SUMA_BIN $<TARGET_FILE:suma>)
 set(_env "SUMA_VK_VALIDATION=1")
 include(${CMAKE_CURRENT_SOURCE_DIR}/convert.cmake)
 
+# The option parser on its own (compiled from tools/cli).
+suma_add_test(test_cli_args SOURCES test_args.cpp ${PROJECT_SOURCE_DIR}/tools/cli/args.cpp)
+target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli)
+
 add_test(NAME cli.help COMMAND ${SUMA_BIN} --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: suma <command>")
 
@@ -97,3 +101,17 @@ test -s ${_sim_out}/run/ground_truth_kitti_poses.txt && echo sim-run-ok")
 set_tests_properties(cli.sim_then_run PROPERTIES PASS_REGULAR_EXPRESSION "sim-run-ok")
 add_test(NAME cli.sim_bad_route COMMAND ${SUMA_BIN} sim --out ${CMAKE_CURRENT_BINARY_DIR}/sim_bad --route nowhere)
 set_tests_properties(cli.sim_bad_route PROPERTIES WILL_FAIL TRUE)
+
+# suma sim: numbers are checked whole, lists by count (Args::doubleValue, Args::doubleList).
+function(suma_sim_usage_test name pattern)
+  add_test(NAME cli.sim_${name}
+           COMMAND sh -c "\"$0\" sim --out ${CMAKE_CURRENT_BINARY_DIR}/sim_usage \"$@\" 2>&1; test $? -eq 2"
+                   ${SUMA_BIN} ${ARGN})
+  set_tests_properties(cli.sim_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${pattern}")
+endfunction()
+suma_sim_usage_test(bad_speed "option --speed expects a number, got '8km/h'" --speed 8km/h)
+suma_sim_usage_test(nan_block "option --block expects a number, got 'nan'" --block nan)
+suma_sim_usage_test(origin_three "option --origin expects 2 numbers separated by commas, got '49,8.4,3'"
+                    --origin 49,8.4,3)
+suma_sim_usage_test(origin_bad "option --origin expects numbers separated by commas, got 'x' in '49,x'"
+                    --origin 49,x)

@@ -33,7 +33,13 @@ suma_eval_test(unknown_option EXIT 2 ARGS ${_eval_dir}/line.txt ${_eval_dir}/lin
                PASS "unknown option --algin")
 suma_eval_test(one_input EXIT 2 ARGS ${_eval_dir}/line.txt PASS "expected EST and GT")
 suma_eval_test(bad_lengths EXIT 2 ARGS ${_eval_dir}/line.txt ${_eval_dir}/line.txt --lengths 10,x
-               PASS "--lengths: 'x' is not a positive length")
+               PASS "option --lengths expects numbers separated by commas, got 'x' in '10,x'")
+suma_eval_test(negative_length EXIT 2 ARGS ${_eval_dir}/line.txt ${_eval_dir}/line.txt --lengths 10,-5
+               PASS "--lengths: every length must be positive .*got '10,-5'")
+suma_eval_test(bad_max_dt EXIT 2 ARGS ${_eval_dir}/line.tum ${_eval_dir}/line.tum --max-dt 0.1s
+               PASS "option --max-dt expects a number, got '0.1s'")
+suma_eval_test(negative_max_dt EXIT 2 ARGS ${_eval_dir}/line.tum ${_eval_dir}/line.tum --max-dt=-1
+               PASS "option --max-dt expects a non-negative number, got '-1'")
 suma_eval_test(bad_align EXIT 2 ARGS ${_eval_dir}/line.txt ${_eval_dir}/line.txt --align affine PASS "--align: unknown")
 suma_eval_test(length_mismatch EXIT 1 ARGS ${_eval_dir}/three.txt ${_eval_dir}/line.txt
                PASS "three.txt: 3 poses, but the ground truth [^ ]*line.txt has 61")

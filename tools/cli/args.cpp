@@ -1,6 +1,21 @@
 #include "args.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
 namespace suma::cli {
+
+std::optional<double> parseFiniteDouble(const std::string& text) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
 
 Args::Args(const std::vector<std::string>& argv, std::set<std::string> value_options,
            std::set<std::string> flags) {
@@ -55,6 +70,35 @@ int Args::intValue(const std::string& name, int fallback) const {
   } catch (const std::exception&) {
     throw UsageError("option " + name + " expects an integer, got '" + *v + "'");
   }
+}
+
+double Args::doubleValue(const std::string& name, double fallback) const {
+  const auto v = value(name);
+  if (!v) return fallback;
+  if (const auto x = parseFiniteDouble(*v)) return *x;
+  throw UsageError("option " + name + " expects a number, got '" + *v + "'");
+}
+
+std::optional<std::vector<double>> Args::doubleList(const std::string& name, std::size_t count) const {
+  const auto v = value(name);
+  if (!v) return std::nullopt;
+  std::vector<double> out;
+  for (std::size_t a = 0; a <= v->size();) {
+    const std::size_t b = std::min(v->find(',', a), v->size());
+    const std::string item = v->substr(a, b - a);
+    const auto x = parseFiniteDouble(item);
+    if (!x) {
+      throw UsageError("option " + name + " expects numbers separated by commas, got '" + item + "' in '" +
+                       *v + "'");
+    }
+    out.push_back(*x);
+    a = b + 1;
+  }
+  if (count > 0 && out.size() != count) {
+    throw UsageError("option " + name + " expects " + std::to_string(count) +
+                     " numbers separated by commas, got '" + *v + "'");
+  }
+  return out;
 }
 
 }  // namespace suma::cli

@@ -14,6 +14,10 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// `text` as a finite double, the whole of it (no leading space, no trailing characters, no nan or
+/// inf, not out of range); nullopt otherwise.
+std::optional<double> parseFiniteDouble(const std::string& text);
+
 class Args {
  public:
   /// `value_options` take a value; `flags` do not.
@@ -24,6 +28,12 @@ class Args {
   std::optional<std::string> value(const std::string& name) const;
   std::string value(const std::string& name, const std::string& fallback) const;
   int intValue(const std::string& name, int fallback) const;
+  /// The value as a finite number (all of the text: no trailing characters, no nan or inf);
+  /// `fallback` when the option is absent. Otherwise a UsageError naming the option and the text.
+  double doubleValue(const std::string& name, double fallback) const;
+  /// The value as comma-separated finite numbers (`--origin 49.0,8.4`): exactly `count` of them
+  /// where count > 0, at least one otherwise; nullopt when the option is absent. Else a UsageError.
+  std::optional<std::vector<double>> doubleList(const std::string& name, std::size_t count = 0) const;
   const std::vector<std::string>& positionals() const { return positionals_; }
 
  private:

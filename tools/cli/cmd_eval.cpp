@@ -1,9 +1,6 @@
 // suma eval: an estimated trajectory against its ground truth (KITTI metric, ATE, end drift).
-#include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -36,38 +33,29 @@ TUM files (timestamp x y z qx qy qz qw; each GT pose is paired with the nearest 
   --plot-plane P  axes of the top view: auto (default), xy, xz or yz
 )";
 
-std::vector<double> parseLengths(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v) || v <= 0.0) {
-      throw UsageError("--lengths: '" + item +
-                       "' is not a positive length in metres (e.g. --lengths 10,20,50)");
+std::vector<double> lengths(const Args& args, std::vector<double> fallback) {
+  const auto l = args.doubleList("--lengths");
+  if (!l) return fallback;
+  for (double v : *l) {
+    if (!(v > 0.0)) {
+      throw UsageError("--lengths: every length must be positive (metres, e.g. --lengths 10,20,50), got '" +
+                       args.value("--lengths", "") + "'");
     }
-    out.push_back(v);
   }
-  if (out.empty()) throw UsageError("--lengths: no lengths given");
-  return out;
+  return *l;
 }
 
-double parsePositive(const Args& args, const std::string& name, double fallback) {
-  const auto v = args.value(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const double x = std::strtod(v->c_str(), &end);
-  if (v->empty() || *end != '\0' || !std::isfinite(x) || x < 0.0) {
-    throw UsageError("option " + name + " expects a non-negative number, got '" + *v + "'");
-  }
-  return x;
+double maxDt(const Args& args) {
+  const double dt = args.doubleValue("--max-dt", 0.01);
+  if (dt < 0.0)
+    throw UsageError("option --max-dt expects a non-negative number, got '" + *args.value("--max-dt") + "'");
+  return dt;
 }
 
 eval::EvalOptions evalOptions(const Args& args) {
   eval::EvalOptions o;
   if (args.flag("--short")) o.segments = eval::SegmentOptions::shortDrives();
-  if (const auto l = args.value("--lengths")) o.segments.lengths_m = parseLengths(*l);
+  o.segments.lengths_m = lengths(args, o.segments.lengths_m);
   const int step = args.intValue("--step", static_cast<int>(o.segments.step));
   if (step < 1) throw UsageError("--step must be at least 1, got " + std::to_string(step));
   o.segments.step = static_cast<std::size_t>(step);
@@ -136,7 +124,7 @@ int cmdEval(const std::vector<std::string>& argv) {
   const std::string& est_path = args.positionals()[0];
   const std::string& gt_path = args.positionals()[1];
   const eval::EvalOptions options = evalOptions(args);
-  const double max_dt = parsePositive(args, "--max-dt", 0.01);
+  const double max_dt = maxDt(args);
   const eval::PlotPlane plane = plotPlane(args);
   const io::TrajectoryFormat format = formatOf(args, est_path, gt_path);
 

@@ -5,12 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "run_outputs.hpp"
-#include "stats.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/eval/statistics.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
 #include "suma/sim/dataset_writer.hpp"
@@ -69,16 +70,6 @@ std::uint64_t parseSeed(const std::string& s) {
   throw UsageError("--seed expects a non-negative integer, got '" + s + "'");
 }
 
-double parseDouble(const std::string& name, const std::string& s) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used == s.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw UsageError(name + " expects a number, got '" + s + "'");
-}
-
 /// --estimate-elevations: per-ring fits over every scan of the drives, median per ring.
 int estimateElevations(const std::string& list) {
   std::vector<std::string> dirs;
@@ -108,24 +99,143 @@ int estimateElevations(const std::string& list) {
       }
     }
   }
-  auto median = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : quantile(v, 0.5); };
   std::cout << "suma sim --estimate-elevations: " << used << " scans with 64 rings (" << skipped
             << " skipped) from " << dirs.size()
             << " drive(s)\n ring  elevation_deg  spread_deg  offset_m  scans\n";
   double worst = 0.0;
   std::vector<double> table(64);
   for (std::size_t r = 0; r < 64; ++r) {
-    table[r] = median(el[r]);
+    table[r] = eval::median(el[r]);
     const double spread = el[r].empty() ? std::nan("")
                                         : *std::max_element(el[r].begin(), el[r].end()) -
                                               *std::min_element(el[r].begin(), el[r].end());
     worst = std::max(worst, spread);
-    std::printf(" %4zu  %13.3f  %10.3f  %8.3f  %5zu\n", r, table[r], spread, median(off[r]), el[r].size());
+    std::printf(" %4zu  %13.3f  %10.3f  %8.3f  %5zu\n", r, table[r], spread, eval::median(off[r]),
+                el[r].size());
   }
   std::printf("largest spread over the scans: %.3f deg\nC++ table, top first:\n", worst);
   for (std::size_t r = 0; r < 64; ++r)
     std::printf("%s%.3f%s", r % 8 == 0 ? "    " : " ", table[r], r % 8 == 7 ? ",\n" : ",");
   return 0;
+}
+
+/// What suma sim is asked to do (the options, checked).
+struct SimOptions {
+  std::string out_dir, route;
+  bool from_file = false;  ///< route is a KITTI pose file
+  std::size_t scans = 0;   ///< 0: the whole route
+  std::uint64_t seed = 1;
+  sim::LidarModel model;
+  int vehicle_count = 0;
+  std::optional<std::string> rawlog;
+  bool distortion = false;
+  double speed_mps = 8.0;
+  int threads = 2;
+  sim::GnssOptions gnss;
+  sim::CityOptions city;
+};
+
+SimOptions simOptions(const Args& args) {
+  SimOptions o;
+  const auto out_dir = args.value("--out");
+  if (!out_dir) throw UsageError("--out DIR is required");
+  o.out_dir = *out_dir;
+  const int scans = args.intValue("--scans", 0);
+  if (scans < 0) throw UsageError("--scans must not be negative (0: the whole route)");
+  o.scans = static_cast<std::size_t>(scans);
+  o.seed = parseSeed(args.value("--seed", "1"));
+  o.model = sim::LidarModel::preset(args.value("--sensor", "kitti_hdl64"));
+  o.route = args.value("--route", "block");
+  o.from_file = fs::path(o.route).extension() == ".txt";
+  o.vehicle_count = args.intValue("--moving-vehicles", 0);
+  if (o.vehicle_count < 0 || o.vehicle_count > 10000) {
+    throw UsageError("--moving-vehicles expects a number of vehicles from 0 to 10000, got '" +
+                     args.value("--moving-vehicles", "") + "'");
+  }
+  o.rawlog = args.value("--rawlog");
+  if (o.rawlog && fs::path(*o.rawlog).filename().string().find(".rawlog") == std::string::npos) {
+    throw UsageError("--rawlog " + *o.rawlog +
+                     ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
+  }
+  o.distortion = args.flag("--motion-distortion");
+  o.gnss.seed = o.seed;
+  if (const auto origin = args.doubleList("--origin", 2)) {
+    o.gnss.origin_lat_deg = (*origin)[0];
+    o.gnss.origin_lon_deg = (*origin)[1];
+    if (std::abs(o.gnss.origin_lat_deg) > 85.0 || std::abs(o.gnss.origin_lon_deg) > 180.0) {
+      throw ConfigError("--origin out of range (|lat| <= 85, |lon| <= 180)");
+    }
+  }
+  o.city.seed = o.seed;
+  o.city.block_m = args.doubleValue("--block", o.city.block_m);
+  o.city.street_m = args.doubleValue("--street", o.city.street_m);
+  o.city.identical_blocks = args.flag("--identical-blocks");
+  if (o.from_file && args.value("--speed"))
+    throw UsageError("--speed applies to built-in routes only (a pose file has its own)");
+  o.speed_mps = args.doubleValue("--speed", o.speed_mps);
+  o.threads = args.intValue("--threads", o.threads);
+  if (o.threads < 1) throw UsageError("--threads must be at least 1");
+  return o;
+}
+
+/// The drive's poses; fits the city around them (a pose file's ground and corridor, the area).
+Trajectory routePoses(const SimOptions& o, sim::CityOptions& city) {
+  Trajectory poses;
+  if (o.from_file) {
+    poses = sim::kittiFileRoute(o.route, o.scans);
+    city.ground = sim::groundUnderRoute(poses);
+    for (const auto& p : poses) city.corridor.push_back(p.T_world_sensor.translation().head<2>());
+  } else {
+    sim::RouteOptions ro;
+    ro.speed_mps = o.speed_mps;
+    ro.scans = o.scans;
+    poses = sim::sampleRoute(sim::builtinWaypoints(o.route, city.pitch()), city.ground, ro);
+  }
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+  for (const auto& p : poses) {
+    lo = lo.cwiseMin(p.T_world_sensor.translation().head<2>());
+    hi = hi.cwiseMax(p.T_world_sensor.translation().head<2>());
+  }
+  const double margin = o.model.max_range_m + 10.0;
+  city.area = Eigen::Vector4d(lo.x() - margin, lo.y() - margin, hi.x() + margin, hi.y() + margin);
+  return poses;
+}
+
+struct DriveResult {
+  std::size_t points = 0;
+  double seconds = 0.0;
+};
+
+/// Casts and writes every scan of the drive (with a progress bar on a terminal).
+DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const sim::Scene& scene,
+                          const sim::MovingVehicles& vehicles, const sim::KittiDatasetWriter& writer) {
+  sim::ScanOptions so;
+  so.seed = o.seed;
+  so.threads = o.threads;
+  if (o.vehicle_count > 0) so.vehicles = &vehicles;
+  Progress progress(poses.size());
+  DriveResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    so.scan_index = i;
+    so.time_s = poses[i].timestamp_s;
+    if (o.distortion) {
+      // The sweep ends at the next scan's pose; the last scan goes on with the previous motion.
+      const auto& T = poses[i].T_world_sensor;
+      so.sweep_end = i + 1 < poses.size() ? poses[i + 1].T_world_sensor
+                     : i > 0              ? T * (poses[i - 1].T_world_sensor.inverse() * T)
+                                          : T;
+    }
+    Scan scan = sim::simulateScan(scene, o.model, poses[i].T_world_sensor, so);
+    scan.timestamp_s = poses[i].timestamp_s;
+    r.points += scan.points.size();
+    writer.writeScan(i, scan);
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress.update(i + 1, el > 0 ? static_cast<double>(i + 1) / el : 0.0);
+  }
+  progress.finish();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 }  // namespace
@@ -141,111 +251,32 @@ int cmdSim(const std::vector<std::string>& argv) {
   }
   if (auto dirs = args.value("--estimate-elevations")) return estimateElevations(*dirs);
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
-  const auto out_dir = args.value("--out");
-  if (!out_dir) throw UsageError("--out DIR is required");
-  const int scans = args.intValue("--scans", 0);
-  if (scans < 0) throw UsageError("--scans must not be negative (0: the whole route)");
-  const std::uint64_t seed = parseSeed(args.value("--seed", "1"));
-  const sim::LidarModel model = sim::LidarModel::preset(args.value("--sensor", "kitti_hdl64"));
-  const std::string route = args.value("--route", "block");
-  const int vehicle_count = args.intValue("--moving-vehicles", 0);
-  if (vehicle_count < 0 || vehicle_count > 10000) {
-    throw UsageError("--moving-vehicles expects a number of vehicles from 0 to 10000, got '" +
-                     args.value("--moving-vehicles", "") + "'");
-  }
-  const auto rawlog = args.value("--rawlog");
-  if (rawlog && fs::path(*rawlog).filename().string().find(".rawlog") == std::string::npos) {
-    throw UsageError("--rawlog " + *rawlog +
-                     ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
-  }
-  const bool distortion = args.flag("--motion-distortion");
-  sim::GnssOptions gnss;
-  gnss.seed = seed;
-  if (auto o = args.value("--origin")) {
-    const auto comma = o->find(',');
-    if (comma == std::string::npos) throw UsageError("--origin expects LAT,LON");
-    gnss.origin_lat_deg = parseDouble("--origin", o->substr(0, comma));
-    gnss.origin_lon_deg = parseDouble("--origin", o->substr(comma + 1));
-    if (std::abs(gnss.origin_lat_deg) > 85.0 || std::abs(gnss.origin_lon_deg) > 180.0) {
-      throw ConfigError("--origin out of range (|lat| <= 85, |lon| <= 180)");
-    }
-  }
-
-  sim::CityOptions city;
-  city.seed = seed;
-  city.block_m = parseDouble("--block", args.value("--block", "60"));
-  city.street_m = parseDouble("--street", args.value("--street", "14"));
-  city.identical_blocks = args.flag("--identical-blocks");
-  Trajectory poses;
-  const bool from_file = fs::path(route).extension() == ".txt";
-  if (from_file) {
-    if (args.value("--speed"))
-      throw UsageError("--speed applies to built-in routes only (a pose file has its own)");
-    poses = sim::kittiFileRoute(route, static_cast<std::size_t>(scans));
-    city.ground = sim::groundUnderRoute(poses);
-    for (const auto& p : poses) city.corridor.push_back(p.T_world_sensor.translation().head<2>());
-  } else {
-    sim::RouteOptions ro;
-    ro.speed_mps = parseDouble("--speed", args.value("--speed", "8"));
-    ro.scans = static_cast<std::size_t>(scans);
-    poses = sim::sampleRoute(sim::builtinWaypoints(route, city.pitch()), city.ground, ro);
-  }
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
-  for (const auto& p : poses) {
-    lo = lo.cwiseMin(p.T_world_sensor.translation().head<2>());
-    hi = hi.cwiseMax(p.T_world_sensor.translation().head<2>());
-  }
-  const double margin = model.max_range_m + 10.0;
-  city.area = Eigen::Vector4d(lo.x() - margin, lo.y() - margin, hi.x() + margin, hi.y() + margin);
+  const SimOptions o = simOptions(args);
+  sim::CityOptions city = o.city;
+  const Trajectory poses = routePoses(o, city);
 
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Scene scene = sim::generateCity(city);
-  const sim::MovingVehicles vehicles(city, vehicle_count);
+  const sim::MovingVehicles vehicles(city, o.vehicle_count);
   const double gen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "suma sim: city of " << scene.boxes().size() << " boxes and " << scene.triangles().size()
-            << " ground triangles in " << gen_s << " s; " << poses.size() << " scans of " << model.name
-            << " on route " << route;
-  if (vehicle_count > 0) std::cout << ", " << vehicle_count << " moving vehicles";
-  if (distortion) std::cout << ", motion distortion";
+            << " ground triangles in " << gen_s << " s; " << poses.size() << " scans of " << o.model.name
+            << " on route " << o.route;
+  if (o.vehicle_count > 0) std::cout << ", " << o.vehicle_count << " moving vehicles";
+  if (o.distortion) std::cout << ", motion distortion";
   std::cout << std::endl;
 
-  sim::KittiDatasetWriter writer(*out_dir);
-  sim::ScanOptions so;
-  so.seed = seed;
-  so.threads = args.intValue("--threads", 2);
-  if (so.threads < 1) throw UsageError("--threads must be at least 1");
-  if (vehicle_count > 0) so.vehicles = &vehicles;
-  Progress progress(poses.size());
-  std::size_t points = 0;
-  const auto t1 = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    so.scan_index = i;
-    so.time_s = poses[i].timestamp_s;
-    if (distortion) {
-      // The sweep ends at the next scan's pose; the last scan goes on with the previous motion.
-      const auto& T = poses[i].T_world_sensor;
-      so.sweep_end = i + 1 < poses.size() ? poses[i + 1].T_world_sensor
-                     : i > 0              ? T * (poses[i - 1].T_world_sensor.inverse() * T)
-                                          : T;
-    }
-    Scan scan = sim::simulateScan(scene, model, poses[i].T_world_sensor, so);
-    scan.timestamp_s = poses[i].timestamp_s;
-    points += scan.points.size();
-    writer.writeScan(i, scan);
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    progress.update(i + 1, el > 0 ? static_cast<double>(i + 1) / el : 0.0);
-  }
-  progress.finish();
-  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  const auto fixes = sim::simulateGnss(poses, gnss);
+  const sim::KittiDatasetWriter writer(o.out_dir);
+  const DriveResult drive = simulateDrive(o, poses, scene, vehicles, writer);
+  const auto fixes = sim::simulateGnss(poses, o.gnss);
   writer.finish(poses, fixes);
-  std::cout << "suma sim: " << poses.size() << " scans in " << sim_s
-            << " s: " << static_cast<double>(poses.size()) / sim_s << " scans/s, "
-            << points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << so.threads
+  std::cout << "suma sim: " << poses.size() << " scans in " << drive.seconds
+            << " s: " << static_cast<double>(poses.size()) / drive.seconds << " scans/s, "
+            << drive.points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << o.threads
             << " threads\n  sequence in " << writer.sequenceDir() << "\n";
-  if (rawlog) {
-    writer.writeRawlog(*rawlog, fixes);
-    std::cout << "  rawlog " << *rawlog << " (" << poses.size() << " scans, " << fixes.size()
+  if (o.rawlog) {
+    writer.writeRawlog(*o.rawlog, fixes);
+    std::cout << "  rawlog " << *o.rawlog << " (" << poses.size() << " scans, " << fixes.size()
               << " GNSS fixes)\n";
   }
   return 0;
