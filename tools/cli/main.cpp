@@ -17,9 +17,9 @@ Surfel-based LiDAR SLAM (Behley & Stachniss, RSS 2018) on Vulkan compute.
 
 commands:
   info         version, Vulkan devices and driver, library versions
-  run          odometry and mapping over a dataset: poses, map, stats
+  run          odometry, mapping and loop closure over a dataset: poses, map, stats
   preprocess   project one scan into vertex / normal maps on the GPU (paper step 2)
-  bench        benchmarks that print figures (bench preprocess DIR)
+  bench        benchmarks that print figures (bench preprocess DIR, bench graph)
   convert      KITTI raw / odometry -> MRPT rawlog
   eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
   sim          procedural-city LiDAR simulator: a KITTI sequence with ground truth and GNSS
