@@ -8,8 +8,8 @@
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "scan_input.hpp"
-#include "stats.hpp"
 #include "suma/config/sensor_yaml.hpp"
+#include "suma/eval/statistics.hpp"
 #include "suma/preprocess/compare.hpp"
 #include "suma/preprocess/preprocess_cpu.hpp"
 #include "suma/preprocess/preprocessor.hpp"
@@ -49,9 +49,9 @@ and prints time (factorisation apart), cost, error against the truth and the BLA
 
 void printRow(const std::string& name, const std::vector<double>& v) {
   std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
-            << " median " << std::setw(8) << quantile(v, 0.5) << " ms   p5 " << std::setw(8)
-            << quantile(v, 0.05) << "   p95 " << std::setw(8) << quantile(v, 0.95) << "   max "
-            << std::setw(8) << quantile(v, 1.0) << "\n";
+            << " median " << std::setw(8) << eval::quantile(v, 0.5) << " ms   p5 " << std::setw(8)
+            << eval::quantile(v, 0.05) << "   p95 " << std::setw(8) << eval::quantile(v, 0.95) << "   max "
+            << std::setw(8) << eval::quantile(v, 1.0) << "\n";
 }
 
 int benchPreprocess(const Args& args) {

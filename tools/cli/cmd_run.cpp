@@ -9,10 +9,10 @@
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "run_outputs.hpp"
-#include "stats.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/eval/statistics.hpp"
 #include "suma/io/prefetcher.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/io/trajectory_io.hpp"
@@ -193,8 +193,8 @@ void writeOutputs(const std::string& out_dir, const io::ScanSource& source, cons
 void printSummary(const RunSummary& summary) {
   std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
             << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
-            << "  median " << quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
-            << quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
+            << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
+            << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
             << summary.map_surfels << " surfels\n"
             << "  outputs in " << summary.output_dir << "\n";
 }

@@ -7,9 +7,9 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "stats.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
+#include "suma/eval/statistics.hpp"
 
 namespace suma::cli {
 
@@ -73,9 +73,10 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"lost_frames\": " << s.lost << ",\n"
     << "  \"frame_to_frame_frames\": " << s.recovered << ",\n"
     << "  \"degenerate_frames\": " << s.degenerate << ",\n"
-    << "  \"median_scan_ms\": " << num(quantile(s.wall_ms, 0.5)) << ",\n"
-    << "  \"p95_scan_ms\": " << num(quantile(s.wall_ms, 0.95)) << ",\n"
-    << "  \"hz\": " << num(quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / quantile(s.wall_ms, 0.5) : 0.0) << ",\n"
+    << "  \"median_scan_ms\": " << num(eval::quantile(s.wall_ms, 0.5)) << ",\n"
+    << "  \"p95_scan_ms\": " << num(eval::quantile(s.wall_ms, 0.95)) << ",\n"
+    << "  \"hz\": " << num(eval::quantile(s.wall_ms, 0.5) > 0 ? 1000.0 / eval::quantile(s.wall_ms, 0.5) : 0.0)
+    << ",\n"
     << "  \"peak_rss_mib\": " << num(s.peak_rss_mib) << ",\n"
     << "  \"peak_rss_before_export_mib\": " << num(s.peak_rss_before_export_mib) << ",\n"
     << "  \"spill_file_mib\": " << num(s.spill_file_mib) << ",\n"
@@ -83,7 +84,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"host_surfels_peak\": " << s.host_surfels_peak << ",\n"
     << "  \"median_gpu_ms\": {";
   for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
-    j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": " << num(quantile(s.gpu_ms[i].second, 0.5));
+    j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": "
+      << num(eval::quantile(s.gpu_ms[i].second, 0.5));
   }
   std::size_t confirmed = 0, rejected = 0;
   for (const auto& e : s.loops) {

@@ -3,15 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "suma/core/units.hpp"
+
 namespace suma::gpu {
 
 shaders::glsl::ImageGeometry toGpu(const SensorGeometry& g) {
-  constexpr double kDeg = M_PI / 180.0;
   shaders::glsl::ImageGeometry out{};
   out.width = static_cast<std::uint32_t>(g.width);
   out.height = static_cast<std::uint32_t>(g.height);
-  out.fov_up_rad = static_cast<float>(g.fov_up_deg * kDeg);
-  out.fov_rad = static_cast<float>(g.fovDeg() * kDeg);
+  out.fov_up_rad = static_cast<float>(deg2rad(g.fov_up_deg));
+  out.fov_rad = static_cast<float>(deg2rad(g.fovDeg()));
   out.min_range_m = static_cast<float>(g.min_range_m);
   out.max_range_m = static_cast<float>(g.max_range_m);
   return out;

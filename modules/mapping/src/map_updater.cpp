@@ -45,7 +45,7 @@ MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, co
 }
 
 std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
-  return scan >= config_.active_window_scans ? scan - config_.active_window_scans + 1 : 0;
+  return mapping::activeSince(config_, scan);
 }
 
 std::uint32_t MapUpdater::offloadActiveSince(std::uint32_t scan) const {

@@ -440,7 +440,7 @@ CpuUpdateStats updateCpu(std::vector<GpuSurfel>& surfels, const std::vector<Eige
   RenderRequest req;  // as MapUpdater::recordUpdate
   req.T_world_view = poses.at(p.scan);
   req.mode = RenderMode::Active;
-  req.active_since = p.scan >= config.active_window_scans ? p.scan - config.active_window_scans + 1 : 0;
+  req.active_since = activeSince(config, p.scan);
   req.points_only = true;
   const RangeImage index_map =
       renderCpu(surfels, poses, req, modelGeometry(sensor, config.model_max_range_m), config.max_splat_px);

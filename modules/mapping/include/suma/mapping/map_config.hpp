@@ -38,4 +38,10 @@ struct MapConfig {
   std::uint32_t bootstrap_scans = 3;
 };
 
+/// The first scan whose surfels are active at `scan`: those updated within the last
+/// active_window_scans scans (the GPU passes and the CPU references take it from here).
+inline std::uint32_t activeSince(const MapConfig& c, std::uint32_t scan) {
+  return scan >= c.active_window_scans ? scan - c.active_window_scans + 1 : 0;
+}
+
 }  // namespace suma::mapping
