@@ -1,4 +1,4 @@
-// The pose graph: SE(3) Jacobians against finite differences, exact recovery of a known trajectory,
+// The pose graph: edge Jacobians against finite differences, exact recovery of a known trajectory,
 // noisy graphs, the robust loop kernel, degenerate information, reuse of the symbolic analysis and
 // the background optimiser's protocol.
 #include <chrono>
@@ -10,9 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/se3.hpp"
 #include "suma/graph/background_optimiser.hpp"
+#include "suma/graph/edge_residual.hpp"
 #include "suma/graph/pose_graph.hpp"
-#include "suma/graph/se3.hpp"
 
 namespace suma::graph {
 
@@ -74,7 +75,7 @@ Noise makeNoise(std::mt19937& rng, double sigma_t, double sigma_r) {
 struct Problem {
   std::vector<Eigen::Isometry3d> truth;
   std::vector<Eigen::Isometry3d> initial;  // the odometry chain
-  std::vector<Edge> edges;                 // odometry first, then loops
+  std::vector<PoseGraphEdge> edges;        // odometry first, then loops
 };
 
 // The spiral with odometry edges i -> i+1 and loop edges i - 63 -> i (one turn back) every
@@ -85,9 +86,9 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
   std::mt19937 rng(seed);
   Problem p;
   for (int i = 0; i < n; ++i) p.truth.push_back(spiralPose(i));
-  const auto measure = [&](int a, int b, Edge::Kind kind) {
+  const auto measure = [&](int a, int b, PoseGraphEdge::Kind kind) {
     const Noise noise = makeNoise(rng, sigma_t, sigma_r);
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(a);
     e.to = static_cast<std::uint32_t>(b);
     e.kind = kind;
@@ -96,8 +97,8 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
     e.information = noise.information();
     p.edges.push_back(e);
   };
-  for (int i = 0; i + 1 < n; ++i) measure(i, i + 1, Edge::Kind::Odometry);
-  for (int i = 63; i < n; i += loop_every) measure(i - 63, i, Edge::Kind::Loop);
+  for (int i = 0; i + 1 < n; ++i) measure(i, i + 1, PoseGraphEdge::Kind::Odometry);
+  for (int i = 63; i < n; i += loop_every) measure(i - 63, i, PoseGraphEdge::Kind::Loop);
   p.initial.push_back(p.truth[0]);
   for (int i = 0; i + 1 < n; ++i)
     p.initial.push_back(orthonormalised(p.initial.back() * p.edges[i].T_from_to));
@@ -107,7 +108,7 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
 PoseGraph buildGraph(const Problem& p, const std::vector<Eigen::Isometry3d>& initial) {
   PoseGraph g;
   for (std::size_t i = 0; i < initial.size(); ++i) g.addPose(static_cast<std::uint32_t>(i), initial[i]);
-  for (const Edge& e : p.edges) g.addEdge(e);
+  for (const PoseGraphEdge& e : p.edges) g.addEdge(e);
   return g;
 }
 
@@ -137,53 +138,7 @@ std::vector<Eigen::Isometry3d> posesOf(const PoseGraph& g) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// 1. SE(3) and the edge Jacobians.
-
-TEST(Se3, ExpLogRoundTrip) {
-  std::mt19937 rng(1);
-  for (int trial = 0; trial < 200; ++trial) {
-    // Angles from 1e-9 rad (the series branches) to ~3 rad.
-    const double rot = std::pow(10.0, -9.0 + 9.5 * (trial % 20) / 19.0);
-    Vector6d xi = randomTwist(rng, 3.0, 1.0);
-    xi.tail<3>() = xi.tail<3>().normalized() * std::min(rot, 3.0);
-    const Vector6d back = se3Log(se3Exp(xi));
-    EXPECT_LT((back - xi).norm(), 1e-12 * std::max(1.0, xi.norm())) << "trial " << trial;
-    // exp agrees with Eigen's angle-axis rotation.
-    const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(xi.tail<3>().norm(), xi.tail<3>().normalized()).toRotationMatrix();
-    EXPECT_LT((se3Exp(xi).linear() - R).norm(), 1e-14);
-  }
-}
-
-TEST(Se3, AdjointMovesTwistsThroughTransforms) {
-  std::mt19937 rng(2);
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Isometry3d T = randomPose(rng, 5.0, 1.0);
-    const Vector6d xi = randomTwist(rng, 1.0, 0.5);
-    const Eigen::Isometry3d lhs = T * se3Exp(xi) * T.inverse();
-    const Eigen::Isometry3d rhs = se3Exp(adjoint(T) * xi);
-    EXPECT_LT((lhs.matrix() - rhs.matrix()).norm(), 1e-12);
-  }
-}
-
-// J_l^-1(xi) against central differences of d -> Log(exp(d) exp(xi)); step 1e-6, tolerance 1e-7
-// (truncation ~h^2 |third derivative|, rounding ~1e-16 / h).
-TEST(Se3, LeftJacobianInverseMatchesFiniteDifferences) {
-  std::mt19937 rng(3);
-  const double h = 1e-6;
-  for (int trial = 0; trial < 50; ++trial) {
-    Vector6d xi = randomTwist(rng, 2.0, 1.0);
-    // Angles up to 2.5 rad (away from pi, where Log jumps), and small ones (the series branch).
-    xi.tail<3>() = xi.tail<3>().normalized() * (trial % 5 == 0 ? 1e-3 : 2.5 * (trial + 1) / 50.0);
-    Matrix6d fd;
-    for (int k = 0; k < 6; ++k) {
-      Vector6d d = Vector6d::Zero();
-      d[k] = h;
-      fd.col(k) = (se3Log(se3Exp(d) * se3Exp(xi)) - se3Log(se3Exp(-d) * se3Exp(xi))) / (2 * h);
-    }
-    EXPECT_LT((fd - leftJacobianInverse(xi)).cwiseAbs().maxCoeff(), 1e-7) << "trial " << trial;
-  }
-}
+// 1. The edge Jacobians (the SE(3) toolkit itself is tested in tests/core/test_se3.cpp).
 
 // The edge Jacobians (right perturbation T <- T exp(d) of each pose) against central differences,
 // for random poses and measurements: consistent ones (small residual), and arbitrary ones (residual
@@ -289,10 +244,10 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
 
   // The false loop: claims pose 250 sits 4 m beside pose 60 (they are ~190 m of path apart),
   // with a confident information.
-  Edge bad;
+  PoseGraphEdge bad;
   bad.from = 60;
   bad.to = 250;
-  bad.kind = Edge::Kind::Loop;
+  bad.kind = PoseGraphEdge::Kind::Loop;
   bad.T_from_to = makePose(Eigen::Vector3d(0.0, 4.0, 0.0), 0.3, 0.0, 0.0);
   std::mt19937 rng(32);
   bad.information = makeNoise(rng, 0.01, 0.002).information();
@@ -326,10 +281,10 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
 TEST(PoseGraph, CauchyKernelAlsoDownweightsTheFalseLoop) {
   const Problem p = spiralProblem(200, 3, /*noisy=*/true, 41);
   PoseGraph g = buildGraph(p, p.initial);
-  Edge bad;
+  PoseGraphEdge bad;
   bad.from = 20;
   bad.to = 180;
-  bad.kind = Edge::Kind::Loop;
+  bad.kind = PoseGraphEdge::Kind::Loop;
   bad.T_from_to = makePose(Eigen::Vector3d(3.0, 0.0, 0.0), 0.0, 0.0, 0.0);
   bad.information = Matrix6d::Identity() * 1e4;
   g.addEdge(bad);
@@ -358,7 +313,7 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   Matrix6d corridor = Matrix6d::Identity() * 1e6;
   corridor(0, 0) = 0.0;
   for (int i = 0; i + 1 < 20; ++i) {
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(i);
     e.to = static_cast<std::uint32_t>(i + 1);
     e.T_from_to = truth[i].inverse() * truth[i + 1];
@@ -386,7 +341,7 @@ TEST(PoseGraph, RejectsInvalidInputNamingTheIds) {
   PoseGraph g;
   g.addPose(3, Eigen::Isometry3d::Identity());
   g.addPose(5, Eigen::Isometry3d::Identity());
-  Edge e;
+  PoseGraphEdge e;
   e.from = 3;
   e.to = 7;
   try {
@@ -446,7 +401,7 @@ TEST(PoseGraph, FixedPosesStayAndNonContiguousIdsWork) {
     g.addPose(idOf(k), i == 0 || i == 5 ? p.truth[k] : p.truth[k] * randomPose(rng, 0.2, 0.05));
   }
   g.setFixed(60);
-  for (Edge e : p.edges) {
+  for (PoseGraphEdge e : p.edges) {
     e.from = idOf(e.from);
     e.to = idOf(e.to);
     g.addEdge(e);
@@ -477,21 +432,21 @@ TEST(PoseGraph, ReusesTheSymbolicAnalysisWhileTheStructureIsUnchanged) {
   EXPECT_EQ(g.analysisCount(), 1u);
   EXPECT_NEAR(r2.final_cost, r1.final_cost, 1e-6 * r1.final_cost);
   // A second edge between poses already connected: same structure.
-  Edge dup = p.edges[10];
+  PoseGraphEdge dup = p.edges[10];
   g.addEdge(dup);
   EXPECT_FALSE(g.optimise().analysed);
   // A loop between poses not connected before changes it.
-  Edge loop = p.edges[20];
+  PoseGraphEdge loop = p.edges[20];
   loop.from = 5;  // (not 0: the gauge is not a variable, so its edges add no off-diagonal block)
   loop.to = 140;
-  loop.kind = Edge::Kind::Loop;
+  loop.kind = PoseGraphEdge::Kind::Loop;
   loop.T_from_to = p.truth[5].inverse() * p.truth[140];
   g.addEdge(loop);
   EXPECT_TRUE(g.optimise().analysed);
   EXPECT_EQ(g.analysisCount(), 2u);
   // So does a new pose.
   g.addPose(150, p.truth[149] * p.edges[0].T_from_to);
-  Edge odo = p.edges[0];
+  PoseGraphEdge odo = p.edges[0];
   odo.from = 149;
   odo.to = 150;
   g.addEdge(odo);
@@ -513,7 +468,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   BackgroundOptimiser bg;
   for (std::size_t i = 0; i < 150; ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
   std::size_t edges_in = 0;
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from < 150 && e.to < 150) {
       bg.addEdge(e);
       ++edges_in;
@@ -531,7 +486,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   // The snapshot part is what a PoseGraph optimising the same data gives.
   PoseGraph ref;
   for (std::size_t i = 0; i < 150; ++i) ref.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from < 150 && e.to < 150) ref.addEdge(e);
   }
   ref.optimise();
@@ -554,7 +509,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   EXPECT_LT(errorsOf(truth150, corr150).rms_t, 0.5 * errorsOf(truth150, init150).rms_t);
 
   // The rest of the edges; the next optimisation starts from the corrected estimates.
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from >= 150 || e.to >= 150) bg.addEdge(e);
   }
   EXPECT_EQ(bg.numEdges(), p.edges.size());
@@ -585,7 +540,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
 TEST(BackgroundOptimiser, RejectsBadEdgesAtOnce) {
   BackgroundOptimiser bg;
   bg.addPose(0, Eigen::Isometry3d::Identity());
-  Edge e;
+  PoseGraphEdge e;
   e.from = 0;
   e.to = 1;
   EXPECT_THROW(bg.addEdge(e), suma::Error);
@@ -598,7 +553,7 @@ TEST(BackgroundOptimiser, WorkerErrorsSurfaceOnceAndItKeepsWorking) {
   const Problem p = spiralProblem(80, 5, true, 91);
   BackgroundOptimiser bg;
   for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) bg.addEdge(e);
+  for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
   OptimiseOptions bad;
   bad.dcs_phi = -1.0;  // rejected by optimise(), on the worker thread
   bg.setOptions(bad);
@@ -629,7 +584,7 @@ TEST(BackgroundOptimiser, FeedingNeverWaitsForAnOptimisation) {
   const Problem p = spiralProblem(3000, 2, true, 101);
   BackgroundOptimiser bg;
   for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) bg.addEdge(e);
+  for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
   const auto t0 = std::chrono::steady_clock::now();
   bg.requestOptimisation();
   std::this_thread::sleep_for(std::chrono::milliseconds(5));  // let the worker take its snapshot
@@ -637,7 +592,7 @@ TEST(BackgroundOptimiser, FeedingNeverWaitsForAnOptimisation) {
   for (std::uint32_t i = 3000; i < 3020; ++i) {
     const auto a = std::chrono::steady_clock::now();
     bg.addPose(i, p.initial.back());
-    Edge e = p.edges[0];
+    PoseGraphEdge e = p.edges[0];
     e.from = i - 1;
     e.to = i;
     bg.addEdge(e);
@@ -664,7 +619,7 @@ TEST(BackgroundOptimiser, DestructorWithPendingRequestsReturns) {
     BackgroundOptimiser bg;
     for (std::size_t i = 0; i < p.initial.size(); ++i)
       bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-    for (const Edge& e : p.edges) bg.addEdge(e);
+    for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
     bg.requestOptimisation();
     bg.requestOptimisation();
   }

@@ -100,7 +100,7 @@ TEST_F(GpuTest, ComposePassFillsGapsOfTheNewViewFromTheOld) {
 struct DriveResult {
   Trajectory truth, final_estimate, odometry_chain;
   std::vector<LoopEvent> events;
-  std::vector<pipeline::PoseGraphEdge> loop_edges;
+  std::vector<PoseGraphEdge> loop_edges;
   std::size_t optimisations = 0;
 };
 
@@ -108,8 +108,8 @@ struct DriveResult {
 class RecordingLink : public pipeline::PoseGraphLink {
  public:
   void addPose(std::uint32_t id, double t, const Eigen::Isometry3d& T) override { link.addPose(id, t, T); }
-  void addEdge(const pipeline::PoseGraphEdge& e) override {
-    if (e.kind == pipeline::PoseGraphEdge::Kind::Loop)
+  void addEdge(const PoseGraphEdge& e) override {
+    if (e.kind == PoseGraphEdge::Kind::Loop)
       loops.push_back(e);
     else
       odometry.push_back(e);
@@ -119,7 +119,7 @@ class RecordingLink : public pipeline::PoseGraphLink {
     return link.takeCorrections();
   }
   pipeline::OptimiserLink link;
-  std::vector<pipeline::PoseGraphEdge> loops, odometry;
+  std::vector<PoseGraphEdge> loops, odometry;
 };
 
 DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::CityOptions& city_in,

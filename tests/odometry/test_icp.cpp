@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
+#include "suma/core/se3.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/odometry/icp_cpu.hpp"
 #include "suma/odometry/icp_solver.hpp"
@@ -51,20 +52,6 @@ TEST(PointToPlane, AnalyticJacobianMatchesFiniteDifferences) {
           << "trial " << trial << " k " << k;
     }
   }
-}
-
-TEST(Se3, ExpOfSmallAndLargeTwists) {
-  Vector6d xi;
-  xi << 1.0, -2.0, 0.5, 0.0, 0.0, M_PI / 2;
-  const Eigen::Isometry3d T = se3Exp(xi);
-  EXPECT_NEAR(angleOf(T), M_PI / 2, 1e-12);
-  EXPECT_TRUE((T.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
-  // A pure rotation about z with translation along z: the screw moves exactly along z.
-  xi << 0.0, 0.0, 3.0, 0.0, 0.0, 1.0;
-  EXPECT_TRUE(se3Exp(xi).translation().isApprox(Eigen::Vector3d(0, 0, 3), 1e-12));
-  xi.setZero();
-  xi[0] = 1e-12;
-  EXPECT_NEAR(se3Exp(xi).translation().x(), 1e-12, 1e-24);
 }
 
 TEST_F(GpuTest, GpuLinearisationMatchesCpuOnSyntheticScans) {

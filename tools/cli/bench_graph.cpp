@@ -12,16 +12,13 @@
 #include <random>
 #include <sstream>
 
+#include "suma/core/se3.hpp"
 #include "suma/graph/pose_graph.hpp"
 #include "suma/graph/version.hpp"
 
 namespace suma::cli {
 
 namespace {
-
-using graph::Edge;
-using graph::Matrix6d;
-using graph::Vector6d;
 
 struct GraphBenchSetup {
   int poses = 10000;
@@ -130,7 +127,7 @@ Eigen::Isometry3d noisy(const Eigen::Isometry3d& Z_true, double sigma_t, double 
   Vector6d xi;
   for (int k = 0; k < 3; ++k) xi[k] = sigma_t * n(rng);
   for (int k = 3; k < 6; ++k) xi[k] = sigma_r * n(rng);
-  return graph::se3Exp(xi) * Z_true;
+  return se3Exp(xi) * Z_true;
 }
 
 struct ErrorStats {
@@ -142,7 +139,7 @@ ErrorStats errorsAgainst(const std::vector<Eigen::Isometry3d>& truth, const grap
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const Eigen::Isometry3d& T = g.pose(static_cast<std::uint32_t>(i));
     const double dt = (T.translation() - truth[i].translation()).norm();
-    const double dr = graph::so3Log(truth[i].linear().transpose() * T.linear()).norm();
+    const double dr = so3Log(truth[i].linear().transpose() * T.linear()).norm();
     e.rms_t += dt * dt;
     e.rms_r += dr * dr;
     e.max_t = std::max(e.max_t, dt);
@@ -204,11 +201,11 @@ int benchGraph(const Args& args) {
   std::mt19937 rng(s.seed);
   const std::vector<Eigen::Isometry3d> truth = drivePoses(driveRoute(s, rng));
   const std::size_t n = truth.size();
-  std::vector<Edge> edges;
+  std::vector<PoseGraphEdge> edges;
   const Matrix6d odo_info = diagonalInformation(s.odo_sigma_t, s.odo_sigma_r);
   const Matrix6d loop_info = diagonalInformation(s.loop_sigma_t, s.loop_sigma_r);
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(i);
     e.to = static_cast<std::uint32_t>(i + 1);
     e.T_from_to = noisy(truth[i].inverse() * truth[i + 1], s.odo_sigma_t, s.odo_sigma_r, rng);
@@ -242,10 +239,10 @@ int benchGraph(const Args& args) {
   std::sort(revisits.begin(), revisits.end(),
             [](const auto& a, const auto& b) { return a.second < b.second; });
   for (const auto& [i, j] : revisits) {
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(i);
     e.to = static_cast<std::uint32_t>(j);
-    e.kind = Edge::Kind::Loop;
+    e.kind = PoseGraphEdge::Kind::Loop;
     e.T_from_to = noisy(truth[i].inverse() * truth[j], s.loop_sigma_t, s.loop_sigma_r, rng);
     e.information = loop_info;
     edges.push_back(e);
@@ -256,12 +253,11 @@ int benchGraph(const Args& args) {
   for (int k = 0; k < s.outliers; ++k) {
     std::size_t i = any(rng), j = any(rng);
     while ((truth[i].translation() - truth[j].translation()).norm() < 50.0) j = any(rng);
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(std::min(i, j));
     e.to = static_cast<std::uint32_t>(std::max(i, j));
-    e.kind = Edge::Kind::Loop;
-    e.T_from_to =
-        graph::se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
+    e.kind = PoseGraphEdge::Kind::Loop;
+    e.T_from_to = se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
     e.information = loop_info;
     edges.push_back(e);
   }
@@ -271,10 +267,10 @@ int benchGraph(const Args& args) {
   Eigen::Isometry3d T = truth[0];
   g.addPose(0, T);
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    T = graph::orthonormalised(T * edges[i].T_from_to);
+    T = orthonormalised(T * edges[i].T_from_to);
     g.addPose(static_cast<std::uint32_t>(i + 1), T);
   }
-  for (const Edge& e : edges) g.addEdge(e);
+  for (const PoseGraphEdge& e : edges) g.addEdge(e);
   const ErrorStats before = errorsAgainst(truth, g);
   double path_m = 0.0;
   for (std::size_t i = 1; i < n; ++i) path_m += (truth[i].translation() - truth[i - 1].translation()).norm();

@@ -54,7 +54,7 @@ void BackgroundOptimiser::addPose(std::uint32_t id, const Eigen::Isometry3d& T_w
   estimates_.push_back(T_world);
 }
 
-void BackgroundOptimiser::addEdge(const Edge& edge) {
+void BackgroundOptimiser::addEdge(const PoseGraphEdge& edge) {
   PoseGraph::checkEdge(edge);
   std::lock_guard<std::mutex> lock(mutex_);
   for (const std::uint32_t id : {edge.from, edge.to}) {
@@ -134,8 +134,8 @@ void BackgroundOptimiser::run() {
     const std::vector<std::uint32_t> ids = order_;
     const std::vector<Eigen::Isometry3d> initial =
         published_ ? applyResult(estimates_, published_->poses) : estimates_;
-    const std::vector<Edge> new_edges(edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()),
-                                      edges_.end());
+    const std::vector<PoseGraphEdge> new_edges(
+        edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()), edges_.end());
     OptimiseOptions options = options_;
     options.cancel = &stop_;
     lock.unlock();
@@ -145,7 +145,7 @@ void BackgroundOptimiser::run() {
     std::exception_ptr error;
     try {
       for (std::size_t k = 0; k < ids.size(); ++k) graph_.addPose(ids[k], initial[k]);
-      for (const Edge& e : new_edges) graph_.addEdge(e);
+      for (const PoseGraphEdge& e : new_edges) graph_.addEdge(e);
       result = graph_.optimise(options);
       optimised.reserve(ids.size());
       for (const std::uint32_t id : ids) optimised.push_back(graph_.pose(id));

@@ -9,6 +9,7 @@
 
 #include "cholmod_wrapper.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/graph/edge_residual.hpp"
 
 namespace suma::graph {
 
@@ -20,7 +21,7 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string edgeName(const Edge& e) {
+std::string edgeName(const PoseGraphEdge& e) {
   return "pose graph: edge " + std::to_string(e.from) + " -> " + std::to_string(e.to);
 }
 
@@ -219,7 +220,7 @@ void PoseGraph::checkPose(std::uint32_t id, const Eigen::Isometry3d& T) {
   }
 }
 
-void PoseGraph::checkEdge(const Edge& e) {
+void PoseGraph::checkEdge(const PoseGraphEdge& e) {
   if (e.from == e.to) throw Error(edgeName(e) + " connects a pose to itself");
   const Eigen::Isometry3d& Z = e.T_from_to;
   if (!Z.matrix().allFinite()) throw Error(edgeName(e) + ": the transform is not finite");
@@ -263,12 +264,12 @@ void PoseGraph::setFixed(std::uint32_t id, bool fixed) {
   fixed_[it->second] = fixed ? 1 : 0;
 }
 
-void PoseGraph::addEdge(const Edge& edge) {
+void PoseGraph::addEdge(const PoseGraphEdge& edge) {
   for (const std::uint32_t id : {edge.from, edge.to}) {
     if (index_.count(id) == 0) throw Error(edgeName(edge) + " refers to unknown pose " + std::to_string(id));
   }
   checkEdge(edge);
-  Edge e = edge;
+  PoseGraphEdge e = edge;
   e.information = 0.5 * (edge.information + edge.information.transpose());
   const Eigen::SelfAdjointEigenSolver<Matrix6d> es(e.information);
   if (es.eigenvalues().minCoeff() < 0.0) {  // slightly negative (see checkEdge): project onto PSD
@@ -322,10 +323,10 @@ double PoseGraph::evaluate(const std::vector<Eigen::Isometry3d>& poses, const Op
                            std::vector<double>* weights) const {
   double total = 0.0;
   for (std::size_t k = 0; k < edges_.size(); ++k) {
-    const Edge& e = edges_[k];
+    const PoseGraphEdge& e = edges_[k];
     const Vector6d r = edgeResidual(poses[edge_poses_[k].first], poses[edge_poses_[k].second], e.T_from_to);
     double w;
-    total += robustCost(r.dot(e.information * r), e.kind == Edge::Kind::Loop, options, &w);
+    total += robustCost(r.dot(e.information * r), e.kind == PoseGraphEdge::Kind::Loop, options, &w);
     if (weights != nullptr) (*weights)[k] = w;
   }
   return total;
@@ -338,7 +339,7 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   const auto finish = [&]() {
     res.final_cost = evaluate(poses_, options, &weights_);
     for (std::size_t k = 0; k < edges_.size(); ++k) {
-      if (edges_[k].kind == Edge::Kind::Loop) res.loop_weights.push_back(weights_[k]);
+      if (edges_[k].kind == PoseGraphEdge::Kind::Loop) res.loop_weights.push_back(weights_[k]);
     }
     res.time_ms = msSince(t_start);
     if (options.verbose) {
@@ -372,8 +373,8 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   if (options.loop_kernel != Robust::None && options.anneal_factor > 1.0) {
     double max_chi2 = 0.0;
     for (std::size_t k = 0; k < edges_.size(); ++k) {
-      const Edge& e = edges_[k];
-      if (e.kind != Edge::Kind::Loop) continue;
+      const PoseGraphEdge& e = edges_[k];
+      if (e.kind != PoseGraphEdge::Kind::Loop) continue;
       const Vector6d r = edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to);
       max_chi2 = std::max(max_chi2, r.dot(e.information * r));
     }
@@ -395,14 +396,14 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
     s.g.setZero();
     double total = 0.0;
     for (std::size_t k = 0; k < edges_.size(); ++k) {
-      const Edge& e = edges_[k];
+      const PoseGraphEdge& e = edges_[k];
       const int vf = var[edge_poses[k].first], vt = var[edge_poses[k].second];
       Matrix6d Jf, Jt;
       const Vector6d r =
           edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to, &Jf, &Jt);
       const Vector6d Or = e.information * r;
       double wk;
-      total += robustCost(r.dot(Or), e.kind == Edge::Kind::Loop, kernel, &wk);
+      total += robustCost(r.dot(Or), e.kind == PoseGraphEdge::Kind::Loop, kernel, &wk);
       if (vf < 0 && vt < 0) continue;
       const Matrix6d W = wk * e.information;
       const Vector6d Wr = wk * Or;

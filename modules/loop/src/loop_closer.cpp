@@ -27,6 +27,17 @@ odometry::OdometryConfig loopIcpConfig(odometry::OdometryConfig c, const LoopCon
   return c;
 }
 
+// The loop edge of an alignment of scan `scan` against old scan `candidate`.
+PoseGraphEdge loopEdge(std::uint32_t candidate, std::uint32_t scan, const odometry::IcpResult& icp) {
+  PoseGraphEdge e;
+  e.from = candidate;
+  e.to = scan;
+  e.kind = PoseGraphEdge::Kind::Loop;
+  e.T_from_to = icp.T_model_data;
+  e.information = icp.information;
+  return e;
+}
+
 double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() / kDeg; }
 
 std::string fmt(const char* what, double value, const char* op, double limit) {
@@ -227,7 +238,7 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
   p.candidate = c;
   p.last_scan = in.scan;
   p.T_candidate_last = best->icp.T_model_data;
-  p.edges.push_back({c, in.scan, best->icp.T_model_data, best->icp.information});
+  p.edges.push_back(loopEdge(c, in.scan, best->icp));
   pending_ = p;
 }
 
@@ -269,7 +280,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
     next_search_ = in.scan + config_.search_every_scans;
     return;
   }
-  p.edges.push_back({c, in.scan, a.icp.T_model_data, a.icp.information});
+  p.edges.push_back(loopEdge(c, in.scan, a.icp));
   p.candidate = c;
   p.last_scan = in.scan;
   p.T_candidate_last = a.icp.T_model_data;

@@ -39,35 +39,6 @@ NormalEquations sumPartials(const float* sums, std::size_t groups) {
   return eq;
 }
 
-Eigen::Isometry3d se3Exp(const Vector6d& xi) {
-  const Eigen::Vector3d rho = xi.head<3>(), w = xi.tail<3>();
-  const double theta = w.norm();
-  Eigen::Matrix3d W;
-  W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  Eigen::Matrix3d R, V;
-  if (theta < 1e-10) {
-    R = Eigen::Matrix3d::Identity() + W;
-    V = Eigen::Matrix3d::Identity() + 0.5 * W;
-  } else {
-    const double a = std::sin(theta) / theta;
-    const double b = (1.0 - std::cos(theta)) / (theta * theta);
-    const double c = (1.0 - a) / (theta * theta);
-    R = Eigen::Matrix3d::Identity() + a * W + b * W * W;
-    V = Eigen::Matrix3d::Identity() + b * W + c * W * W;
-  }
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = V * rho;
-  return T;
-}
-
-Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
-  out.translation() = T.translation();
-  return out;
-}
-
 Vector6d solveStep(const NormalEquations& eq) {
   if (eq.inliers < 6.0) return Vector6d::Zero();
   const Eigen::LDLT<Matrix6d> ldlt(eq.H);

@@ -21,11 +21,7 @@ Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_
 }
 
 void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
-  graph::Edge e;
-  e.from = edge.from;
-  e.to = edge.to;
-  e.kind = edge.kind == PoseGraphEdge::Kind::Loop ? graph::Edge::Kind::Loop : graph::Edge::Kind::Odometry;
-  e.T_from_to = edge.T_from_to;
+  PoseGraphEdge e = edge;
   e.information = calibratedInformation(edge.information, options_.edge_sigma_m);
   optimiser_.addEdge(e);
   if (edge.kind == PoseGraphEdge::Kind::Loop) {

@@ -90,24 +90,18 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   for (const auto& [name, ms] : pt.gpu_ms) pre_ms += ms;
   r.gpu_ms.emplace_back("preprocess", pre_ms);
 
-  const Eigen::Isometry3d T =
-      next_ == 0 ? Eigen::Isometry3d::Identity() : odometry::orthonormalized(track(r));
+  const Eigen::Isometry3d T = next_ == 0 ? Eigen::Isometry3d::Identity() : orthonormalised(track(r));
   r.T_world_sensor = T;
   map_.setPose(next_, T);
-  const std::vector<loop::LoopEdge> loop_edges = closeLoops(r, T);  // step 4
+  const std::vector<PoseGraphEdge> loop_edges = closeLoops(r, T);  // step 4
   updateMap(r);
 
   const Eigen::Isometry3d increment =
-      next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
+      next_ > 0 ? orthonormalised(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
   emitToGraph(r, increment, last_information_);
   if (link_) {
-    for (const loop::LoopEdge& le : loop_edges) {
-      PoseGraphEdge e;
-      e.kind = PoseGraphEdge::Kind::Loop;
-      e.from = le.from;
-      e.to = le.to;
-      e.T_from_to = odometry::orthonormalized(le.T_from_to);
-      e.information = le.information;
+    for (PoseGraphEdge e : loop_edges) {
+      e.T_from_to = orthonormalised(e.T_from_to);
       link_->addEdge(e);
     }
   }
@@ -127,7 +121,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
   if (loops_) loops_->skip(next_, next_ > 0 ? last_increment_.translation().norm() : 0.0);
-  emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), odometry::Matrix6d::Zero());
+  emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), Matrix6d::Zero());
   last_pose_ = r.T_world_sensor;
   ++next_;
   return r;
@@ -137,13 +131,13 @@ void SumaPipeline::applyCorrections() {
   if (!link_) return;
   for (const auto& [id, T] : link_->takeCorrections()) {
     if (id >= next_) continue;                        // the optimiser cannot know scans it has not seen
-    map_.setPose(id, odometry::orthonormalized(T));   // surfels of scan id follow (stored in its frame)
+    map_.setPose(id, orthonormalised(T));             // surfels of scan id follow (stored in its frame)
     if (id + 1 == next_) last_pose_ = map_.pose(id);  // tracking continues from the corrected pose
   }
 }
 
 void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
-                               const odometry::Matrix6d& information) {
+                               const Matrix6d& information) {
   if (!link_) return;
   link_->addPose(r.index, r.timestamp_s, r.T_world_sensor);
   if (r.index == 0) return;
@@ -155,7 +149,7 @@ void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& inc
   link_->addEdge(e);
 }
 
-std::vector<loop::LoopEdge> SumaPipeline::closeLoops(ScanResult& r, const Eigen::Isometry3d& T) {
+std::vector<PoseGraphEdge> SumaPipeline::closeLoops(ScanResult& r, const Eigen::Isometry3d& T) {
   if (!loops_) return {};
   loop::LoopInput in;
   in.scan = next_;
@@ -237,7 +231,7 @@ Eigen::Isometry3d SumaPipeline::track(ScanResult& r) {
   }
   r.gpu_ms.emplace_back("icp", icp_ms);
   r.icp_iterations = res.iterations;
-  last_information_ = r.status == TrackingStatus::Lost ? odometry::Matrix6d::Zero() : res.information;
+  last_information_ = r.status == TrackingStatus::Lost ? Matrix6d::Zero() : res.information;
   r.inliers = res.inliers;
   r.valid_pixels = res.valid;
   r.rms_residual_m = res.rms_residual_m;

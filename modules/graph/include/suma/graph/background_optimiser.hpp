@@ -48,7 +48,7 @@ class BackgroundOptimiser {
   /// suma::Error for a non-finite or non-rigid pose.
   void addPose(std::uint32_t id, const Eigen::Isometry3d& T_world);
   /// Throws suma::Error as PoseGraph::addEdge does (unknown pose, bad information).
-  void addEdge(const Edge& edge);
+  void addEdge(const PoseGraphEdge& edge);
   /// The worker snapshots the graph and optimises it; a request while it is busy runs once after.
   void requestOptimisation();
   /// When a new result was published since the last call: (id, corrected T_world) of every pose
@@ -79,7 +79,7 @@ class BackgroundOptimiser {
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;
-  std::vector<Edge> edges_;
+  std::vector<PoseGraphEdge> edges_;
   std::optional<Published> published_;
   std::optional<OptimiseResult> last_result_;
   BackgroundStats stats_;

@@ -2,7 +2,7 @@
 // The SE(3) pose graph: poses (T_world_scan), relative-pose edges with 6x6 information, and a
 // Levenberg-Marquardt optimiser over a sparse Cholesky factorisation (CHOLMOD, supernodal).
 //
-// Conventions (se3.hpp has the formulas):
+// Conventions (suma/core/se3.hpp and edge_residual.hpp have the formulas):
 //   * twists and information matrices are ordered (tx, ty, tz, rx, ry, rz);
 //   * an edge measures Z = T_from_to = T_from^-1 T_to (it maps points of `to` into `from`); its
 //     information is that of a LEFT perturbation of the measurement, Z = exp(xi^) Z_true;
@@ -22,20 +22,10 @@
 
 #include <Eigen/Geometry>
 
-#include "suma/graph/se3.hpp"
+#include "suma/core/pose_graph_edge.hpp"
+#include "suma/core/se3.hpp"
 
 namespace suma::graph {
-
-/// One relative-pose measurement between two poses of the graph.
-struct Edge {
-  enum class Kind { Odometry, Loop };
-  std::uint32_t from = 0, to = 0;
-  Kind kind = Kind::Odometry;
-  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();  ///< maps points of `to` into `from`
-  /// 6x6 information, order (tx, ty, tz, rx, ry, rz), left perturbation of T_from_to. Symmetric,
-  /// positive semi-definite; may be rank-deficient or zero (then the edge constrains nothing).
-  Matrix6d information = Matrix6d::Identity();
-};
 
 /// Robust kernel of the loop edges (odometry edges are never robustified).
 enum class Robust {
@@ -108,7 +98,7 @@ class PoseGraph {
   /// Throws suma::Error naming the ids when a pose is unknown, from == to, the transform is not
   /// rigid, or the information is not finite, symmetric and positive semi-definite (eigenvalues
   /// down to -1e-4 of the largest are rounding: they are clamped to 0).
-  void addEdge(const Edge& edge);
+  void addEdge(const PoseGraphEdge& edge);
 
   OptimiseResult optimise(const OptimiseOptions& options = {});
 
@@ -117,7 +107,7 @@ class PoseGraph {
   const Eigen::Isometry3d& pose(std::uint32_t id) const;
   /// Every pose, in insertion order.
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> poses() const;
-  const std::vector<Edge>& edges() const { return edges_; }
+  const std::vector<PoseGraphEdge>& edges() const { return edges_; }
   std::size_t numPoses() const { return ids_.size(); }
   std::size_t numEdges() const { return edges_.size(); }
   /// Robust weight of edges()[edge_index] after the last optimisation (1 for odometry edges and
@@ -129,7 +119,7 @@ class PoseGraph {
   std::size_t analysisCount() const { return analyses_; }
 
   /// Checks an edge's transform and information (not its ids); throws suma::Error.
-  static void checkEdge(const Edge& edge);
+  static void checkEdge(const PoseGraphEdge& edge);
   /// Checks a pose (finite, orthonormal rotation); throws suma::Error naming `id`.
   static void checkPose(std::uint32_t id, const Eigen::Isometry3d& T_world);
 
@@ -144,7 +134,7 @@ class PoseGraph {
   std::vector<std::uint32_t> ids_;
   std::vector<Eigen::Isometry3d> poses_;
   std::vector<char> fixed_;
-  std::vector<Edge> edges_;
+  std::vector<PoseGraphEdge> edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_poses_;  // per edge: indices of from, to
   std::vector<double> weights_;                                  // per edge, after the last optimisation
   std::unique_ptr<Solver> solver_;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "suma/core/pose_graph_edge.hpp"
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/gpu/timer.hpp"
@@ -49,13 +50,6 @@ struct LoopEvent {
 };
 const char* toString(LoopEvent::Kind k);
 
-/// A verified loop constraint: T_from_to maps points of scan `to` into old scan `from`.
-struct LoopEdge {
-  std::uint32_t from = 0, to = 0;
-  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();
-  odometry::Matrix6d information = odometry::Matrix6d::Zero();
-};
-
 /// What process() needs of the scan just tracked.
 struct LoopInput {
   std::uint32_t scan = 0;
@@ -69,7 +63,9 @@ struct LoopInput {
 };
 
 struct LoopOutput {
-  std::vector<LoopEdge> edges;  ///< confirmed on this scan: add them to the pose graph
+  /// Confirmed on this scan (kind Loop; T_from_to maps points of scan `to` into old scan `from`,
+  /// information the alignment's J^T W J): add them to the pose graph.
+  std::vector<PoseGraphEdge> edges;
   double gpu_ms = 0.0;
   bool searched = false;
 };
@@ -98,7 +94,7 @@ class LoopCloser {
     std::uint32_t candidate = 0;
     std::uint32_t last_scan = 0;
     Eigen::Isometry3d T_candidate_last = Eigen::Isometry3d::Identity();
-    std::vector<LoopEdge> edges;
+    std::vector<PoseGraphEdge> edges;
   };
 
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);

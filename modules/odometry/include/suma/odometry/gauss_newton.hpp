@@ -1,14 +1,13 @@
 #pragma once
 // Host side of the Gauss-Newton step: sum the GPU's per-workgroup partial sums in double (fixed
-// order: deterministic), solve the 6x6 system, apply the update on SE(3).
+// order: deterministic), solve the 6x6 system. The update on SE(3) uses suma/core/se3.hpp.
 #include <cstddef>
 
 #include <Eigen/Geometry>
 
-namespace suma::odometry {
+#include "suma/core/se3.hpp"
 
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
+namespace suma::odometry {
 
 /// The normal equations of one linearisation: H = J^T W J, g = J^T W r, with statistics.
 struct NormalEquations {
@@ -24,13 +23,6 @@ struct NormalEquations {
 
 /// Sums `groups` blocks of SUMA_ICP_SUMS floats (layout of shaders/odometry/icp.comp).
 NormalEquations sumPartials(const float* sums, std::size_t groups);
-
-/// exp of a twist xi = (t, w) (translation first, rotation vector second) as a rigid transform.
-Eigen::Isometry3d se3Exp(const Vector6d& xi);
-
-/// `T` with its rotation projected back onto SO(3) (products of many updates drift off it, and
-/// Isometry3d::inverse() assumes an exact rotation: without this, errors grow exponentially).
-Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T);
 
 /// The Gauss-Newton step: solves H xi = -g (LDLT); zero when H is singular.
 Vector6d solveStep(const NormalEquations& eq);

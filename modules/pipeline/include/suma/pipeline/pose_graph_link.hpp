@@ -2,7 +2,8 @@
 // The seam between odometry and the pose-graph optimiser (paper steps 1 and 4). The pipeline
 // emits every scan's pose and its odometry edge, and takes corrected poses back at the start of
 // the next scan; nothing else crosses. An in-process optimiser and one in another process (fed
-// over LCM: pose_graph_edge_t out, corrected_poses_t in) implement the same interface.
+// over LCM: pose_graph_edge_t out, corrected_poses_t in) implement the same interface. The edge
+// type is suma::PoseGraphEdge (suma/core/pose_graph_edge.hpp), the one the loop closer and the graph use.
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -10,18 +11,9 @@
 
 #include <Eigen/Geometry>
 
+#include "suma/core/pose_graph_edge.hpp"
+
 namespace suma::pipeline {
-
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-struct PoseGraphEdge {
-  enum class Kind { Odometry, Loop };
-  std::uint32_t from = 0, to = 0;
-  Kind kind = Kind::Odometry;
-  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();  ///< maps points of `to` into `from`
-  /// 6x6 information, order (tx, ty, tz, rx, ry, rz), left perturbation of T_from_to.
-  Matrix6d information = Matrix6d::Identity();
-};
 
 class PoseGraphLink {
  public:

@@ -75,12 +75,11 @@ class SumaPipeline {
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
-  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
-                   const odometry::Matrix6d& information);
+  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const Matrix6d& information);
   void runCompactionIfDue(ScanResult& r);
   Eigen::Isometry3d track(ScanResult& r);
   void updateMap(ScanResult& r);
-  std::vector<loop::LoopEdge> closeLoops(ScanResult& r, const Eigen::Isometry3d& T);
+  std::vector<PoseGraphEdge> closeLoops(ScanResult& r, const Eigen::Isometry3d& T);
 
   PipelineConfig config_;
   preprocess::Preprocessor preprocessor_;
@@ -96,7 +95,7 @@ class SumaPipeline {
   std::uint32_t next_ = 0;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
-  odometry::Matrix6d last_information_ = odometry::Matrix6d::Zero();
+  Matrix6d last_information_ = Matrix6d::Zero();
   Eigen::Isometry3d last_T_view_scan_ = Eigen::Isometry3d::Identity();  ///< tracking result in model_'s frame
   PoseGraphLink* link_ = nullptr;
 };

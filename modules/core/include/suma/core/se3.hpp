@@ -1,13 +1,20 @@
 #pragma once
-// SE(3) helpers of the pose graph. Twists are xi = (rho, phi): translation part first, rotation
-// vector second, so that exp(xi^) = [exp(phi^), J_l(phi) rho; 0, 1]. Adjoints and Jacobians use
-// the same order, which is the order of the edges' information matrices.
+// The Lie-group toolkit of the project (SO(3), SE(3)), used by odometry, loop closure and the pose
+// graph alike. Twists are xi = (rho, phi): translation part first, rotation vector second, so that
+// exp(xi^) = [exp(phi^), J_l(phi) rho; 0, 1]. Adjoints and Jacobians use the same order, which is the
+// order of the information matrices (tx, ty, tz, rx, ry, rz).
+//
+// Numerics: below kSe3SeriesAngle rad the closed forms lose digits to cancellation and their Taylor
+// series are used instead (truncation below 1e-16 relative to the terms they multiply).
 #include <Eigen/Geometry>
 
-namespace suma::graph {
+namespace suma {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+/// Rotation angle (rad) below which exp, log and the Jacobians use their Taylor series.
+constexpr double kSe3SeriesAngle = 0.05;
 
 /// The skew-symmetric matrix of `v` (v^ w = v x w).
 Eigen::Matrix3d skew(const Eigen::Vector3d& v);
@@ -31,17 +38,8 @@ Matrix6d adjoint(const Eigen::Isometry3d& T);
 /// The right Jacobian inverse is J_r^-1(xi) = J_l^-1(-xi).
 Matrix6d leftJacobianInverse(const Vector6d& xi);
 
-/// `T` with its rotation projected back onto SO(3) (products of many updates drift off it).
+/// `T` with its rotation projected back onto SO(3) (products of many updates drift off it, and
+/// Isometry3d::inverse() assumes an exact rotation: without this, errors grow exponentially).
 Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& T);
 
-/// The residual of one edge and, when asked, its Jacobians w.r.t. a RIGHT perturbation of each
-/// pose (T <- T exp(d^), d in the (rho, phi) order):
-///   r = Log(T_from^-1 T_to Z^-1),
-/// Z the measured T_from_to. r is the left-perturbation error of the measurement: the prediction
-/// T_from^-1 T_to equals exp(r^) Z, which is the convention of the information matrices.
-///   J_to   = J_r^-1(r) Ad_Z,
-///   J_from = -J_l^-1(r) = -J_to Ad_(T_to^-1 T_from).
-Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to,
-                      const Eigen::Isometry3d& Z, Matrix6d* J_from = nullptr, Matrix6d* J_to = nullptr);
-
-}  // namespace suma::graph
+}  // namespace suma

@@ -1,14 +1,12 @@
-#include "suma/graph/se3.hpp"
+#include "suma/core/se3.hpp"
 
 #include <cmath>
 
-namespace suma::graph {
+namespace suma {
 
 namespace {
 
-// Below this angle the closed forms lose digits to cancellation: use their Taylor series (the
-// truncation error there is below 1e-16 relative to the terms they multiply).
-constexpr double kSeriesAngle = 0.05;
+constexpr double kSeriesAngle = kSe3SeriesAngle;
 
 // The SO(3) left Jacobian J(phi) = I + b W + c W^2.
 Eigen::Matrix3d so3LeftJacobian(const Eigen::Vector3d& phi) {
@@ -135,18 +133,4 @@ Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& T) {
   return out;
 }
 
-Vector6d edgeResidual(const Eigen::Isometry3d& T_from, const Eigen::Isometry3d& T_to,
-                      const Eigen::Isometry3d& Z, Matrix6d* J_from, Matrix6d* J_to) {
-  const Eigen::Isometry3d E = T_from.inverse(Eigen::Isometry) * T_to;
-  const Vector6d r = se3Log(E * Z.inverse(Eigen::Isometry));
-  if (J_from != nullptr || J_to != nullptr) {
-    // T_to exp(d): E Z^-1 -> exp(r) Z exp(d) Z^-1 = exp(r) exp(Ad_Z d), so dr = J_r^-1(r) Ad_Z d.
-    const Matrix6d Jt = leftJacobianInverse(-r) * adjoint(Z);
-    // T_from exp(d): E Z^-1 -> exp(-d) exp(r), so dr = -J_l^-1(r) d = -J_to Ad_(E^-1) d.
-    if (J_from != nullptr) *J_from = -Jt * adjoint(E.inverse(Eigen::Isometry));
-    if (J_to != nullptr) *J_to = Jt;
-  }
-  return r;
-}
-
-}  // namespace suma::graph
+}  // namespace suma
