@@ -186,9 +186,9 @@ TEST(PoseGraph, RecoversTheTruthFromExactMeasurements) {
   OptimiseOptions o;
   o.max_iterations = 50;
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   const Errors after = errorsOf(p.truth, posesOf(g));
-  EXPECT_LT(after.max_t, 1e-9) << "iterations " << r.iterations << ", " << r.message;
+  EXPECT_LT(after.max_t, 1e-9) << "iterations " << r.iterations << ", " << toString(r.stop);
   EXPECT_LT(after.max_r, 1e-9);
   EXPECT_LT(r.final_cost, 1e-12 * r.initial_cost);
   EXPECT_TRUE(g.pose(0).isApprox(p.truth[0], 0.0));  // the gauge did not move
@@ -207,7 +207,7 @@ TEST(PoseGraph, NoisyDriftIsReducedTenfold) {
   OptimiseOptions o;
   o.loop_kernel = Robust::None;  // the statistics below are those of plain least squares
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   const Errors before = errorsOf(p.truth, p.initial), after = errorsOf(p.truth, posesOf(g));
   EXPECT_GT(before.rms_t, 0.5);
   EXPECT_LT(after.rms_t, 0.1 * before.rms_t) << "before " << before.rms_t << " after " << after.rms_t;
@@ -221,7 +221,7 @@ TEST(PoseGraph, NoisyDriftIsReducedTenfold) {
   // The default kernel (DCS, phi 20) keeps these true loops: the same solution, to 1 mm.
   PoseGraph robust = buildGraph(p, p.initial);
   const OptimiseResult rd = robust.optimise();
-  EXPECT_TRUE(rd.converged) << rd.message;
+  EXPECT_TRUE(rd.converged) << toString(rd.stop);
   const Errors diff = errorsOf(posesOf(g), posesOf(robust));
   EXPECT_LT(diff.max_t, 1e-3);
   for (const double w : rd.loop_weights) EXPECT_GT(w, 0.5);
@@ -239,7 +239,7 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
 
   PoseGraph clean = buildGraph(p, p.initial);
   const OptimiseResult rc = clean.optimise(dcs);
-  ASSERT_TRUE(rc.converged) << rc.message;
+  ASSERT_TRUE(rc.converged) << toString(rc.stop);
   const std::vector<Eigen::Isometry3d> reference = posesOf(clean);
 
   // The false loop: claims pose 250 sits 4 m beside pose 60 (they are ~190 m of path apart),
@@ -255,7 +255,7 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
   PoseGraph robust = buildGraph(p, p.initial);
   robust.addEdge(bad);
   const OptimiseResult rr = robust.optimise(dcs);
-  EXPECT_TRUE(rr.converged) << rr.message;
+  EXPECT_TRUE(rr.converged) << toString(rr.stop);
   ASSERT_FALSE(rr.loop_weights.empty());
   EXPECT_LT(rr.loop_weights.back(), 0.1);
   EXPECT_EQ(robust.loopWeight(robust.numEdges() - 1), rr.loop_weights.back());
@@ -323,7 +323,7 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   OptimiseOptions o;
   o.max_iterations = 50;
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   EXPECT_LT(r.final_cost, 1e-12);
   for (const auto& [id, T] : g.poses()) EXPECT_TRUE(T.matrix().allFinite()) << id;
   // What the edges do determine is recovered exactly: y, z and rotation of each relative pose (x
@@ -408,7 +408,7 @@ TEST(PoseGraph, FixedPosesStayAndNonContiguousIdsWork) {
   }
   const Eigen::Isometry3d fixed60 = g.pose(60);
   const OptimiseResult r = g.optimise();
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   EXPECT_TRUE(g.pose(60).isApprox(fixed60, 0.0));
   for (std::size_t i = 0; i < 10; ++i) {
     EXPECT_LT((g.pose(idOf(i)).translation() - p.truth[i].translation()).norm(), 1e-9) << idOf(i);

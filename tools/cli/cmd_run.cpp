@@ -167,7 +167,8 @@ int cmdRun(const std::vector<std::string>& argv) {
     summary.loop_edges = graph->loopEdges();
     summary.optimisations = st.optimisations;
     summary.optimiser_ms = st.total_ms;
-    if (const auto last = graph->optimiser().lastResult()) summary.optimiser_message = last->message;
+    if (const auto last = graph->optimiser().lastResult())
+      summary.optimiser_message = graph::toString(last->stop);
   }
 
   io::writeKittiPoses((fs::path(*out_dir) / "poses_kitti.txt").string(), trajectory);

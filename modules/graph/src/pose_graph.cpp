@@ -332,114 +332,165 @@ double PoseGraph::evaluate(const std::vector<Eigen::Isometry3d>& poses, const Op
   return total;
 }
 
+// Kernel annealing (see OptimiseOptions::anneal_factor): the loop kernel of the LM iterations,
+// widened by a factor that starts large enough to trust every loop at the initial estimate and
+// narrows by anneal_factor per accepted step down to 1 (the requested kernel).
+class PoseGraph::AnnealedKernel {
+ public:
+  AnnealedKernel(const OptimiseOptions& requested, double widening)
+      : requested_(requested), kernel_(requested) {
+    set(widening);
+  }
+  const OptimiseOptions& options() const { return kernel_; }
+  double widening() const { return widen_; }
+  /// Narrows the kernel one step; false when it already is the requested one.
+  bool narrow() {
+    if (widen_ <= 1.0) return false;
+    set(std::max(1.0, widen_ / requested_.anneal_factor));
+    return true;
+  }
+
+ private:
+  void set(double f) {
+    widen_ = f;
+    kernel_.dcs_phi = requested_.dcs_phi * f;
+    kernel_.cauchy_c = requested_.cauchy_c * std::sqrt(f);
+  }
+  const OptimiseOptions& requested_;
+  OptimiseOptions kernel_;
+  double widen_ = 1.0;
+};
+
+namespace {
+
+// LM damping lambda (times the Hessian's floored diagonal) with Nielsen's update.
+struct Damping {
+  static constexpr double kLambdaMin = 1e-10, kLambdaMax = 1e12;
+  double lambda = 1e-5, nu = 2.0;
+  void reject() {
+    lambda = std::min(kLambdaMax, lambda * nu);
+    nu *= 2.0;
+  }
+  void accept(double rho) {
+    const double t = 2.0 * rho - 1.0;
+    lambda = std::max(kLambdaMin, lambda * std::max(1.0 / 3.0, 1.0 - t * t * t));
+    nu = 2.0;
+  }
+};
+
+bool isConvergence(StopReason r) { return r != StopReason::MaxIterations && r != StopReason::Cancelled; }
+
+}  // namespace
+
+const char* toString(StopReason r) {
+  switch (r) {
+    case StopReason::NothingToOptimise:
+      return "nothing to optimise";
+    case StopReason::Cancelled:
+      return "cancelled";
+    case StopReason::ZeroGradient:
+      return "zero gradient";
+    case StopReason::MaxIterations:
+      return "max_iterations reached";
+    case StopReason::RelativeDecrease:
+      return "relative decrease below stop_relative_decrease";
+    case StopReason::SmallStep:
+      return "step below stop_step";
+    case StopReason::SmallStepNoDecrease:
+      return "step below stop_step (no further decrease)";
+  }
+  return "?";
+}
+
 OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   checkOptions(options);
   const Clock::time_point t_start = Clock::now();
   OptimiseResult res;
-  const auto finish = [&]() {
-    res.final_cost = evaluate(poses_, options, &weights_);
-    for (std::size_t k = 0; k < edges_.size(); ++k) {
-      if (edges_[k].kind == PoseGraphEdge::Kind::Loop) res.loop_weights.push_back(weights_[k]);
-    }
-    res.time_ms = msSince(t_start);
-    if (options.verbose) {
-      std::fprintf(stderr, "pose graph: %s after %d iterations (%d accepted), cost %.6g -> %.6g, %.1f ms\n",
-                   res.message.c_str(), res.iterations, res.accepted, res.initial_cost, res.final_cost,
-                   res.time_ms);
-    }
-  };
-
   const std::vector<int> pose_var = variableIndices();
-  const int blocks = pose_var.empty() ? 0 : *std::max_element(pose_var.begin(), pose_var.end()) + 1;
+  const bool free_pose = std::any_of(pose_var.begin(), pose_var.end(), [](int v) { return v >= 0; });
   res.initial_cost = evaluate(poses_, options, nullptr);
-  if (blocks == 0 || edges_.empty()) {
-    res.converged = true;
-    res.message = "nothing to optimise";
-    finish();
-    return res;
+  if (!free_pose || edges_.empty()) {
+    res.stop = StopReason::NothingToOptimise;
+  } else {
+    if (!solver_) solver_ = std::make_unique<Solver>();
+    solver_->setStructure(pose_var, edge_poses_);
+    AnnealedKernel kernel(options, initialWidening(options));
+    const double cost = linearise(kernel.options(), res);
+    analyse(res);
+    res.stop = iterate(options, kernel, cost, res);
   }
+  res.converged = isConvergence(res.stop);
+  res.cancelled = res.stop == StopReason::Cancelled;
+  res.final_cost = evaluate(poses_, options, &weights_);
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    if (edges_[k].kind == PoseGraphEdge::Kind::Loop) res.loop_weights.push_back(weights_[k]);
+  }
+  res.time_ms = msSince(t_start);
+  if (options.verbose) {
+    std::fprintf(stderr, "pose graph: %s after %d iterations (%d accepted), cost %.6g -> %.6g, %.1f ms\n",
+                 toString(res.stop), res.iterations, res.accepted, res.initial_cost, res.final_cost,
+                 res.time_ms);
+  }
+  return res;
+}
 
-  if (!solver_) solver_ = std::make_unique<Solver>();
+double PoseGraph::initialWidening(const OptimiseOptions& options) const {
+  if (options.loop_kernel == Robust::None || options.anneal_factor <= 1.0) return 1.0;
+  double max_chi2 = 0.0;
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const PoseGraphEdge& e = edges_[k];
+    if (e.kind != PoseGraphEdge::Kind::Loop) continue;
+    const Vector6d r = edgeResidual(poses_[edge_poses_[k].first], poses_[edge_poses_[k].second], e.T_from_to);
+    max_chi2 = std::max(max_chi2, r.dot(e.information * r));
+  }
+  const double width =
+      options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
+  return std::max(1.0, max_chi2 / width);
+}
+
+double PoseGraph::linearise(const OptimiseOptions& kernel, OptimiseResult& res) {
+  const Clock::time_point t0 = Clock::now();
   Solver& s = *solver_;
-  const std::vector<std::pair<std::size_t, std::size_t>>& edge_poses = edge_poses_;
-  s.setStructure(pose_var, edge_poses);
-  const std::vector<int>& var = s.var;  // solver order
-  const std::size_t n = static_cast<std::size_t>(6 * s.blocks);
-
-  // Kernel annealing: the loop kernel starts wide enough to trust every loop at the initial
-  // estimate and narrows by anneal_factor per accepted step (see OptimiseOptions::anneal_factor).
-  OptimiseOptions kernel = options;
-  double widen = 1.0;
-  if (options.loop_kernel != Robust::None && options.anneal_factor > 1.0) {
-    double max_chi2 = 0.0;
-    for (std::size_t k = 0; k < edges_.size(); ++k) {
-      const PoseGraphEdge& e = edges_[k];
-      if (e.kind != PoseGraphEdge::Kind::Loop) continue;
-      const Vector6d r = edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to);
-      max_chi2 = std::max(max_chi2, r.dot(e.information * r));
+  std::fill(s.Hx.begin(), s.Hx.end(), 0.0);
+  s.g.setZero();
+  double total = 0.0;
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const PoseGraphEdge& e = edges_[k];
+    const int vf = s.var[edge_poses_[k].first], vt = s.var[edge_poses_[k].second];
+    Matrix6d Jf, Jt;
+    const Vector6d r =
+        edgeResidual(poses_[edge_poses_[k].first], poses_[edge_poses_[k].second], e.T_from_to, &Jf, &Jt);
+    const Vector6d Or = e.information * r;
+    double wk;
+    total += robustCost(r.dot(Or), e.kind == PoseGraphEdge::Kind::Loop, kernel, &wk);
+    if (vf < 0 && vt < 0) continue;
+    const Matrix6d W = wk * e.information;
+    const Vector6d Wr = wk * Or;
+    Matrix6d WJt;
+    if (vt >= 0) {
+      WJt.noalias() = W * Jt;
+      s.g.segment<6>(6 * vt) += Jt.transpose() * Wr;
+      s.addDiagonal(vt, Jt.transpose() * WJt);
     }
-    const double width =
-        options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
-    widen = std::max(1.0, max_chi2 / width);
+    if (vf >= 0) {
+      s.g.segment<6>(6 * vf) += Jf.transpose() * Wr;
+      s.addDiagonal(vf, Jf.transpose() * W * Jf);
+    }
+    if (vf >= 0 && vt >= 0) {
+      const Matrix6d Hft = Jf.transpose() * WJt;  // rows of `from`, columns of `to`
+      if (vf < vt) {
+        s.addOffDiagonal(vf, s.edge_slot[k], Hft.transpose());
+      } else {
+        s.addOffDiagonal(vt, s.edge_slot[k], Hft);
+      }
+    }
   }
-  const auto setWiden = [&](double f) {
-    widen = f;
-    kernel.dcs_phi = options.dcs_phi * f;
-    kernel.cauchy_c = options.cauchy_c * std::sqrt(f);
-  };
-  setWiden(widen);
+  res.linearise_ms += msSince(t0);
+  return total;
+}
 
-  // Linearisation at the current estimate: fills s.Hx and s.g, returns the cost (annealed kernel).
-  const auto linearise = [&]() {
-    const Clock::time_point t0 = Clock::now();
-    std::fill(s.Hx.begin(), s.Hx.end(), 0.0);
-    s.g.setZero();
-    double total = 0.0;
-    for (std::size_t k = 0; k < edges_.size(); ++k) {
-      const PoseGraphEdge& e = edges_[k];
-      const int vf = var[edge_poses[k].first], vt = var[edge_poses[k].second];
-      Matrix6d Jf, Jt;
-      const Vector6d r =
-          edgeResidual(poses_[edge_poses[k].first], poses_[edge_poses[k].second], e.T_from_to, &Jf, &Jt);
-      const Vector6d Or = e.information * r;
-      double wk;
-      total += robustCost(r.dot(Or), e.kind == PoseGraphEdge::Kind::Loop, kernel, &wk);
-      if (vf < 0 && vt < 0) continue;
-      const Matrix6d W = wk * e.information;
-      const Vector6d Wr = wk * Or;
-      Matrix6d WJt;
-      if (vt >= 0) {
-        WJt.noalias() = W * Jt;
-        s.g.segment<6>(6 * vt) += Jt.transpose() * Wr;
-        s.addDiagonal(vt, Jt.transpose() * WJt);
-      }
-      if (vf >= 0) {
-        s.g.segment<6>(6 * vf) += Jf.transpose() * Wr;
-        s.addDiagonal(vf, Jf.transpose() * W * Jf);
-      }
-      if (vf >= 0 && vt >= 0) {
-        const Matrix6d Hft = Jf.transpose() * WJt;  // rows of `from`, columns of `to`
-        if (vf < vt) {
-          s.addOffDiagonal(vf, s.edge_slot[k], Hft.transpose());
-        } else {
-          s.addOffDiagonal(vt, s.edge_slot[k], Hft);
-        }
-      }
-    }
-    res.linearise_ms += msSince(t0);
-    return total;
-  };
-
-  double cost = linearise();
-  double max_diag = 0.0;
-  for (std::size_t c = 0; c < n; ++c)
-    max_diag = std::max(max_diag, s.Hx[static_cast<std::size_t>(s.diag_pos[c])]);
-  // Damping scale: the Hessian's diagonal (Marquardt), floored so that unconstrained directions
-  // (zero or rank-deficient information) still get a small positive pivot.
-  const double floor = std::max(1e-12, 1e-9 * max_diag);
-  constexpr double kLambdaMin = 1e-10, kLambdaMax = 1e12;
-  double lambda = 1e-5, nu = 2.0;
-
+void PoseGraph::analyse(OptimiseResult& res) {
+  Solver& s = *solver_;
   if (!s.L) {
     const Clock::time_point t0 = Clock::now();
     s.A.copyValues(s.Hx);  // the values do not matter for the analysis, only the pattern
@@ -449,108 +500,91 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
     res.analysed = true;
     ++analyses_;
   }
-
   res.ordering = s.ordering;
   res.factor_nonzeros = s.factor_nonzeros;
-  res.variables = n;
+  res.variables = static_cast<std::size_t>(6 * s.blocks);
+}
 
+bool PoseGraph::solveDamped(double lambda, double floor, Eigen::VectorXd& dx, OptimiseResult& res) {
+  Solver& s = *solver_;
+  const std::size_t n = static_cast<std::size_t>(6 * s.blocks);
+  for (std::size_t c = 0; c < n; ++c) {
+    s.D[static_cast<Eigen::Index>(c)] = std::max(s.Hx[static_cast<std::size_t>(s.diag_pos[c])], floor);
+  }
+  s.A.copyValues(s.Hx);
+  double* Ax = s.A.values();
+  for (std::size_t c = 0; c < n; ++c) Ax[s.diag_pos[c]] += lambda * s.D[static_cast<Eigen::Index>(c)];
+  const Clock::time_point t0 = Clock::now();
+  const bool posdef = s.L.factorise(s.A);
+  res.factorise_ms += msSince(t0);
+  if (!posdef) return false;
+  const Clock::time_point t1 = Clock::now();
+  s.L.solve(-s.g, dx);
+  res.solve_ms += msSince(t1);
+  return true;
+}
+
+StopReason PoseGraph::iterate(const OptimiseOptions& options, AnnealedKernel& kernel, double cost,
+                              OptimiseResult& res) {
+  Solver& s = *solver_;
+  const std::size_t n = static_cast<std::size_t>(6 * s.blocks);
+  // Damping scale: the Hessian's diagonal (Marquardt), floored so that unconstrained directions
+  // (zero or rank-deficient information) still get a small positive pivot.
+  double max_diag = 0.0;
+  for (std::size_t c = 0; c < n; ++c)
+    max_diag = std::max(max_diag, s.Hx[static_cast<std::size_t>(s.diag_pos[c])]);
+  const double floor = std::max(1e-12, 1e-9 * max_diag);
+  Damping damping;
   std::vector<Eigen::Isometry3d> candidate(poses_.size());
   Eigen::VectorXd dx(static_cast<Eigen::Index>(n));
-  // Narrows the kernel one step; false when it already is the requested one.
-  const auto narrow = [&]() {
-    if (widen <= 1.0) return false;
-    setWiden(std::max(1.0, widen / options.anneal_factor));
-    return true;
-  };
   while (true) {
-    if (options.cancel != nullptr && options.cancel->load()) {
-      res.cancelled = true;
-      res.message = "cancelled";
-      break;
-    }
+    if (options.cancel != nullptr && options.cancel->load()) return StopReason::Cancelled;
     if (cost <= 0.0 || s.g.lpNorm<Eigen::Infinity>() == 0.0) {
-      if (narrow()) {
-        cost = linearise();
-        continue;
-      }
-      res.converged = true;
-      res.message = "zero gradient";
-      break;
-    }
-    if (res.iterations >= options.max_iterations) {
-      res.message = "max_iterations reached";
-      break;
-    }
-    ++res.iterations;
-    for (std::size_t c = 0; c < n; ++c) {
-      s.D[static_cast<Eigen::Index>(c)] = std::max(s.Hx[static_cast<std::size_t>(s.diag_pos[c])], floor);
-    }
-    s.A.copyValues(s.Hx);
-    double* Ax = s.A.values();
-    for (std::size_t c = 0; c < n; ++c) Ax[s.diag_pos[c]] += lambda * s.D[static_cast<Eigen::Index>(c)];
-    const Clock::time_point t0 = Clock::now();
-    const bool posdef = s.L.factorise(s.A);
-    res.factorise_ms += msSince(t0);
-    if (!posdef) {
-      if (options.verbose) {
-        std::fprintf(stderr, "pose graph: it %d not positive definite, lambda %.3g\n", res.iterations,
-                     lambda);
-      }
-      lambda = std::min(kLambdaMax, lambda * nu);
-      nu *= 2.0;
+      if (!kernel.narrow()) return StopReason::ZeroGradient;
+      cost = linearise(kernel.options(), res);
       continue;
     }
-    const Clock::time_point t1 = Clock::now();
-    s.L.solve(-s.g, dx);
-    res.solve_ms += msSince(t1);
-    for (std::size_t i = 0; i < poses_.size(); ++i) {
-      candidate[i] = var[i] < 0 ? poses_[i] : orthonormalised(poses_[i] * se3Exp(dx.segment<6>(6 * var[i])));
+    if (res.iterations >= options.max_iterations) return StopReason::MaxIterations;
+    ++res.iterations;
+    if (!solveDamped(damping.lambda, floor, dx, res)) {
+      if (options.verbose) {
+        std::fprintf(stderr, "pose graph: it %d not positive definite, lambda %.3g\n", res.iterations,
+                     damping.lambda);
+      }
+      damping.reject();
+      continue;
     }
-    const double new_cost = evaluate(candidate, kernel, nullptr);
-    const double predicted = dx.dot(lambda * s.D.cwiseProduct(dx) - s.g);
+    for (std::size_t i = 0; i < poses_.size(); ++i) {
+      candidate[i] =
+          s.var[i] < 0 ? poses_[i] : orthonormalised(poses_[i] * se3Exp(dx.segment<6>(6 * s.var[i])));
+    }
+    const double new_cost = evaluate(candidate, kernel.options(), nullptr);
+    const double predicted = dx.dot(damping.lambda * s.D.cwiseProduct(dx) - s.g);
     const double rho = (cost - new_cost) / predicted;
     const double step = dx.lpNorm<Eigen::Infinity>();
     if (options.verbose) {
       std::fprintf(stderr,
                    "pose graph: it %d cost %.9g -> %.9g (rho %.3f) lambda %.3g step %.3g kernel x%.3g\n",
-                   res.iterations, cost, new_cost, rho, lambda, step, widen);
+                   res.iterations, cost, new_cost, rho, damping.lambda, step, kernel.widening());
     }
     if (new_cost < cost && predicted > 0.0 && rho > 0.0) {
       ++res.accepted;
       poses_.swap(candidate);
       const double decrease = (cost - new_cost) / cost;
-      const double t = 2.0 * rho - 1.0;
-      lambda = std::max(kLambdaMin, lambda * std::max(1.0 / 3.0, 1.0 - t * t * t));
-      nu = 2.0;
-      if (!narrow()) {
-        if (decrease < options.stop_relative_decrease) {
-          res.converged = true;
-          res.message = "relative decrease below stop_relative_decrease";
-          break;
-        }
-        if (step < options.stop_step) {
-          res.converged = true;
-          res.message = "step below stop_step";
-          break;
-        }
+      damping.accept(rho);
+      if (!kernel.narrow()) {
+        if (decrease < options.stop_relative_decrease) return StopReason::RelativeDecrease;
+        if (step < options.stop_step) return StopReason::SmallStep;
       }
-      cost = linearise();
+      cost = linearise(kernel.options(), res);
     } else if (step < options.stop_step) {
       // No decrease left at this kernel width.
-      if (narrow()) {
-        cost = linearise();
-        continue;
-      }
-      res.converged = true;
-      res.message = "step below stop_step (no further decrease)";
-      break;
+      if (!kernel.narrow()) return StopReason::SmallStepNoDecrease;
+      cost = linearise(kernel.options(), res);
     } else {
-      lambda = std::min(kLambdaMax, lambda * nu);
-      nu *= 2.0;
+      damping.reject();
     }
   }
-  finish();
-  return res;
 }
 
 }  // namespace suma::graph

@@ -59,6 +59,19 @@ struct OptimiseOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 
+/// Why optimise() stopped.
+enum class StopReason {
+  NothingToOptimise,    ///< no free pose or no edge
+  Cancelled,            ///< OptimiseOptions::cancel was set
+  ZeroGradient,         ///< the cost or its gradient is zero
+  MaxIterations,        ///< max_iterations linear solves ran
+  RelativeDecrease,     ///< an accepted step decreased the cost by less than stop_relative_decrease
+  SmallStep,            ///< an accepted step was below stop_step
+  SmallStepNoDecrease,  ///< a rejected step was below stop_step: no decrease is left
+};
+/// A human-readable sentence ("max_iterations reached", ...); the report's optimiser_last.
+const char* toString(StopReason r);
+
 struct OptimiseResult {
   int iterations = 0;  ///< linear solves
   int accepted = 0;    ///< of which accepted
@@ -71,13 +84,13 @@ struct OptimiseResult {
   std::string ordering;          ///< the fill-reducing ordering CHOLMOD chose ("AMD", "METIS", ...)
   double factor_nonzeros = 0.0;  ///< entries of the Cholesky factor L
   std::size_t variables = 0;     ///< 6 x free poses
-  bool converged = false;        ///< a stopping criterion was met (not max_iterations, not cancelled)
-  bool cancelled = false;
-  bool analysed = false;  ///< this call ran a symbolic analysis (false: the previous one was reused)
+  StopReason stop = StopReason::NothingToOptimise;  ///< why it stopped
+  bool converged = false;  ///< a stopping criterion was met (stop is neither MaxIterations nor Cancelled)
+  bool cancelled = false;  ///< stop == Cancelled
+  bool analysed = false;   ///< this call ran a symbolic analysis (false: the previous one was reused)
   /// Per loop edge, in insertion order: the factor its information was scaled by at the final
   /// estimate (DCS: s^2, Cauchy: 1 / (1 + chi2 / c^2), None: 1). Near 0: the loop was rejected.
   std::vector<double> loop_weights;
-  std::string message;  ///< why it stopped
 };
 
 class PoseGraph {
@@ -125,8 +138,18 @@ class PoseGraph {
 
  private:
   struct Solver;
+  class AnnealedKernel;
 
   std::vector<int> variableIndices() const;
+  // The steps of optimise(): the kernel's initial widening, the Gauss-Newton system at the current
+  // estimates (returns the annealed cost), the symbolic analysis when the structure is new, one
+  // damped solve (false: not positive definite), the Levenberg-Marquardt iterations.
+  double initialWidening(const OptimiseOptions& options) const;
+  double linearise(const OptimiseOptions& kernel, OptimiseResult& res);
+  void analyse(OptimiseResult& res);
+  bool solveDamped(double lambda, double floor, Eigen::VectorXd& dx, OptimiseResult& res);
+  StopReason iterate(const OptimiseOptions& options, AnnealedKernel& kernel, double cost,
+                     OptimiseResult& res);
   double evaluate(const std::vector<Eigen::Isometry3d>& poses, const OptimiseOptions& options,
                   std::vector<double>* weights) const;
 
