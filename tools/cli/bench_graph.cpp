@@ -167,11 +167,15 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
 }
 
-}  // namespace
+struct GraphBenchOptions {
+  GraphBenchSetup setup;
+  graph::OptimiseOptions optimise;
+};
 
-int benchGraph(const Args& args) {
+GraphBenchOptions parseOptions(const Args& args) {
   if (args.positionals().size() != 1) throw UsageError("expected: suma bench graph [options]");
-  GraphBenchSetup s;
+  GraphBenchOptions o;
+  GraphBenchSetup& s = o.setup;
   s.poses = args.intValue("--poses", s.poses);
   s.loops = args.intValue("--loops", s.loops);
   s.outliers = args.intValue("--outliers", s.outliers);
@@ -180,7 +184,7 @@ int benchGraph(const Args& args) {
     throw UsageError("--poses must be >= 2; --loops, --outliers and --seed >= 0");
   }
   s.seed = static_cast<std::uint32_t>(seed);
-  graph::OptimiseOptions options;
+  graph::OptimiseOptions& options = o.optimise;
   options.max_iterations = args.intValue("--iterations", options.max_iterations);
   options.verbose = args.flag("--verbose");
   const std::string kernel = args.value("--kernel", "dcs");
@@ -196,27 +200,34 @@ int benchGraph(const Args& args) {
   options.dcs_phi = parseNumber(args, "--phi", options.dcs_phi);
   options.cauchy_c = parseNumber(args, "--cauchy", options.cauchy_c);
   options.anneal_factor = parseNumber(args, "--anneal", options.anneal_factor);
+  return o;
+}
 
-  // Ground truth, odometry, loops.
-  std::mt19937 rng(s.seed);
-  const std::vector<Eigen::Isometry3d> truth = drivePoses(driveRoute(s, rng));
-  const std::size_t n = truth.size();
+// The synthetic drive: ground truth and the edges, odometry first, then true loops, then false ones.
+struct GraphBenchProblem {
+  std::vector<Eigen::Isometry3d> truth;
   std::vector<PoseGraphEdge> edges;
-  const Matrix6d odo_info = diagonalInformation(s.odo_sigma_t, s.odo_sigma_r);
-  const Matrix6d loop_info = diagonalInformation(s.loop_sigma_t, s.loop_sigma_r);
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    PoseGraphEdge e;
-    e.from = static_cast<std::uint32_t>(i);
-    e.to = static_cast<std::uint32_t>(i + 1);
-    e.T_from_to = noisy(truth[i].inverse() * truth[i + 1], s.odo_sigma_t, s.odo_sigma_r, rng);
-    e.information = odo_info;
-    edges.push_back(e);
-  }
-  // Revisits: for each pose, an earlier pose (at least 300 poses before) within 2 m, found with a
-  // 2 m grid hash; loops are drawn among them.
+  std::size_t loops = 0;  // true loops
+};
+
+PoseGraphEdge measuredEdge(const std::vector<Eigen::Isometry3d>& truth, std::size_t i, std::size_t j,
+                           PoseGraphEdge::Kind kind, double sigma_t, double sigma_r, std::mt19937& rng) {
+  PoseGraphEdge e;
+  e.from = static_cast<std::uint32_t>(i);
+  e.to = static_cast<std::uint32_t>(j);
+  e.kind = kind;
+  e.T_from_to = noisy(truth[i].inverse() * truth[j], sigma_t, sigma_r, rng);
+  e.information = diagonalInformation(sigma_t, sigma_r);
+  return e;
+}
+
+// Revisits: for each pose, an earlier pose (at least 300 poses before) within 2 m, found with a
+// 2 m grid hash; `count` of them are drawn, in the order of the later pose.
+std::vector<std::pair<std::size_t, std::size_t>> drawRevisits(const std::vector<Eigen::Isometry3d>& truth,
+                                                              int count, std::mt19937& rng) {
   std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
   std::vector<std::pair<std::size_t, std::size_t>> revisits;
-  for (std::size_t j = 0; j < n; ++j) {
+  for (std::size_t j = 0; j < truth.size(); ++j) {
     const Eigen::Vector3d p = truth[j].translation();
     const long cx = std::lround(std::floor(p.x() / 2.0)), cy = std::lround(std::floor(p.y() / 2.0));
     std::vector<std::size_t> near;
@@ -235,57 +246,85 @@ int benchGraph(const Args& args) {
     cells[{cx, cy}].push_back(j);
   }
   std::shuffle(revisits.begin(), revisits.end(), rng);
-  revisits.resize(std::min(revisits.size(), static_cast<std::size_t>(s.loops)));
+  revisits.resize(std::min(revisits.size(), static_cast<std::size_t>(count)));
   std::sort(revisits.begin(), revisits.end(),
             [](const auto& a, const auto& b) { return a.second < b.second; });
-  for (const auto& [i, j] : revisits) {
-    PoseGraphEdge e;
-    e.from = static_cast<std::uint32_t>(i);
-    e.to = static_cast<std::uint32_t>(j);
-    e.kind = PoseGraphEdge::Kind::Loop;
-    e.T_from_to = noisy(truth[i].inverse() * truth[j], s.loop_sigma_t, s.loop_sigma_r, rng);
-    e.information = loop_info;
-    edges.push_back(e);
-  }
-  // False loops: two poses far apart claimed to be within a few metres of each other.
+  return revisits;
+}
+
+// False loops: two poses far apart claimed to be within a few metres of each other.
+void addFalseLoops(GraphBenchProblem& p, int count, const Matrix6d& information, std::mt19937& rng) {
+  const std::size_t n = p.truth.size();
   std::uniform_int_distribution<std::size_t> any(0, n - 1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int k = 0; k < s.outliers; ++k) {
+  for (int k = 0; k < count; ++k) {
     std::size_t i = any(rng), j = any(rng);
-    while ((truth[i].translation() - truth[j].translation()).norm() < 50.0) j = any(rng);
+    while ((p.truth[i].translation() - p.truth[j].translation()).norm() < 50.0) j = any(rng);
     PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(std::min(i, j));
     e.to = static_cast<std::uint32_t>(std::max(i, j));
     e.kind = PoseGraphEdge::Kind::Loop;
     e.T_from_to = se3Exp((Vector6d() << 2.0 * u(rng), 2.0 * u(rng), 0.0, 0.0, 0.0, 0.2 * u(rng)).finished());
-    e.information = loop_info;
-    edges.push_back(e);
+    e.information = information;
+    p.edges.push_back(e);
   }
+}
 
-  // Odometry-chained initial guess.
+GraphBenchProblem makeProblem(const GraphBenchSetup& s) {
+  std::mt19937 rng(s.seed);
+  GraphBenchProblem p;
+  p.truth = drivePoses(driveRoute(s, rng));
+  for (std::size_t i = 0; i + 1 < p.truth.size(); ++i) {
+    p.edges.push_back(
+        measuredEdge(p.truth, i, i + 1, PoseGraphEdge::Kind::Odometry, s.odo_sigma_t, s.odo_sigma_r, rng));
+  }
+  const auto revisits = drawRevisits(p.truth, s.loops, rng);
+  for (const auto& [i, j] : revisits) {
+    p.edges.push_back(
+        measuredEdge(p.truth, i, j, PoseGraphEdge::Kind::Loop, s.loop_sigma_t, s.loop_sigma_r, rng));
+  }
+  p.loops = revisits.size();
+  addFalseLoops(p, s.outliers, diagonalInformation(s.loop_sigma_t, s.loop_sigma_r), rng);
+  return p;
+}
+
+struct GraphBenchOutcome {
+  graph::OptimiseResult result;
+  std::size_t edges = 0;
+  ErrorStats before, after;
+  double path_m = 0.0;
+  std::vector<double> true_weights;  // of the true loops
+  std::size_t true_rejected = 0;     // true loops with a weight below 0.1
+  std::size_t false_rejected = 0;    // false loops with a weight below 0.1
+};
+
+// The optimisation from the odometry-chained initial guess, and its errors against the truth.
+GraphBenchOutcome runBench(const GraphBenchProblem& p, const graph::OptimiseOptions& options) {
+  const std::size_t n = p.truth.size();
   graph::PoseGraph g;
-  Eigen::Isometry3d T = truth[0];
+  Eigen::Isometry3d T = p.truth[0];
   g.addPose(0, T);
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    T = orthonormalised(T * edges[i].T_from_to);
+    T = orthonormalised(T * p.edges[i].T_from_to);
     g.addPose(static_cast<std::uint32_t>(i + 1), T);
   }
-  for (const PoseGraphEdge& e : edges) g.addEdge(e);
-  const ErrorStats before = errorsAgainst(truth, g);
-  double path_m = 0.0;
-  for (std::size_t i = 1; i < n; ++i) path_m += (truth[i].translation() - truth[i - 1].translation()).norm();
+  for (const PoseGraphEdge& e : p.edges) g.addEdge(e);
+  GraphBenchOutcome o;
+  o.edges = g.numEdges();
+  o.before = errorsAgainst(p.truth, g);
+  for (std::size_t i = 1; i < n; ++i)
+    o.path_m += (p.truth[i].translation() - p.truth[i - 1].translation()).norm();
 
-  const graph::OptimiseResult r = g.optimise(options);
-  const ErrorStats after = errorsAgainst(truth, g);
+  o.result = g.optimise(options);
+  o.after = errorsAgainst(p.truth, g);
+  const std::vector<double>& w = o.result.loop_weights;
+  o.true_weights.assign(w.begin(), w.begin() + static_cast<long>(p.loops));
+  for (std::size_t k = p.loops; k < w.size(); ++k) o.false_rejected += w[k] < 0.1 ? 1 : 0;
+  for (const double x : o.true_weights) o.true_rejected += x < 0.1 ? 1 : 0;
+  return o;
+}
 
-  std::vector<double> true_w(r.loop_weights.begin(),
-                             r.loop_weights.begin() + static_cast<long>(revisits.size()));
-  std::size_t rejected = 0;
-  for (std::size_t k = revisits.size(); k < r.loop_weights.size(); ++k)
-    rejected += r.loop_weights[k] < 0.1 ? 1 : 0;
-  std::size_t true_rejected = 0;
-  for (const double w : true_w) true_rejected += w < 0.1 ? 1 : 0;
-
+std::string kernelDescription(const graph::OptimiseOptions& options) {
   std::ostringstream kernel_desc;
   if (options.loop_kernel == graph::Robust::DCS) kernel_desc << "DCS phi " << options.dcs_phi;
   if (options.loop_kernel == graph::Robust::Cauchy) kernel_desc << "Cauchy c " << options.cauchy_c;
@@ -293,23 +332,30 @@ int benchGraph(const Args& args) {
   if (options.loop_kernel != graph::Robust::None && options.anneal_factor > 1.0) {
     kernel_desc << ", annealed /" << options.anneal_factor << " per step";
   }
+  return kernel_desc.str();
+}
+
+void printReport(const GraphBenchOptions& opts, const GraphBenchProblem& p, const GraphBenchOutcome& o) {
+  const GraphBenchSetup& s = opts.setup;
+  const graph::OptimiseResult& r = o.result;
+  const std::size_t n = p.truth.size();
   const double other_ms = r.time_ms - r.analyse_ms - r.factorise_ms - r.linearise_ms - r.solve_ms;
   std::cout << std::fixed;
   std::cout << "bench graph\n"
-            << "  graph        " << n << " poses, " << g.numEdges() << " edges (" << n - 1 << " odometry, "
-            << revisits.size() << " loops, " << s.outliers << " false loops), " << std::setprecision(1)
-            << path_m / 1000.0 << " km grid drive (" << s.grid << " x " << s.grid << " intersections, "
+            << "  graph        " << n << " poses, " << o.edges << " edges (" << n - 1 << " odometry, "
+            << p.loops << " loops, " << s.outliers << " false loops), " << std::setprecision(1)
+            << o.path_m / 1000.0 << " km grid drive (" << s.grid << " x " << s.grid << " intersections, "
             << s.block_m << " m blocks), seed " << s.seed << "\n"
             << "  noise        odometry " << std::setprecision(3) << s.odo_sigma_t << " m / "
             << s.odo_sigma_r * 1e3 << " mrad per step, loops " << s.loop_sigma_t << " m / "
             << s.loop_sigma_r * 1e3 << " mrad (information = 1 / sigma^2)\n"
             << "  solver       Levenberg-Marquardt, CHOLMOD " << graph::cholmodVersion()
             << " supernodal, ordering " << r.ordering << ", " << r.variables << " variables, "
-            << std::setprecision(0) << r.factor_nonzeros << " entries in L; loop kernel " << kernel_desc.str()
-            << "\n"
+            << std::setprecision(0) << r.factor_nonzeros << " entries in L; loop kernel "
+            << kernelDescription(opts.optimise) << "\n"
             << "  BLAS         " << graph::blasDescription() << "\n"
             << "  iterations   " << r.iterations << " (" << r.accepted << " accepted), "
-            << (r.converged ? "converged" : "not converged") << ": " << r.message << "\n"
+            << (r.converged ? "converged" : "not converged") << ": " << graph::toString(r.stop) << "\n"
             << std::setprecision(1) << "  time         " << r.time_ms << " ms total: analysis "
             << r.analyse_ms << " ms, factorisation " << r.factorise_ms << " ms (" << std::setprecision(2)
             << r.factorise_ms / std::max(1, r.iterations) << " ms each), solves " << std::setprecision(1)
@@ -317,19 +363,29 @@ int benchGraph(const Args& args) {
             << other_ms << " ms\n"
             << std::scientific << std::setprecision(4) << "  cost         initial " << r.initial_cost
             << ", final " << r.final_cost << std::fixed << std::setprecision(2);
-  const double dof = 6.0 * static_cast<double>(g.numEdges()) - static_cast<double>(r.variables);
+  const double dof = 6.0 * static_cast<double>(o.edges) - static_cast<double>(r.variables);
   if (dof > 0) std::cout << " (" << r.final_cost / dof << " per degree of freedom)";
   std::cout << "\n"
-            << std::setprecision(3) << "  position     RMS error vs truth: before " << before.rms_t
-            << " m (max " << before.max_t << " m), after " << after.rms_t << " m (max " << after.max_t
+            << std::setprecision(3) << "  position     RMS error vs truth: before " << o.before.rms_t
+            << " m (max " << o.before.max_t << " m), after " << o.after.rms_t << " m (max " << o.after.max_t
             << " m)\n"
-            << std::setprecision(3) << "  rotation     RMS error vs truth: before " << before.rms_r * 1e3
-            << " mrad, after " << after.rms_r * 1e3 << " mrad\n"
-            << "  loop weights true loops: median " << quantile(true_w, 0.5) << ", min "
-            << quantile(true_w, 0.0) << ", " << true_rejected << " below 0.1";
-  if (s.outliers > 0) std::cout << "; false loops: " << rejected << " of " << s.outliers << " below 0.1";
+            << std::setprecision(3) << "  rotation     RMS error vs truth: before " << o.before.rms_r * 1e3
+            << " mrad, after " << o.after.rms_r * 1e3 << " mrad\n"
+            << "  loop weights true loops: median " << quantile(o.true_weights, 0.5) << ", min "
+            << quantile(o.true_weights, 0.0) << ", " << o.true_rejected << " below 0.1";
+  if (s.outliers > 0)
+    std::cout << "; false loops: " << o.false_rejected << " of " << s.outliers << " below 0.1";
   std::cout << "\n";
-  return r.converged ? 0 : 1;
+}
+
+}  // namespace
+
+int benchGraph(const Args& args) {
+  const GraphBenchOptions options = parseOptions(args);
+  const GraphBenchProblem problem = makeProblem(options.setup);
+  const GraphBenchOutcome outcome = runBench(problem, options.optimise);
+  printReport(options, problem, outcome);
+  return outcome.result.converged ? 0 : 1;
 }
 
 }  // namespace suma::cli
