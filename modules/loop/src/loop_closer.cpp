@@ -18,6 +18,20 @@ const char* toString(LoopEvent::Kind k) {
   return "?";
 }
 
+const char* toString(Guess g) {
+  switch (g) {
+    case Guess::Odometry:
+      return "odometry";
+    case Guess::RotationOnly:
+      return "rotation_only";
+    case Guess::HalfTranslation:
+      return "half_translation";
+    case Guess::Prediction:
+      return "prediction";
+  }
+  return "?";
+}
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -116,12 +130,12 @@ void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3
   out.gpu_ms += timer_.read().front().second;
 }
 
-LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name,
+LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess,
                                         LoopOutput& out) {
   Alignment a;
-  a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, guess);
+  a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, T_guess);
   out.gpu_ms += a.icp.gpu_ms;
-  a.scores.guess = name;
+  a.scores.guess = toString(guess);
   a.scores.iterations = a.icp.iterations;
   a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
   a.scores.rms_m = a.icp.rms_residual_m;
@@ -208,9 +222,10 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
   half.translation() *= 0.5;
   std::optional<Alignment> best;
   std::string best_failure = "no alignment";
-  for (const auto& [guess, name] : {std::pair{offset, "odometry"}, std::pair{rotation_only, "rotation_only"},
-                                    std::pair{half, "half_translation"}}) {
-    Alignment a = align(in, guess, name, out);
+  const std::pair<Eigen::Isometry3d, Guess> guesses[] = {
+      {offset, Guess::Odometry}, {rotation_only, Guess::RotationOnly}, {half, Guess::HalfTranslation}};
+  for (const auto& [T_guess, guess] : guesses) {
+    Alignment a = align(in, T_guess, guess, out);
     setCorrection(map, c, in.scan, a);
     const std::string failure = gateFailure(a);
     const bool better =
@@ -220,7 +235,7 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
       best = a;
       best_failure = failure;
     }
-    if (failure.empty() && name == std::string("odometry"))
+    if (failure.empty() && guess == Guess::Odometry)
       break;  // the first guess is usually right: save the rest
   }
   LoopEvent e;
@@ -256,7 +271,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
           .value_or(p.candidate);
   const Eigen::Isometry3d prediction = map.pose(c).inverse() * T_world_loop;
   renderOld(map, map.pose(c), in.active_since, out);
-  Alignment a = align(in, prediction, "prediction", out);
+  Alignment a = align(in, prediction, Guess::Prediction, out);
   setCorrection(map, c, in.scan, a);
   std::string failure = gateFailure(a);
   const Eigen::Isometry3d disagreement = prediction.inverse() * a.icp.T_model_data;

@@ -22,9 +22,15 @@
 
 namespace suma::loop {
 
+/// The initial guess an alignment against the old map starts from: at detection the odometry offset,
+/// its rotation only, or half its translation; during verification the loop's prediction.
+enum class Guess { Odometry, RotationOnly, HalfTranslation, Prediction };
+/// "odometry", "rotation_only", "half_translation", "prediction" (the strings of report.json).
+const char* toString(Guess g);
+
 /// Figures of one alignment against the old map, for the report.
 struct LoopScores {
-  std::string guess;  ///< "odometry", "rotation_only", "half_translation", "prediction"
+  std::string guess;  ///< toString(Guess) of the alignment's initial guess
   std::uint32_t iterations = 0;
   double inlier_ratio = 0.0;  ///< inliers / valid data pixels against the old map's view
   double rms_m = 0.0;
@@ -101,7 +107,7 @@ class LoopCloser {
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
                  std::uint32_t active_since, LoopOutput& out);
-  Alignment align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name, LoopOutput& out);
+  Alignment align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess, LoopOutput& out);
   /// Why an alignment fails the per-alignment gates ("" when it passes).
   std::string gateFailure(const Alignment& a) const;
   /// Fills the map-based ratios; why they fail ("" when they pass).
