@@ -1,8 +1,11 @@
 // The pose graph: edge Jacobians against finite differences, exact recovery of a known trajectory,
 // noisy graphs, the robust loop kernel, degenerate information, reuse of the symbolic analysis and
 // the background optimiser's protocol.
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -580,54 +583,112 @@ TEST(BackgroundOptimiser, WorkerErrorsSurfaceOnceAndItKeepsWorking) {
   EXPECT_EQ(bg.stats().optimisations, 1u);
 }
 
+// A gate that the worker's optimisation hook waits at: the test holds an optimisation in progress
+// until it opens the gate or the optimisation is cancelled. The wait ends after 60 s at the latest,
+// so that a broken protocol fails the assertions below instead of hanging.
+class Gate {
+ public:
+  // The hook: counts the optimisations started, then waits.
+  void hold(const std::atomic<bool>& cancel) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ++entered_;
+    inside_ = true;
+    changed_.notify_all();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!open_ && !cancel.load() && std::chrono::steady_clock::now() < deadline) {
+      changed_.wait_for(lock, std::chrono::milliseconds(1));
+    }
+    released_by_cancel_ = !open_ && cancel.load();
+    inside_ = false;
+  }
+  bool waitUntilEntered(int n) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::seconds(60), [&] { return entered_ >= n; });
+  }
+  void open() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    open_ = true;
+    changed_.notify_all();
+  }
+  int entered() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return entered_;
+  }
+  bool inside() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inside_;
+  }
+  bool releasedByCancel() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return released_by_cancel_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  int entered_ = 0;
+  bool inside_ = false, open_ = false, released_by_cancel_ = false;
+};
+
+// The worker is held inside an optimisation (its hook blocks on the gate) while the caller feeds 20
+// poses, edges and requests: every call returns while the optimisation is still in progress, so
+// none of them waited for it. Then the requests made while busy run exactly once more.
 TEST(BackgroundOptimiser, FeedingNeverWaitsForAnOptimisation) {
-  const Problem p = spiralProblem(3000, 2, true, 101);
-  BackgroundOptimiser bg;
+  const Problem p = spiralProblem(200, 2, true, 101);
+  Gate gate;
+  BackgroundOptimiser bg(OptimiseOptions{}, [&](const std::atomic<bool>& cancel) { gate.hold(cancel); });
   for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
   for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
-  const auto t0 = std::chrono::steady_clock::now();
   bg.requestOptimisation();
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // let the worker take its snapshot
-  double worst_ms = 0.0;
-  for (std::uint32_t i = 3000; i < 3020; ++i) {
-    const auto a = std::chrono::steady_clock::now();
+  ASSERT_TRUE(gate.waitUntilEntered(1));  // the worker took its snapshot and is optimising
+  for (std::uint32_t i = 200; i < 220; ++i) {
     bg.addPose(i, p.initial.back());
     PoseGraphEdge e = p.edges[0];
     e.from = i - 1;
     e.to = i;
     bg.addEdge(e);
     bg.requestOptimisation();  // while busy: runs once more afterwards
-    worst_ms = std::max(
-        worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
+  EXPECT_TRUE(bg.takeCorrections().empty());  // nothing published yet, and it did not wait either
+  EXPECT_TRUE(gate.inside()) << "a call waited for the optimisation to end";
+  EXPECT_EQ(gate.entered(), 1);
+  EXPECT_EQ(bg.stats().optimisations, 0u);
+  EXPECT_EQ(bg.numPoses(), 220u);
+  EXPECT_EQ(bg.numEdges(), p.edges.size() + 20);
+  gate.open();
   bg.waitIdle();
-  const double total_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const BackgroundStats st = bg.stats();
-  EXPECT_GE(st.optimisations, 2u);  // the requests during the first one ran once more
-  EXPECT_LE(st.optimisations, 21u);
-  if (st.last_ms > 50.0) {
-    EXPECT_LT(worst_ms, 0.25 * total_ms) << "worst addPose/addEdge " << worst_ms << " ms";
-  }
-  EXPECT_EQ(bg.takeCorrections().size(), 3020u);
+  EXPECT_EQ(st.requests, 21u);
+  EXPECT_EQ(st.optimisations, 2u);  // the 20 requests made during the first ran once, after it
+  EXPECT_EQ(gate.entered(), 2);
+  EXPECT_EQ(bg.takeCorrections().size(), 220u);
 }
 
+// The destructor with an optimisation in progress and a request pending: it cancels the running one
+// (the hook sees the cancel flag, not the gate, release it) and returns without running the pending
+// one (counted by the hook).
 TEST(BackgroundOptimiser, DestructorWithPendingRequestsReturns) {
-  const Problem p = spiralProblem(3000, 2, true, 111);
-  const auto t0 = std::chrono::steady_clock::now();
+  const Problem p = spiralProblem(200, 2, true, 111);
+  Gate gate;  // never opened
   {
-    BackgroundOptimiser bg;
+    BackgroundOptimiser bg(OptimiseOptions{}, [&](const std::atomic<bool>& cancel) { gate.hold(cancel); });
     for (std::size_t i = 0; i < p.initial.size(); ++i)
       bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
     for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
     bg.requestOptimisation();
+    ASSERT_TRUE(gate.waitUntilEntered(1));
     bg.requestOptimisation();
+    bg.requestOptimisation();
+    EXPECT_EQ(bg.stats().requests, 3u);
+    EXPECT_EQ(bg.stats().optimisations, 0u);
   }
+  EXPECT_TRUE(gate.releasedByCancel()) << "the destructor did not cancel the optimisation in progress";
+  EXPECT_EQ(gate.entered(), 1) << "the destructor ran a pending request";
+  int idle_runs = 0;
   {
-    BackgroundOptimiser idle;  // never asked anything
+    BackgroundOptimiser idle(OptimiseOptions{}, [&](const std::atomic<bool>&) { ++idle_runs; });
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 30.0);
+  EXPECT_EQ(idle_runs, 0);  // never asked anything: nothing ran
 }
 
 }  // namespace suma::graph

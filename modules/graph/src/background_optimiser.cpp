@@ -1,6 +1,7 @@
 #include "suma/graph/background_optimiser.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include "suma/core/errors.hpp"
 
@@ -23,7 +24,10 @@ std::vector<Eigen::Isometry3d> applyResult(const std::vector<Eigen::Isometry3d>&
 
 }  // namespace
 
-BackgroundOptimiser::BackgroundOptimiser(const OptimiseOptions& options) : options_(options) {
+BackgroundOptimiser::BackgroundOptimiser(const OptimiseOptions& options) : BackgroundOptimiser(options, {}) {}
+
+BackgroundOptimiser::BackgroundOptimiser(const OptimiseOptions& options, OptimisationHook on_optimise)
+    : options_(options), on_optimise_(std::move(on_optimise)) {
   worker_ = std::thread([this] { run(); });
 }
 
@@ -144,6 +148,7 @@ void BackgroundOptimiser::run() {
     std::vector<Eigen::Isometry3d> optimised;
     std::exception_ptr error;
     try {
+      if (on_optimise_) on_optimise_(stop_);
       for (std::size_t k = 0; k < ids.size(); ++k) graph_.addPose(ids[k], initial[k]);
       for (const PoseGraphEdge& e : new_edges) graph_.addEdge(e);
       result = graph_.optimise(options);

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -37,6 +38,12 @@ class BackgroundOptimiser {
  public:
   /// Options are checked by the first optimisation (an invalid one surfaces as its error).
   explicit BackgroundOptimiser(const OptimiseOptions& options = {});
+  /// Called on the worker thread at the start of every optimisation (after its snapshot, before the
+  /// solve, with no lock held), with the flag that cancels it. A hook that blocks holds an
+  /// optimisation in progress for as long as it likes: the tests prove with it that feeding never
+  /// waits and that the destructor cancels.
+  using OptimisationHook = std::function<void(const std::atomic<bool>& cancel)>;
+  BackgroundOptimiser(const OptimiseOptions& options, OptimisationHook on_optimise);
   /// Cancels an optimisation in progress (at its next iteration), drops pending requests, joins.
   ~BackgroundOptimiser();
   BackgroundOptimiser(const BackgroundOptimiser&) = delete;
@@ -87,6 +94,7 @@ class BackgroundOptimiser {
   bool requested_ = false;
   bool busy_ = false;
   std::atomic<bool> stop_{false};
+  const OptimisationHook on_optimise_;
   // Worker-only state (no lock needed): its graph persists so that the symbolic analysis is reused
   // when the structure did not change.
   PoseGraph graph_;
