@@ -1,8 +1,11 @@
-// The pose graph: SE(3) Jacobians against finite differences, exact recovery of a known trajectory,
+// The pose graph: edge Jacobians against finite differences, exact recovery of a known trajectory,
 // noisy graphs, the robust loop kernel, degenerate information, reuse of the symbolic analysis and
 // the background optimiser's protocol.
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -10,9 +13,10 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/se3.hpp"
 #include "suma/graph/background_optimiser.hpp"
+#include "suma/graph/edge_residual.hpp"
 #include "suma/graph/pose_graph.hpp"
-#include "suma/graph/se3.hpp"
 
 namespace suma::graph {
 
@@ -74,7 +78,7 @@ Noise makeNoise(std::mt19937& rng, double sigma_t, double sigma_r) {
 struct Problem {
   std::vector<Eigen::Isometry3d> truth;
   std::vector<Eigen::Isometry3d> initial;  // the odometry chain
-  std::vector<Edge> edges;                 // odometry first, then loops
+  std::vector<PoseGraphEdge> edges;        // odometry first, then loops
 };
 
 // The spiral with odometry edges i -> i+1 and loop edges i - 63 -> i (one turn back) every
@@ -85,9 +89,9 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
   std::mt19937 rng(seed);
   Problem p;
   for (int i = 0; i < n; ++i) p.truth.push_back(spiralPose(i));
-  const auto measure = [&](int a, int b, Edge::Kind kind) {
+  const auto measure = [&](int a, int b, PoseGraphEdge::Kind kind) {
     const Noise noise = makeNoise(rng, sigma_t, sigma_r);
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(a);
     e.to = static_cast<std::uint32_t>(b);
     e.kind = kind;
@@ -96,8 +100,8 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
     e.information = noise.information();
     p.edges.push_back(e);
   };
-  for (int i = 0; i + 1 < n; ++i) measure(i, i + 1, Edge::Kind::Odometry);
-  for (int i = 63; i < n; i += loop_every) measure(i - 63, i, Edge::Kind::Loop);
+  for (int i = 0; i + 1 < n; ++i) measure(i, i + 1, PoseGraphEdge::Kind::Odometry);
+  for (int i = 63; i < n; i += loop_every) measure(i - 63, i, PoseGraphEdge::Kind::Loop);
   p.initial.push_back(p.truth[0]);
   for (int i = 0; i + 1 < n; ++i)
     p.initial.push_back(orthonormalised(p.initial.back() * p.edges[i].T_from_to));
@@ -107,7 +111,7 @@ Problem spiralProblem(int n, int loop_every, bool noisy, std::uint32_t seed, dou
 PoseGraph buildGraph(const Problem& p, const std::vector<Eigen::Isometry3d>& initial) {
   PoseGraph g;
   for (std::size_t i = 0; i < initial.size(); ++i) g.addPose(static_cast<std::uint32_t>(i), initial[i]);
-  for (const Edge& e : p.edges) g.addEdge(e);
+  for (const PoseGraphEdge& e : p.edges) g.addEdge(e);
   return g;
 }
 
@@ -137,53 +141,7 @@ std::vector<Eigen::Isometry3d> posesOf(const PoseGraph& g) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// 1. SE(3) and the edge Jacobians.
-
-TEST(Se3, ExpLogRoundTrip) {
-  std::mt19937 rng(1);
-  for (int trial = 0; trial < 200; ++trial) {
-    // Angles from 1e-9 rad (the series branches) to ~3 rad.
-    const double rot = std::pow(10.0, -9.0 + 9.5 * (trial % 20) / 19.0);
-    Vector6d xi = randomTwist(rng, 3.0, 1.0);
-    xi.tail<3>() = xi.tail<3>().normalized() * std::min(rot, 3.0);
-    const Vector6d back = se3Log(se3Exp(xi));
-    EXPECT_LT((back - xi).norm(), 1e-12 * std::max(1.0, xi.norm())) << "trial " << trial;
-    // exp agrees with Eigen's angle-axis rotation.
-    const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(xi.tail<3>().norm(), xi.tail<3>().normalized()).toRotationMatrix();
-    EXPECT_LT((se3Exp(xi).linear() - R).norm(), 1e-14);
-  }
-}
-
-TEST(Se3, AdjointMovesTwistsThroughTransforms) {
-  std::mt19937 rng(2);
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Isometry3d T = randomPose(rng, 5.0, 1.0);
-    const Vector6d xi = randomTwist(rng, 1.0, 0.5);
-    const Eigen::Isometry3d lhs = T * se3Exp(xi) * T.inverse();
-    const Eigen::Isometry3d rhs = se3Exp(adjoint(T) * xi);
-    EXPECT_LT((lhs.matrix() - rhs.matrix()).norm(), 1e-12);
-  }
-}
-
-// J_l^-1(xi) against central differences of d -> Log(exp(d) exp(xi)); step 1e-6, tolerance 1e-7
-// (truncation ~h^2 |third derivative|, rounding ~1e-16 / h).
-TEST(Se3, LeftJacobianInverseMatchesFiniteDifferences) {
-  std::mt19937 rng(3);
-  const double h = 1e-6;
-  for (int trial = 0; trial < 50; ++trial) {
-    Vector6d xi = randomTwist(rng, 2.0, 1.0);
-    // Angles up to 2.5 rad (away from pi, where Log jumps), and small ones (the series branch).
-    xi.tail<3>() = xi.tail<3>().normalized() * (trial % 5 == 0 ? 1e-3 : 2.5 * (trial + 1) / 50.0);
-    Matrix6d fd;
-    for (int k = 0; k < 6; ++k) {
-      Vector6d d = Vector6d::Zero();
-      d[k] = h;
-      fd.col(k) = (se3Log(se3Exp(d) * se3Exp(xi)) - se3Log(se3Exp(-d) * se3Exp(xi))) / (2 * h);
-    }
-    EXPECT_LT((fd - leftJacobianInverse(xi)).cwiseAbs().maxCoeff(), 1e-7) << "trial " << trial;
-  }
-}
+// 1. The edge Jacobians (the SE(3) toolkit itself is tested in tests/core/test_se3.cpp).
 
 // The edge Jacobians (right perturbation T <- T exp(d) of each pose) against central differences,
 // for random poses and measurements: consistent ones (small residual), and arbitrary ones (residual
@@ -231,9 +189,9 @@ TEST(PoseGraph, RecoversTheTruthFromExactMeasurements) {
   OptimiseOptions o;
   o.max_iterations = 50;
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   const Errors after = errorsOf(p.truth, posesOf(g));
-  EXPECT_LT(after.max_t, 1e-9) << "iterations " << r.iterations << ", " << r.message;
+  EXPECT_LT(after.max_t, 1e-9) << "iterations " << r.iterations << ", " << toString(r.stop);
   EXPECT_LT(after.max_r, 1e-9);
   EXPECT_LT(r.final_cost, 1e-12 * r.initial_cost);
   EXPECT_TRUE(g.pose(0).isApprox(p.truth[0], 0.0));  // the gauge did not move
@@ -252,7 +210,7 @@ TEST(PoseGraph, NoisyDriftIsReducedTenfold) {
   OptimiseOptions o;
   o.loop_kernel = Robust::None;  // the statistics below are those of plain least squares
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   const Errors before = errorsOf(p.truth, p.initial), after = errorsOf(p.truth, posesOf(g));
   EXPECT_GT(before.rms_t, 0.5);
   EXPECT_LT(after.rms_t, 0.1 * before.rms_t) << "before " << before.rms_t << " after " << after.rms_t;
@@ -266,7 +224,7 @@ TEST(PoseGraph, NoisyDriftIsReducedTenfold) {
   // The default kernel (DCS, phi 20) keeps these true loops: the same solution, to 1 mm.
   PoseGraph robust = buildGraph(p, p.initial);
   const OptimiseResult rd = robust.optimise();
-  EXPECT_TRUE(rd.converged) << rd.message;
+  EXPECT_TRUE(rd.converged) << toString(rd.stop);
   const Errors diff = errorsOf(posesOf(g), posesOf(robust));
   EXPECT_LT(diff.max_t, 1e-3);
   for (const double w : rd.loop_weights) EXPECT_GT(w, 0.5);
@@ -284,15 +242,15 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
 
   PoseGraph clean = buildGraph(p, p.initial);
   const OptimiseResult rc = clean.optimise(dcs);
-  ASSERT_TRUE(rc.converged) << rc.message;
+  ASSERT_TRUE(rc.converged) << toString(rc.stop);
   const std::vector<Eigen::Isometry3d> reference = posesOf(clean);
 
   // The false loop: claims pose 250 sits 4 m beside pose 60 (they are ~190 m of path apart),
   // with a confident information.
-  Edge bad;
+  PoseGraphEdge bad;
   bad.from = 60;
   bad.to = 250;
-  bad.kind = Edge::Kind::Loop;
+  bad.kind = PoseGraphEdge::Kind::Loop;
   bad.T_from_to = makePose(Eigen::Vector3d(0.0, 4.0, 0.0), 0.3, 0.0, 0.0);
   std::mt19937 rng(32);
   bad.information = makeNoise(rng, 0.01, 0.002).information();
@@ -300,7 +258,7 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
   PoseGraph robust = buildGraph(p, p.initial);
   robust.addEdge(bad);
   const OptimiseResult rr = robust.optimise(dcs);
-  EXPECT_TRUE(rr.converged) << rr.message;
+  EXPECT_TRUE(rr.converged) << toString(rr.stop);
   ASSERT_FALSE(rr.loop_weights.empty());
   EXPECT_LT(rr.loop_weights.back(), 0.1);
   EXPECT_EQ(robust.loopWeight(robust.numEdges() - 1), rr.loop_weights.back());
@@ -326,10 +284,10 @@ TEST(PoseGraph, DcsRejectsAFalseLoop) {
 TEST(PoseGraph, CauchyKernelAlsoDownweightsTheFalseLoop) {
   const Problem p = spiralProblem(200, 3, /*noisy=*/true, 41);
   PoseGraph g = buildGraph(p, p.initial);
-  Edge bad;
+  PoseGraphEdge bad;
   bad.from = 20;
   bad.to = 180;
-  bad.kind = Edge::Kind::Loop;
+  bad.kind = PoseGraphEdge::Kind::Loop;
   bad.T_from_to = makePose(Eigen::Vector3d(3.0, 0.0, 0.0), 0.0, 0.0, 0.0);
   bad.information = Matrix6d::Identity() * 1e4;
   g.addEdge(bad);
@@ -358,7 +316,7 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   Matrix6d corridor = Matrix6d::Identity() * 1e6;
   corridor(0, 0) = 0.0;
   for (int i = 0; i + 1 < 20; ++i) {
-    Edge e;
+    PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(i);
     e.to = static_cast<std::uint32_t>(i + 1);
     e.T_from_to = truth[i].inverse() * truth[i + 1];
@@ -368,7 +326,7 @@ TEST(PoseGraph, ZeroAndRankDeficientInformationDoNotBreakTheSolve) {
   OptimiseOptions o;
   o.max_iterations = 50;
   const OptimiseResult r = g.optimise(o);
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   EXPECT_LT(r.final_cost, 1e-12);
   for (const auto& [id, T] : g.poses()) EXPECT_TRUE(T.matrix().allFinite()) << id;
   // What the edges do determine is recovered exactly: y, z and rotation of each relative pose (x
@@ -386,7 +344,7 @@ TEST(PoseGraph, RejectsInvalidInputNamingTheIds) {
   PoseGraph g;
   g.addPose(3, Eigen::Isometry3d::Identity());
   g.addPose(5, Eigen::Isometry3d::Identity());
-  Edge e;
+  PoseGraphEdge e;
   e.from = 3;
   e.to = 7;
   try {
@@ -446,14 +404,14 @@ TEST(PoseGraph, FixedPosesStayAndNonContiguousIdsWork) {
     g.addPose(idOf(k), i == 0 || i == 5 ? p.truth[k] : p.truth[k] * randomPose(rng, 0.2, 0.05));
   }
   g.setFixed(60);
-  for (Edge e : p.edges) {
+  for (PoseGraphEdge e : p.edges) {
     e.from = idOf(e.from);
     e.to = idOf(e.to);
     g.addEdge(e);
   }
   const Eigen::Isometry3d fixed60 = g.pose(60);
   const OptimiseResult r = g.optimise();
-  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.converged) << toString(r.stop);
   EXPECT_TRUE(g.pose(60).isApprox(fixed60, 0.0));
   for (std::size_t i = 0; i < 10; ++i) {
     EXPECT_LT((g.pose(idOf(i)).translation() - p.truth[i].translation()).norm(), 1e-9) << idOf(i);
@@ -477,21 +435,21 @@ TEST(PoseGraph, ReusesTheSymbolicAnalysisWhileTheStructureIsUnchanged) {
   EXPECT_EQ(g.analysisCount(), 1u);
   EXPECT_NEAR(r2.final_cost, r1.final_cost, 1e-6 * r1.final_cost);
   // A second edge between poses already connected: same structure.
-  Edge dup = p.edges[10];
+  PoseGraphEdge dup = p.edges[10];
   g.addEdge(dup);
   EXPECT_FALSE(g.optimise().analysed);
   // A loop between poses not connected before changes it.
-  Edge loop = p.edges[20];
+  PoseGraphEdge loop = p.edges[20];
   loop.from = 5;  // (not 0: the gauge is not a variable, so its edges add no off-diagonal block)
   loop.to = 140;
-  loop.kind = Edge::Kind::Loop;
+  loop.kind = PoseGraphEdge::Kind::Loop;
   loop.T_from_to = p.truth[5].inverse() * p.truth[140];
   g.addEdge(loop);
   EXPECT_TRUE(g.optimise().analysed);
   EXPECT_EQ(g.analysisCount(), 2u);
   // So does a new pose.
   g.addPose(150, p.truth[149] * p.edges[0].T_from_to);
-  Edge odo = p.edges[0];
+  PoseGraphEdge odo = p.edges[0];
   odo.from = 149;
   odo.to = 150;
   g.addEdge(odo);
@@ -513,7 +471,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   BackgroundOptimiser bg;
   for (std::size_t i = 0; i < 150; ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
   std::size_t edges_in = 0;
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from < 150 && e.to < 150) {
       bg.addEdge(e);
       ++edges_in;
@@ -531,7 +489,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   // The snapshot part is what a PoseGraph optimising the same data gives.
   PoseGraph ref;
   for (std::size_t i = 0; i < 150; ++i) ref.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from < 150 && e.to < 150) ref.addEdge(e);
   }
   ref.optimise();
@@ -554,7 +512,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
   EXPECT_LT(errorsOf(truth150, corr150).rms_t, 0.5 * errorsOf(truth150, init150).rms_t);
 
   // The rest of the edges; the next optimisation starts from the corrected estimates.
-  for (const Edge& e : p.edges) {
+  for (const PoseGraphEdge& e : p.edges) {
     if (e.from >= 150 || e.to >= 150) bg.addEdge(e);
   }
   EXPECT_EQ(bg.numEdges(), p.edges.size());
@@ -585,7 +543,7 @@ TEST(BackgroundOptimiser, CorrectsEveryPoseAndCarriesLaterOnesAlong) {
 TEST(BackgroundOptimiser, RejectsBadEdgesAtOnce) {
   BackgroundOptimiser bg;
   bg.addPose(0, Eigen::Isometry3d::Identity());
-  Edge e;
+  PoseGraphEdge e;
   e.from = 0;
   e.to = 1;
   EXPECT_THROW(bg.addEdge(e), suma::Error);
@@ -598,7 +556,7 @@ TEST(BackgroundOptimiser, WorkerErrorsSurfaceOnceAndItKeepsWorking) {
   const Problem p = spiralProblem(80, 5, true, 91);
   BackgroundOptimiser bg;
   for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) bg.addEdge(e);
+  for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
   OptimiseOptions bad;
   bad.dcs_phi = -1.0;  // rejected by optimise(), on the worker thread
   bg.setOptions(bad);
@@ -625,54 +583,112 @@ TEST(BackgroundOptimiser, WorkerErrorsSurfaceOnceAndItKeepsWorking) {
   EXPECT_EQ(bg.stats().optimisations, 1u);
 }
 
+// A gate that the worker's optimisation hook waits at: the test holds an optimisation in progress
+// until it opens the gate or the optimisation is cancelled. The wait ends after 60 s at the latest,
+// so that a broken protocol fails the assertions below instead of hanging.
+class Gate {
+ public:
+  // The hook: counts the optimisations started, then waits.
+  void hold(const std::atomic<bool>& cancel) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ++entered_;
+    inside_ = true;
+    changed_.notify_all();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!open_ && !cancel.load() && std::chrono::steady_clock::now() < deadline) {
+      changed_.wait_for(lock, std::chrono::milliseconds(1));
+    }
+    released_by_cancel_ = !open_ && cancel.load();
+    inside_ = false;
+  }
+  bool waitUntilEntered(int n) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::seconds(60), [&] { return entered_ >= n; });
+  }
+  void open() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    open_ = true;
+    changed_.notify_all();
+  }
+  int entered() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return entered_;
+  }
+  bool inside() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inside_;
+  }
+  bool releasedByCancel() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return released_by_cancel_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  int entered_ = 0;
+  bool inside_ = false, open_ = false, released_by_cancel_ = false;
+};
+
+// The worker is held inside an optimisation (its hook blocks on the gate) while the caller feeds 20
+// poses, edges and requests: every call returns while the optimisation is still in progress, so
+// none of them waited for it. Then the requests made while busy run exactly once more.
 TEST(BackgroundOptimiser, FeedingNeverWaitsForAnOptimisation) {
-  const Problem p = spiralProblem(3000, 2, true, 101);
-  BackgroundOptimiser bg;
+  const Problem p = spiralProblem(200, 2, true, 101);
+  Gate gate;
+  BackgroundOptimiser bg(OptimiseOptions{}, [&](const std::atomic<bool>& cancel) { gate.hold(cancel); });
   for (std::size_t i = 0; i < p.initial.size(); ++i) bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-  for (const Edge& e : p.edges) bg.addEdge(e);
-  const auto t0 = std::chrono::steady_clock::now();
+  for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
   bg.requestOptimisation();
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // let the worker take its snapshot
-  double worst_ms = 0.0;
-  for (std::uint32_t i = 3000; i < 3020; ++i) {
-    const auto a = std::chrono::steady_clock::now();
+  ASSERT_TRUE(gate.waitUntilEntered(1));  // the worker took its snapshot and is optimising
+  for (std::uint32_t i = 200; i < 220; ++i) {
     bg.addPose(i, p.initial.back());
-    Edge e = p.edges[0];
+    PoseGraphEdge e = p.edges[0];
     e.from = i - 1;
     e.to = i;
     bg.addEdge(e);
     bg.requestOptimisation();  // while busy: runs once more afterwards
-    worst_ms = std::max(
-        worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
+  EXPECT_TRUE(bg.takeCorrections().empty());  // nothing published yet, and it did not wait either
+  EXPECT_TRUE(gate.inside()) << "a call waited for the optimisation to end";
+  EXPECT_EQ(gate.entered(), 1);
+  EXPECT_EQ(bg.stats().optimisations, 0u);
+  EXPECT_EQ(bg.numPoses(), 220u);
+  EXPECT_EQ(bg.numEdges(), p.edges.size() + 20);
+  gate.open();
   bg.waitIdle();
-  const double total_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const BackgroundStats st = bg.stats();
-  EXPECT_GE(st.optimisations, 2u);  // the requests during the first one ran once more
-  EXPECT_LE(st.optimisations, 21u);
-  if (st.last_ms > 50.0) {
-    EXPECT_LT(worst_ms, 0.25 * total_ms) << "worst addPose/addEdge " << worst_ms << " ms";
-  }
-  EXPECT_EQ(bg.takeCorrections().size(), 3020u);
+  EXPECT_EQ(st.requests, 21u);
+  EXPECT_EQ(st.optimisations, 2u);  // the 20 requests made during the first ran once, after it
+  EXPECT_EQ(gate.entered(), 2);
+  EXPECT_EQ(bg.takeCorrections().size(), 220u);
 }
 
+// The destructor with an optimisation in progress and a request pending: it cancels the running one
+// (the hook sees the cancel flag, not the gate, release it) and returns without running the pending
+// one (counted by the hook).
 TEST(BackgroundOptimiser, DestructorWithPendingRequestsReturns) {
-  const Problem p = spiralProblem(3000, 2, true, 111);
-  const auto t0 = std::chrono::steady_clock::now();
+  const Problem p = spiralProblem(200, 2, true, 111);
+  Gate gate;  // never opened
   {
-    BackgroundOptimiser bg;
+    BackgroundOptimiser bg(OptimiseOptions{}, [&](const std::atomic<bool>& cancel) { gate.hold(cancel); });
     for (std::size_t i = 0; i < p.initial.size(); ++i)
       bg.addPose(static_cast<std::uint32_t>(i), p.initial[i]);
-    for (const Edge& e : p.edges) bg.addEdge(e);
+    for (const PoseGraphEdge& e : p.edges) bg.addEdge(e);
+    bg.requestOptimisation();
+    ASSERT_TRUE(gate.waitUntilEntered(1));
     bg.requestOptimisation();
     bg.requestOptimisation();
+    EXPECT_EQ(bg.stats().requests, 3u);
+    EXPECT_EQ(bg.stats().optimisations, 0u);
   }
+  EXPECT_TRUE(gate.releasedByCancel()) << "the destructor did not cancel the optimisation in progress";
+  EXPECT_EQ(gate.entered(), 1) << "the destructor ran a pending request";
+  int idle_runs = 0;
   {
-    BackgroundOptimiser idle;  // never asked anything
+    BackgroundOptimiser idle(OptimiseOptions{}, [&](const std::atomic<bool>&) { ++idle_runs; });
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 30.0);
+  EXPECT_EQ(idle_runs, 0);  // never asked anything: nothing ran
 }
 
 }  // namespace suma::graph

@@ -18,6 +18,20 @@ const char* toString(LoopEvent::Kind k) {
   return "?";
 }
 
+const char* toString(Guess g) {
+  switch (g) {
+    case Guess::Odometry:
+      return "odometry";
+    case Guess::RotationOnly:
+      return "rotation_only";
+    case Guess::HalfTranslation:
+      return "half_translation";
+    case Guess::Prediction:
+      return "prediction";
+  }
+  return "?";
+}
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -25,6 +39,17 @@ constexpr double kDeg = M_PI / 180.0;
 odometry::OdometryConfig loopIcpConfig(odometry::OdometryConfig c, const LoopConfig& l) {
   c.max_iterations = l.max_icp_iterations;
   return c;
+}
+
+// The loop edge of an alignment of scan `scan` against old scan `candidate`.
+PoseGraphEdge loopEdge(std::uint32_t candidate, std::uint32_t scan, const odometry::IcpResult& icp) {
+  PoseGraphEdge e;
+  e.from = candidate;
+  e.to = scan;
+  e.kind = PoseGraphEdge::Kind::Loop;
+  e.T_from_to = icp.T_model_data;
+  e.information = icp.information;
+  return e;
 }
 
 double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() / kDeg; }
@@ -98,12 +123,12 @@ void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3
       gpu::submitTimed(cmd_, timer_, "render_old", [&] { renderer_.record(cmd_, map, req, old_view_); });
 }
 
-LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name,
+LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess,
                                         LoopOutput& out) {
   Alignment a;
-  a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, guess);
+  a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, T_guess);
   out.gpu_ms += a.icp.gpu_ms;
-  a.scores.guess = name;
+  a.scores.guess = toString(guess);
   a.scores.iterations = a.icp.iterations;
   a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
   a.scores.rms_m = a.icp.rms_residual_m;
@@ -190,9 +215,10 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
   half.translation() *= 0.5;
   std::optional<Alignment> best;
   std::string best_failure = "no alignment";
-  for (const auto& [guess, name] : {std::pair{offset, "odometry"}, std::pair{rotation_only, "rotation_only"},
-                                    std::pair{half, "half_translation"}}) {
-    Alignment a = align(in, guess, name, out);
+  const std::pair<Eigen::Isometry3d, Guess> guesses[] = {
+      {offset, Guess::Odometry}, {rotation_only, Guess::RotationOnly}, {half, Guess::HalfTranslation}};
+  for (const auto& [T_guess, guess] : guesses) {
+    Alignment a = align(in, T_guess, guess, out);
     setCorrection(map, c, in.scan, a);
     const std::string failure = gateFailure(a);
     const bool better =
@@ -202,7 +228,7 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
       best = a;
       best_failure = failure;
     }
-    if (failure.empty() && name == std::string("odometry"))
+    if (failure.empty() && guess == Guess::Odometry)
       break;  // the first guess is usually right: save the rest
   }
   LoopEvent e;
@@ -220,7 +246,7 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
   p.candidate = c;
   p.last_scan = in.scan;
   p.T_candidate_last = best->icp.T_model_data;
-  p.edges.push_back({c, in.scan, best->icp.T_model_data, best->icp.information});
+  p.edges.push_back(loopEdge(c, in.scan, best->icp));
   pending_ = p;
 }
 
@@ -238,7 +264,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
           .value_or(p.candidate);
   const Eigen::Isometry3d prediction = map.pose(c).inverse() * T_world_loop;
   renderOld(map, map.pose(c), in.active_since, out);
-  Alignment a = align(in, prediction, "prediction", out);
+  Alignment a = align(in, prediction, Guess::Prediction, out);
   setCorrection(map, c, in.scan, a);
   std::string failure = gateFailure(a);
   const Eigen::Isometry3d disagreement = prediction.inverse() * a.icp.T_model_data;
@@ -262,7 +288,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
     next_search_ = in.scan + config_.search_every_scans;
     return;
   }
-  p.edges.push_back({c, in.scan, a.icp.T_model_data, a.icp.information});
+  p.edges.push_back(loopEdge(c, in.scan, a.icp));
   p.candidate = c;
   p.last_scan = in.scan;
   p.T_candidate_last = a.icp.T_model_data;

@@ -139,7 +139,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.surfels_host = update.stats.host_surfels;
 
   const Eigen::Isometry3d increment =
-      next_ > 0 ? odometry::orthonormalized(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
+      next_ > 0 ? orthonormalised(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
   emitToGraph(r, increment, tracked.information);
   emitLoops(loops.edges);  // after this scan's pose and odometry edge
   if (next_ > 0) last_increment_ = increment;
@@ -159,7 +159,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
   if (loops_) loops_->skip(next_, next_ > 0 ? last_increment_.translation().norm() : 0.0);
-  emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), odometry::Matrix6d::Zero());
+  emitToGraph(r, next_ > 0 ? last_increment_ : Eigen::Isometry3d::Identity(), Matrix6d::Zero());
   last_pose_ = r.T_world_sensor;
   ++next_;
   return r;
@@ -169,13 +169,13 @@ void SumaPipeline::applyCorrections() {
   if (!link_) return;
   for (const auto& [id, T] : link_->takeCorrections()) {
     if (id >= next_) continue;                        // the optimiser cannot know scans it has not seen
-    map_.setPose(id, odometry::orthonormalized(T));   // surfels of scan id follow (stored in its frame)
+    map_.setPose(id, orthonormalised(T));   // surfels of scan id follow (stored in its frame)
     if (id + 1 == next_) last_pose_ = map_.pose(id);  // tracking continues from the corrected pose
   }
 }
 
 void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
-                               const odometry::Matrix6d& information) {
+                               const Matrix6d& information) {
   if (!link_) return;
   link_->addPose(r.index, r.timestamp_s, r.T_world_sensor);
   if (r.index == 0) return;
@@ -187,15 +187,10 @@ void SumaPipeline::emitToGraph(const ScanResult& r, const Eigen::Isometry3d& inc
   link_->addEdge(e);
 }
 
-void SumaPipeline::emitLoops(const std::vector<loop::LoopEdge>& edges) {
+void SumaPipeline::emitLoops(const std::vector<PoseGraphEdge>& edges) {
   if (!link_) return;
-  for (const loop::LoopEdge& le : edges) {
-    PoseGraphEdge e;
-    e.kind = PoseGraphEdge::Kind::Loop;
-    e.from = le.from;
-    e.to = le.to;
-    e.T_from_to = odometry::orthonormalized(le.T_from_to);
-    e.information = le.information;
+  for (PoseGraphEdge e : edges) {
+    e.T_from_to = orthonormalised(e.T_from_to);
     link_->addEdge(e);
   }
 }
@@ -290,12 +285,12 @@ TrackResult SumaPipeline::track() {
     }
   }
   t.icp_iterations = res.iterations;
-  t.information = t.status == TrackingStatus::Lost ? odometry::Matrix6d::Zero() : res.information;
+  t.information = t.status == TrackingStatus::Lost ? Matrix6d::Zero() : res.information;
   t.inliers = res.inliers;
   t.valid_pixels = res.valid;
   t.rms_residual_m = res.rms_residual_m;
   t.T_view_scan = res.T_model_data;
-  t.T_world_sensor = odometry::orthonormalized(last_pose_ * res.T_model_data);
+  t.T_world_sensor = orthonormalised(last_pose_ * res.T_model_data);
   return t;
 }
 

@@ -2,7 +2,7 @@
 // The SE(3) pose graph: poses (T_world_scan), relative-pose edges with 6x6 information, and a
 // Levenberg-Marquardt optimiser over a sparse Cholesky factorisation (CHOLMOD, supernodal).
 //
-// Conventions (se3.hpp has the formulas):
+// Conventions (suma/core/se3.hpp and edge_residual.hpp have the formulas):
 //   * twists and information matrices are ordered (tx, ty, tz, rx, ry, rz);
 //   * an edge measures Z = T_from_to = T_from^-1 T_to (it maps points of `to` into `from`); its
 //     information is that of a LEFT perturbation of the measurement, Z = exp(xi^) Z_true;
@@ -22,20 +22,10 @@
 
 #include <Eigen/Geometry>
 
-#include "suma/graph/se3.hpp"
+#include "suma/core/pose_graph_edge.hpp"
+#include "suma/core/se3.hpp"
 
 namespace suma::graph {
-
-/// One relative-pose measurement between two poses of the graph.
-struct Edge {
-  enum class Kind { Odometry, Loop };
-  std::uint32_t from = 0, to = 0;
-  Kind kind = Kind::Odometry;
-  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();  ///< maps points of `to` into `from`
-  /// 6x6 information, order (tx, ty, tz, rx, ry, rz), left perturbation of T_from_to. Symmetric,
-  /// positive semi-definite; may be rank-deficient or zero (then the edge constrains nothing).
-  Matrix6d information = Matrix6d::Identity();
-};
 
 /// Robust kernel of the loop edges (odometry edges are never robustified).
 enum class Robust {
@@ -69,6 +59,19 @@ struct OptimiseOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 
+/// Why optimise() stopped.
+enum class StopReason {
+  NothingToOptimise,    ///< no free pose or no edge
+  Cancelled,            ///< OptimiseOptions::cancel was set
+  ZeroGradient,         ///< the cost or its gradient is zero
+  MaxIterations,        ///< max_iterations linear solves ran
+  RelativeDecrease,     ///< an accepted step decreased the cost by less than stop_relative_decrease
+  SmallStep,            ///< an accepted step was below stop_step
+  SmallStepNoDecrease,  ///< a rejected step was below stop_step: no decrease is left
+};
+/// A human-readable sentence ("max_iterations reached", ...); the report's optimiser_last.
+const char* toString(StopReason r);
+
 struct OptimiseResult {
   int iterations = 0;  ///< linear solves
   int accepted = 0;    ///< of which accepted
@@ -81,13 +84,13 @@ struct OptimiseResult {
   std::string ordering;          ///< the fill-reducing ordering CHOLMOD chose ("AMD", "METIS", ...)
   double factor_nonzeros = 0.0;  ///< entries of the Cholesky factor L
   std::size_t variables = 0;     ///< 6 x free poses
-  bool converged = false;        ///< a stopping criterion was met (not max_iterations, not cancelled)
-  bool cancelled = false;
-  bool analysed = false;  ///< this call ran a symbolic analysis (false: the previous one was reused)
+  StopReason stop = StopReason::NothingToOptimise;  ///< why it stopped
+  bool converged = false;  ///< a stopping criterion was met (stop is neither MaxIterations nor Cancelled)
+  bool cancelled = false;  ///< stop == Cancelled
+  bool analysed = false;   ///< this call ran a symbolic analysis (false: the previous one was reused)
   /// Per loop edge, in insertion order: the factor its information was scaled by at the final
   /// estimate (DCS: s^2, Cauchy: 1 / (1 + chi2 / c^2), None: 1). Near 0: the loop was rejected.
   std::vector<double> loop_weights;
-  std::string message;  ///< why it stopped
 };
 
 class PoseGraph {
@@ -108,7 +111,7 @@ class PoseGraph {
   /// Throws suma::Error naming the ids when a pose is unknown, from == to, the transform is not
   /// rigid, or the information is not finite, symmetric and positive semi-definite (eigenvalues
   /// down to -1e-4 of the largest are rounding: they are clamped to 0).
-  void addEdge(const Edge& edge);
+  void addEdge(const PoseGraphEdge& edge);
 
   OptimiseResult optimise(const OptimiseOptions& options = {});
 
@@ -117,7 +120,7 @@ class PoseGraph {
   const Eigen::Isometry3d& pose(std::uint32_t id) const;
   /// Every pose, in insertion order.
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> poses() const;
-  const std::vector<Edge>& edges() const { return edges_; }
+  const std::vector<PoseGraphEdge>& edges() const { return edges_; }
   std::size_t numPoses() const { return ids_.size(); }
   std::size_t numEdges() const { return edges_.size(); }
   /// Robust weight of edges()[edge_index] after the last optimisation (1 for odometry edges and
@@ -129,14 +132,24 @@ class PoseGraph {
   std::size_t analysisCount() const { return analyses_; }
 
   /// Checks an edge's transform and information (not its ids); throws suma::Error.
-  static void checkEdge(const Edge& edge);
+  static void checkEdge(const PoseGraphEdge& edge);
   /// Checks a pose (finite, orthonormal rotation); throws suma::Error naming `id`.
   static void checkPose(std::uint32_t id, const Eigen::Isometry3d& T_world);
 
  private:
   struct Solver;
+  class AnnealedKernel;
 
   std::vector<int> variableIndices() const;
+  // The steps of optimise(): the kernel's initial widening, the Gauss-Newton system at the current
+  // estimates (returns the annealed cost), the symbolic analysis when the structure is new, one
+  // damped solve (false: not positive definite), the Levenberg-Marquardt iterations.
+  double initialWidening(const OptimiseOptions& options) const;
+  double linearise(const OptimiseOptions& kernel, OptimiseResult& res);
+  void analyse(OptimiseResult& res);
+  bool solveDamped(double lambda, double floor, Eigen::VectorXd& dx, OptimiseResult& res);
+  StopReason iterate(const OptimiseOptions& options, AnnealedKernel& kernel, double cost,
+                     OptimiseResult& res);
   double evaluate(const std::vector<Eigen::Isometry3d>& poses, const OptimiseOptions& options,
                   std::vector<double>* weights) const;
 
@@ -144,7 +157,7 @@ class PoseGraph {
   std::vector<std::uint32_t> ids_;
   std::vector<Eigen::Isometry3d> poses_;
   std::vector<char> fixed_;
-  std::vector<Edge> edges_;
+  std::vector<PoseGraphEdge> edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_poses_;  // per edge: indices of from, to
   std::vector<double> weights_;                                  // per edge, after the last optimisation
   std::unique_ptr<Solver> solver_;

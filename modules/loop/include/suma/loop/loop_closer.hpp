@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "suma/core/pose_graph_edge.hpp"
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/gpu/timer.hpp"
@@ -21,9 +22,15 @@
 
 namespace suma::loop {
 
+/// The initial guess an alignment against the old map starts from: at detection the odometry offset,
+/// its rotation only, or half its translation; during verification the loop's prediction.
+enum class Guess { Odometry, RotationOnly, HalfTranslation, Prediction };
+/// "odometry", "rotation_only", "half_translation", "prediction" (the strings of report.json).
+const char* toString(Guess g);
+
 /// Figures of one alignment against the old map, for the report.
 struct LoopScores {
-  std::string guess;  ///< "odometry", "rotation_only", "half_translation", "prediction"
+  std::string guess;  ///< toString(Guess) of the alignment's initial guess
   std::uint32_t iterations = 0;
   double inlier_ratio = 0.0;  ///< inliers / valid data pixels against the old map's view
   double rms_m = 0.0;
@@ -49,13 +56,6 @@ struct LoopEvent {
 };
 const char* toString(LoopEvent::Kind k);
 
-/// A verified loop constraint: T_from_to maps points of scan `to` into old scan `from`.
-struct LoopEdge {
-  std::uint32_t from = 0, to = 0;
-  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();
-  odometry::Matrix6d information = odometry::Matrix6d::Zero();
-};
-
 /// What process() needs of the scan just tracked.
 struct LoopInput {
   std::uint32_t scan = 0;
@@ -69,7 +69,9 @@ struct LoopInput {
 };
 
 struct LoopOutput {
-  std::vector<LoopEdge> edges;  ///< confirmed on this scan: add them to the pose graph
+  /// Confirmed on this scan (kind Loop; T_from_to maps points of scan `to` into old scan `from`,
+  /// information the alignment's J^T W J): add them to the pose graph.
+  std::vector<PoseGraphEdge> edges;
   double gpu_ms = 0.0;
   bool searched = false;
 };
@@ -98,14 +100,14 @@ class LoopCloser {
     std::uint32_t candidate = 0;
     std::uint32_t last_scan = 0;
     Eigen::Isometry3d T_candidate_last = Eigen::Isometry3d::Identity();
-    std::vector<LoopEdge> edges;
+    std::vector<PoseGraphEdge> edges;
   };
 
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
                  std::uint32_t active_since, LoopOutput& out);
-  Alignment align(const LoopInput& in, const Eigen::Isometry3d& guess, const char* name, LoopOutput& out);
+  Alignment align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess, LoopOutput& out);
   /// Why an alignment fails the per-alignment gates ("" when it passes).
   std::string gateFailure(const Alignment& a) const;
   /// Fills the map-based ratios; why they fail ("" when they pass).

@@ -84,7 +84,7 @@ struct TrackResult {
   /// The accepted alignment in the frame of the model view (the map rendered at the last pose).
   Eigen::Isometry3d T_view_scan = Eigen::Isometry3d::Identity();
   /// J^T W J of the accepted alignment (the odometry edge's information); zero when lost.
-  odometry::Matrix6d information = odometry::Matrix6d::Zero();
+  Matrix6d information = Matrix6d::Zero();
   TrackingStatus status = TrackingStatus::Initialized;
   std::uint32_t icp_iterations = 0;
   double inliers = 0.0, valid_pixels = 0.0, rms_residual_m = 0.0;
@@ -132,8 +132,8 @@ class SumaPipeline {
 
  private:
   void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
-                   const odometry::Matrix6d& information);
-  void emitLoops(const std::vector<loop::LoopEdge>& edges);
+                   const Matrix6d& information);
+  void emitLoops(const std::vector<PoseGraphEdge>& edges);
   std::optional<MapStepResult> compactIfDue();
   preprocess::PreprocessTiming preprocess(const Scan& scan);
   TrackResult track();
