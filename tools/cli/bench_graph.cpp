@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "suma/core/se3.hpp"
+#include "suma/eval/statistics.hpp"
 #include "suma/graph/pose_graph.hpp"
 #include "suma/graph/version.hpp"
 
@@ -149,24 +150,6 @@ ErrorStats errorsAgainst(const std::vector<Eigen::Isometry3d>& truth, const grap
   return e;
 }
 
-double parseNumber(const Args& args, const std::string& name, double fallback) {
-  const auto v = args.value(name);
-  if (!v) return fallback;
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(*v, &used);
-    if (used == v->size() && std::isfinite(x)) return x;
-  } catch (const std::exception&) {
-  }
-  throw UsageError("option " + name + " expects a number, got '" + *v + "'");
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
-
 struct GraphBenchOptions {
   GraphBenchSetup setup;
   graph::OptimiseOptions optimise;
@@ -197,9 +180,9 @@ GraphBenchOptions parseOptions(const Args& args) {
   } else {
     throw UsageError("--kernel: expected dcs, cauchy or none, got '" + kernel + "'");
   }
-  options.dcs_phi = parseNumber(args, "--phi", options.dcs_phi);
-  options.cauchy_c = parseNumber(args, "--cauchy", options.cauchy_c);
-  options.anneal_factor = parseNumber(args, "--anneal", options.anneal_factor);
+  options.dcs_phi = args.doubleValue("--phi", options.dcs_phi);
+  options.cauchy_c = args.doubleValue("--cauchy", options.cauchy_c);
+  options.anneal_factor = args.doubleValue("--anneal", options.anneal_factor);
   return o;
 }
 
@@ -371,8 +354,8 @@ void printReport(const GraphBenchOptions& opts, const GraphBenchProblem& p, cons
             << " m)\n"
             << std::setprecision(3) << "  rotation     RMS error vs truth: before " << o.before.rms_r * 1e3
             << " mrad, after " << o.after.rms_r * 1e3 << " mrad\n"
-            << "  loop weights true loops: median " << quantile(o.true_weights, 0.5) << ", min "
-            << quantile(o.true_weights, 0.0) << ", " << o.true_rejected << " below 0.1";
+            << "  loop weights true loops: median " << eval::quantile(o.true_weights, 0.5) << ", min "
+            << eval::quantile(o.true_weights, 0.0) << ", " << o.true_rejected << " below 0.1";
   if (s.outliers > 0)
     std::cout << "; false loops: " << o.false_rejected << " of " << s.outliers << " below 0.1";
   std::cout << "\n";

@@ -161,7 +161,8 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
   summary.loop_edges = graph.loopEdges();
   summary.optimisations = st.optimisations;
   summary.optimiser_ms = st.total_ms;
-  if (const auto last = graph.optimiser().lastResult()) summary.optimiser_message = graph::toString(last->stop);
+  if (const auto last = graph.optimiser().lastResult())
+    summary.optimiser_message = graph::toString(last->stop);
 }
 
 /// Poses (three conventions), ground truth, map, top view and report.json.

@@ -27,11 +27,12 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
     << ", \"edges\": " << e.edges << ",\n      \"T_candidate_scan\": {\"t\": [" << num(t.x()) << ", "
     << num(t.y()) << ", " << num(t.z()) << "], \"q_xyzw\": [" << num(q.x()) << ", " << num(q.y()) << ", "
     << num(q.z()) << ", " << num(q.w()) << "]}"
-    << ",\n      \"scores\": {\"guess\": " << jsonString(s.guess) << ", \"icp_iterations\": " << s.iterations
-    << ", \"inlier_ratio\": " << num(s.inlier_ratio) << ", \"rms_m\": " << num(s.rms_m)
-    << ", \"correction_m\": " << num(s.correction_m) << ", \"correction_deg\": " << num(s.correction_deg)
-    << ", \"drift_budget_m\": " << num(s.drift_budget_m) << ", \"residual_ratio\": " << num(s.residual_ratio)
-    << ", \"valid_ratio\": " << num(s.valid_ratio) << ", \"outlier_ratio\": " << num(s.outlier_ratio) << "}}";
+    << ",\n      \"scores\": {\"guess\": " << jsonString(loop::toString(s.guess))
+    << ", \"icp_iterations\": " << s.iterations << ", \"inlier_ratio\": " << num(s.inlier_ratio)
+    << ", \"rms_m\": " << num(s.rms_m) << ", \"correction_m\": " << num(s.correction_m)
+    << ", \"correction_deg\": " << num(s.correction_deg) << ", \"drift_budget_m\": " << num(s.drift_budget_m)
+    << ", \"residual_ratio\": " << num(s.residual_ratio) << ", \"valid_ratio\": " << num(s.valid_ratio)
+    << ", \"outlier_ratio\": " << num(s.outlier_ratio) << "}}";
 }
 
 }  // namespace

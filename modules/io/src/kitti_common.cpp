@@ -67,8 +67,8 @@ Eigen::Isometry3d isometryFrom3x4(const std::vector<double>& v, const std::strin
                                   std::size_t line_no) {
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R(r, c) = v[static_cast<std::size_t>(4 * r + c)];
+  for (Eigen::Index r = 0; r < 3; ++r) {
+    for (Eigen::Index c = 0; c < 3; ++c) R(r, c) = v[static_cast<std::size_t>(4 * r + c)];
     t[r] = v[static_cast<std::size_t>(4 * r + 3)];
   }
   const double err = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();

@@ -205,8 +205,8 @@ Trajectory readKittiPoses(const std::string& path, const std::optional<std::vect
     const std::vector<double> v = parseCount(lines[i], path, i, 12, "KITTI pose: 3x4 matrix, row-major");
     Eigen::Matrix3d R;
     Eigen::Vector3d t;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) R(r, c) = v[static_cast<std::size_t>(4 * r + c)];
+    for (Eigen::Index r = 0; r < 3; ++r) {
+      for (Eigen::Index c = 0; c < 3; ++c) R(r, c) = v[static_cast<std::size_t>(4 * r + c)];
       t[r] = v[static_cast<std::size_t>(4 * r + 3)];
     }
     StampedPose p;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "suma/core/units.hpp"
+
 namespace suma::loop {
 
 const char* toString(LoopEvent::Kind k) {
@@ -34,8 +36,6 @@ const char* toString(Guess g) {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
 odometry::OdometryConfig loopIcpConfig(odometry::OdometryConfig c, const LoopConfig& l) {
   c.max_iterations = l.max_icp_iterations;
   return c;
@@ -52,7 +52,7 @@ PoseGraphEdge loopEdge(std::uint32_t candidate, std::uint32_t scan, const odomet
   return e;
 }
 
-double angleDeg(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle() / kDeg; }
+double angleDeg(const Eigen::Isometry3d& T) { return rad2deg(Eigen::AngleAxisd(T.linear()).angle()); }
 
 std::string fmt(const char* what, double value, const char* op, double limit) {
   char buf[160];
@@ -128,7 +128,7 @@ LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isomet
   Alignment a;
   a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, T_guess);
   out.gpu_ms += a.icp.gpu_ms;
-  a.scores.guess = toString(guess);
+  a.scores.guess = guess;
   a.scores.iterations = a.icp.iterations;
   a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
   a.scores.rms_m = a.icp.rms_residual_m;

@@ -4,12 +4,6 @@
 
 #include "suma/gpu/pipeline.hpp"
 
-namespace suma::gpu {
-class Buffer;
-class CommandBuffer;
-class Context;
-}  // namespace suma::gpu
-
 namespace suma::loop {
 
 class ComposePass {

@@ -30,7 +30,7 @@ const char* toString(Guess g);
 
 /// Figures of one alignment against the old map, for the report.
 struct LoopScores {
-  std::string guess;  ///< toString(Guess) of the alignment's initial guess
+  Guess guess = Guess::Odometry;  ///< the alignment's initial guess
   std::uint32_t iterations = 0;
   double inlier_ratio = 0.0;  ///< inliers / valid data pixels against the old map's view
   double rms_m = 0.0;

@@ -15,10 +15,6 @@
 #include "suma/gpu/pipeline.hpp"
 #include "suma/mapping/surfel_map.hpp"
 
-namespace suma::gpu {
-class CommandBuffer;
-}
-
 namespace suma::mapping {
 
 enum class RenderMode : std::uint32_t {

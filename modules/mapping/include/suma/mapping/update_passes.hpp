@@ -15,10 +15,6 @@
 #include "suma/mapping/map_config.hpp"
 #include "suma/shaders/layouts.hpp"
 
-namespace suma::gpu {
-class CommandBuffer;
-}
-
 namespace suma::mapping {
 
 /// Buffers the update passes share, sized for one image geometry and map capacity.

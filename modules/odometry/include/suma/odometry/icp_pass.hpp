@@ -8,12 +8,6 @@
 #include "suma/gpu/pipeline.hpp"
 #include "suma/odometry/odometry_config.hpp"
 
-namespace suma::gpu {
-class Buffer;
-class CommandBuffer;
-class Context;
-}  // namespace suma::gpu
-
 namespace suma::odometry {
 
 class IcpPass {

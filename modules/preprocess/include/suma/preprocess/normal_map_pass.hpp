@@ -3,12 +3,6 @@
 #include "suma/core/sensor.hpp"
 #include "suma/gpu/pipeline.hpp"
 
-namespace suma::gpu {
-class Buffer;
-class CommandBuffer;
-class Context;
-}  // namespace suma::gpu
-
 namespace suma::preprocess {
 
 class NormalMapPass {

@@ -8,12 +8,6 @@
 #include "suma/gpu/pipeline.hpp"
 #include "suma/preprocess/gpu_geometry.hpp"
 
-namespace suma::gpu {
-class Buffer;
-class CommandBuffer;
-class Context;
-}  // namespace suma::gpu
-
 namespace suma::preprocess {
 
 class ProjectionPass {
