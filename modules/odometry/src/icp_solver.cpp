@@ -7,33 +7,6 @@
 
 namespace suma::odometry {
 
-namespace {
-
-// TRANSITIONAL: odometry's former closed-form exponential (switch at 1e-10 rad), kept for one commit
-// so that the move to suma/core/se3.hpp is bit-identical; the next commit uses suma::se3Exp.
-Eigen::Isometry3d se3ExpClosedForm(const Vector6d& xi) {
-  const Eigen::Vector3d rho = xi.head<3>(), w = xi.tail<3>();
-  const double theta = w.norm();
-  const Eigen::Matrix3d W = skew(w);
-  Eigen::Matrix3d R, V;
-  if (theta < 1e-10) {
-    R = Eigen::Matrix3d::Identity() + W;
-    V = Eigen::Matrix3d::Identity() + 0.5 * W;
-  } else {
-    const double a = std::sin(theta) / theta;
-    const double b = (1.0 - std::cos(theta)) / (theta * theta);
-    const double c = (1.0 - a) / (theta * theta);
-    R = Eigen::Matrix3d::Identity() + a * W + b * W * W;
-    V = Eigen::Matrix3d::Identity() + b * W + c * W * W;
-  }
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = V * rho;
-  return T;
-}
-
-}  // namespace
-
 const char* toString(IcpStatus s) {
   switch (s) {
     case IcpStatus::Converged:
@@ -88,7 +61,7 @@ IcpResult IcpSolver::solve(const gpu::Buffer& dv, const gpu::Buffer& dn, const g
       break;
     }
     const Vector6d xi = solveStep(eq);
-    res.T_model_data = orthonormalised(se3ExpClosedForm(xi) * res.T_model_data);
+    res.T_model_data = orthonormalised(se3Exp(xi) * res.T_model_data);
     if (xi.head<3>().norm() + xi.tail<3>().norm() < config_.convergence) {
       res.status = IcpStatus::Converged;
       break;
