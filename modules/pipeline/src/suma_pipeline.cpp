@@ -169,7 +169,7 @@ void SumaPipeline::applyCorrections() {
   if (!link_) return;
   for (const auto& [id, T] : link_->takeCorrections()) {
     if (id >= next_) continue;                        // the optimiser cannot know scans it has not seen
-    map_.setPose(id, orthonormalised(T));   // surfels of scan id follow (stored in its frame)
+    map_.setPose(id, orthonormalised(T));             // surfels of scan id follow (stored in its frame)
     if (id + 1 == next_) last_pose_ = map_.pose(id);  // tracking continues from the corrected pose
   }
 }
