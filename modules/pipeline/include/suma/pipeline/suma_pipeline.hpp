@@ -131,8 +131,7 @@ class SumaPipeline {
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
-  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment,
-                   const Matrix6d& information);
+  void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const Matrix6d& information);
   void emitLoops(const std::vector<PoseGraphEdge>& edges);
   std::optional<MapStepResult> compactIfDue();
   preprocess::PreprocessTiming preprocess(const Scan& scan);
