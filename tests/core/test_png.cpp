@@ -51,7 +51,7 @@ TEST(Png, LargeImageSpansSeveralDeflateBlocks) {
   // 900 x 100 grey = 90,100 bytes of scanlines: more than one 65,535-byte stored block.
   const auto path = std::filesystem::temp_directory_path() / "suma_test_png" / "big.png";
   std::filesystem::create_directories(path.parent_path());
-  std::vector<std::uint8_t> px(900 * 100);
+  std::vector<std::uint8_t> px(std::size_t{900} * 100);
   for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(i * 7);
   writePng(path.string(), 900, 100, 1, px);
   const std::string cmd =

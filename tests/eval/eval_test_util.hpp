@@ -68,6 +68,7 @@ inline Eigen::Isometry3d someRigidTransform() {
 
 /// Sets `var` to the path of KITTI odometry ground-truth sequence `seq`, or skips (locally) / fails
 /// (CI) the current test.
+// NOLINTBEGIN(bugprone-macro-parentheses): `var` is the name of the variable the macro declares
 #define SUMA_REQUIRE_KITTI_POSES(var, seq)                                                          \
   const std::string var = ::suma::test::kittiOdometryPoses(seq);                                    \
   if (var.empty()) {                                                                                \
@@ -78,6 +79,7 @@ inline Eigen::Isometry3d someRigidTransform() {
     if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                  \
     GTEST_SKIP() << why_;                                                                           \
   }
+// NOLINTEND(bugprone-macro-parentheses)
 
 /// Expects `stmt` to throw suma::InputError whose message contains each of the strings.
 #define SUMA_EXPECT_INPUT_ERROR(stmt, ...)                                            \

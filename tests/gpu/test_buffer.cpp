@@ -81,7 +81,7 @@ TEST_F(GpuTest, TexelViewsCoverWholeTexels) {
   EXPECT_EQ(staging.texelView(), VkBufferView(VK_NULL_HANDLE));
   Buffer moved(std::move(a));
   EXPECT_NE(moved.texelView(), VkBufferView(VK_NULL_HANDLE));
-  EXPECT_EQ(a.texelView(), VkBufferView(VK_NULL_HANDLE));
+  EXPECT_EQ(a.texelView(), VkBufferView(VK_NULL_HANDLE));  // NOLINT(bugprone-use-after-move): the claim
   // The last word of a buffer whose size is not a multiple of 16 is read through the view: the
   // group scan sums counts read as texels (1 + 2 + ... + 27 over 27 groups, 108 bytes).
   std::vector<std::uint32_t> counts(27);

@@ -41,6 +41,7 @@ class RemoveTmpDir : public ::testing::Environment {
 std::string tmpFile(const std::string& name) { return (tmpDir() / name).string(); }
 
 /// A file of Debian's mrpt-common (/usr/share/mrpt/datasets), or skip (fail when CI=true).
+// NOLINTBEGIN(bugprone-macro-parentheses): `var` is the name of the variable the macro declares
 #define SUMA_REQUIRE_MRPT_DATASET(var, name)                               \
   const std::string var = std::string("/usr/share/mrpt/datasets/") + name; \
   if (!fs::exists(var)) {                                                  \
@@ -49,6 +50,7 @@ std::string tmpFile(const std::string& name) { return (tmpDir() / name).string()
     }                                                                      \
     GTEST_SKIP() << var << " missing: install Debian's mrpt-common";       \
   }
+// NOLINTEND(bugprone-macro-parentheses)
 
 /// Serves synthetic scans: awkward float bit patterns, per-source label, optional GNSS fixes.
 class SyntheticSource : public ScanSource {

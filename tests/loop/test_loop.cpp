@@ -68,13 +68,14 @@ TEST_F(GpuTest, ComposePassFillsGapsOfTheNewViewFromTheOld) {
   };
   const auto av = random(0.6f), an = random(0.9f), iv = random(0.5f), in = random(0.5f);
   auto upload = [&](const std::vector<Eigen::Vector4f>& v) {
-    auto b = std::make_unique<gpu::Buffer>(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "test");
-    b->upload(v.data(), n * 16);
+    auto b =
+        std::make_unique<gpu::Buffer>(ctx(), VkDeviceSize{n} * 16, gpu::MemoryUsage::DeviceLocal, "test");
+    b->upload(v.data(), VkDeviceSize{n} * 16);
     return b;
   };
   auto bav = upload(av), ban = upload(an), biv = upload(iv), bin = upload(in);
-  gpu::Buffer cv(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cv"),
-      cn(ctx(), n * 16, gpu::MemoryUsage::DeviceLocal, "cn");
+  gpu::Buffer cv(ctx(), VkDeviceSize{n} * 16, gpu::MemoryUsage::DeviceLocal, "cv"),
+      cn(ctx(), VkDeviceSize{n} * 16, gpu::MemoryUsage::DeviceLocal, "cn");
   ComposePass pass(ctx());
   gpu::CommandBuffer cmd(ctx());
   cmd.begin();
@@ -83,8 +84,8 @@ TEST_F(GpuTest, ComposePassFillsGapsOfTheNewViewFromTheOld) {
   cmd.end();
   cmd.submitAndWait();
   std::vector<Eigen::Vector4f> out_v(n), out_n(n);
-  cv.download(out_v.data(), n * 16);
-  cn.download(out_n.data(), n * 16);
+  cv.download(out_v.data(), VkDeviceSize{n} * 16);
+  cn.download(out_n.data(), VkDeviceSize{n} * 16);
   std::size_t from_old = 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     const bool new_valid = av[i].w() > 0.0f && an[i].w() > 0.0f;

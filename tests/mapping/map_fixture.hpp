@@ -43,13 +43,13 @@ struct MapFixture {
   /// surfels, GPU + host, are the same multiset before and after.
   UpdateStats compact(bool* nothing_lost = nullptr) {
     std::vector<std::string> before;
-    if (nothing_lost) before = asSet(map.download());
+    if (nothing_lost != nullptr) before = asSet(map.download());
     cmd.begin();
     updater.recordCompactionIfDue(cmd, map, next);
     cmd.end();
     cmd.submitAndWait();
     UpdateStats s = updater.finish(map);
-    if (nothing_lost) *nothing_lost = before == asSet(map.download());
+    if (nothing_lost != nullptr) *nothing_lost = before == asSet(map.download());
     return s;
   }
 

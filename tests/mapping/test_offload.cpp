@@ -205,7 +205,7 @@ TEST_F(GpuTest, OffloadPassMatchesCpu) {
   config.capacity = n;
   SurfelMap map(ctx(), config);
   map.surfels().uploadVector(slots);
-  gpu::Buffer far_buffer(ctx(), poses * 4, gpu::MemoryUsage::HostUpload, "far");
+  gpu::Buffer far_buffer(ctx(), VkDeviceSize{poses} * 4, gpu::MemoryUsage::HostUpload, "far");
   far_buffer.uploadVector(far);
   const OffloadPass pass(ctx(), n);
   UpdateBuffers work(ctx(), 1024, n);

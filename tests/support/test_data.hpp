@@ -19,6 +19,7 @@ bool inCi();
 }  // namespace suma::test
 
 /// Sets `var` to the drive's path, or skips (locally) / fails (CI) the current test.
+// NOLINTBEGIN(bugprone-macro-parentheses): `var` is the name of the variable the macro declares
 #define SUMA_REQUIRE_KITTI_DRIVE(var, drive)                                                           \
   const std::string var = ::suma::test::kittiRawDrive(drive);                                          \
   if (var.empty()) {                                                                                   \
@@ -28,3 +29,4 @@ bool inCi();
     if (::suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";                     \
     GTEST_SKIP() << why_;                                                                              \
   }
+// NOLINTEND(bugprone-macro-parentheses)

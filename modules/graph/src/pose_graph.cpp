@@ -100,7 +100,7 @@ struct PoseGraph::Solver {
   // M is the block of rows of b, columns of a (a < b; `slot` is b's place among a's neighbours).
   void addOffDiagonal(int a, int slot, const Matrix6d& M) {
     for (int k = 0; k < 6; ++k) {
-      double* col = Hx.data() + colp[6 * a + k] + (6 - k) + 6 * slot;
+      double* col = Hx.data() + colp[6 * a + k] + (6 - k) + std::ptrdiff_t{6} * slot;
       for (int r = 0; r < 6; ++r) col[r] += M(r, k);
     }
   }
@@ -469,11 +469,11 @@ double PoseGraph::linearise(const OptimiseOptions& kernel, OptimiseResult& res) 
     Matrix6d WJt;
     if (vt >= 0) {
       WJt.noalias() = W * Jt;
-      s.g.segment<6>(6 * vt) += Jt.transpose() * Wr;
+      s.g.segment<6>(Eigen::Index{6} * vt) += Jt.transpose() * Wr;
       s.addDiagonal(vt, Jt.transpose() * WJt);
     }
     if (vf >= 0) {
-      s.g.segment<6>(6 * vf) += Jf.transpose() * Wr;
+      s.g.segment<6>(Eigen::Index{6} * vf) += Jf.transpose() * Wr;
       s.addDiagonal(vf, Jf.transpose() * W * Jf);
     }
     if (vf >= 0 && vt >= 0) {
@@ -502,12 +502,12 @@ void PoseGraph::analyse(OptimiseResult& res) {
   }
   res.ordering = s.ordering;
   res.factor_nonzeros = s.factor_nonzeros;
-  res.variables = static_cast<std::size_t>(6 * s.blocks);
+  res.variables = 6 * static_cast<std::size_t>(s.blocks);
 }
 
 bool PoseGraph::solveDamped(double lambda, double floor, Eigen::VectorXd& dx, OptimiseResult& res) {
   Solver& s = *solver_;
-  const std::size_t n = static_cast<std::size_t>(6 * s.blocks);
+  const std::size_t n = 6 * static_cast<std::size_t>(s.blocks);
   for (std::size_t c = 0; c < n; ++c) {
     s.D[static_cast<Eigen::Index>(c)] = std::max(s.Hx[static_cast<std::size_t>(s.diag_pos[c])], floor);
   }
@@ -527,7 +527,7 @@ bool PoseGraph::solveDamped(double lambda, double floor, Eigen::VectorXd& dx, Op
 StopReason PoseGraph::iterate(const OptimiseOptions& options, AnnealedKernel& kernel, double cost,
                               OptimiseResult& res) {
   Solver& s = *solver_;
-  const std::size_t n = static_cast<std::size_t>(6 * s.blocks);
+  const std::size_t n = 6 * static_cast<std::size_t>(s.blocks);
   // Damping scale: the Hessian's diagonal (Marquardt), floored so that unconstrained directions
   // (zero or rank-deficient information) still get a small positive pivot.
   double max_diag = 0.0;
@@ -555,8 +555,9 @@ StopReason PoseGraph::iterate(const OptimiseOptions& options, AnnealedKernel& ke
       continue;
     }
     for (std::size_t i = 0; i < poses_.size(); ++i) {
-      candidate[i] =
-          s.var[i] < 0 ? poses_[i] : orthonormalised(poses_[i] * se3Exp(dx.segment<6>(6 * s.var[i])));
+      candidate[i] = s.var[i] < 0
+                         ? poses_[i]
+                         : orthonormalised(poses_[i] * se3Exp(dx.segment<6>(Eigen::Index{6} * s.var[i])));
     }
     const double new_cost = evaluate(candidate, kernel.options(), nullptr);
     const double predicted = dx.dot(damping.lambda * s.D.cwiseProduct(dx) - s.g);
