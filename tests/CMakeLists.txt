@@ -62,3 +62,8 @@ suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io suma::ge
 suma_add_test(test_geo SOURCES geo/test_geo.cpp LIBS suma::geo)
 
 add_subdirectory(cli)
+suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp LIBS suma::deploy)
+# `suma graph` as a process over udpm in a private network namespace (skipped where unshare is refused).
+suma_add_test(test_graph_process SOURCES deploy/test_graph_process.cpp LIBS suma::deploy TIMEOUT 120)
+target_compile_definitions(test_graph_process PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_graph_process suma)

@@ -115,3 +115,9 @@ suma_sim_usage_test(origin_three "option --origin expects 2 numbers separated by
                     --origin 49,8.4,3)
 suma_sim_usage_test(origin_bad "option --origin expects numbers separated by commas, got 'x' in '49,x'"
                     --origin 49,x)
+
+# suma graph: the optimiser process (its behaviour: tests/deploy).
+add_test(NAME cli.graph_help COMMAND ${SUMA_BIN} graph --help)
+set_tests_properties(cli.graph_help PROPERTIES PASS_REGULAR_EXPRESSION "journal.*acknowledges")
+add_test(NAME cli.graph_needs_journal COMMAND ${SUMA_BIN} graph --lcm memq://)
+set_tests_properties(cli.graph_needs_journal PROPERTIES WILL_FAIL TRUE)

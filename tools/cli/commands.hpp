@@ -12,5 +12,6 @@ int cmdConvert(const std::vector<std::string>& args);
 int cmdEval(const std::vector<std::string>& args);
 int cmdRun(const std::vector<std::string>& args);
 int cmdSim(const std::vector<std::string>& args);
+int cmdGraph(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

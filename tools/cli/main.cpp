@@ -23,6 +23,7 @@ commands:
   convert      KITTI raw / odometry -> MRPT rawlog
   eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
   sim          procedural-city LiDAR simulator: a KITTI sequence with ground truth and GNSS
+  graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     if (command == "convert") return suma::cli::cmdConvert(args);
     if (command == "eval") return suma::cli::cmdEval(args);
     if (command == "sim") return suma::cli::cmdSim(args);
+    if (command == "graph") return suma::cli::cmdGraph(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

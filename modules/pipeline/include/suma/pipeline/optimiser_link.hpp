@@ -30,6 +30,8 @@ class OptimiserLink : public PoseGraphLink {
 
   /// Blocks until the optimiser is idle (the end of a run).
   void waitIdle() { optimiser_.waitIdle(); }
+  /// One more optimisation over everything added (the end of a run, or a restarted graph process).
+  void requestOptimisation() { optimiser_.requestOptimisation(); }
   const graph::BackgroundOptimiser& optimiser() const { return optimiser_; }
   std::size_t loopEdges() const { return loop_edges_; }
 

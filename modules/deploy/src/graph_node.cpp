@@ -1,0 +1,316 @@
+#include "suma/deploy/graph_node.hpp"
+
+#include <cstring>
+
+#include <unistd.h>
+
+#include "suma/core/errors.hpp"
+#include "suma/core/se3.hpp"
+
+namespace suma::deploy {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t nowUtime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace
+
+GraphNode::GraphNode(lcm::LCM& lcm, const GraphNodeOptions& options) : lcm_(lcm), options_(options) {
+  if (options.journal_path.empty()) throw ConfigError("graph node: a journal file is required");
+  if (!lcm.good()) throw Error("graph node: the LCM instance is not usable (bad URL or no multicast route?)");
+  link_ = std::make_unique<pipeline::OptimiserLink>(options.optimiser);
+  std::lock_guard<std::mutex> lock(mutex_);
+  journal_ = std::make_unique<EdgeJournal>(
+      options.journal_path, [this](std::uint8_t type, const std::vector<std::uint8_t>& payload) {
+        if (type == kRevisionRecord && payload.size() == 8) {
+          std::int64_t r = 0;
+          std::memcpy(&r, payload.data(), 8);
+          revision_ = std::max(revision_, r);
+          return;
+        }
+        const auto msg = type == kEdgeRecord ? ipc::decode<pose_graph_edge_t>(payload.data(), payload.size())
+                                             : std::nullopt;
+        if (!msg || msg->seq != next_seq_) {
+          ++stats_.invalid_messages;
+          errorLocked("journal " + options_.journal_path + ": a record of unknown type or out of sequence");
+          return;
+        }
+        const ipc::WireEdge w = ipc::fromMessage(*msg, options_.journal_path);
+        edges_.push_back(w);
+        ++next_seq_;
+        ++stats_.edges_replayed;
+        applyLocked(w);
+      });
+  stats_.journal_torn_records = journal_->replay().torn;
+  stats_.journal_torn_bytes = journal_->replay().torn_bytes;
+  if (journal_->replay().torn > 0) {
+    errorLocked("journal " + options_.journal_path + ": dropped a torn last record (" +
+                std::to_string(journal_->replay().torn_bytes) + " bytes)");
+  }
+  if (!edges_.empty()) link_->requestOptimisation();  // a restart answers with the whole graph
+  sub_ = lcm_.subscribe(ipc::kEdgeChannel, &GraphNode::onEdge, this);
+  publishAckLocked(true);
+  last_status_ = Clock::now();
+}
+
+GraphNode::~GraphNode() {
+  if (sub_ != nullptr) lcm_.unsubscribe(sub_);
+}
+
+void GraphNode::errorLocked(const std::string& what) { last_error_ = what; }
+
+void GraphNode::setPoseLocked(std::uint32_t id, const Eigen::Isometry3d& T) {
+  link_->addPose(id, 0.0, T);
+  const auto it = index_.find(id);
+  if (it != index_.end()) {
+    estimates_[it->second] = T;
+    return;
+  }
+  index_.emplace(id, order_.size());
+  order_.push_back(id);
+  estimates_.push_back(T);
+}
+
+void GraphNode::applyLocked(const ipc::WireEdge& w) {
+  const PoseGraphEdge& e = w.edge;
+  try {
+    if (order_.empty() && index_.count(e.from) == 0) setPoseLocked(e.from, orthonormalised(w.T_world_from));
+    const auto from = index_.find(e.from);
+    if (from == index_.end()) {
+      throw Error("edge " + std::to_string(w.seq) + " starts at unknown pose " + std::to_string(e.from));
+    }
+    if (index_.count(e.to) == 0) {
+      if (e.kind != PoseGraphEdge::Kind::Odometry) {
+        throw Error("loop edge " + std::to_string(w.seq) + " reaches unknown pose " + std::to_string(e.to));
+      }
+      setPoseLocked(e.to, orthonormalised(estimates_[from->second] * e.T_from_to));
+    }
+    link_->addEdge(e);
+  } catch (const Error& err) {
+    ++stats_.edges_rejected;
+    errorLocked(std::string("graph refused an edge: ") + err.what());
+  }
+}
+
+void GraphNode::onEdge(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto msg = ipc::decode<pose_graph_edge_t>(rbuf->data, rbuf->data_size);
+  if (!msg) {
+    ++stats_.decode_errors;
+    errorLocked("a message on " + channel + " is no pose_graph_edge_t (wrong type or truncated)");
+    return;
+  }
+  ipc::WireEdge w;
+  try {
+    w = ipc::fromMessage(*msg, channel);
+  } catch (const InputError& err) {
+    ++stats_.invalid_messages;
+    errorLocked(err.what());
+    return;
+  }
+  ++stats_.edges_received;
+  if (w.seq < next_seq_) {
+    ++stats_.edges_duplicate;
+    publishAckLocked(false);  // its ack was lost: say it again
+    return;
+  }
+  const auto* bytes = static_cast<const std::uint8_t*>(rbuf->data);
+  if (w.seq > next_seq_) {
+    if (pending_.count(w.seq) == 0) {
+      if (pending_.size() >= options_.max_out_of_order) {
+        ++stats_.edges_overflow;
+      } else {
+        pending_.emplace(w.seq, std::vector<std::uint8_t>(bytes, bytes + rbuf->data_size));
+        ++stats_.edges_out_of_order;
+      }
+    }
+    // Once per gap at once, then at most every resend_request_period_s while it stays open.
+    if (last_resend_acked_ != next_seq_ - 1 ||
+        seconds(Clock::now() - last_resend_request_) >= options_.resend_request_period_s) {
+      publishAckLocked(true);
+    }
+    return;
+  }
+  // w.seq == next_seq_: journal it and everything that waited for it, durably, then acknowledge.
+  std::vector<ipc::WireEdge> batch{w};
+  journal_->append(kEdgeRecord, bytes, rbuf->data_size);
+  while (!pending_.empty() &&
+         pending_.begin()->first == next_seq_ + static_cast<std::int64_t>(batch.size())) {
+    const std::vector<std::uint8_t>& b = pending_.begin()->second;
+    batch.push_back(ipc::fromMessage(*ipc::decode<pose_graph_edge_t>(b.data(), b.size()), channel));
+    journal_->append(kEdgeRecord, b.data(), b.size());
+    pending_.erase(pending_.begin());
+  }
+  try {
+    journal_->sync();
+  } catch (const Error& err) {
+    // Not durable: not acknowledged, not applied; the sender resends and the next sync retries.
+    errorLocked(err.what());
+    return;
+  }
+  for (const ipc::WireEdge& b : batch) {
+    edges_.push_back(b);
+    applyLocked(b);
+  }
+  next_seq_ += static_cast<std::int64_t>(batch.size());
+  stats_.edges_journaled += batch.size();
+  lag_s_ = static_cast<double>(nowUtime() - batch.back().utime) * 1e-6;
+  publishAckLocked(false);
+}
+
+void GraphNode::publishAckLocked(bool resend) {
+  edge_ack_t ack;
+  ack.utime = nowUtime();
+  ack.acked_seq = next_seq_ - 1;
+  ack.graph_revision = revision_;
+  ack.resend = resend ? 1 : 0;
+  if (resend) {
+    ++stats_.resend_requests;
+    last_resend_request_ = Clock::now();
+    last_resend_acked_ = ack.acked_seq;
+  }
+  lcm_.publish(ipc::kAckChannel, &ack);
+}
+
+bool GraphNode::publishCorrectionsLocked() {
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> poses;
+  try {
+    poses = link_->takeCorrections();
+  } catch (const Error& err) {
+    errorLocked(std::string("optimisation failed: ") + err.what());
+    return false;
+  }
+  if (poses.empty()) return false;
+  for (const auto& [id, T] : poses) estimates_[index_.at(id)] = T;
+  const std::int64_t revision = revision_ + 1;
+  std::uint8_t payload[8];
+  std::memcpy(payload, &revision, 8);
+  try {
+    journal_->append(kRevisionRecord, payload, 8);
+    journal_->sync();
+  } catch (const Error& err) {
+    errorLocked(err.what());  // published anyway: a revision is only lost after a restart
+  }
+  revision_ = revision;
+  ipc::Corrections c;
+  c.revision = revision;
+  c.edge_seq = next_seq_ - 1;
+  c.utime = nowUtime();
+  c.poses = std::move(poses);
+  const corrected_poses_t msg = ipc::toMessage(c);
+  lcm_.publish(ipc::kCorrectionsChannel, &msg);
+  ++stats_.corrections_published;
+  return true;
+}
+
+bool GraphNode::poll() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool published = publishCorrectionsLocked();
+  if (seconds(Clock::now() - last_status_) >= options_.status_period_s) {
+    last_status_ = Clock::now();
+    const status_t s = statusLocked();
+    lcm_.publish(ipc::kStatusChannel, &s);
+    publishAckLocked(!pending_.empty());
+  }
+  return published;
+}
+
+void GraphNode::finish() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    link_->requestOptimisation();
+  }
+  try {
+    link_->waitIdle();  // no lock: the handlers go on meanwhile
+  } catch (const Error& err) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    errorLocked(std::string("optimisation failed: ") + err.what());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  publishCorrectionsLocked();
+}
+
+std::int64_t GraphNode::ackedSeq() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return next_seq_ - 1;
+}
+
+std::int64_t GraphNode::revision() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return revision_;
+}
+
+GraphNodeStats GraphNode::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+std::string GraphNode::lastError() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_error_;
+}
+
+std::vector<ipc::WireEdge> GraphNode::edges() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return edges_;
+}
+
+std::size_t GraphNode::numPoses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return order_.size();
+}
+
+std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> GraphNode::poses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> out;
+  for (std::size_t k = 0; k < order_.size(); ++k) out.emplace_back(order_[k], estimates_[k]);
+  return out;
+}
+
+status_t GraphNode::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return statusLocked();
+}
+
+status_t GraphNode::statusLocked() const {
+  status_t s;
+  s.utime = nowUtime();
+  s.process = options_.process_name;
+  s.pid = static_cast<std::int32_t>(::getpid());
+  s.revision = revision_;
+  s.lag_s = lag_s_;
+  s.queue_depth = static_cast<std::int32_t>(pending_.size());
+  const std::pair<const char*, std::uint64_t> counters[] = {
+      {"edges_held", static_cast<std::uint64_t>(next_seq_)},  // = acked_seq + 1
+      {"poses", order_.size()},
+      {"edges_received", stats_.edges_received},
+      {"edges_journaled", stats_.edges_journaled},
+      {"edges_replayed", stats_.edges_replayed},
+      {"edges_duplicate", stats_.edges_duplicate},
+      {"edges_out_of_order", stats_.edges_out_of_order},
+      {"edges_overflow", stats_.edges_overflow},
+      {"edges_rejected", stats_.edges_rejected},
+      {"decode_errors", stats_.decode_errors},
+      {"invalid_messages", stats_.invalid_messages},
+      {"resend_requests", stats_.resend_requests},
+      {"corrections_published", stats_.corrections_published},
+      {"journal_torn_records", stats_.journal_torn_records},
+  };
+  for (const auto& [name, value] : counters) {
+    s.counter_names.emplace_back(name);
+    s.counter_values.push_back(static_cast<std::int64_t>(value));
+  }
+  s.num_counters = static_cast<std::int32_t>(s.counter_names.size());
+  s.last_error = last_error_;
+  return s;
+}
+
+}  // namespace suma::deploy

@@ -1,0 +1,192 @@
+#include "suma/ipc/graph_codec.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "suma/core/errors.hpp"
+
+namespace suma::ipc {
+
+namespace {
+
+bool finite(const double* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+bool unitQuaternion(const double* q) {
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  return std::abs(n - 1.0) <= 1e-6;
+}
+
+bool validId(std::int64_t id) {
+  return id >= 0 && id <= static_cast<std::int64_t>(std::numeric_limits<std::uint32_t>::max());
+}
+
+// Big-endian int32 at `offset` (LCM's wire order), or -1 when the bytes end before it.
+std::int64_t peekInt32(const void* data, std::size_t size, std::size_t offset) {
+  if (offset + 4 > size) return -1;
+  const auto* b = static_cast<const std::uint8_t*>(data) + offset;
+  const std::uint32_t u = (std::uint32_t{b[0]} << 24) | (std::uint32_t{b[1]} << 16) |
+                          (std::uint32_t{b[2]} << 8) | std::uint32_t{b[3]};
+  return static_cast<std::int32_t>(u);
+}
+
+// The generated decoders resize their arrays to the lengths the message states before they read
+// them: a message with the right type hash and a huge length would allocate gigabytes. These check
+// the stated lengths against the bytes first (fixed-size types need nothing).
+template <class T>
+bool plausible(const void*, std::size_t) {
+  return true;
+}
+
+template <>
+bool plausible<corrected_poses_t>(const void* data, std::size_t size) {
+  // hash(8) utime(8) graph_revision(8) edge_seq(8) num_poses(4) scan_id[n](8n) num_values(4) ...
+  const std::int64_t n = peekInt32(data, size, 32);
+  if (n < 0 || 36 + 8 * static_cast<std::size_t>(n) + 4 > size) return false;
+  const std::int64_t v = peekInt32(data, size, 36 + 8 * static_cast<std::size_t>(n));
+  return v >= 0 && 40 + 8 * static_cast<std::size_t>(n + v) <= size;
+}
+
+template <>
+bool plausible<status_t>(const void*, std::size_t size) {
+  // Strings and counters of a status message: a sane one is far below this.
+  return size <= (1u << 20);
+}
+
+}  // namespace
+
+void poseToArray(const Eigen::Isometry3d& T, double* out) {
+  const Eigen::Quaterniond q(T.rotation());
+  out[0] = T.translation().x();
+  out[1] = T.translation().y();
+  out[2] = T.translation().z();
+  out[3] = q.w();
+  out[4] = q.x();
+  out[5] = q.y();
+  out[6] = q.z();
+}
+
+Eigen::Isometry3d poseFromArray(const double* in) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(in[3], in[4], in[5], in[6]).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(in[0], in[1], in[2]);
+  return T;
+}
+
+pose_graph_edge_t toMessage(const WireEdge& w) {
+  pose_graph_edge_t m;
+  m.utime = w.utime;
+  m.seq = w.seq;
+  m.from_id = w.edge.from;
+  m.to_id = w.edge.to;
+  m.kind = w.edge.kind == PoseGraphEdge::Kind::Loop ? pose_graph_edge_t::LOOP : pose_graph_edge_t::ODOMETRY;
+  double p[7];
+  poseToArray(w.edge.T_from_to, p);
+  std::memcpy(m.translation, p, sizeof(m.translation));
+  std::memcpy(m.rotation, p + 3, sizeof(m.rotation));
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) m.information[6 * r + c] = w.edge.information(r, c);
+  }
+  poseToArray(w.T_world_from, m.from_pose);
+  return m;
+}
+
+WireEdge fromMessage(const pose_graph_edge_t& m, const std::string& channel) {
+  const auto bad = [&](const std::string& what) {
+    return InputError(channel, m.seq, "pose_graph_edge_t " + what);
+  };
+  if (m.seq < 0) throw bad("has a negative seq");
+  if (!validId(m.from_id) || !validId(m.to_id)) {
+    throw bad("ids " + std::to_string(m.from_id) + " -> " + std::to_string(m.to_id) + " are not scan ids");
+  }
+  if (m.kind != pose_graph_edge_t::ODOMETRY && m.kind != pose_graph_edge_t::LOOP) {
+    throw bad("has unknown kind " + std::to_string(m.kind));
+  }
+  if (!finite(m.translation, 3) || !finite(m.rotation, 4) || !finite(m.information, 36) ||
+      !finite(m.from_pose, 7)) {
+    throw bad("has non-finite values");
+  }
+  if (!unitQuaternion(m.rotation) || !unitQuaternion(m.from_pose + 3)) throw bad("has a non-unit quaternion");
+  WireEdge w;
+  w.seq = m.seq;
+  w.utime = m.utime;
+  w.edge.from = static_cast<std::uint32_t>(m.from_id);
+  w.edge.to = static_cast<std::uint32_t>(m.to_id);
+  w.edge.kind = m.kind == pose_graph_edge_t::LOOP ? PoseGraphEdge::Kind::Loop : PoseGraphEdge::Kind::Odometry;
+  double p[7];
+  std::memcpy(p, m.translation, sizeof(m.translation));
+  std::memcpy(p + 3, m.rotation, sizeof(m.rotation));
+  w.edge.T_from_to = poseFromArray(p);
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) w.edge.information(r, c) = m.information[6 * r + c];
+  }
+  w.T_world_from = poseFromArray(m.from_pose);
+  return w;
+}
+
+corrected_poses_t toMessage(const Corrections& c) {
+  corrected_poses_t m;
+  m.utime = c.utime;
+  m.graph_revision = c.revision;
+  m.edge_seq = c.edge_seq;
+  m.num_poses = static_cast<std::int32_t>(c.poses.size());
+  m.num_values = 7 * m.num_poses;
+  m.scan_id.resize(c.poses.size());
+  m.poses.resize(7 * c.poses.size());
+  for (std::size_t i = 0; i < c.poses.size(); ++i) {
+    m.scan_id[i] = c.poses[i].first;
+    poseToArray(c.poses[i].second, &m.poses[7 * i]);
+  }
+  return m;
+}
+
+Corrections fromMessage(const corrected_poses_t& m, const std::string& channel) {
+  const auto bad = [&](const std::string& what) {
+    return InputError(channel, m.graph_revision, "corrected_poses_t " + what);
+  };
+  if (m.num_poses < 0 || m.num_values != 7 * m.num_poses || m.scan_id.size() != std::size_t(m.num_poses) ||
+      m.poses.size() != std::size_t(m.num_values)) {
+    throw bad("array sizes disagree (num_poses " + std::to_string(m.num_poses) + ", num_values " +
+              std::to_string(m.num_values) + ")");
+  }
+  if (!finite(m.poses.data(), m.poses.size())) throw bad("has non-finite values");
+  Corrections c;
+  c.revision = m.graph_revision;
+  c.edge_seq = m.edge_seq;
+  c.utime = m.utime;
+  c.poses.reserve(m.scan_id.size());
+  for (std::size_t i = 0; i < m.scan_id.size(); ++i) {
+    if (!validId(m.scan_id[i])) throw bad("has scan id " + std::to_string(m.scan_id[i]));
+    if (!unitQuaternion(&m.poses[7 * i + 3])) throw bad("has a non-unit quaternion");
+    c.poses.emplace_back(static_cast<std::uint32_t>(m.scan_id[i]), poseFromArray(&m.poses[7 * i]));
+  }
+  return c;
+}
+
+template <class T>
+std::optional<T> decode(const void* data, std::size_t size) {
+  if (data == nullptr || size > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    return std::nullopt;
+  if (!plausible<T>(data, size)) return std::nullopt;
+  T msg;
+  try {
+    if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) return std::nullopt;
+  } catch (const std::exception&) {  // a length the allocator refuses
+    return std::nullopt;
+  }
+  return msg;
+}
+
+template std::optional<pose_graph_edge_t> decode<pose_graph_edge_t>(const void*, std::size_t);
+template std::optional<edge_ack_t> decode<edge_ack_t>(const void*, std::size_t);
+template std::optional<corrected_poses_t> decode<corrected_poses_t>(const void*, std::size_t);
+template std::optional<status_t> decode<status_t>(const void*, std::size_t);
+template std::optional<pose_t> decode<pose_t>(const void*, std::size_t);
+template std::optional<gnss_t> decode<gnss_t>(const void*, std::size_t);
+
+}  // namespace suma::ipc

@@ -1,0 +1,467 @@
+// The pose-graph side of the deployment over real LCM (memq://: in-process, deterministic): the
+// graph node and the odometry's LcmGraphLink on one LCM instance, handle() driven by the test.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "suma/core/errors.hpp"
+#include "suma/deploy/edge_journal.hpp"
+#include "suma/deploy/graph_node.hpp"
+#include "suma/deploy/lcm_graph_link.hpp"
+#include "suma/ipc/graph_codec.hpp"
+
+namespace suma::deploy {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tempJournal(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("suma_test_" + std::to_string(::getpid()) + "_" + name + ".jnl");
+  fs::remove(p);
+  return p.string();
+}
+
+Eigen::Isometry3d step(int k) {
+  // A gentle left turn: 1 m forward, 0.1 rad yaw, a little roll so every axis is exercised.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(1.0, 0.01 * k, 0.0);
+  T.linear() =
+      (Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.002, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  return T;
+}
+
+Matrix6d icpInformation() {
+  Matrix6d I = Matrix6d::Identity() * 1e4;
+  I(2, 2) = 2e3;
+  I(0, 3) = I(3, 0) = 10.0;
+  return I;
+}
+
+// An odometry run of n scans: poses, odometry edges, and (optionally) a loop from the last scan
+// back to scan 0, as the pipeline emits them (addPose, then its odometry edge; the loop last).
+struct Drive {
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<PoseGraphEdge> edges;   // in emission order
+  std::vector<int> pose_before_edge;  // edges[i] is emitted after addPose(pose_before_edge[i])
+};
+
+Drive makeDrive(int n, bool loop) {
+  Drive d;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(5.0, -2.0, 0.5);
+  d.poses.push_back(T);
+  for (int k = 1; k < n; ++k) {
+    const Eigen::Isometry3d inc = step(k);
+    // The odometry drifts: the measured increment is off a little from the pose it reports next.
+    T = T * inc;
+    d.poses.push_back(T);
+    PoseGraphEdge e;
+    e.from = static_cast<std::uint32_t>(k - 1);
+    e.to = static_cast<std::uint32_t>(k);
+    e.T_from_to = inc;
+    e.information = icpInformation();
+    d.edges.push_back(e);
+    d.pose_before_edge.push_back(k);
+  }
+  if (loop) {
+    PoseGraphEdge e;
+    e.kind = PoseGraphEdge::Kind::Loop;
+    e.from = 0;
+    e.to = static_cast<std::uint32_t>(n - 1);
+    Eigen::Isometry3d Z = d.poses[0].inverse() * d.poses[static_cast<std::size_t>(n - 1)];
+    Z.translation() += Eigen::Vector3d(0.3, -0.2, 0.05);  // the drift the loop reveals
+    e.T_from_to = Z;
+    e.information = icpInformation();
+    d.edges.push_back(e);
+    d.pose_before_edge.push_back(n - 1);
+  }
+  return d;
+}
+
+void feed(LcmGraphLink& link, const Drive& d) {
+  std::size_t e = 0;
+  for (std::size_t k = 0; k < d.poses.size(); ++k) {
+    link.addPose(static_cast<std::uint32_t>(k), 0.1 * static_cast<double>(k), d.poses[k]);
+    while (e < d.edges.size() && d.pose_before_edge[e] == static_cast<int>(k)) link.addEdge(d.edges[e++]);
+  }
+}
+
+// Dispatches everything queued (and what the handlers publish in turn).
+void pump(lcm::LCM& bus, GraphNode* node, LcmGraphLink* link) {
+  for (int round = 0; round < 1000; ++round) {
+    int handled = 0;
+    while (bus.handleTimeout(0) > 0) ++handled;
+    bool published = node != nullptr && node->poll();
+    if (link != nullptr) handled += static_cast<int>(link->poll());
+    if (handled == 0 && !published) return;
+  }
+}
+
+std::size_t countRecords(const std::string& path, std::uint8_t type) {
+  std::size_t n = 0;
+  EdgeJournal j(path, [&](std::uint8_t t, const std::vector<std::uint8_t>&) { n += t == type ? 1 : 0; });
+  return n;
+}
+
+void expectSameEdge(const PoseGraphEdge& a, const PoseGraphEdge& b, double tol) {
+  EXPECT_EQ(a.from, b.from);
+  EXPECT_EQ(a.to, b.to);
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_LE((a.T_from_to.matrix() - b.T_from_to.matrix()).cwiseAbs().maxCoeff(), tol);
+  EXPECT_EQ(a.information, b.information);
+}
+
+GraphNodeOptions nodeOptions(const std::string& journal) {
+  GraphNodeOptions o;
+  o.journal_path = journal;
+  return o;
+}
+
+}  // namespace
+
+TEST(GraphCodec, EdgeRoundTrips) {
+  ipc::WireEdge w;
+  w.seq = 17;
+  w.utime = 1317019200123456;
+  w.edge.from = 4;
+  w.edge.to = 4000000000u;
+  w.edge.kind = PoseGraphEdge::Kind::Loop;
+  w.edge.T_from_to = step(3);
+  w.edge.information = icpInformation();
+  w.T_world_from = step(7);
+  const pose_graph_edge_t m = ipc::toMessage(w);
+  EXPECT_EQ(m.kind, pose_graph_edge_t::LOOP);
+  const ipc::WireEdge r = ipc::fromMessage(m);
+  EXPECT_EQ(r.seq, 17);
+  EXPECT_EQ(r.utime, w.utime);
+  expectSameEdge(r.edge, w.edge, 1e-15);
+  EXPECT_LE((r.T_world_from.matrix() - w.T_world_from.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(GraphCodec, InvalidEdgesAreInputErrors) {
+  ipc::WireEdge w;
+  w.seq = 3;
+  pose_graph_edge_t good = ipc::toMessage(w);
+  auto expectBad = [](const pose_graph_edge_t& m) {
+    try {
+      ipc::fromMessage(m);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), ipc::kEdgeChannel);
+    }
+  };
+  pose_graph_edge_t m = good;
+  m.seq = -1;
+  expectBad(m);
+  m = good;
+  m.to_id = -5;
+  expectBad(m);
+  m = good;
+  m.kind = 7;
+  expectBad(m);
+  m = good;
+  m.information[8] = NAN;
+  expectBad(m);
+  m = good;
+  m.rotation[0] = 2.0;
+  expectBad(m);
+  EXPECT_NO_THROW(ipc::fromMessage(good));
+}
+
+TEST(GraphCodec, DecodeRefusesWrongTypeTruncatedAndHugeLengths) {
+  ipc::Corrections c;
+  c.revision = 2;
+  c.poses = {{0, Eigen::Isometry3d::Identity()}, {1, step(1)}};
+  const corrected_poses_t m = ipc::toMessage(c);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  ASSERT_TRUE(ipc::decode<corrected_poses_t>(bytes.data(), bytes.size()));
+  EXPECT_EQ(ipc::fromMessage(*ipc::decode<corrected_poses_t>(bytes.data(), bytes.size())).poses.size(), 2u);
+  EXPECT_FALSE(ipc::decode<corrected_poses_t>(bytes.data(), bytes.size() - 1));  // truncated
+  EXPECT_FALSE(ipc::decode<edge_ack_t>(bytes.data(), bytes.size()));             // wrong type
+  std::vector<std::uint8_t> huge = bytes;  // num_poses = 2^31 - 1 with the right type hash
+  huge[32] = 0x7f;
+  huge[33] = huge[34] = huge[35] = 0xff;
+  EXPECT_FALSE(ipc::decode<corrected_poses_t>(huge.data(), huge.size()));
+  EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(nullptr, 0));
+}
+
+TEST(GraphNode, AllEdgesArriveAreJournaledAndAcknowledged) {
+  const std::string journal = tempJournal("all");
+  lcm::LCM bus("memq://");
+  ASSERT_TRUE(bus.good());
+  const Drive d = makeDrive(30, false);
+  {
+    GraphNode node(bus, nodeOptions(journal));
+    LcmGraphLink link(bus);
+    feed(link, d);
+    pump(bus, &node, &link);
+    EXPECT_EQ(node.ackedSeq(), 28);
+    EXPECT_EQ(link.unacknowledged(), 0u);
+    EXPECT_EQ(link.stats().acked_seq, 28);
+    EXPECT_EQ(link.stats().edges_resent, 0u);
+    EXPECT_EQ(node.numPoses(), 30u);
+    const auto edges = node.edges();
+    ASSERT_EQ(edges.size(), d.edges.size());
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      EXPECT_EQ(edges[i].seq, static_cast<std::int64_t>(i));
+      expectSameEdge(edges[i].edge, d.edges[i], 1e-15);
+    }
+    // The node anchors at the first pose and chains the odometry edges: its estimates are the
+    // odometry's poses.
+    const auto poses = node.poses();
+    EXPECT_LE((poses.back().second.matrix() - d.poses.back().matrix()).cwiseAbs().maxCoeff(), 1e-9);
+    const status_t s = node.status();
+    EXPECT_EQ(s.process, "graph");
+    EXPECT_EQ(s.num_counters, static_cast<std::int32_t>(s.counter_names.size()));
+    EXPECT_EQ(node.stats().edges_journaled, 29u);
+  }
+  EXPECT_EQ(countRecords(journal, 1), 29u);
+  fs::remove(journal);
+}
+
+TEST(GraphNode, LostEdgeIsResentOnGapAndOnTimeout) {
+  const std::string journal = tempJournal("lost");
+  lcm::LCM bus("memq://");
+  GraphNode node(bus, nodeOptions(journal));
+  LcmGraphLinkOptions lo;
+  lo.resend_timeout_s = 0.05;
+  lo.drop_first_send = [](std::int64_t seq) { return seq == 5 || seq == 20; };
+  LcmGraphLink link(bus, lo);
+  const Drive d = makeDrive(21, false);
+  feed(link, d);
+  pump(bus, &node, &link);
+  // 5 came back at the node's request (it saw 6 without 5).
+  EXPECT_EQ(node.ackedSeq(), 19);
+  EXPECT_GE(node.stats().edges_out_of_order, 1u);
+  EXPECT_GE(link.stats().resend_requests, 1u);
+  EXPECT_GE(link.stats().edges_resent, 1u);
+  EXPECT_EQ(link.unacknowledged(), 0u);
+  // The last edge lost: nothing after it reveals the gap, the timeout resends it.
+  PoseGraphEdge last = d.edges.back();
+  last.from = 20;
+  last.to = 21;
+  link.addPose(21, 2.1, d.poses.back() * last.T_from_to);
+  link.addEdge(last);
+  pump(bus, &node, &link);
+  EXPECT_EQ(node.ackedSeq(), 19);
+  EXPECT_EQ(link.unacknowledged(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  EXPECT_EQ(link.poll(), 1u);
+  pump(bus, &node, &link);
+  EXPECT_EQ(node.ackedSeq(), 20);
+  EXPECT_EQ(link.unacknowledged(), 0u);
+  EXPECT_EQ(link.stats().edges_dropped_by_hook, 2u);
+  EXPECT_EQ(node.numPoses(), 22u);
+  EXPECT_EQ(countRecords(journal, 1), 21u);
+  fs::remove(journal);
+}
+
+TEST(GraphNode, NodeStartedLaterGetsEverythingResent) {
+  const std::string journal = tempJournal("later");
+  lcm::LCM bus("memq://");
+  LcmGraphLink link(bus);
+  feed(link, makeDrive(12, false));
+  pump(bus, nullptr, &link);  // nobody listens: all lost
+  EXPECT_EQ(link.unacknowledged(), 11u);
+  GraphNode node(bus, nodeOptions(journal));  // announces: resend after -1
+  pump(bus, &node, &link);
+  EXPECT_EQ(node.ackedSeq(), 10);
+  EXPECT_EQ(link.unacknowledged(), 0u);
+  EXPECT_EQ(link.stats().edges_resent, 11u);
+  fs::remove(journal);
+}
+
+TEST(GraphNode, RestartFromJournalGivesTheSameGraphAndCorrections) {
+  const std::string journal = tempJournal("restart");
+  lcm::LCM bus("memq://");
+  const Drive d = makeDrive(40, true);
+  LcmGraphLink link(bus);
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> first, second;
+  std::vector<ipc::WireEdge> edges_a;
+  std::int64_t revision_a = 0;
+  {
+    GraphNode a(bus, nodeOptions(journal));
+    feed(link, d);
+    pump(bus, &a, &link);
+    a.finish();
+    pump(bus, &a, &link);
+    first = link.takeCorrections();
+    revision_a = a.revision();
+    edges_a = a.edges();
+    EXPECT_GE(revision_a, 1);
+    EXPECT_EQ(link.stats().revision, revision_a);
+  }
+  ASSERT_EQ(first.size(), 40u);
+  // The loop moved the end (the drift it revealed), so the corrections are not the odometry.
+  EXPECT_GT((first.back().second.translation() - d.poses.back().translation()).norm(), 0.05);
+  {
+    GraphNode b(bus, nodeOptions(journal));
+    EXPECT_EQ(b.stats().edges_replayed, d.edges.size());
+    EXPECT_EQ(b.revision(), revision_a);  // revisions survive the restart
+    EXPECT_EQ(b.ackedSeq(), static_cast<std::int64_t>(d.edges.size()) - 1);
+    const auto edges_b = b.edges();
+    ASSERT_EQ(edges_b.size(), edges_a.size());
+    for (std::size_t i = 0; i < edges_a.size(); ++i) {
+      EXPECT_EQ(edges_b[i].seq, edges_a[i].seq);
+      EXPECT_EQ(edges_b[i].utime, edges_a[i].utime);
+      expectSameEdge(edges_b[i].edge, edges_a[i].edge, 0.0);
+    }
+    b.finish();
+    pump(bus, &b, &link);
+    EXPECT_GT(b.revision(), revision_a);
+    second = link.takeCorrections();
+    EXPECT_EQ(link.stats().corrections_stale, 0u);
+  }
+  ASSERT_EQ(second.size(), first.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].first, second[k].first);
+    worst = std::max(worst, (first[k].second.matrix() - second[k].second.matrix()).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-6) << "the restarted node converged elsewhere";
+  fs::remove(journal);
+}
+
+TEST(GraphNode, TornJournalTailIsDroppedAndCounted) {
+  const std::string journal = tempJournal("torn");
+  lcm::LCM bus("memq://");
+  {
+    GraphNode a(bus, nodeOptions(journal));
+    LcmGraphLink link(bus);
+    feed(link, makeDrive(8, false));
+    pump(bus, &a, &link);
+    ASSERT_EQ(a.ackedSeq(), 6);
+  }
+  const auto intact = fs::file_size(journal);
+  {
+    // A crash in the middle of a record: its length says 400 bytes, 11 made it to disk.
+    std::ofstream f(journal, std::ios::binary | std::ios::app);
+    const unsigned char partial[15] = {0x90, 0x01, 0, 0, 1, 0xaa, 0xbb, 0xcc, 0xdd, 1, 2, 3, 4, 5, 6};
+    f.write(reinterpret_cast<const char*>(partial), sizeof(partial));
+  }
+  {
+    GraphNode b(bus, nodeOptions(journal));
+    EXPECT_EQ(b.stats().journal_torn_records, 1u);
+    EXPECT_EQ(b.stats().journal_torn_bytes, 15u);
+    EXPECT_EQ(b.ackedSeq(), 6);
+    EXPECT_EQ(b.numPoses(), 8u);
+    EXPECT_NE(b.lastError().find("torn"), std::string::npos);
+  }
+  EXPECT_EQ(fs::file_size(journal), intact);  // truncated back to the intact end
+  fs::remove(journal);
+}
+
+TEST(EdgeJournal, BadCrcEndsTheJournalAndWrongMagicIsRefused) {
+  const std::string path = tempJournal("crc");
+  const std::uint8_t a[3] = {1, 2, 3}, b[4] = {4, 5, 6, 7};
+  {
+    EdgeJournal j(path, [](std::uint8_t, const std::vector<std::uint8_t>&) {});
+    j.append(1, a, 3);
+    j.append(1, b, 4);
+    j.sync();
+  }
+  {
+    std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
+    f.seekp(-2, std::ios::end);
+    f.put('\x5a');  // inside the last record's CRC
+  }
+  std::vector<std::vector<std::uint8_t>> got;
+  {
+    EdgeJournal j(path, [&](std::uint8_t, const std::vector<std::uint8_t>& p) { got.push_back(p); });
+    EXPECT_EQ(j.replay().records, 1u);
+    EXPECT_EQ(j.replay().torn, 1u);
+    EXPECT_EQ(j.replay().torn_bytes, 13u);
+  }
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], (std::vector<std::uint8_t>{1, 2, 3}));
+  { std::ofstream(path, std::ios::binary | std::ios::trunc) << "not a journal at all"; }
+  EXPECT_THROW(EdgeJournal(path, [](std::uint8_t, const std::vector<std::uint8_t>&) {}), InputError);
+  EXPECT_EQ(fs::file_size(path), 20u);  // left as it was
+  fs::remove(path);
+}
+
+TEST(GraphNode, MalformedTruncatedAndWrongTypeMessagesAreCounted) {
+  const std::string journal = tempJournal("malformed");
+  lcm::LCM bus("memq://");
+  GraphNode node(bus, nodeOptions(journal));
+  LcmGraphLink link(bus);
+  const std::uint8_t junk[5] = {1, 2, 3, 4, 5};
+  ipc::WireEdge w;
+  const pose_graph_edge_t edge = ipc::toMessage(w);
+  std::vector<std::uint8_t> ebytes(static_cast<std::size_t>(edge.getEncodedSize()));
+  edge.encode(ebytes.data(), 0, static_cast<int>(ebytes.size()));
+  pose_t pose{};
+  pose_graph_edge_t nan_edge = edge;
+  nan_edge.translation[1] = NAN;
+  for (const char* ch : {ipc::kEdgeChannel, ipc::kAckChannel, ipc::kCorrectionsChannel}) {
+    bus.publish(ch, junk, sizeof(junk));                                           // malformed
+    bus.publish(ch, ebytes.data(), static_cast<unsigned int>(ebytes.size() - 3));  // truncated
+    bus.publish(ch, &pose);                                                        // wrong type
+  }
+  bus.publish(ipc::kEdgeChannel, &nan_edge);  // the right type, an impossible edge
+  pump(bus, &node, &link);
+  EXPECT_EQ(node.stats().decode_errors, 3u);
+  EXPECT_EQ(node.stats().invalid_messages, 1u);
+  EXPECT_EQ(link.stats().decode_errors, 6u);
+  EXPECT_EQ(node.ackedSeq(), -1);
+  // Both keep working.
+  feed(link, makeDrive(5, false));
+  pump(bus, &node, &link);
+  EXPECT_EQ(node.ackedSeq(), 3);
+  EXPECT_EQ(link.unacknowledged(), 0u);
+  fs::remove(journal);
+}
+
+TEST(LcmGraphLink, StaleCorrectionsAreIgnoredAndNewPosesAreCarried) {
+  lcm::LCM bus("memq://");
+  LcmGraphLink link(bus);
+  for (std::uint32_t k = 0; k < 5; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = k;
+    link.addPose(k, k, T);
+  }
+  auto publish = [&](std::int64_t revision, double shift) {
+    ipc::Corrections c;
+    c.revision = revision;
+    for (std::uint32_t k = 0; k < 3; ++k) {  // the optimiser knew scans 0..2
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(k, shift, 0.0);
+      c.poses.emplace_back(k, T);
+    }
+    const corrected_poses_t m = ipc::toMessage(c);
+    bus.publish(ipc::kCorrectionsChannel, &m);
+    pump(bus, nullptr, &link);
+  };
+  publish(5, 1.0);
+  publish(3, 7.0);  // older than 5: stale
+  auto got = link.takeCorrections();
+  ASSERT_EQ(got.size(), 5u);
+  for (const auto& [id, T] : got) {
+    EXPECT_NEAR(T.translation().y(), 1.0, 1e-12) << id;  // 3 and 4 carried with 2
+    EXPECT_NEAR(T.translation().x(), id, 1e-12);
+  }
+  EXPECT_EQ(link.stats().corrections_stale, 1u);
+  EXPECT_EQ(link.stats().revision, 5);
+  publish(5, 9.0);  // the same revision again: stale
+  EXPECT_TRUE(link.takeCorrections().empty());
+  publish(6, 2.0);
+  got = link.takeCorrections();
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_NEAR(got[4].second.translation().y(), 2.0, 1e-12);
+  EXPECT_EQ(link.stats().corrections_stale, 2u);
+  EXPECT_EQ(link.stats().corrections_applied, 2u);
+}
+
+}  // namespace suma::deploy

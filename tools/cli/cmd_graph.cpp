@@ -1,0 +1,93 @@
+// suma graph: the pose-graph optimiser as a process of the live deployment (deploy::GraphNode).
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "suma/core/errors.hpp"
+#include "suma/deploy/graph_node.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+const char* kHelp = R"(usage: suma graph --journal FILE [options]
+
+The pose-graph optimiser of a live deployment (docs/deployment.md). Subscribes the odometry's
+edges (SUMA_GRAPH_EDGE), writes each to the journal FILE and makes it durable before it
+acknowledges it (SUMA_GRAPH_ACK), optimises with CHOLMOD on its own thread (an optimisation per
+loop edge, as `suma run` does in process) and publishes the corrected poses (SUMA_GRAPH_POSES)
+with a revision that increases strictly, across restarts too. A status (SUMA_STATUS) every second.
+
+Restarted after a crash (kill -9 included), it rebuilds its graph from FILE (a torn last record
+is dropped and counted), announces the last edge it holds, and the odometry resends the rest. A
+new odometry run needs a new (or deleted) journal.
+
+  --journal FILE   the edge journal (created when missing)
+  --lcm URL        LCM provider (default: LCM's, udpm://239.255.76.67:7667?ttl=0, or $LCM_DEFAULT_URL);
+                   udpm needs a multicast route, e.g. `ip route add 224.0.0.0/4 dev lo` on one host
+  --edge-sigma M   standard deviation of an edge's best-determined direction (default 0.02 m,
+                   as `suma run`)
+  --quiet          no start and stop lines on stderr
+
+SIGINT / SIGTERM: runs a last optimisation, publishes it and exits 0.
+)";
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void onSignal(int) { g_stop = 1; }
+
+}  // namespace
+
+int cmdGraph(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--journal", "--lcm", "--edge-sigma"}, {"--help", "--quiet"});
+  if (args.flag("--help")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+  const auto journal = args.value("--journal");
+  if (!journal) throw UsageError("--journal FILE is required (see suma graph --help)");
+  deploy::GraphNodeOptions options;
+  options.journal_path = *journal;
+  options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
+  if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
+  const bool quiet = args.flag("--quiet");
+
+  const std::string url = args.value("--lcm", "");
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    throw Error("cannot open LCM '" + (url.empty() ? std::string("default") : url) +
+                "': for udpm, check the multicast route (ip route add 224.0.0.0/4 dev lo) and that "
+                "lo has multicast on (ip link set lo multicast on)");
+  }
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  deploy::GraphNode node(lcm, options);
+  if (!quiet) {
+    const auto s = node.stats();
+    std::cerr << "suma graph: journal " << *journal << ": " << s.edges_replayed << " edges replayed"
+              << (s.journal_torn_records ? ", a torn last record dropped" : "") << ", revision "
+              << node.revision() << "; listening\n";
+  }
+  while (!g_stop) {
+    lcm.handleTimeout(100);  // -1 on EINTR (a signal): the loop condition decides
+    node.poll();
+  }
+  node.finish();
+  if (!quiet) {
+    const auto s = node.stats();
+    std::cerr << "suma graph: stopped: " << (node.ackedSeq() + 1) << " edges held, " << s.edges_journaled
+              << " journaled in this run, revision " << node.revision() << ", " << s.decode_errors
+              << " undecodable messages\n";
+  }
+  return 0;
+}
+
+}  // namespace suma::cli
