@@ -392,6 +392,28 @@ TEST(EdgeJournal, BadCrcEndsTheJournalAndWrongMagicIsRefused) {
   fs::remove(path);
 }
 
+TEST(EdgeJournal, TruncateToUndoesAFailedBatch) {
+  const std::string path = tempJournal("undo");
+  const std::uint8_t a[2] = {9, 8};
+  {
+    EdgeJournal j(path, [](std::uint8_t, const std::vector<std::uint8_t>&) {});
+    j.append(1, a, 2);
+    const std::uint64_t good = j.sizeBytes();
+    j.append(1, a, 2);
+    j.append(2, a, 1);
+    j.truncateTo(good);
+    EXPECT_EQ(j.sizeBytes(), good);
+    EXPECT_THROW(j.truncateTo(good + 1), Error);
+    j.append(3, a, 1);  // appends continue from the cut
+    j.sync();
+  }
+  std::vector<std::uint8_t> types;
+  EdgeJournal j(path, [&](std::uint8_t t, const std::vector<std::uint8_t>&) { types.push_back(t); });
+  EXPECT_EQ(types, (std::vector<std::uint8_t>{1, 3}));
+  EXPECT_EQ(j.replay().torn, 0u);
+  fs::remove(path);
+}
+
 TEST(GraphNode, MalformedTruncatedAndWrongTypeMessagesAreCounted) {
   const std::string journal = tempJournal("malformed");
   lcm::LCM bus("memq://");

@@ -131,4 +131,12 @@ void EdgeJournal::sync() {
   dirty_ = false;
 }
 
+void EdgeJournal::truncateTo(std::uint64_t size) {
+  if (size > size_ || size < sizeof(kMagic)) throw Error("journal " + path_ + ": cannot truncate forwards");
+  if (::ftruncate(fd_, static_cast<off_t>(size)) != 0) throw Error(sysError("cannot truncate", path_));
+  if (::lseek(fd_, static_cast<off_t>(size), SEEK_SET) < 0) throw Error(sysError("cannot seek", path_));
+  size_ = size;
+  dirty_ = true;
+}
+
 }  // namespace suma::deploy

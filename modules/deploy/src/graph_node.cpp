@@ -141,19 +141,26 @@ void GraphNode::onEdge(const lcm::ReceiveBuffer* rbuf, const std::string& channe
   }
   // w.seq == next_seq_: journal it and everything that waited for it, durably, then acknowledge.
   std::vector<ipc::WireEdge> batch{w};
-  journal_->append(kEdgeRecord, bytes, rbuf->data_size);
-  while (!pending_.empty() &&
-         pending_.begin()->first == next_seq_ + static_cast<std::int64_t>(batch.size())) {
-    const std::vector<std::uint8_t>& b = pending_.begin()->second;
-    batch.push_back(ipc::fromMessage(*ipc::decode<pose_graph_edge_t>(b.data(), b.size()), channel));
-    journal_->append(kEdgeRecord, b.data(), b.size());
-    pending_.erase(pending_.begin());
-  }
+  const std::uint64_t journal_size = journal_->sizeBytes();
   try {
+    journal_->append(kEdgeRecord, bytes, rbuf->data_size);
+    while (!pending_.empty() &&
+           pending_.begin()->first == next_seq_ + static_cast<std::int64_t>(batch.size())) {
+      const std::vector<std::uint8_t>& b = pending_.begin()->second;
+      batch.push_back(ipc::fromMessage(*ipc::decode<pose_graph_edge_t>(b.data(), b.size()), channel));
+      journal_->append(kEdgeRecord, b.data(), b.size());
+      pending_.erase(pending_.begin());
+    }
     journal_->sync();
   } catch (const Error& err) {
-    // Not durable: not acknowledged, not applied; the sender resends and the next sync retries.
+    // Not durable: not acknowledged, not applied, cut from the file; the sender resends (the edges
+    // taken from the buffer included: they are not acknowledged either).
     errorLocked(err.what());
+    try {
+      journal_->truncateTo(journal_size);
+    } catch (const Error& again) {
+      errorLocked(std::string(err.what()) + "; " + again.what());
+    }
     return;
   }
   for (const ipc::WireEdge& b : batch) {
@@ -193,11 +200,16 @@ bool GraphNode::publishCorrectionsLocked() {
   const std::int64_t revision = revision_ + 1;
   std::uint8_t payload[8];
   std::memcpy(payload, &revision, 8);
+  const std::uint64_t journal_size = journal_->sizeBytes();
   try {
     journal_->append(kRevisionRecord, payload, 8);
     journal_->sync();
   } catch (const Error& err) {
     errorLocked(err.what());  // published anyway: a revision is only lost after a restart
+    try {
+      journal_->truncateTo(journal_size);
+    } catch (const Error&) {
+    }
   }
   revision_ = revision;
   ipc::Corrections c;

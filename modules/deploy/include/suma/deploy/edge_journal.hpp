@@ -37,6 +37,9 @@ class EdgeJournal {
   void append(std::uint8_t type, const std::uint8_t* payload, std::size_t size);
   /// Makes every appended record durable (fdatasync). Throws suma::Error when it fails.
   void sync();
+  /// Cuts the file back to `size` bytes (a sizeBytes() from before a failed append or sync), so that
+  /// nothing unacknowledged stays in it. Throws suma::Error when it fails.
+  void truncateTo(std::uint64_t size);
 
   const JournalReplay& replay() const { return replay_; }
   const std::string& path() const { return path_; }
