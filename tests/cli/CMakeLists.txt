@@ -62,7 +62,10 @@ test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/
 grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
 grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',rss_mib,' && grep -q '\"peak_rss_before_export_mib\": [1-9]' ${_run_out}/report.json && \
-grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && echo run-outputs-ok")
+grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && \
+head -1 ${_run_out}/stats.csv | grep -q ',gpu_compact_ms,surfels_render_model,surfels_map_update,surfels_compact$' && \
+awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i} NR==4{ok=$c[\"surfels_render_model\"]>0 && $c[\"surfels_map_update\"]>=$c[\"surfels_render_model\"] && $c[\"surfels_map_update\"]<=$c[\"surfels\"]} END{exit !ok}' ${_run_out}/stats.csv && \
+test $(grep -c '<polyline data-series=' ${_run_out}/timing.svg) -eq 9 && echo run-outputs-ok")
 set_tests_properties(cli.run_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "run-outputs-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 

@@ -1,6 +1,9 @@
 // The evaluation metrics (docs/eval.md): the KITTI devkit segment metric, ATE, end drift, pairing.
 // Expected values are derived by hand in the comments, not taken from runs of this code.
 #include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -9,6 +12,7 @@
 #include "suma/eval/report.hpp"
 #include "suma/eval/statistics.hpp"
 #include "suma/eval/svg_plot.hpp"
+#include "suma/eval/timing_plot.hpp"
 #include "suma/io/trajectory_io.hpp"
 
 namespace suma::eval {
@@ -399,6 +403,53 @@ TEST(EvalSvgPlot, TopViewPicksThePlaneOfTheGroundTruth) {
   EXPECT_EQ(polylines, 2u);
   EXPECT_NE(svgPlot(in, PlotPlane::kXY).find("x to the right, y up"), std::string::npos);
   EXPECT_THROW(parsePlotPlane("top"), ConfigError);
+}
+
+// timing.svg: one polyline per series with one point per scan, the points inside the panel, the
+// largest value at the panel's top line region, labels escaped; series of unequal length throw.
+TEST(EvalTimingPlot, OnePolylinePerSeriesWithAPointPerScan) {
+  TimingPlotInput in;
+  in.title = "run <a&b>";
+  const std::size_t n = 37;
+  PlotSeries wall{"wall", {}}, icp{"icp", {}}, surfels{"slots in use", {}};
+  for (std::size_t i = 0; i < n; ++i) {
+    wall.values.push_back(40.0 + static_cast<double>(i));
+    icp.values.push_back(i % 2 ? 5.0 : 0.0);
+    surfels.values.push_back(1000.0 * static_cast<double>(i));
+  }
+  in.ms = {wall, icp};
+  in.counts = {surfels};
+  const std::string svg = svgTimingPlot(in);
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("run &lt;a&amp;b&gt;"), std::string::npos);
+  EXPECT_NE(svg.find("surfels (k)"), std::string::npos);
+  std::vector<std::string> labels;
+  for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
+    const std::size_t l0 = svg.find("data-series=\"", at) + 13;
+    labels.push_back(svg.substr(l0, svg.find('"', l0) - l0));
+    const std::size_t p0 = svg.find("points=\"", at) + 8;
+    std::istringstream points(svg.substr(p0, svg.find('"', p0) - p0));
+    std::string pt;
+    std::vector<double> xs, ys;
+    while (points >> pt) {
+      const auto comma = pt.find(',');
+      ASSERT_NE(comma, std::string::npos) << pt;
+      xs.push_back(std::stod(pt.substr(0, comma)));
+      ys.push_back(std::stod(pt.substr(comma + 1)));
+    }
+    ASSERT_EQ(xs.size(), n) << labels.back();
+    for (std::size_t i = 1; i < n; ++i) EXPECT_GT(xs[i], xs[i - 1]);  // over the scan index
+    if (labels.back() == "wall") EXPECT_LT(ys.back(), ys.front());    // rising values go up
+    if (labels.back() == "icp") EXPECT_NE(ys[0], ys[1]);
+  }
+  EXPECT_EQ(labels, (std::vector<std::string>{"wall", "icp", "slots in use"}));
+  in.counts[0].values.pop_back();
+  EXPECT_THROW(svgTimingPlot(in), Error);
+  in.counts.clear();
+  EXPECT_NO_THROW(svgTimingPlot(in));
+  in.ms[0].values.clear();
+  in.ms[1].values.clear();
+  EXPECT_THROW(svgTimingPlot(in), Error);
 }
 
 }  // namespace

@@ -37,7 +37,10 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
   map.ply               surfels (position, normal, radius, stability) in the world frame
   map_top.png           top view of the map with the trajectory (red)
   stats.csv             per scan: GPU time per stage, wall time, ICP iterations, inliers, surfels, status,
-                        resident memory (rss_mib)
+                        resident memory (rss_mib), and the surfel slots each pass ran over
+                        (surfels_render_model: in the blocks the model render drew; surfels_map_update;
+                        surfels_compact: 0 without a compaction)
+  timing.svg            per-scan wall time and GPU stage times over the drive, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
 
@@ -63,6 +66,7 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
 
 void summarize(RunSummary& s, const pipeline::ScanResult& r) {
   s.wall_ms.push_back(r.wall_ms);
+  addTiming(s, r);
   auto add = [&](const std::string& name, double ms) {
     auto it = std::find_if(s.gpu_ms.begin(), s.gpu_ms.end(), [&](const auto& e) { return e.first == name; });
     if (it == s.gpu_ms.end()) {
@@ -188,6 +192,7 @@ void writeOutputs(const std::string& out_dir, const io::ScanSource& source, cons
   if (ctx.validationMessageCount() > 0) {
     summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
   }
+  writeTimingSvg((out / "timing.svg").string(), summary);
   writeReportJson((out / "report.json").string(), summary);
 }
 

@@ -45,7 +45,7 @@ StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")),
       "surfels_created,surfels_dropped,surfels_host,surfels_offloaded,surfels_returned,loop_searched,"
       "loop_edges,wall_ms,rss_mib");
   for (const pipeline::Stage s : pipeline::kStages) std::fprintf(f_, ",gpu_%s_ms", pipeline::toString(s));
-  std::fprintf(f_, "\n");
+  std::fprintf(f_, ",surfels_render_model,surfels_map_update,surfels_compact\n");
 }
 
 StatsCsv::~StatsCsv() {
@@ -59,7 +59,7 @@ void StatsCsv::write(const pipeline::ScanResult& r) {
                static_cast<unsigned long long>(r.surfels_host), r.surfels_offloaded, r.surfels_returned,
                r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms, currentRssMib());
   for (const pipeline::Stage s : pipeline::kStages) std::fprintf(f_, ",%.3f", r.gpu_ms.ms(s));
-  std::fprintf(f_, "\n");
+  std::fprintf(f_, ",%u,%u,%u\n", r.surfels_render_model, r.surfels_map_update, r.surfels_compact);
   if (std::ferror(f_)) throw Error("write error on '" + path_ + "'");
 }
 
@@ -108,6 +108,31 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   std::ofstream out(path);
   out << j.str();
   if (!out) throw Error("cannot write '" + path + "'");
+}
+
+void addTiming(RunSummary& s, const pipeline::ScanResult& r) {
+  eval::TimingPlotInput& t = s.timing;
+  if (t.ms.empty()) {
+    t.ms.push_back({"wall", {}});
+    for (const pipeline::Stage st : pipeline::kStages) t.ms.push_back({pipeline::toString(st), {}});
+    t.counts = {{"slots in use", {}}, {"drawn by render_model", {}}};
+  }
+  t.ms[0].values.push_back(r.wall_ms);
+  for (std::size_t k = 0; k < pipeline::kStageCount; ++k)
+    t.ms[k + 1].values.push_back(r.gpu_ms.ms(pipeline::kStages[k]));
+  t.counts[0].values.push_back(r.surfels);
+  t.counts[1].values.push_back(r.surfels_render_model);
+}
+
+void writeTimingSvg(const std::string& path, const RunSummary& s) {
+  if (s.timing.ms.empty() || s.timing.ms[0].values.empty()) return;
+  eval::TimingPlotInput in = s.timing;
+  std::ostringstream title;
+  title << std::setprecision(4) << "suma run on " << s.device << ": " << s.wall_ms.size() << " scans, median "
+        << eval::quantile(s.wall_ms, 0.5) << " ms, p95 " << eval::quantile(s.wall_ms, 0.95)
+        << " ms per scan (wall; the stages are GPU time)";
+  in.title = title.str();
+  eval::writeTimingPlot(path, in);
 }
 
 Progress::Progress(std::size_t total) : total_(total), tty_(isatty(STDERR_FILENO) != 0) {}

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "suma/eval/timing_plot.hpp"
 #include "suma/loop/loop_closer.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
@@ -27,6 +28,7 @@ struct RunSummary {
   std::size_t frames = 0, skipped = 0;
   std::vector<double> wall_ms;
   std::vector<std::pair<std::string, std::vector<double>>> gpu_ms;  ///< per stage over scans
+  eval::TimingPlotInput timing;  ///< every scan's wall and stage times and surfels, for timing.svg
   double peak_rss_mib = 0.0;
   double peak_rss_before_export_mib = 0.0;  ///< the run itself, without writing map.ply / map_top.png
   double spill_file_mib = 0.0;              ///< the host store's spill file at the end (decision 37)
@@ -43,6 +45,11 @@ struct RunSummary {
 };
 
 void writeReportJson(const std::string& path, const RunSummary& s);
+
+/// Adds scan `r` to s.timing (wall ms, each stage's GPU ms, 0 where it did not run; surfels).
+void addTiming(RunSummary& s, const pipeline::ScanResult& r);
+/// timing.svg: s.timing with a title naming the input, device and median / p95 (nothing for no scans).
+void writeTimingSvg(const std::string& path, const RunSummary& s);
 
 /// "[#####.....] 123/4000 12.3 Hz" on stderr when it is a terminal; nothing otherwise.
 class Progress {

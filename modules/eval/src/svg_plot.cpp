@@ -3,15 +3,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "suma/core/errors.hpp"
+#include "svg_common.hpp"
 
 namespace suma::eval {
 
 namespace {
+
+using svg::fmt;
+using svg::niceLength;
+using svg::xmlEscape;
 
 constexpr double kPlotPx = 760.0;  // longest side of the plot area
 constexpr double kMargin = 50.0;
@@ -42,39 +45,6 @@ std::array<int, 2> axesOf(PlotPlane plane, const std::vector<Eigen::Vector3d>& g
   if (smallest == 0) return {1, 2};
   if (smallest == 1) return {0, 2};
   return {0, 1};
-}
-
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
-/// 1, 2 or 5 times a power of ten, about a fifth of `extent`.
-double niceLength(double extent) {
-  const double target = extent / 5.0;
-  const double p = std::pow(10.0, std::floor(std::log10(target)));
-  for (const double m : {5.0, 2.0, 1.0}) {
-    if (m * p <= target) return m * p;
-  }
-  return p;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 /// World (h, v) to pixels, one scale for both axes, v up.
@@ -147,10 +117,8 @@ std::string svgPlot(const PlotInput& in, PlotPlane plane) {
   const Frame f{lo[0], lo[1], scale, ev * scale};
   const double width = 2 * kMargin + eh * scale, height = kHeader + ev * scale + 2 * kMargin;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt("%.0f", std::max(width, 420.0))
-    << "\" height=\"" << fmt("%.0f", height) << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << legend(in) << polyline(in.gt, ax, f, "black") << polyline(in.est, ax, f, "#d62728");
+  o << svg::open(std::max(width, 420.0), height) << legend(in) << polyline(in.gt, ax, f, "black")
+    << polyline(in.est, ax, f, "#d62728");
   const std::string start = f.pt(in.gt.front()[ax[0]], in.gt.front()[ax[1]]);
   const auto comma = start.find(',');
   o << "<circle cx=\"" << start.substr(0, comma) << "\" cy=\"" << start.substr(comma + 1)
@@ -160,11 +128,7 @@ std::string svgPlot(const PlotInput& in, PlotPlane plane) {
 }
 
 void writeSvgPlot(const std::string& path, const PlotInput& input, PlotPlane plane) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, InputError::kNoFrame, "cannot open the plot file for writing");
-  out << svgPlot(input, plane);
-  out.close();
-  if (!out) throw InputError(path, InputError::kNoFrame, "writing the plot failed");
+  svg::writeFile(path, svgPlot(input, plane), "plot file");
 }
 
 }  // namespace suma::eval

@@ -214,10 +214,12 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
     compaction_pending_ = false;
     offload_pending_ = false;
     stats.compacted = true;
+    stats.compacted_slots = compaction_input_;
   } else if (compaction_pending_) {
     map.swapAfterCompaction(CompactPass::compactedCount(work_, compaction_input_));
     compaction_pending_ = false;
     stats.compacted = true;
+    stats.compacted_slots = compaction_input_;
   }
   if (update_pending_) {
     const std::uint32_t wanted = SurfelCreatePass::newCount(work_, pixels_);

@@ -101,6 +101,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
     r.surfels_offloaded = c->stats.offloaded;
     r.surfels_returned = c->stats.returned;
     r.return_deferred = c->stats.return_deferred;
+    r.surfels_compact = c->stats.compacted_slots;
   }
 
   double pre_ms = 0.0;  // step 2
@@ -114,6 +115,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   if (next_ > 0) {
     r.gpu_ms.set(Stage::RenderModel, tracked.render_ms);
     r.gpu_ms.set(Stage::Icp, tracked.icp_ms);
+    r.surfels_render_model = tracked.render_surfels;
   }
   r.icp_iterations = tracked.icp_iterations;
   r.inliers = tracked.inliers;
@@ -137,6 +139,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.surfels_dropped = update.stats.dropped_at_capacity;
   r.evict_before = update.stats.evict_before;
   r.surfels_host = update.stats.host_surfels;
+  r.surfels_map_update = update.stats.surfels_before;
 
   const Eigen::Isometry3d increment =
       next_ > 0 ? orthonormalised(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
@@ -255,6 +258,7 @@ TrackResult SumaPipeline::track() {
   }
   t.render_ms = gpu::submitTimed(cmd_, timer_, toString(Stage::RenderModel),
                                  [&] { updater_.renderer().record(cmd_, map_, req, model_); });
+  t.render_surfels = map_.slotsInActiveBlocks(req.active_since);
 
   const Eigen::Isometry3d predicted = last_increment_;  // constant velocity
   odometry::IcpResult res = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), model_.vertices,

@@ -24,12 +24,13 @@ inline constexpr std::size_t kUpdatePassCount = 5;
 const char* toString(UpdatePass pass);
 
 struct UpdateStats {
-  std::uint32_t surfels_before = 0;
-  std::uint32_t surfels_after = 0;  ///< slots in use (live + removed-not-yet-compacted)
+  std::uint32_t surfels_before = 0;  ///< slots in use when the update was recorded: those it runs over
+  std::uint32_t surfels_after = 0;   ///< slots in use (live + removed-not-yet-compacted)
   std::uint32_t created = 0;
   std::uint32_t dropped_at_capacity = 0;  ///< new surfels that did not fit
   std::uint32_t evict_before = 0;  ///< > 0: capacity pressure evicted surfels not updated since this scan
   bool compacted = false;
+  std::uint32_t compacted_slots = 0;  ///< slots the compaction ran over (its input), when compacted
   // Active area (MapConfig::active_area_radius_m), decided at compaction:
   std::uint32_t offloaded = 0;        ///< surfels moved to host memory by this compaction
   std::uint32_t returned = 0;         ///< host-held surfels uploaded back by this compaction

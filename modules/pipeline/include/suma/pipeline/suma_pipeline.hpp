@@ -72,6 +72,10 @@ struct ScanResult {
   std::uint32_t return_deferred = 0;    ///< back in the area but kept on the host (capacity)
   bool loop_searched = false;           ///< step 4 found a candidate and tried it
   std::uint32_t loop_edges = 0;         ///< verified loop edges handed to the pose graph at this scan
+  // The slots each pass ran over (cost per surfel, issue 14); 0 where the pass did not run:
+  std::uint32_t surfels_render_model = 0;  ///< in the blocks the model render drew (after block culling)
+  std::uint32_t surfels_map_update = 0;    ///< slots in use that the update's dispatches cover
+  std::uint32_t surfels_compact = 0;       ///< slots compacted (the compaction's input)
   StageTimes gpu_ms;
   /// The map update's passes (their sum is gpu_ms.ms(Stage::MapUpdate)); zero when it did not run.
   std::array<double, mapping::kUpdatePassCount> map_pass_ms{};
@@ -89,6 +93,7 @@ struct TrackResult {
   std::uint32_t icp_iterations = 0;
   double inliers = 0.0, valid_pixels = 0.0, rms_residual_m = 0.0;
   double render_ms = 0.0, icp_ms = 0.0;
+  std::uint32_t render_surfels = 0;  ///< ScanResult::surfels_render_model
 };
 
 /// What a map step (compaction or update, paper step 5) produced.
