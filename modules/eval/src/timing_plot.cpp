@@ -62,7 +62,7 @@ class Panel {
     }
     o << "<rect x=\"" << kLeft << "\" y=\"" << top_ << "\" width=\"" << right - kLeft << "\" height=\""
       << height_ << "\" fill=\"none\" stroke=\"black\"/>\n"
-      << "<text x=\"" << kLeft - 6 << "\" y=\"" << top_ - 6 << "\" text-anchor=\"end\">" << xmlEscape(y_label)
+      << "<text x=\"" << kLeft << "\" y=\"" << top_ - 6 << "\">" << xmlEscape(y_label)
       << "</text>\n<text x=\"" << right << "\" y=\"" << bottom + 36 << "\" text-anchor=\"end\">scan</text>\n";
     return o.str();
   }
