@@ -7,23 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include "random_se3.hpp"
 #include "suma/core/se3.hpp"
 
 namespace suma {
 
 namespace {
 
-Vector6d randomTwist(std::mt19937& rng, double trans, double rot) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Vector6d xi;
-  for (int k = 0; k < 3; ++k) xi[k] = trans * n(rng);
-  for (int k = 3; k < 6; ++k) xi[k] = rot * n(rng);
-  return xi;
-}
-
-Eigen::Isometry3d randomPose(std::mt19937& rng, double trans, double rot) {
-  return se3Exp(randomTwist(rng, trans, rot));
-}
+using test::randomPose;
+using test::randomTwist;
 
 // A twist with a random direction, translation ~ 1 m and rotation angle exactly `angle`.
 Vector6d twistWithAngle(std::mt19937& rng, double angle) {

@@ -12,6 +12,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "random_se3.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/core/se3.hpp"
 #include "suma/graph/background_optimiser.hpp"
@@ -32,17 +33,8 @@ Eigen::Isometry3d makePose(const Eigen::Vector3d& t, double yaw, double pitch, d
   return T;
 }
 
-Vector6d randomTwist(std::mt19937& rng, double trans, double rot) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Vector6d xi;
-  for (int k = 0; k < 3; ++k) xi[k] = trans * n(rng);
-  for (int k = 3; k < 6; ++k) xi[k] = rot * n(rng);
-  return xi;
-}
-
-Eigen::Isometry3d randomPose(std::mt19937& rng, double trans, double rot) {
-  return se3Exp(randomTwist(rng, trans, rot));
-}
+using test::randomPose;
+using test::randomTwist;
 
 // A 3D spiral: radius 10 m, 0.1 rad (1 m) per pose, 5 cm climb per pose, rolling a little.
 Eigen::Isometry3d spiralPose(int i) {

@@ -6,6 +6,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/core/se3.hpp"
+#include "wall_clock.hpp"
 
 namespace suma::deploy {
 
@@ -13,11 +14,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t nowUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+using detail::nowUtime;
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 

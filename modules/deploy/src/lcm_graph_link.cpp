@@ -4,6 +4,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/core/se3.hpp"
+#include "wall_clock.hpp"
 
 namespace suma::deploy {
 
@@ -11,11 +12,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t nowUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+using detail::nowUtime;
 
 }  // namespace
 
