@@ -439,8 +439,12 @@ TEST(EvalTimingPlot, OnePolylinePerSeriesWithAPointPerScan) {
     }
     ASSERT_EQ(xs.size(), n) << labels.back();
     for (std::size_t i = 1; i < n; ++i) EXPECT_GT(xs[i], xs[i - 1]);  // over the scan index
-    if (labels.back() == "wall") EXPECT_LT(ys.back(), ys.front());    // rising values go up
-    if (labels.back() == "icp") EXPECT_NE(ys[0], ys[1]);
+    if (labels.back() == "wall") {
+      EXPECT_LT(ys.back(), ys.front());  // rising values go up
+    }
+    if (labels.back() == "icp") {
+      EXPECT_NE(ys[0], ys[1]);
+    }
   }
   EXPECT_EQ(labels, (std::vector<std::string>{"wall", "icp", "slots in use"}));
   in.counts[0].values.pop_back();

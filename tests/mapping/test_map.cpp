@@ -123,8 +123,8 @@ TEST_F(GpuTest, CapacityLimitEvictsTheOldestSurfels) {
   const auto scene = sim::AnalyticScene::courtyard();
   std::uint32_t evict_before = 0;
   for (int i = 0; i < 12; ++i) {  // a new view each scan: every scan brings new surfels
-    const UpdateStats s =
-        f.integrate(scene, at(1.5 * (i % 6) - 4.0, 2.0 * static_cast<double>(i / 6), 0.3 * i));
+    const int row = i / 6, column = i % 6;
+    const UpdateStats s = f.integrate(scene, at(1.5 * column - 4.0, 2.0 * row, 0.3 * i));
     ASSERT_LE(f.map.size(), config.capacity);
     evict_before = std::max(evict_before, s.evict_before);
   }

@@ -38,8 +38,10 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize bytes, MemoryUsage usage, const 
   auto bi = detail::vkInit<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
   const bool with_view = texel_view == TexelView::Create;
   bi.size = with_view ? (bytes + 15) / 16 * 16 : bytes;  // whole texels: the view covers every byte
-  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-             VK_BUFFER_USAGE_TRANSFER_DST_BIT | (with_view ? VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT : 0u);
+  bi.usage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+      VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+      (with_view ? VkBufferUsageFlags{VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT} : VkBufferUsageFlags{0});
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   SUMA_VK(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_));
   try {
