@@ -17,6 +17,7 @@
 #include "suma/deploy/edge_journal.hpp"
 #include "suma/deploy/lcm_graph_link.hpp"
 #include "suma/ipc/graph_codec.hpp"
+#include "test_data.hpp"
 
 namespace suma::deploy {
 
@@ -47,13 +48,19 @@ bool waitFor(Pred pred, double seconds) {
 }  // namespace
 
 TEST(GraphProcess, KilledWithSigkillAndRestartedLosesNoEdge) {
+  // Locally the test skips where it cannot run; with CI=true (root, iproute2 installed by
+  // tools/suma) that is a failure.
   if (::unshare(CLONE_NEWNET) != 0) {
-    GTEST_SKIP() << "a private network namespace is not permitted here (unshare -n needs root or "
-                    "CAP_SYS_ADMIN): the udpm process test runs only where it is";
+    const char* why =
+        "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the udpm process test runs only where it is";
   }
   if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
       0) {
-    GTEST_SKIP() << "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
+    const char* why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why;
   }
   const std::string journal =
       (std::filesystem::temp_directory_path() / ("suma_graph_process_" + std::to_string(::getpid()) + ".jnl"))
