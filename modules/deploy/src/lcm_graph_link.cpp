@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "suma/core/errors.hpp"
-#include "suma/core/se3.hpp"
+#include "suma/graph/background_optimiser.hpp"
 #include "wall_clock.hpp"
 
 namespace suma::deploy {
@@ -148,7 +148,7 @@ std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> LcmGraphLink::takeCorre
   const ipc::Corrections c = std::move(*latest_);
   latest_.reset();
   // The corrected poses replace the estimates; the poses after the last one the optimiser knew are
-  // carried along rigidly with it (BackgroundOptimiser's rule, see background_optimiser.hpp).
+  // carried along rigidly with it (graph::carryAlong, the in-process optimiser's rule).
   std::size_t last = 0;
   bool any = false;
   std::vector<Eigen::Isometry3d> corrected = estimates_;
@@ -160,10 +160,7 @@ std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> LcmGraphLink::takeCorre
     any = true;
   }
   if (!any) return out;
-  const Eigen::Isometry3d carry = corrected[last] * estimates_[last].inverse(Eigen::Isometry);
-  for (std::size_t k = last + 1; k < corrected.size(); ++k) {
-    corrected[k] = orthonormalised(carry * estimates_[k]);
-  }
+  graph::carryAlong(corrected, estimates_, last);
   estimates_ = std::move(corrected);
   stats_.revision = c.revision;
   ++stats_.corrections_applied;

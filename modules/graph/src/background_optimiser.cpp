@@ -17,12 +17,17 @@ std::vector<Eigen::Isometry3d> applyResult(const std::vector<Eigen::Isometry3d>&
   const std::size_t n = optimised.size();
   if (n == 0) return out;
   std::copy(optimised.begin(), optimised.end(), out.begin());
-  const Eigen::Isometry3d carry = optimised[n - 1] * estimates[n - 1].inverse(Eigen::Isometry);
-  for (std::size_t k = n; k < out.size(); ++k) out[k] = orthonormalised(carry * estimates[k]);
+  carryAlong(out, estimates, n - 1);
   return out;
 }
 
 }  // namespace
+
+void carryAlong(std::vector<Eigen::Isometry3d>& poses, const std::vector<Eigen::Isometry3d>& estimates,
+                std::size_t last) {
+  const Eigen::Isometry3d carry = poses[last] * estimates[last].inverse(Eigen::Isometry);
+  for (std::size_t k = last + 1; k < poses.size(); ++k) poses[k] = orthonormalised(carry * estimates[k]);
+}
 
 BackgroundOptimiser::BackgroundOptimiser(const OptimiseOptions& options) : BackgroundOptimiser(options, {}) {}
 

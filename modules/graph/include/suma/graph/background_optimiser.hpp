@@ -27,6 +27,13 @@
 
 namespace suma::graph {
 
+/// The corrections' rule for the poses an optimisation did not know: `poses[0..last]` hold the
+/// corrected poses (the rest still `estimates`), and every pose after `last` is carried along
+/// rigidly with it: poses[k] = (poses[last] estimates[last]^-1) estimates[k]. The in-process
+/// optimiser and the LCM link (deploy::LcmGraphLink) apply corrections by it.
+void carryAlong(std::vector<Eigen::Isometry3d>& poses, const std::vector<Eigen::Isometry3d>& estimates,
+                std::size_t last);
+
 struct BackgroundStats {
   std::size_t requests = 0;       ///< requestOptimisation() calls
   std::size_t optimisations = 0;  ///< optimisations run to the end (published)
