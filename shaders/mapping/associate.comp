@@ -26,6 +26,39 @@ layout(std430, binding = 6) writeonly buffer Assoc { uint assoc[]; };
 layout(binding = 7) uniform usamplerBuffer constants;  // MapConstants
 layout(binding = 8) uniform usamplerBuffer surfel_texels;
 
+// The surfel centred in one of the 8 neighbouring pixels (horizontal wrap-around) that is compatible
+// with measurement (v, n) and whose disc covers v (in-plane distance within its radius); the one with
+// the smallest point-to-plane distance, the first in row-major order on a tie. SUMA_INVALID_INDEX: none.
+// best_d: its point-to-plane distance (the bid).
+uint coveringNeighbour(uint pix, vec3 v, vec3 n, MapConstants k, out float best_d) {
+  int W = int(pc.p.image.width), H = int(pc.p.image.height);
+  int u0 = int(pix % pc.p.image.width), v0 = int(pix / pc.p.image.width);
+  uint best = SUMA_INVALID_INDEX;
+  best_d = k.max_distance_m;
+  for (int dy = -1; dy <= 1; ++dy) {
+    int row = v0 + dy;
+    if (row < 0 || row >= H) continue;
+    for (int dx = -1; dx <= 1; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      uint q = uint(row * W + (u0 + dx + W) % W);
+      uint si = sumaTexelUint(model_indices, q);
+      if (si == SUMA_INVALID_INDEX) continue;
+      mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
+      vec4 position = sumaSurfelPosition(surfel_texels, si);
+      vec3 c = (T * vec4(position.xyz, 1.0)).xyz;
+      vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
+      vec3 e = v - c;
+      float along = dot(ns, e);
+      float d = abs(along);
+      if (!(d < best_d) || dot(ns, n) < k.min_normal_cos) continue;
+      if (dot(e, e) - along * along > position.w * position.w) continue;
+      best = si;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
 void main() {
   uint pix = gl_GlobalInvocationID.x;
   if (pix >= pc.p.image.width * pc.p.image.height) return;
@@ -36,12 +69,23 @@ void main() {
     return;
   }
   uint si = sumaTexelUint(model_indices, pix);
+  MapConstants k = sumaMapConstants(constants);
   if (si == SUMA_INVALID_INDEX) {
+    // No surfel centre in this pixel: a compatible surfel centred in a neighbouring pixel whose disc
+    // covers the measurement explains it as well (without this, the map gains surfels wherever the
+    // centres are sparser than the pixels, on every pass; docs/decisions.md 54).
+    float dn;
+    si = coveringNeighbour(pix, v.xyz, n.xyz, k, dn);
+    if (si != SUMA_INVALID_INDEX) {
+      atomicMin(claims[si], (uint64_t(floatBitsToUint(dn)) << 32) | uint64_t(pix));
+      assoc[pix] = si;
+      return;
+    }
     assoc[pix] = SUMA_ASSOC_CREATE;
     return;
   }
-  MapConstants k = sumaMapConstants(constants);
-  mat4 T = sumaTexelMat4(view_poses, surfels[si].pose_id);  // surfel frame -> view
+  // surfel frame -> view
+  mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
   vec3 c = (T * vec4(sumaSurfelPosition(surfel_texels, si).xyz, 1.0)).xyz;
   vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
   float d = abs(dot(ns, v.xyz - c));

@@ -57,7 +57,9 @@ TEST_F(GpuTest, RenderMatchesCpuReference) {
       ++both;
       close += (gpu.vertices[i].head<3>() - cpu.vertices[i].head<3>()).norm() < 0.01f;
     }
-    EXPECT_EQ(both, a.valid_a);
+    // A surfel centre on a pixel border may also land in a pixel that the other side leaves empty
+    // (std::atan2 / asin against NIR's polynomials): as rare as a different winner.
+    EXPECT_GE(static_cast<double>(both), 0.999 * static_cast<double>(a.valid_a));
     EXPECT_GE(static_cast<double>(close), 0.998 * static_cast<double>(both));
     EXPECT_GT(gpu.validVertices(), gpu.vertices.size() * 8 / 10);
   }

@@ -284,6 +284,45 @@ std::vector<shaders::glsl::mat4> viewPosesCpu(const std::vector<Eigen::Isometry3
   return out;
 }
 
+namespace {
+
+// associate.comp's coveringNeighbour: the compatible surfel centred in one of the 8 neighbouring
+// pixels whose disc covers the measurement, the smallest point-to-plane distance first (row-major
+// order on a tie); SUMA_INVALID_INDEX when none.
+std::uint32_t coveringNeighbour(const std::vector<GpuSurfel>& surfels,
+                                const std::vector<shaders::glsl::mat4>& view_poses,
+                                const std::vector<std::uint32_t>& model_indices, const UpdateParams& p,
+                                const MapConstants& k, std::size_t pix, F3 v, F3 n, float& best_d) {
+  const int W = static_cast<int>(p.image.width), H = static_cast<int>(p.image.height);
+  const int u0 = static_cast<int>(pix % p.image.width), v0 = static_cast<int>(pix / p.image.width);
+  std::uint32_t best = SUMA_INVALID_INDEX;
+  best_d = k.max_distance_m;
+  for (int dy = -1; dy <= 1; ++dy) {
+    const int row = v0 + dy;
+    if (row < 0 || row >= H) continue;
+    for (int dx = -1; dx <= 1; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      const std::uint32_t si = model_indices[static_cast<std::size_t>(row * W + (u0 + dx + W) % W)];
+      if (si == SUMA_INVALID_INDEX) continue;
+      if (si >= p.num_surfels) throw Error("associateCpu: index map names a slot not in use");
+      const GpuSurfel& s = surfels[si];
+      const shaders::glsl::mat4& T = viewPose(view_poses, s);
+      const F3 c = transformPoint(T, xyz(s.position));
+      const F3 ns = transformDir(T, xyz(s.normal));
+      const F3 e = v - c;
+      const float along = dot3(ns, e);
+      const float d = std::fabs(along);
+      if (!(d < best_d) || dot3(ns, n) < k.min_normal_cos) continue;
+      if (dot3(e, e) - along * along > s.position.w * s.position.w) continue;
+      best = si;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::glsl::mat4>& view_poses,
                   const RangeImage& data, const std::vector<std::uint32_t>& model_indices,
                   const UpdateParams& p, const MapConstants& k, UpdateWork& work) {
@@ -301,7 +340,16 @@ void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::gl
     }
     const std::uint32_t si = model_indices[pix];
     if (si == SUMA_INVALID_INDEX) {
-      work.assoc[pix] = SUMA_ASSOC_CREATE;
+      float d = 0.0f;
+      const std::uint32_t nb =
+          coveringNeighbour(surfels, view_poses, model_indices, p, k, pix, xyz(v), xyz(n), d);
+      if (nb != SUMA_INVALID_INDEX) {
+        const std::uint64_t bid = (std::uint64_t(bits(d)) << 32) | std::uint64_t(pix);
+        work.claims[nb] = std::min(work.claims[nb], bid);
+        work.assoc[pix] = nb;
+      } else {
+        work.assoc[pix] = SUMA_ASSOC_CREATE;
+      }
       continue;
     }
     if (si >= p.num_surfels) throw Error("associateCpu: index map names a slot not in use");
