@@ -20,6 +20,7 @@ layout(binding = 1) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[] as
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(binding = 3) uniform usamplerBuffer rays;        // unit ray per pixel (vec4[])
 layout(binding = 4) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
+layout(binding = 5) uniform usamplerBuffer key_texels;    // binding 2 again, read as texels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
 // tracking view, active ones in the loop view), and on lavapipe every loaded word costs.
@@ -30,6 +31,14 @@ bool drawn(uvec4 meta, float stability) {
     if ((pc.p.mode == SUMA_RENDER_ACTIVE) != recent) return false;
   }
   return stability >= pc.p.min_stability;
+}
+
+// atomicMin only where the key wins against what the pixel holds: keys only decrease, so a value
+// read at or below `key` (even a stale one) means the atomic would change nothing. The result is
+// the same; most discs of a long drive's map lie behind a nearer one, and on lavapipe each atomic
+// is a scalar compare-and-swap loop over the lanes while a texel fetch is one vector gather.
+void drawKey(uint pix, uint64_t key) {
+  if (key < packUint2x32(sumaTexelU64Words(key_texels, pix))) atomicMin(keys[pix], key);
 }
 
 void main() {
@@ -51,7 +60,7 @@ void main() {
   if (!sumaProject(c, pc.p.image, px, range_m)) return;
   ImageGeometry g = pc.p.image;
   if (pc.p.points_only != 0u) {
-    atomicMin(keys[px.y * g.width + px.x], (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i));
+    drawKey(px.y * g.width + px.x, (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i));
     return;
   }
   float radius = position.w;
@@ -69,7 +78,7 @@ void main() {
       if (denom > -1e-3) continue;  // parallel to the disc, or its back side
       float t = nc / denom;
       if (t <= 0.0 || distance(t * d, c) > radius) continue;
-      atomicMin(keys[pix], (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i));
+      drawKey(pix, (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i));
     }
   }
 }

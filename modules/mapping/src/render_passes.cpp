@@ -91,7 +91,7 @@ RangeImage ModelView::download() const {
 }
 
 SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/render", 5, sizeof(RenderParams), gpu::texelBindings(0, 1, 3, 4)) {}
+    : pipeline_(ctx, "mapping/render", 6, sizeof(RenderParams), gpu::texelBindings(0, 1, 3, 4, 5)) {}
 
 void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, const RenderRequest& req,
                               ModelView& view) const {
@@ -99,8 +99,9 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  pipeline_.dispatch(cmd, {&map.surfels(), &view.viewPoses(), &view.keys, &view.rays, &map.blockBounds()}, p,
-                     gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
+  pipeline_.dispatch(
+      cmd, {&map.surfels(), &view.viewPoses(), &view.keys, &view.rays, &map.blockBounds(), &view.keys}, p,
+      gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
 }
 
 ModelResolvePass::ModelResolvePass(const gpu::Context& ctx)
