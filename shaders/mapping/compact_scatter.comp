@@ -1,5 +1,6 @@
 #version 460
-// Paper step 5e, compaction part 2: copy live surfels to their new slots, keeping their order.
+// Paper step 5e, compaction part 2: copy the live surfels of slots [first, first + num_items) to
+// their new slots from first on, keeping their order (slots below first are not touched).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -21,13 +22,14 @@ layout(std430, binding = 3) buffer BlockBounds { uint block_bounds[]; };  // of 
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
+  uint from = pc.p.first + i;  // slot read; slots are written from `base` (= first) on
   // Copied as its three raw texels: three stores instead of one per field (each store is a loop
   // over the lanes on lavapipe).
   uvec4 t0 = uvec4(0u), t1 = uvec4(0u), t2 = uvec4(0u);
   if (i < pc.p.num_items) {
-    t0 = texelFetch(src, int(3u * i));
-    t1 = texelFetch(src, int(3u * i + 1u));
-    t2 = texelFetch(src, int(3u * i + 2u));
+    t0 = texelFetch(src, int(3u * from));
+    t1 = texelFetch(src, int(3u * from + 1u));
+    t2 = texelFetch(src, int(3u * from + 2u));
   }
   bool alive = i < pc.p.num_items && (t2.SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) != 0u;
   uint slot = sumaTexelUint(offsets, gl_WorkGroupID.x) + sumaExclusivePrefix(alive ? 1u : 0u);

@@ -3,6 +3,8 @@
 // older than unstable_max_age scans, are removed (flags cleared; compaction reclaims the slots).
 // When the map runs full, surfels not updated since evict_before go too (oldest first).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/texels.glsl"
@@ -16,20 +18,17 @@ layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
 layout(binding = 1) uniform usamplerBuffer constants;  // MapConstants
 layout(binding = 2) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
 layout(binding = 3) uniform usamplerBuffer surfel_texels;
+// The lowest slot removed since the last compaction (atomicMin; the compaction starts at its block
+// and keeps every slot below: MapUpdater, docs/decisions.md 55).
+layout(std430, binding = 4) buffer FirstDead { uint first_dead; };
 
 // Reads and writes only the fields involved (most surfels change nothing on a scan; on lavapipe
-// every loaded or stored field costs).
-void main() {
-  // Nothing changes in a block of surfels all updated before skip_below (inactive, and too old for
-  // the unstable-age rule) and not before evict_before: only active surfels are drawn in the index
-  // map (penalties, stability). MapUpdater::maintainSkipBelow().
-  uint bound = sumaTexelUint(block_bounds, gl_WorkGroupID.x);
-  if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.p.num_surfels) return;
+// every loaded or stored field costs). Returns whether it removed surfel i.
+bool maintain(uint i) {
+  if (i >= pc.p.num_surfels) return false;
   uvec4 meta = sumaSurfelMeta(surfel_texels, i);
   uint flags = meta.SUMA_META_FLAGS;
-  if ((flags & SUMA_SURFEL_ALIVE) == 0u) return;
+  if ((flags & SUMA_SURFEL_ALIVE) == 0u) return false;
   MapConstants k = sumaMapConstants(constants);
   float stability = sumaSurfelNormal(surfel_texels, i).w;
   uint updated = meta.SUMA_META_UPDATED;
@@ -46,7 +45,21 @@ void main() {
     flags = 0u;
     changed = true;
   }
-  if (!changed) return;
+  if (!changed) return false;
   surfels[i].normal.w = stability;
   surfels[i].flags = flags;
+  return flags == 0u;
+}
+
+void main() {
+  // Nothing changes in a block of surfels all updated before skip_below (inactive, and too old for
+  // the unstable-age rule) and not before evict_before: only active surfels are drawn in the index
+  // map (penalties, stability). MapUpdater::maintainSkipBelow().
+  uint bound = sumaTexelUint(block_bounds, gl_WorkGroupID.x);
+  if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
+  uint i = gl_GlobalInvocationID.x;
+  bool removed = maintain(i);
+  // One atomic per subgroup (an atomic is a loop over the lanes on lavapipe).
+  uint lowest = subgroupMin(removed ? i : 0xFFFFFFFFu);
+  if (lowest != 0xFFFFFFFFu && subgroupElect()) atomicMin(first_dead, lowest);
 }

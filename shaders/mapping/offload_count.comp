@@ -19,16 +19,21 @@ layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[]
 layout(binding = 1) uniform usamplerBuffer far;      // uint[] per pose
 layout(std430, binding = 2) writeonly buffer KeepCounts { uint keep_counts[]; };
 layout(std430, binding = 3) writeonly buffer FarCounts { uint far_counts[]; };
+// Live surfels of far poses that stay (still active): 0 means no far pose keeps a surfel on the GPU.
+layout(std430, binding = 4) buffer FarKept { uint far_kept; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   uint c = SUMA_OFFLOAD_DEAD;
+  bool far_pose = false;
   if (i < pc.p.num_items) {
     uvec4 meta = sumaSurfelMeta(surfels, i);
     uint pose_id = meta.SUMA_META_POSE_ID;
-    bool far_pose = pose_id < pc.p.num_poses && sumaTexelUint(far, pose_id) != 0u;
+    far_pose = pose_id < pc.p.num_poses && sumaTexelUint(far, pose_id) != 0u;
     c = sumaOffloadClass(meta.SUMA_META_FLAGS, meta.SUMA_META_UPDATED, far_pose, pc.p.active_since);
   }
+  uint kept_far = subgroupAdd(far_pose && c == SUMA_OFFLOAD_KEEP ? 1u : 0u);
+  if (kept_far != 0u && subgroupElect()) atomicAdd(far_kept, kept_far);
   uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
   uint before = sumaExclusivePrefix(packed);
   if (gl_LocalInvocationIndex == SUMA_WG_1D - 1) {

@@ -42,6 +42,8 @@ MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, co
       work_(ctx, pixels_, config.capacity) {
   const MapConstants k = mapConstants(config, sensor);
   work_.constants.upload(&k, sizeof(k));
+  const std::uint32_t none = 0xFFFFFFFFu;
+  work_.first_dead.upload(&none, 4);
 }
 
 std::uint32_t MapUpdater::activeSince(std::uint32_t scan) const {
@@ -74,29 +76,64 @@ bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
   return (periodic || offload || nearly_full) && (map.size() > 0 || (offload && map.offloaded() > 0));
 }
 
+bool MapUpdater::offloadUseful(const std::vector<std::uint32_t>& far) {
+  if (may_hold_.size() < far.size()) may_hold_.resize(far.size(), 1);  // new scans' surfels are on the GPU
+  for (std::size_t k = 0; k < far.size(); ++k) {
+    if (far[k] != 0u && may_hold_[k] != 0) return true;
+  }
+  return false;
+}
+
 void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan) {
   if (!compactionDue(map, scan)) return;
   compaction_pending_ = true;
   compaction_input_ = map.size();
+  compaction_first_ = 0;
   if (offloadEnabled() && map.numPoses() > 0) {
     // Far flags from the current poses (corrections count) against the sensor: the last scan's pose.
     const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
-    const std::vector<std::uint32_t> far =
-        farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
-    if (far.size() > far_capacity_ || !far_flags_) {
-      far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
-      while (far_capacity_ < far.size()) far_capacity_ *= 2;
-      far_flags_ = std::make_unique<gpu::Buffer>(*ctx_, VkDeviceSize(far_capacity_) * 4,
-                                                 gpu::MemoryUsage::HostUpload, "far poses");
+    far_ = farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
+    return_pending_ = true;  // the host store's groups near the sensor again come back at finish()
+    // The offload pass runs over every slot; it is recorded only when it can move something: when a
+    // far pose may still have surfels on the GPU (docs/decisions.md 55). Otherwise it would equal
+    // the plain compaction below.
+    if (offloadUseful(far_)) {
+      if (far_.size() > far_capacity_ || !far_flags_) {
+        far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
+        while (far_capacity_ < far_.size()) far_capacity_ *= 2;
+        far_flags_ = std::make_unique<gpu::Buffer>(*ctx_, VkDeviceSize(far_capacity_) * 4,
+                                                   gpu::MemoryUsage::HostUpload, "far poses");
+      }
+      far_flags_->upload(far_.data(), far_.size() * 4);
+      const std::uint32_t active_since = offloadActiveSince(scan);
+      offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far_.size()),
+                      active_since, map.spareSurfels(), map.blockBounds(), work_);
+      offload_pending_ = true;
+      resetFirstDead(cmd);
+      return;
     }
-    far_flags_->upload(far.data(), far.size() * 4);
-    const std::uint32_t active_since = offloadActiveSince(scan);
-    offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far.size()),
-                    active_since, map.spareSurfels(), map.blockBounds(), work_);
-    offload_pending_ = true;
-  } else {
-    compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), work_);
   }
+  // Plain compaction from the block of the lowest removed slot on: the slots below hold live
+  // surfels only and stay where they are (docs/decisions.md 55).
+  const std::uint32_t first = std::min(dead_from_, map.size()) / SUMA_WG_1D * SUMA_WG_1D;
+  if (first >= map.size()) {  // nothing removed since the last compaction
+    compact_pending_ = false;
+    return;
+  }
+  compaction_first_ = first;
+  compact_pending_ = true;
+  compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), work_, first);
+  cmd.barrier();
+  if (first > 0) {  // the compacted tail back behind the slots that stayed
+    const VkDeviceSize from = VkDeviceSize(first) * sizeof(GpuSurfel);
+    cmd.copy(map.spareSurfels(), map.surfels(), VkDeviceSize(map.size() - first) * sizeof(GpuSurfel), from,
+             from);
+  }
+  resetFirstDead(cmd);
+}
+
+void MapUpdater::resetFirstDead(gpu::CommandBuffer& cmd) {
+  cmd.fill(work_.first_dead, 0xFFFFFFFFu);
   cmd.barrier();
 }
 
@@ -128,6 +165,7 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
       continue;
     }
     room -= go.size();
+    if (!go.empty() && id < may_hold_.size()) may_hold_[id] = 1;
     back.insert(back.end(), go.begin(), go.end());
     store.put(id, std::move(stay));
   }
@@ -209,18 +247,34 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
                              VkDeviceSize(c.kept) * sizeof(GpuSurfel));
       map.hostStore().add(moved);
     }
+    // Far poses keep surfels on the GPU only where those were still active: when none was, no far
+    // pose holds any now, and the offload is not needed again until one does.
+    if (c.far_kept == 0) {
+      for (std::size_t k = 0; k < far_.size(); ++k) {
+        if (far_[k] != 0u) may_hold_[k] = 0;
+      }
+    }
     stats.offloaded = c.moved;
-    returnToGpu(map, stats);
-    compaction_pending_ = false;
     offload_pending_ = false;
     stats.compacted = true;
     stats.compacted_slots = compaction_input_;
-  } else if (compaction_pending_) {
-    map.swapAfterCompaction(CompactPass::compactedCount(work_, compaction_input_));
-    compaction_pending_ = false;
+  } else if (compaction_pending_ && compact_pending_) {
+    const std::uint32_t count = CompactPass::compactedCount(work_, compaction_input_, compaction_first_);
+    if (compaction_first_ == 0) {
+      map.swapAfterCompaction(count);
+    } else {
+      map.setSize(count);
+    }
+    compact_pending_ = false;
     stats.compacted = true;
-    stats.compacted_slots = compaction_input_;
+    stats.compacted_slots = compaction_input_ - compaction_first_;
   }
+  if (compaction_pending_ && return_pending_) {
+    returnToGpu(map, stats);
+    stats.compacted = true;
+  }
+  compaction_pending_ = false;
+  return_pending_ = false;
   if (update_pending_) {
     const std::uint32_t wanted = SurfelCreatePass::newCount(work_, pixels_);
     const std::uint32_t kept = std::min(wanted, map.capacity());
@@ -230,6 +284,7 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
     stats.surfels_after = kept;
     update_pending_ = false;
   }
+  work_.first_dead.download(&dead_from_, 4);  // maintain's removals since the last reset
   pending_ = UpdateStats{};
   stats.host_surfels = map.offloaded();
   stats.host_bytes = map.offloadedBytes();

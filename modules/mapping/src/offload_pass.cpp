@@ -6,13 +6,14 @@ namespace suma::mapping {
 using shaders::glsl::OffloadParams;
 
 OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
-    : count_(ctx, "mapping/offload_count", 4, sizeof(OffloadParams), gpu::texelBindings(0, 1)),
+    : count_(ctx, "mapping/offload_count", 5, sizeof(OffloadParams), gpu::texelBindings(0, 1)),
       scan_(ctx),
       scatter_(ctx, "mapping/offload_scatter", 6, sizeof(OffloadParams), gpu::texelBindings(0, 1, 2, 3)),
       far_counts_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::DeviceLocal,
                   "offload counts"),
       far_offsets_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::HostReadback,
-                   "offload offsets") {}
+                   "offload offsets"),
+      far_kept_(ctx, 4, gpu::MemoryUsage::HostReadback, "far surfels kept") {}
 
 void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
                          const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
@@ -22,10 +23,13 @@ void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::u
   if (groups == 0) {
     cmd.fill(work.offsets, 0u, 0, 4);
     cmd.fill(far_offsets_, 0u, 0, 4);
+    cmd.fill(far_kept_, 0u);
     return;
   }
   const OffloadParams p{count, groups, active_since, num_poses};
-  count_.dispatch(cmd, {&src, &far_flags, &work.group_counts, &far_counts_}, p, groups);
+  cmd.fill(far_kept_, 0u);
+  cmd.barrier();
+  count_.dispatch(cmd, {&src, &far_flags, &work.group_counts, &far_counts_, &far_kept_}, p, groups);
   cmd.barrier();
   scan_.record(cmd, work.group_counts, work.offsets, count, groups, 0);
   scan_.record(cmd, far_counts_, far_offsets_, count, groups, 0);
@@ -38,6 +42,7 @@ OffloadPass::Counts OffloadPass::counts(const UpdateBuffers& work, std::uint32_t
   Counts c;
   work.offsets.download(&c.kept, 4, at);
   far_offsets_.download(&c.moved, 4, at);
+  far_kept_.download(&c.far_kept, 4);
   return c;
 }
 

@@ -41,7 +41,8 @@ UpdateBuffers::UpdateBuffers(const gpu::Context& ctx, std::size_t pixels, std::u
                    gpu::MemoryUsage::DeviceLocal, "group counts"),
       offsets(ctx, (std::max<std::size_t>(pixels, capacity) / SUMA_WG_1D + 2) * 4,
               gpu::MemoryUsage::HostReadback, "group offsets"),
-      constants(ctx, sizeof(MapConstants), gpu::MemoryUsage::HostUpload, "map constants") {}
+      constants(ctx, sizeof(MapConstants), gpu::MemoryUsage::HostUpload, "map constants"),
+      first_dead(ctx, 4, gpu::MemoryUsage::HostReadback, "first removed slot") {}
 
 AssociatePass::AssociatePass(const gpu::Context& ctx)
     : pipeline_(ctx, "mapping/associate", 9, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 4, 7, 8)) {}
@@ -98,11 +99,11 @@ std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_
 }
 
 MaintainPass::MaintainPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/maintain", 4, sizeof(UpdateParams), gpu::texelBindings(1, 2, 3)) {}
+    : pipeline_(ctx, "mapping/maintain", 5, sizeof(UpdateParams), gpu::texelBindings(1, 2, 3)) {}
 
 void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
                           const gpu::Buffer& block_bounds, const UpdateBuffers& work) const {
-  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds, &surfels}, p,
+  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds, &surfels, &work.first_dead}, p,
                      gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
 }
 

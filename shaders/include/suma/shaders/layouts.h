@@ -143,7 +143,7 @@ struct ScanParams {
   uint num_items;  /* items of the per-item passes */
   uint num_groups; /* workgroups of those passes (SUMA_WG_1D items each) */
   uint base;       /* added to every offset (e.g. surfels already in use) */
-  uint pad0;
+  uint first;      /* compaction: item i of the passes is slot first + i (0 elsewhere) */
 };
 
 /* Push constants of the offload partition (mapping/offload_count.comp, offload_scatter.comp): live

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -93,11 +94,23 @@ class MapUpdater {
   std::unique_ptr<gpu::Buffer> far_flags_;  ///< uint per pose: 1 = far (host-computed per offload)
   std::uint32_t far_capacity_ = 0;
   bool offload_pending_ = false;
+  std::vector<std::uint32_t> far_;  ///< far flags of the pending offload check
+  /// Per pose: may still have surfels on the GPU (1 from its scan on; 0 after an offload moved all
+  /// of its surfels; 1 again when some return). The offload pass runs only for a far pose with 1.
+  std::vector<char> may_hold_;
+  bool offloadUseful(const std::vector<std::uint32_t>& far);
   void returnToGpu(SurfelMap& map, UpdateStats& stats);
+  void resetFirstDead(gpu::CommandBuffer& cmd);
   UpdateBuffers work_;
   UpdateStats pending_;
-  bool compaction_pending_ = false;
+  bool compaction_pending_ = false;  ///< a compaction step (compaction, offload and / or return) recorded
+  bool compact_pending_ = false;     ///< the plain compaction ran (from compaction_first_)
+  bool return_pending_ = false;      ///< host-held groups near the sensor come back at finish()
   std::uint32_t compaction_input_ = 0;
+  std::uint32_t compaction_first_ = 0;  ///< first slot the plain compaction ran over
+  /// Lowest slot that may hold a removed surfel (maintain's atomicMin, read at finish()): the
+  /// compaction starts at its block. Removals happen in maintain only.
+  std::uint32_t dead_from_ = 0;
   bool update_pending_ = false;
   std::uint32_t evict_before_ = 0;  ///< raised while the map is nearly full, oldest surfels first
 };

@@ -25,6 +25,7 @@ struct UpdateBuffers {
   gpu::Buffer group_counts;  ///< uint per workgroup
   gpu::Buffer offsets;       ///< uint per workgroup + 1 (last: base + total), host-readable
   gpu::Buffer constants;     ///< MapConstants
+  gpu::Buffer first_dead;    ///< uint: lowest slot removed by maintain since it was reset, host-readable
 };
 
 using shaders::glsl::UpdateParams;
@@ -97,12 +98,14 @@ class MaintainPass {
 class CompactPass {
  public:
   explicit CompactPass(const gpu::Context& ctx);
-  /// Copies the live surfels of src[0, count) to dst in order; the new count is
-  /// work.offsets[groups(count)] after the submission (compactedCount()). Rebuilds `block_bounds`
-  /// for dst.
+  /// Copies the live surfels of src[first, count) to dst from slot `first` on, in order (dst's
+  /// slots below `first` are not written: the caller keeps them); the new count (first + live) is
+  /// compactedCount() after the submission. Rebuilds `block_bounds` from block first / SUMA_WG_1D
+  /// on, for dst; `first` must be a multiple of SUMA_WG_1D (throws suma::Error otherwise).
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
-              gpu::Buffer& block_bounds, UpdateBuffers& work) const;
-  static std::uint32_t compactedCount(const UpdateBuffers& work, std::uint32_t count);
+              gpu::Buffer& block_bounds, UpdateBuffers& work, std::uint32_t first = 0) const;
+  static std::uint32_t compactedCount(const UpdateBuffers& work, std::uint32_t count,
+                                      std::uint32_t first = 0);
 
  private:
   gpu::ComputePipeline count_;
@@ -123,6 +126,7 @@ class OffloadPass {
   struct Counts {
     std::uint32_t kept = 0;
     std::uint32_t moved = 0;
+    std::uint32_t far_kept = 0;  ///< live surfels of far poses that stayed (active ones)
   };
   Counts counts(const UpdateBuffers& work, std::uint32_t count) const;
 
@@ -132,6 +136,7 @@ class OffloadPass {
   gpu::ComputePipeline scatter_;
   mutable gpu::Buffer far_counts_;   ///< uint per workgroup: moved surfels
   mutable gpu::Buffer far_offsets_;  ///< uint per workgroup + 1, host-readable
+  mutable gpu::Buffer far_kept_;     ///< uint, host-readable
 };
 
 }  // namespace suma::mapping
