@@ -16,7 +16,7 @@ layout(push_constant) uniform Push { UpdateParams p; } pc;
 // read and written by its own invocation only.
 layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
 layout(binding = 1) uniform usamplerBuffer constants;  // MapConstants
-layout(binding = 2) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
+layout(binding = 2) uniform usamplerBuffer block_list;  // uint[] as texels: the blocks maintained
 layout(binding = 3) uniform usamplerBuffer surfel_texels;
 // The lowest slot removed since the last compaction (atomicMin; the compaction starts at its block
 // and keeps every slot below: MapUpdater, docs/decisions.md 55).
@@ -52,12 +52,11 @@ bool maintain(uint i) {
 }
 
 void main() {
-  // Nothing changes in a block of surfels all updated before skip_below (inactive, and too old for
-  // the unstable-age rule) and not before evict_before: only active surfels are drawn in the index
-  // map (penalties, stability). MapUpdater::maintainSkipBelow().
-  uint bound = sumaTexelUint(block_bounds, gl_WorkGroupID.x);
-  if (bound >= pc.p.evict_before && bound < pc.p.skip_below) return;
-  uint i = gl_GlobalInvocationID.x;
+  // Only the blocks of the host's list (BlockList) are dispatched: a block of surfels all updated
+  // before skip_below (inactive, and too old for the unstable-age rule) and not before evict_before
+  // has nothing that can change (only active surfels are drawn in the index map: penalties,
+  // stability). MapUpdater::maintainSkipBelow().
+  uint i = sumaTexelUint(block_list, gl_WorkGroupID.x) * SUMA_WG_1D + gl_LocalInvocationID.x;
   bool removed = maintain(i);
   // One atomic per subgroup (an atomic is a loop over the lanes on lavapipe).
   uint lowest = subgroupMin(removed ? i : 0xFFFFFFFFu);

@@ -19,7 +19,7 @@ layout(binding = 0) uniform usamplerBuffer surfels;     // Surfel[] as texels (t
 layout(binding = 1) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[] as texels
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(binding = 3) uniform usamplerBuffer rays;        // unit ray per pixel (vec4[])
-layout(binding = 4) uniform usamplerBuffer block_bounds;  // uint[] as texels, per workgroup of surfels
+layout(binding = 4) uniform usamplerBuffer block_list;    // uint[] as texels: the blocks drawn (use_list)
 layout(binding = 5) uniform usamplerBuffer key_texels;    // binding 2 again, read as texels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
@@ -42,10 +42,10 @@ void drawKey(uint pix, uint64_t key) {
 }
 
 void main() {
-  // An active view draws nothing of a block whose surfels were all updated before active_since:
-  // one load per workgroup instead of one per surfel (most of a long drive's map is old).
-  if (pc.p.skip_blocks != 0u && sumaTexelUint(block_bounds, gl_WorkGroupID.x) < pc.p.active_since) return;
-  uint i = gl_GlobalInvocationID.x;
+  // An active view dispatches only the blocks whose bound shows a surfel updated since active_since
+  // (the host's list, BlockList): most of a long drive's map is old.
+  uint block = pc.p.use_list != 0u ? sumaTexelUint(block_list, gl_WorkGroupID.x) : gl_WorkGroupID.x;
+  uint i = block * SUMA_WG_1D + gl_LocalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
   uvec4 meta = sumaSurfelMeta(surfels, i);
   vec4 normal = sumaSurfelNormal(surfels, i);  // w: stability

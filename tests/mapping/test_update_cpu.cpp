@@ -330,7 +330,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
   const ModelRenderer renderer(ctx());
   const AssociatePass associate(ctx());
   const SurfelUpdatePass update(ctx());
-  const MaintainPass maintain(ctx());
+  MaintainPass maintain(ctx());
   const SurfelCreatePass create(ctx());
 
   SurfelDiff total;
@@ -391,7 +391,7 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
 
     // maintain
     m.submit([&](gpu::CommandBuffer& cmd) {
-      maintain.record(cmd, p, m.map.surfels(), m.map.blockBounds(), work);
+      maintain.record(cmd, p, m.map.surfels(), m.map.blockBoundsInUse(), work);
     });
     const std::vector<GpuSurfel> s3 = m.slots();
     cpu = s2;

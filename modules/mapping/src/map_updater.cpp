@@ -192,6 +192,7 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   req.mode = RenderMode::Active;
   req.active_since = activeSince(scan);
   req.points_only = true;  // associate each measurement with the surfel whose centre falls in its pixel
+  const std::vector<std::uint32_t> bounds = map.blockBoundsInUse();
   scope(UpdatePass::Render);
   renderer_.record(cmd, map, req, view);
   done();
@@ -225,7 +226,9 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
                  work_);
   done();
   scope(UpdatePass::Maintain);
-  maintain_.record(cmd, p, map.surfels(), map.blockBounds(), work_);
+  // The bounds as the index map saw them: every block the update raises to this scan was active
+  // already (the index map draws active surfels only), so the list covers every change.
+  maintain_.record(cmd, p, map.surfels(), bounds, work_);
   done();
   scope(UpdatePass::Create);
   create_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.blockBounds(), work_);

@@ -23,7 +23,7 @@ RenderParams params(const SurfelMap& map, const RenderRequest& req, const Sensor
   p.max_splat_px = map.config().max_splat_px;
   p.min_stability = req.min_stability;
   p.points_only = req.points_only ? 1u : 0u;
-  p.skip_blocks = req.mode == RenderMode::Active ? 1u : 0u;
+  p.use_list = req.mode == RenderMode::Active ? 1u : 0u;
   return p;
 }
 
@@ -62,7 +62,8 @@ ModelView::ModelView(const gpu::Context& ctx, const SensorGeometry& geometry, co
       geometry_(geometry),
       name_(name),
       view_poses_(std::make_unique<gpu::Buffer>(ctx, 1024 * sizeof(shaders::glsl::mat4),
-                                                gpu::MemoryUsage::HostUpload, name_ + " view poses")) {
+                                                gpu::MemoryUsage::HostUpload, name_ + " view poses")),
+      block_list_(ctx, name_ + " block list") {
   const auto table = rayTable(geometry);
   rays.upload(table.data(), table.size() * 16);
 }
@@ -99,9 +100,18 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
+  std::uint32_t groups = gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D);
+  if (p.use_list != 0u) {  // a block whose surfels were all updated before the window draws nothing
+    const std::uint32_t since = req.active_since;
+    view.blockList().set(
+        selectBlocks(map.blockBoundsInUse(), [since](std::uint32_t b) { return b >= since; }));
+    groups = view.blockList().size();
+  }
+  if (groups == 0) return;
   pipeline_.dispatch(
-      cmd, {&map.surfels(), &view.viewPoses(), &view.keys, &view.rays, &map.blockBounds(), &view.keys}, p,
-      gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D));
+      cmd,
+      {&map.surfels(), &view.viewPoses(), &view.keys, &view.rays, &view.blockList().buffer(), &view.keys}, p,
+      groups);
 }
 
 ModelResolvePass::ModelResolvePass(const gpu::Context& ctx)

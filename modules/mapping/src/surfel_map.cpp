@@ -54,11 +54,16 @@ void SurfelMap::invalidateBlockBounds() {
   block_bounds_->upload(unknown.data(), unknown.size() * 4);
 }
 
+std::vector<std::uint32_t> SurfelMap::blockBoundsInUse() const {
+  std::vector<std::uint32_t> bounds((count_ + SUMA_WG_1D - 1) / SUMA_WG_1D);
+  if (!bounds.empty()) block_bounds_->download(bounds.data(), bounds.size() * 4);
+  return bounds;
+}
+
 std::uint32_t SurfelMap::slotsInActiveBlocks(std::uint32_t active_since) const {
   if (count_ == 0) return 0;
-  const std::uint32_t blocks = (count_ + SUMA_WG_1D - 1) / SUMA_WG_1D;
-  std::vector<std::uint32_t> bounds(blocks);
-  block_bounds_->download(bounds.data(), bounds.size() * 4);
+  const std::vector<std::uint32_t> bounds = blockBoundsInUse();
+  const auto blocks = static_cast<std::uint32_t>(bounds.size());
   std::uint32_t slots = 0;
   for (std::uint32_t b = 0; b < blocks; ++b) {  // as render.comp: a block below the window draws nothing
     if (bounds[b] >= active_since) slots += std::min<std::uint32_t>(SUMA_WG_1D, count_ - b * SUMA_WG_1D);

@@ -99,12 +99,17 @@ std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_
 }
 
 MaintainPass::MaintainPass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/maintain", 5, sizeof(UpdateParams), gpu::texelBindings(1, 2, 3)) {}
+    : pipeline_(ctx, "mapping/maintain", 5, sizeof(UpdateParams), gpu::texelBindings(1, 2, 3)),
+      blocks_(ctx, "maintain block list") {}
 
 void MaintainPass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
-                          const gpu::Buffer& block_bounds, const UpdateBuffers& work) const {
-  pipeline_.dispatch(cmd, {&surfels, &work.constants, &block_bounds, &surfels, &work.first_dead}, p,
-                     gpu::ComputePipeline::groups(p.num_surfels, SUMA_WG_1D));
+                          const std::vector<std::uint32_t>& bounds, const UpdateBuffers& work) {
+  // Blocks with surfels that may change: updated since skip_below, or before evict_before.
+  blocks_.set(
+      selectBlocks(bounds, [&p](std::uint32_t b) { return b < p.evict_before || b >= p.skip_below; }));
+  if (blocks_.size() == 0) return;
+  pipeline_.dispatch(cmd, {&surfels, &work.constants, &blocks_.buffer(), &surfels, &work.first_dead}, p,
+                     blocks_.size());
 }
 
 }  // namespace suma::mapping

@@ -104,7 +104,7 @@ struct RenderParams {
   uint max_splat_px;   /* half-size cap of a splat window, pixels */
   float min_stability; /* draw only surfels at least this stable (log-odds) */
   uint points_only;    /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
-  uint skip_blocks;    /* 1 (active views): skip blocks whose updated bound is below active_since */
+  uint use_list;       /* 1 (active views): workgroup w draws block block_list[w] (BlockList), else block w */
   uint pad2;
 };
 

@@ -13,6 +13,7 @@
 #include "suma/core/sensor.hpp"
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/pipeline.hpp"
+#include "suma/mapping/block_list.hpp"
 #include "suma/mapping/surfel_map.hpp"
 
 namespace suma::mapping {
@@ -47,6 +48,8 @@ class ModelView {
   /// SurfelRenderPass::record sets it; render a view at most once per submission.
   void setView(const std::vector<Eigen::Isometry3d>& poses, const Eigen::Isometry3d& T_world_view);
   const gpu::Buffer& viewPoses() const { return *view_poses_; }
+  /// The blocks an active render of this view dispatches (set by SurfelRenderPass::record).
+  BlockList& blockList() { return block_list_; }
 
  private:
   const gpu::Context* ctx_;
@@ -54,6 +57,7 @@ class ModelView {
   std::string name_;
   std::unique_ptr<gpu::Buffer> view_poses_;  ///< host-visible, grown geometrically with the scans
   std::vector<shaders::glsl::mat4> staging_;
+  BlockList block_list_;
 };
 
 /// Unit ray (view frame) through the centre of every pixel, row-major, w = 0: the table the render

@@ -52,6 +52,9 @@ class SurfelMap {
   /// bounds of the blocks in use back (a copy where the buffer is mapped, as on lavapipe): call after
   /// the submission, for a measurement.
   std::uint32_t slotsInActiveBlocks(std::uint32_t active_since) const;
+  /// The bounds of the blocks in use (a copy where the buffer is mapped, as on lavapipe; else a
+  /// download): what the passes choose their blocks from (BlockList).
+  std::vector<std::uint32_t> blockBoundsInUse() const;
   /// Every block unknown (never skipped): after writing surfels to the GPU directly.
   void invalidateBlockBounds();
   /// Uploads `surfels` behind the slots in use, bounds their blocks and counts them (throws

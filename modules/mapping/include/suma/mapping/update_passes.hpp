@@ -8,10 +8,12 @@
 //   OffloadPass     compaction that also moves far, inactive surfels behind the kept ones
 //                   (count, two group scans, scatter), for one download to the host
 #include <cstdint>
+#include <vector>
 
 #include "suma/core/sensor.hpp"
 #include "suma/gpu/buffer.hpp"
 #include "suma/gpu/pipeline.hpp"
+#include "suma/mapping/block_list.hpp"
 #include "suma/mapping/map_config.hpp"
 #include "suma/shaders/layouts.hpp"
 
@@ -87,12 +89,14 @@ class SurfelCreatePass {
 class MaintainPass {
  public:
   explicit MaintainPass(const gpu::Context& ctx);
-  /// Skips blocks that `block_bounds` shows hold nothing that can change (p.active_since, p.evict_before).
+  /// Dispatches only the blocks whose bound (`bounds`: SurfelMap::blockBoundsInUse() before the
+  /// update's passes) shows surfels that can change (p.skip_below, p.evict_before).
   void record(gpu::CommandBuffer& cmd, const UpdateParams& p, gpu::Buffer& surfels,
-              const gpu::Buffer& block_bounds, const UpdateBuffers& work) const;
+              const std::vector<std::uint32_t>& bounds, const UpdateBuffers& work);
 
  private:
   gpu::ComputePipeline pipeline_;
+  BlockList blocks_;
 };
 
 class CompactPass {
