@@ -68,17 +68,24 @@ void main() {
   int hx = min(int(ceil(angle * float(g.width) / 6.28318531)), int(pc.p.max_splat_px));
   int hy = min(int(ceil(angle * float(g.height) / g.fov_rad)), int(pc.p.max_splat_px));
   float nc = dot(n, c);
+  // Every point of the disc is at least range_m - radius from the view; a pixel that already holds
+  // a nearer depth cannot take this disc, so its ray is not intersected. The bound is lowered by a
+  // margin far above the rounding of t, so that no pixel the disc would win is skipped (same keys).
+  uint nearest_bits = floatBitsToUint(max((range_m - radius) * 0.999 - 1e-3, 0.0));
   for (int dy = -hy; dy <= hy; ++dy) {
     int v = int(px.y) + dy;
     if (v < 0 || v >= int(g.height)) continue;
     for (int dx = -hx; dx <= hx; ++dx) {
       uint pix = uint(v) * g.width + uint((int(px.x) + dx + int(g.width)) % int(g.width));
+      uvec2 held = sumaTexelU64Words(key_texels, pix);
+      if (held.y < nearest_bits) continue;  // held.y: the depth bits (high word)
       vec3 d = sumaTexelVec4(rays, pix).xyz;
       float denom = dot(n, d);
       if (denom > -1e-3) continue;  // parallel to the disc, or its back side
       float t = nc / denom;
       if (t <= 0.0 || distance(t * d, c) > radius) continue;
-      drawKey(pix, (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i));
+      uint64_t key = (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i);
+      if (key < packUint2x32(held)) atomicMin(keys[pix], key);  // as drawKey, with the key read above
     }
   }
 }
