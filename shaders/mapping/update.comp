@@ -24,6 +24,7 @@ layout(binding = 5) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[]
 layout(binding = 6) uniform usamplerBuffer constants;  // MapConstants
 layout(std430, binding = 7) buffer BlockBounds { uint block_bounds[]; };
 layout(binding = 8) uniform usamplerBuffer surfel_texels;
+layout(binding = 9) uniform usamplerBuffer bound_texels;  // binding 7 again, read as texels
 
 float logOdds(float p) { return log(p / (1.0 - p)); }
 
@@ -60,5 +61,8 @@ void main() {
   surfels[si].position = s.position;
   surfels[si].normal = s.normal;
   surfels[si].updated = pc.p.scan;
-  atomicMax(block_bounds[si / SUMA_WG_1D], pc.p.scan);
+  // Raised once per block: a bound read at the scan already (even a stale read is at most the
+  // true one) means the atomic would change nothing; an atomic is a loop over the lanes on lavapipe.
+  uint block = si / SUMA_WG_1D;
+  if (sumaTexelUint(bound_texels, block) < pc.p.scan) atomicMax(block_bounds[block], pc.p.scan);
 }

@@ -59,7 +59,8 @@ void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const
 }
 
 SurfelUpdatePass::SurfelUpdatePass(const gpu::Context& ctx)
-    : pipeline_(ctx, "mapping/update", 9, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5, 6, 8)) {}
+    : pipeline_(ctx, "mapping/update", 10, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5, 6, 8, 9)) {
+}
 
 void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
                               const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
@@ -67,7 +68,7 @@ void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
                               UpdateBuffers& work) const {
   pipeline_.dispatch(cmd,
                      {&data_vertices, &data_normals, &work.assoc, &work.claims, &surfels, &poses,
-                      &work.constants, &block_bounds, &surfels},
+                      &work.constants, &block_bounds, &surfels, &block_bounds},
                      p, pixelGroups(p));
 }
 
