@@ -16,6 +16,7 @@ layout(push_constant) uniform Push { ProjectParams p; } pc;
 
 layout(binding = 0) uniform usamplerBuffer points;  // vec4[] as texels (texels.glsl)
 layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
+layout(binding = 2) uniform usamplerBuffer key_texels;          // binding 1 again, read as texels
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
@@ -25,5 +26,8 @@ void main() {
   float range_m;
   if (!sumaProject(q, pc.p.image, px, range_m)) return;
   uint64_t key = (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i);
-  atomicMin(keys[px.y * pc.p.image.width + px.x], key);
+  // Only where the key beats the one held (keys only decrease: a value read at or below it, even a
+  // stale one, means the atomic would change nothing; an atomic is a loop over the lanes on lavapipe).
+  uint pix = px.y * pc.p.image.width + px.x;
+  if (key < packUint2x32(sumaTexelU64Words(key_texels, pix))) atomicMin(keys[pix], key);
 }
