@@ -10,6 +10,7 @@
 
 #include "suma/shaders/layouts.h"
 #include "suma/shaders/texels.glsl"
+#include "suma/shaders/geometry.glsl"
 
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;
@@ -35,6 +36,9 @@ uint coveringNeighbour(uint pix, vec3 v, vec3 n, MapConstants k, out float best_
   int u0 = int(pix % pc.p.image.width), v0 = int(pix / pc.p.image.width);
   uint best = SUMA_INVALID_INDEX;
   best_d = k.max_distance_m;
+  // Only a surfel no coarser than this measurement would be explains it: seen closer than when its
+  // neighbours were made, a surface gets its finer surfels as before.
+  float r = sumaMeasurementRadius(v, n, k.pixel_angle_rad, k.min_radius_m, k.max_radius_m);
   for (int dy = -1; dy <= 1; ++dy) {
     int row = v0 + dy;
     if (row < 0 || row >= H) continue;
@@ -51,7 +55,7 @@ uint coveringNeighbour(uint pix, vec3 v, vec3 n, MapConstants k, out float best_
       float along = dot(ns, e);
       float d = abs(along);
       if (!(d < best_d) || dot(ns, n) < k.min_normal_cos) continue;
-      if (dot(e, e) - along * along > position.w * position.w) continue;
+      if (position.w > r || dot(e, e) - along * along > position.w * position.w) continue;
       best = si;
       best_d = d;
     }
@@ -77,7 +81,9 @@ void main() {
     float dn;
     si = coveringNeighbour(pix, v.xyz, n.xyz, k, dn);
     if (si != SUMA_INVALID_INDEX) {
-      atomicMin(claims[si], (uint64_t(floatBitsToUint(dn)) << 32) | uint64_t(pix));
+      // Bit 63 marks a neighbour's bid: a measurement in the surfel's own pixel always wins over it,
+      // and a neighbour that wins only confirms the surfel (update.comp).
+      atomicMin(claims[si], (uint64_t(floatBitsToUint(dn) | SUMA_BID_NEIGHBOUR) << 32) | uint64_t(pix));
       assoc[pix] = si;
       return;
     }

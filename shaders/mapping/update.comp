@@ -33,7 +33,11 @@ void main() {
   if (pix >= pc.p.image.width * pc.p.image.height) return;
   uint si = sumaTexelUint(assoc, pix);
   if (si >= SUMA_ASSOC_CREATE) return;
-  if (sumaTexelU64Words(claims, si).x != pix) return;  // another measurement won this surfel
+  uvec2 claim = sumaTexelU64Words(claims, si);
+  if (claim.x != pix) return;  // another measurement won this surfel
+  // A winning bid from a neighbouring pixel confirms the surfel (stability, update time) but does
+  // not move it: its measurement lies off the surfel's own ray (docs/decisions.md 54).
+  bool own_pixel = (claim.y & SUMA_BID_NEIGHBOUR) == 0u;
   MapConstants k = sumaMapConstants(constants);
   Surfel s;
   s.position = sumaSurfelPosition(surfel_texels, si);
@@ -50,7 +54,7 @@ void main() {
   float a = acos(clamp(dot(s.normal.xyz, n), -1.0, 1.0));
   float p = k.p_stable * exp(-a * a * k.inv_sigma_angle2) * exp(-d * d * k.inv_sigma_dist2);
   s.normal.w = clamp(s.normal.w + logOdds(p), -k.stability_max, k.stability_max);
-  if (r < s.position.w) {
+  if (own_pixel && r < s.position.w) {
     float ws = 1.0 / (s.position.w * s.position.w);
     float wm = 1.0 / (r * r);
     s.position.xyz = (ws * s.position.xyz + wm * v) / (ws + wm);

@@ -297,6 +297,7 @@ std::uint32_t coveringNeighbour(const std::vector<GpuSurfel>& surfels,
   const int u0 = static_cast<int>(pix % p.image.width), v0 = static_cast<int>(pix / p.image.width);
   std::uint32_t best = SUMA_INVALID_INDEX;
   best_d = k.max_distance_m;
+  const float r = measurementRadius(v, n, k);  // a surfel coarser than the measurement does not explain it
   for (int dy = -1; dy <= 1; ++dy) {
     const int row = v0 + dy;
     if (row < 0 || row >= H) continue;
@@ -313,7 +314,7 @@ std::uint32_t coveringNeighbour(const std::vector<GpuSurfel>& surfels,
       const float along = dot3(ns, e);
       const float d = std::fabs(along);
       if (!(d < best_d) || dot3(ns, n) < k.min_normal_cos) continue;
-      if (dot3(e, e) - along * along > s.position.w * s.position.w) continue;
+      if (s.position.w > r || dot3(e, e) - along * along > s.position.w * s.position.w) continue;
       best = si;
       best_d = d;
     }
@@ -344,7 +345,7 @@ void associateCpu(std::vector<GpuSurfel>& surfels, const std::vector<shaders::gl
       const std::uint32_t nb =
           coveringNeighbour(surfels, view_poses, model_indices, p, k, pix, xyz(v), xyz(n), d);
       if (nb != SUMA_INVALID_INDEX) {
-        const std::uint64_t bid = (std::uint64_t(bits(d)) << 32) | std::uint64_t(pix);
+        const std::uint64_t bid = (std::uint64_t(bits(d) | SUMA_BID_NEIGHBOUR) << 32) | std::uint64_t(pix);
         work.claims[nb] = std::min(work.claims[nb], bid);
         work.assoc[pix] = nb;
       } else {
@@ -382,6 +383,7 @@ std::uint32_t updateSurfelsCpu(std::vector<GpuSurfel>& surfels,
     const std::uint32_t si = work.assoc[pix];
     if (si >= SUMA_ASSOC_CREATE) continue;
     if (static_cast<std::uint32_t>(work.claims[si] & 0xFFFFFFFFull) != pix) continue;  // another bid won
+    const bool own_pixel = ((work.claims[si] >> 32) & SUMA_BID_NEIGHBOUR) == 0u;       // as update.comp
     GpuSurfel s = surfels[si];
     const shaders::glsl::mat4 T_surfel_view = rigidInverse(viewPose(view_poses, s));
     const F3 vv = xyz(data.vertices[pix]);  // view frame
@@ -397,7 +399,7 @@ std::uint32_t updateSurfelsCpu(std::vector<GpuSurfel>& surfels,
         k.p_stable * glslExpNegSquare(a, k.inv_sigma_angle2) * glslExpNegSquare(d, k.inv_sigma_dist2);
     s.normal.w = clampf(s.normal.w + logOdds(prob), -k.stability_max, k.stability_max);
     s.updated = p.scan;
-    if (r < s.position.w) {
+    if (own_pixel && r < s.position.w) {
       const float ws = 1.0f / (s.position.w * s.position.w);
       const float wm = 1.0f / (r * r);
       const F3 pos = (ws * sp + wm * v) / (ws + wm);

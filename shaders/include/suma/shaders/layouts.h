@@ -88,6 +88,9 @@ struct Surfel {
 /* Per-pixel association result of mapping/associate.comp: a surfel index, or one of these. */
 #define SUMA_ASSOC_NONE 0xFFFFFFFFu   /* no valid measurement */
 #define SUMA_ASSOC_CREATE 0xFFFFFFFEu /* valid measurement that no surfel explains: create one */
+/* In the high word of a bid (distance bits, a positive float: bit 31 free): the bid comes from a
+ * neighbouring pixel whose measurement the surfel's disc covers (associate.comp). */
+#define SUMA_BID_NEIGHBOUR 0x80000000u
 
 /* Which surfels a render pass draws. */
 #define SUMA_RENDER_ACTIVE 0u   /* updated within the active window: tracking, map update */
