@@ -1,5 +1,6 @@
 // A scan through real LCM (memq://, in-process and deterministic) arrives bit-identical.
 #include <cstring>
+#include <limits>
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -43,6 +44,22 @@ TEST(LcmScan, SyntheticScanRoundTripsBitExact) {
   ASSERT_EQ(r.points.size(), 2u);
   EXPECT_EQ(std::memcmp(r.points.data(), s.points.data(), 32), 0);
   EXPECT_NEAR(r.timestamp_s, s.timestamp_s, 1e-6);
+}
+
+TEST(LcmScan, PerPointTimesRoundTrip) {
+  Scan s;
+  s.points = {{1.f, 2.f, 3.f, 0.25f}, {4.f, 5.f, 6.f, 1.0f}};
+  s.time_offset_s = {0.0f, 0.05f};
+  const Scan r = roundTrip(s, 3);
+  EXPECT_EQ(r.time_offset_s, s.time_offset_s);
+}
+
+TEST(LcmScan, NonFinitePointIsAnInputError) {
+  Scan one;
+  one.points = {{1, 2, 3, 4}};
+  suma::scan_t m = toMessage(one, 4, "velodyne");
+  m.xyz[1] = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(fromMessage(m), InputError);
 }
 
 TEST(LcmScan, EmptyScanRoundTrips) { EXPECT_TRUE(roundTrip(Scan{}, 0).points.empty()); }

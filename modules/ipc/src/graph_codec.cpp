@@ -53,6 +53,24 @@ bool plausible<corrected_poses_t>(const void* data, std::size_t size) {
 }
 
 template <>
+bool plausible<scan_t>(const void* data, std::size_t size) {
+  // hash(8) utime(8) seq(8) sensor(4+n) frame(4+n) num_points(4) num_coords(4) xyz(4c) intensity(4p)
+  // num_time_offsets(4) time_offset_s(4t): walk the lengths before the decoder allocates them.
+  std::size_t at = 24;
+  for (int k = 0; k < 2; ++k) {
+    const std::int64_t n = peekInt32(data, size, at);
+    if (n < 1 || at + 4 + static_cast<std::size_t>(n) > size) return false;
+    at += 4 + static_cast<std::size_t>(n);
+  }
+  const std::int64_t p = peekInt32(data, size, at);
+  const std::int64_t c = peekInt32(data, size, at + 4);
+  if (p < 0 || c < 0) return false;
+  at += 8 + 4 * static_cast<std::size_t>(c) + 4 * static_cast<std::size_t>(p);
+  const std::int64_t t = peekInt32(data, size, at);
+  return t >= 0 && at + 4 + 4 * static_cast<std::size_t>(t) == size;
+}
+
+template <>
 bool plausible<status_t>(const void*, std::size_t size) {
   // Strings and counters of a status message: a sane one is far below this.
   return size <= (1u << 20);
@@ -188,5 +206,8 @@ template std::optional<corrected_poses_t> decode<corrected_poses_t>(const void*,
 template std::optional<status_t> decode<status_t>(const void*, std::size_t);
 template std::optional<pose_t> decode<pose_t>(const void*, std::size_t);
 template std::optional<gnss_t> decode<gnss_t>(const void*, std::size_t);
+template std::optional<scan_t> decode<scan_t>(const void*, std::size_t);
+template std::optional<scan_ack_t> decode<scan_ack_t>(const void*, std::size_t);
+template std::optional<scan_end_t> decode<scan_end_t>(const void*, std::size_t);
 
 }  // namespace suma::ipc

@@ -17,6 +17,9 @@
 #include "suma/gnss_t.hpp"
 #include "suma/pose_graph_edge_t.hpp"
 #include "suma/pose_t.hpp"
+#include "suma/scan_ack_t.hpp"
+#include "suma/scan_end_t.hpp"
+#include "suma/scan_t.hpp"
 #include "suma/status_t.hpp"
 
 namespace suma::ipc {

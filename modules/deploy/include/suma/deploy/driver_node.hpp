@@ -1,0 +1,111 @@
+#pragma once
+// The driver shim as a library class (`suma driver` is a thin main over it): every scan of an
+// offline source (io::ScanSource: KITTI odometry, KITTI raw, MRPT rawlogs) as scan_t on SUMA_SCAN,
+// the source's GNSS fixes as gnss_t on SUMA_GNSS (interleaved by time: every fix up to a scan's
+// time goes out before that scan), a status_t on SUMA_STATUS about every second, and at the end a
+// scan_end_t on SUMA_SCAN_END.
+//
+// Pacing, one of:
+// - rate R > 0: scan i goes out at start + (t_i - t_0) / R (R = 1: the recording's timestamps); the
+//   driver never waits for anyone (a live sensor does not);
+// - rate 0: as fast as it can read;
+// - lossless: at most `window` scans unacknowledged (scan_ack_t on SUMA_SCAN_ACK, the odometry's
+//   highest contiguous seq done); the driver waits for room, and resends the unacknowledged scans
+//   (the same bytes) when the acknowledgement has not moved for resend_timeout_s, so a lost
+//   fragment of a 2 MB scan costs a resend, never a scan.
+//
+// The end: scan_end_t (last seq) every 0.2 s until the odometry answers end_of_stream = 1 or
+// end_timeout_s passes (lossless: counted from the last acknowledgement's progress).
+//
+// Threads: run() blocks; the LCM handler (scan_ack_t) runs in whichever thread calls
+// lcm.handle*() (the caller runs one); stop() may be called from any thread or a signal handler's
+// flag check (it only sets an atomic).
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "suma/io/scan_source.hpp"
+#include "suma/status_t.hpp"
+
+namespace suma::deploy {
+
+struct DriverNodeOptions {
+  double rate = 1.0;  ///< multiple of the recording's rate; 0: as fast as possible (ignored when lossless)
+  bool lossless = false;
+  std::size_t window = 4;         ///< lossless: scans in flight, unacknowledged
+  double resend_timeout_s = 2.0;  ///< lossless: resend when the acknowledgement has not moved for this long
+  double end_timeout_s = 30.0;    ///< how long to repeat scan_end_t without an answer
+  std::size_t max_scans = 0;      ///< 0: all
+  std::string sensor;             ///< scan_t.sensor; empty: the source's label
+  std::string frame = "velodyne";
+  std::string process_name = "driver";
+  double status_period_s = 1.0;
+  bool publish_gnss = true;
+};
+
+struct DriverNodeStats {
+  std::uint64_t scans_published = 0;  ///< first sends
+  std::uint64_t scans_resent = 0;     ///< lossless resends
+  std::uint64_t scans_unreadable = 0; ///< the source threw InputError for them (skipped, not sent)
+  std::uint64_t gnss_published = 0;
+  std::uint64_t acks_received = 0;
+  std::uint64_t decode_errors = 0;  ///< undecodable messages on SUMA_SCAN_ACK
+  std::uint64_t late_scans = 0;     ///< rate mode: published more than 0.1 s after their due time
+  std::uint64_t waits = 0;          ///< lossless: times the window was full
+  std::int64_t acked_seq = -1;
+  bool end_acknowledged = false;
+  std::uint64_t bytes_published = 0;
+};
+
+class DriverNode {
+ public:
+  DriverNode(lcm::LCM& lcm, const DriverNodeOptions& options);
+  ~DriverNode();
+  DriverNode(const DriverNode&) = delete;
+  DriverNode& operator=(const DriverNode&) = delete;
+
+  /// Publishes the source as described above; returns when it is exhausted (or stop()) and the end
+  /// was announced. Throws what the source throws other than InputError (a bad scan is skipped,
+  /// counted and logged in the status's last_error).
+  void run(const io::ScanSource& source);
+  void stop() { stop_ = true; }
+
+  DriverNodeStats stats() const;
+  status_t status() const;
+  std::string lastError() const;
+
+ private:
+  struct InFlight {
+    std::int64_t seq;
+    std::vector<std::uint8_t> bytes;
+  };
+  void onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void publishStatusIfDue(bool force = false);
+  /// Lossless: waits until fewer than `limit` scans are in flight, resending on timeout.
+  bool waitForWindow(std::size_t limit);
+  void announceEnd(std::int64_t last_seq);
+
+  lcm::LCM& lcm_;
+  DriverNodeOptions options_;
+  lcm::Subscription* sub_ = nullptr;
+  std::atomic<bool> stop_{false};
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<InFlight> in_flight_;
+  std::chrono::steady_clock::time_point last_progress_{};
+  std::chrono::steady_clock::time_point last_status_{};
+  DriverNodeStats stats_;
+  std::string last_error_;
+  std::string sensor_;
+  std::int64_t next_seq_ = 0;
+  double lag_s_ = 0.0;  ///< rate mode: how late the last scan went out
+};
+
+}  // namespace suma::deploy

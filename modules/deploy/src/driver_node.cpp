@@ -1,0 +1,252 @@
+#include "suma/deploy/driver_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <unistd.h>
+
+#include "suma/core/errors.hpp"
+#include "suma/io/prefetcher.hpp"
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/ipc/scan_codec.hpp"
+#include "wall_clock.hpp"
+
+namespace suma::deploy {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::nowUtime;
+
+gnss_t toMessage(const GnssFix& f, const std::string& sensor) {
+  gnss_t m;
+  m.utime = static_cast<std::int64_t>(std::llround(f.timestamp_s * 1e6));
+  m.sensor = sensor;
+  m.latitude_deg = f.latitude_deg;
+  m.longitude_deg = f.longitude_deg;
+  m.altitude_m = f.altitude_m;
+  // The sources give no GGA quality; a fix with a position is a GPS fix as far as we know.
+  m.fix_quality = gnss_t::FIX_GPS;
+  m.num_satellites = static_cast<std::int16_t>(f.num_satellites);
+  m.hdop = NAN;
+  const bool h = std::isfinite(f.horizontal_accuracy_m), v = std::isfinite(f.vertical_accuracy_m);
+  for (double& c : m.position_covariance) c = 0.0;
+  m.position_covariance[0] = m.position_covariance[4] = h ? f.horizontal_accuracy_m * f.horizontal_accuracy_m : NAN;
+  m.position_covariance[8] = v ? f.vertical_accuracy_m * f.vertical_accuracy_m : NAN;
+  m.covariance_type = (h && v) ? gnss_t::COVARIANCE_DIAGONAL_KNOWN
+                      : (h || v) ? gnss_t::COVARIANCE_APPROXIMATED
+                                 : gnss_t::COVARIANCE_UNKNOWN;
+  if (!h && !v) {
+    for (double& c : m.position_covariance) c = NAN;
+  }
+  return m;
+}
+
+}  // namespace
+
+DriverNode::DriverNode(lcm::LCM& lcm, const DriverNodeOptions& options) : lcm_(lcm), options_(options) {
+  if (!lcm.good()) throw Error("driver: the LCM instance is not usable (bad URL or no multicast route?)");
+  if (options_.lossless && options_.window == 0) throw ConfigError("driver: the lossless window must be >= 1");
+  if (!(options_.rate >= 0.0) || !std::isfinite(options_.rate)) throw ConfigError("driver: rate must be >= 0");
+  sub_ = lcm_.subscribe(ipc::kScanAckChannel, &DriverNode::onAck, this);
+}
+
+DriverNode::~DriverNode() { lcm_.unsubscribe(sub_); }
+
+void DriverNode::onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const auto m = ipc::decode<scan_ack_t>(rbuf->data, rbuf->data_size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!m) {
+    if (stats_.decode_errors++ == 0) last_error_ = "undecodable message on " + channel;
+    return;
+  }
+  ++stats_.acks_received;
+  if (m->acked_seq > stats_.acked_seq) {
+    stats_.acked_seq = m->acked_seq;
+    last_progress_ = Clock::now();
+    while (!in_flight_.empty() && in_flight_.front().seq <= m->acked_seq) in_flight_.pop_front();
+  }
+  if (m->end_of_stream == 1) stats_.end_acknowledged = true;
+  cv_.notify_all();
+}
+
+bool DriverNode::waitForWindow(std::size_t limit) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (in_flight_.size() >= limit && limit > 0) ++stats_.waits;
+  while (in_flight_.size() >= std::max<std::size_t>(limit, 1) || (limit == 0 && !in_flight_.empty())) {
+    if (stop_) return false;
+    cv_.wait_for(lock, std::chrono::milliseconds(50));
+    if (!in_flight_.empty() &&
+        Clock::now() - last_progress_ > std::chrono::duration<double>(options_.resend_timeout_s)) {
+      for (const InFlight& f : in_flight_) {  // the same bytes again; the odometry drops duplicates
+        lcm_.publish(ipc::kScanChannel, f.bytes.data(), static_cast<unsigned int>(f.bytes.size()));
+        ++stats_.scans_resent;
+      }
+      last_progress_ = Clock::now();
+    }
+    lock.unlock();
+    publishStatusIfDue();
+    lock.lock();
+  }
+  return true;
+}
+
+void DriverNode::run(const io::ScanSource& source) {
+  sensor_ = options_.sensor.empty() ? source.sensorLabel() : options_.sensor;
+  const std::size_t n =
+      options_.max_scans == 0 ? source.size() : std::min(options_.max_scans, source.size());
+  std::vector<GnssFix> fixes;
+  if (options_.publish_gnss) fixes = source.gnss();
+  std::sort(fixes.begin(), fixes.end(),
+            [](const GnssFix& a, const GnssFix& b) { return a.timestamp_s < b.timestamp_s; });
+  std::size_t next_fix = 0;
+  io::Prefetcher prefetch(source, 4, 0, n);
+  const auto start = Clock::now();
+  const double t0 = n > 0 ? source.timestamp(0) : 0.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_progress_ = start;
+  }
+  std::int64_t last_seq = -1;
+  for (std::size_t i = 0; i < n && !stop_; ++i) {
+    std::optional<io::Prefetcher::Item> item;
+    try {
+      item = prefetch.next();
+    } catch (const InputError& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.scans_unreadable;
+      last_error_ = std::string("skipped: ") + e.what();
+      continue;
+    }
+    if (!item) break;
+    const Scan& scan = item->scan;
+    if (options_.lossless) {
+      if (!waitForWindow(options_.window)) break;
+    } else if (options_.rate > 0.0) {
+      const auto due = start + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double>((scan.timestamp_s - t0) / options_.rate));
+      while (!stop_ && Clock::now() < due) {
+        std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(100)));
+        publishStatusIfDue();
+      }
+      const double late = std::chrono::duration<double>(Clock::now() - due).count();
+      std::lock_guard<std::mutex> lock(mutex_);
+      lag_s_ = late;
+      if (late > 0.1) ++stats_.late_scans;
+    }
+    if (stop_) break;
+    for (; next_fix < fixes.size() && fixes[next_fix].timestamp_s <= scan.timestamp_s; ++next_fix) {
+      const gnss_t g = toMessage(fixes[next_fix], "gps");
+      lcm_.publish(ipc::kGnssChannel, &g);
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.gnss_published;
+    }
+    const std::int64_t seq = next_seq_++;
+    const scan_t msg = ipc::toMessage(scan, seq, sensor_, options_.frame);
+    InFlight f;
+    f.seq = seq;
+    f.bytes.resize(static_cast<std::size_t>(msg.getEncodedSize()));
+    msg.encode(f.bytes.data(), 0, static_cast<int>(f.bytes.size()));
+    lcm_.publish(ipc::kScanChannel, f.bytes.data(), static_cast<unsigned int>(f.bytes.size()));
+    last_seq = seq;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.scans_published;
+      stats_.bytes_published += f.bytes.size();
+      if (options_.lossless) {
+        if (in_flight_.empty()) last_progress_ = Clock::now();
+        in_flight_.push_back(std::move(f));
+      }
+    }
+    publishStatusIfDue();
+  }
+  // The fixes after the last scan's time (a fix is small: no pacing for them).
+  for (; !stop_ && next_fix < fixes.size() && (options_.max_scans == 0 || n == source.size()); ++next_fix) {
+    const gnss_t g = toMessage(fixes[next_fix], "gps");
+    lcm_.publish(ipc::kGnssChannel, &g);
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.gnss_published;
+  }
+  // Lossless: everything acknowledged before the end is announced (the resends go on meanwhile).
+  if (options_.lossless) waitForWindow(0);
+  announceEnd(last_seq);
+  publishStatusIfDue(true);
+}
+
+void DriverNode::announceEnd(std::int64_t last_seq) {
+  scan_end_t e;
+  e.sensor = sensor_;
+  e.last_seq = last_seq;
+  e.num_scans = last_seq + 1;
+  // Stopped (SIGINT): the end still goes out, for a second at most.
+  const double timeout_s = stop_ ? std::min(1.0, options_.end_timeout_s) : options_.end_timeout_s;
+  const auto end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stats_.end_acknowledged && Clock::now() < end) {
+    e.utime = nowUtime();
+    lock.unlock();
+    lcm_.publish(ipc::kScanEndChannel, &e);
+    publishStatusIfDue();
+    lock.lock();
+    cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stats_.end_acknowledged; });
+  }
+  if (!stats_.end_acknowledged) {
+    last_error_ = "the end of the stream was not acknowledged (is an odometry running?)";
+  }
+}
+
+void DriverNode::publishStatusIfDue(bool force) {
+  status_t s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = Clock::now();
+    if (!force && now - last_status_ < std::chrono::duration<double>(options_.status_period_s)) return;
+    last_status_ = now;
+  }
+  s = status();
+  lcm_.publish(ipc::kStatusChannel, &s);
+}
+
+DriverNodeStats DriverNode::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+std::string DriverNode::lastError() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_error_;
+}
+
+status_t DriverNode::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  status_t s;
+  s.utime = nowUtime();
+  s.process = options_.process_name;
+  s.pid = static_cast<std::int32_t>(::getpid());
+  s.revision = 0;
+  s.lag_s = lag_s_;
+  s.queue_depth = static_cast<std::int32_t>(in_flight_.size());
+  const std::pair<const char*, std::int64_t> counters[] = {
+      {"scans_published", static_cast<std::int64_t>(stats_.scans_published)},
+      {"scans_resent", static_cast<std::int64_t>(stats_.scans_resent)},
+      {"scans_unreadable", static_cast<std::int64_t>(stats_.scans_unreadable)},
+      {"gnss_published", static_cast<std::int64_t>(stats_.gnss_published)},
+      {"acks_received", static_cast<std::int64_t>(stats_.acks_received)},
+      {"acked_seq", stats_.acked_seq},
+      {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},
+      {"late_scans", static_cast<std::int64_t>(stats_.late_scans)},
+      {"window_waits", static_cast<std::int64_t>(stats_.waits)},
+      {"end_acknowledged", stats_.end_acknowledged ? 1 : 0},
+  };
+  for (const auto& [name, value] : counters) {
+    s.counter_names.emplace_back(name);
+    s.counter_values.push_back(value);
+  }
+  s.num_counters = static_cast<std::int32_t>(s.counter_names.size());
+  s.last_error = last_error_;
+  return s;
+}
+
+}  // namespace suma::deploy

@@ -1,0 +1,115 @@
+// suma driver: the driver shim of a live deployment (deploy::DriverNode): an offline source's scans
+// (and GNSS fixes) on LCM, at the recording's rate, a multiple, or lossless.
+#include <atomic>
+#include <iostream>
+#include <thread>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "lcm_process.hpp"
+#include "suma/core/errors.hpp"
+#include "suma/deploy/driver_node.hpp"
+#include "suma/io/scan_source.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+const char* kHelp = R"(usage: suma driver SOURCE [options]
+
+The driver shim of a live deployment (docs/deployment.md): publishes every scan of SOURCE (a KITTI
+odometry sequence, a KITTI raw drive, an MRPT .rawlog: what `suma run` reads) as scan_t on
+SUMA_SCAN, the source's GNSS fixes (KITTI raw OXTS, rawlog GPS) as gnss_t on SUMA_GNSS, a status
+(SUMA_STATUS) every second, and at the end scan_end_t on SUMA_SCAN_END (repeated until the odometry
+answers, at most --end-timeout seconds).
+
+  --lcm URL              LCM provider (default: LCM's, or $LCM_DEFAULT_URL); 2 MB scans over udpm
+                         need recv_buf_size=4194304 in the receivers' URL (docs/deployment.md)
+  --rate R               R times the recording's rate (default 1: its timestamps honoured);
+                         0: as fast as it reads. Never waits for the odometry.
+  --lossless             at most --window scans unacknowledged (scan_ack_t on SUMA_SCAN_ACK); waits
+                         for the odometry (run it with --lossless too) and resends what it has not
+                         acknowledged after --resend-timeout: an offline replay that loses nothing
+  --window N             scans in flight in --lossless mode (default 4)
+  --resend-timeout S     --lossless: resend when the acknowledgement has not moved for S (default 2)
+  --end-timeout S        how long to repeat the end of the stream without an answer (default 30)
+  --max-scans N          publish at most N scans
+  --sensor-label L       MRPT rawlogs: which LiDAR
+  --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (as suma run's option)
+  --no-gnss              publish no gnss_t
+  --quiet                no start and stop lines on stderr
+
+SIGINT / SIGTERM: stops publishing, announces the end, exits 0.
+)";
+
+}  // namespace
+
+int cmdDriver(const std::vector<std::string>& argv) {
+  const Args args(argv,
+                  {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans",
+                   "--sensor-label"},
+                  {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
+  if (args.flag("--help")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  if (args.positionals().size() != 1) throw UsageError("expected one SOURCE (see suma driver --help)");
+  deploy::DriverNodeOptions o;
+  o.lossless = args.flag("--lossless");
+  if (o.lossless && args.value("--rate")) throw UsageError("--rate and --lossless exclude each other");
+  if (!o.lossless && args.value("--window")) throw UsageError("--window needs --lossless");
+  o.rate = args.doubleValue("--rate", 1.0);
+  if (o.rate < 0.0) throw UsageError("--rate must be >= 0");
+  const int window = args.intValue("--window", 4);
+  if (window < 1) throw UsageError("--window must be >= 1");
+  o.window = static_cast<std::size_t>(window);
+  o.resend_timeout_s = args.doubleValue("--resend-timeout", o.resend_timeout_s);
+  o.end_timeout_s = args.doubleValue("--end-timeout", o.end_timeout_s);
+  if (!(o.resend_timeout_s > 0.0) || o.end_timeout_s < 0.0) throw UsageError("timeouts must be positive");
+  const int max_scans = args.intValue("--max-scans", -1);
+  if (max_scans == 0 || max_scans < -1) throw UsageError("--max-scans must be >= 1");
+  o.max_scans = max_scans < 0 ? 0 : static_cast<std::size_t>(max_scans);
+  o.publish_gnss = !args.flag("--no-gnss");
+  const bool quiet = args.flag("--quiet");
+
+  io::SourceOptions so;
+  so.sensor_label = args.value("--sensor-label", "");
+  so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  const auto source = io::openSource(args.positionals()[0], so);
+
+  const auto lcm = openLcm(args.value("--lcm", ""));
+  installStopHandlers();
+  deploy::DriverNode node(*lcm, o);
+  std::atomic<bool> done{false};
+  std::thread handler([&] {
+    while (!done) {
+      lcm->handleTimeout(50);
+      if (stopRequested()) node.stop();
+    }
+  });
+  if (!quiet) {
+    std::cerr << "suma driver: " << source->describe() << "; "
+              << (o.lossless ? "lossless, window " + std::to_string(o.window)
+                             : o.rate > 0 ? "rate x" + std::to_string(o.rate) : std::string("as fast as read"))
+              << "\n";
+  }
+  try {
+    node.run(*source);
+  } catch (...) {
+    done = true;
+    handler.join();
+    throw;
+  }
+  done = true;
+  handler.join();
+  const auto s = node.stats();
+  if (!quiet) {
+    std::cerr << "suma driver: " << s.scans_published << " scans published (" << s.scans_resent << " resent, "
+              << s.scans_unreadable << " unreadable), " << s.gnss_published << " GNSS fixes, acknowledged up to "
+              << s.acked_seq << ", end " << (s.end_acknowledged ? "acknowledged" : "NOT acknowledged") << "\n";
+    if (!node.lastError().empty()) std::cerr << "suma driver: last error: " << node.lastError() << "\n";
+  }
+  return 0;
+}
+
+}  // namespace suma::cli

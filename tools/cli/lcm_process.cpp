@@ -1,0 +1,35 @@
+#include "lcm_process.hpp"
+
+#include "suma/core/errors.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void onStopSignal(int) { g_stop = 1; }
+
+}  // namespace
+
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
+  auto lcm = std::make_unique<lcm::LCM>(url);
+  if (!lcm->good()) {
+    throw Error("cannot open LCM '" + (url.empty() ? std::string("default") : url) +
+                "': for udpm, check the multicast route (ip route add 224.0.0.0/4 dev lo) and that "
+                "lo has multicast on (ip link set lo multicast on); for 2 MB scans add "
+                "recv_buf_size=4194304 to the URL and raise net.core.rmem_max (docs/deployment.md)");
+  }
+  return lcm;
+}
+
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool stopRequested() { return g_stop != 0; }
+
+}  // namespace suma::cli

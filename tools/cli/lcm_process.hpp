@@ -1,0 +1,19 @@
+#pragma once
+// What the deployment's processes (suma driver, suma odometry) share: opening the LCM URL with a
+// message that says how to fix a missing multicast route, and SIGINT / SIGTERM as a flag.
+#include <csignal>
+#include <memory>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+namespace suma::cli {
+
+/// Opens `url` ("" = LCM's default); throws suma::Error with the fix when it is not usable.
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url);
+
+/// Installs SIGINT / SIGTERM handlers that set the flag stopRequested() reads.
+void installStopHandlers();
+bool stopRequested();
+
+}  // namespace suma::cli
