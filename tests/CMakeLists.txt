@@ -67,3 +67,5 @@ suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp LIBS suma::deploy)
 suma_add_test(test_graph_process SOURCES deploy/test_graph_process.cpp LIBS suma::deploy TIMEOUT 120)
 target_compile_definitions(test_graph_process PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_graph_process suma)
+# The driver shim and the odometry's LCM side over memq (a real KITTI raw drive).
+suma_add_test(test_deploy_nodes SOURCES deploy/test_nodes.cpp LIBS suma::deploy suma::io TIMEOUT 120)

@@ -1,3 +1,4 @@
 suma_add_module(deploy
-  SOURCES src/edge_journal.cpp src/graph_node.cpp src/lcm_graph_link.cpp
-  PUBLIC_DEPS suma::core suma::ipc suma::graph suma::pipeline)
+  SOURCES src/edge_journal.cpp src/graph_node.cpp src/lcm_graph_link.cpp src/driver_node.cpp
+          src/odometry_node.cpp
+  PUBLIC_DEPS suma::core suma::ipc suma::graph suma::pipeline suma::io)

@@ -64,32 +64,6 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
-void summarize(RunSummary& s, const pipeline::ScanResult& r) {
-  s.wall_ms.push_back(r.wall_ms);
-  addTiming(s, r);
-  auto add = [&](const std::string& name, double ms) {
-    auto it = std::find_if(s.gpu_ms.begin(), s.gpu_ms.end(), [&](const auto& e) { return e.first == name; });
-    if (it == s.gpu_ms.end()) {
-      s.gpu_ms.push_back({name, {}});
-      it = s.gpu_ms.end() - 1;
-    }
-    it->second.push_back(ms);
-  };
-  for (const pipeline::Stage stage : pipeline::kStages) {
-    if (r.gpu_ms.ran(stage)) add(pipeline::toString(stage), r.gpu_ms.ms(stage));
-  }
-  if (r.gpu_ms.ran(pipeline::Stage::MapUpdate)) {
-    for (std::size_t k = 0; k < mapping::kUpdatePassCount; ++k) {
-      add(std::string("map_update.") + mapping::toString(static_cast<mapping::UpdatePass>(k)),
-          r.map_pass_ms[k]);
-    }
-  }
-  s.lost += r.status == pipeline::TrackingStatus::Lost;
-  s.recovered += r.status == pipeline::TrackingStatus::RecoveredFrameToFrame;
-  s.degenerate += r.status == pipeline::TrackingStatus::Degenerate;
-  s.host_surfels_peak = std::max<std::uint64_t>(s.host_surfels_peak, r.surfels_host);
-}
-
 struct RunOptions {
   std::string input, out_dir;
   pipeline::PipelineConfig config;
@@ -115,12 +89,6 @@ RunOptions parseOptions(const Args& args) {
   return o;
 }
 
-/// A warning for the report and the terminal (once each).
-void warn(RunSummary& summary, const std::string& w) {
-  summary.warnings.push_back(w);
-  std::cerr << "\nwarning: " << w << "\n";
-}
-
 /// The per-scan loop: every input scan through the pipeline (or skipped, on request), a line of
 /// stats.csv each, and the capacity warnings once.
 void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
@@ -128,8 +96,7 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
   StatsCsv stats((fs::path(o.out_dir) / "stats.csv").string());
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
-  const std::string capacity = "surfel capacity (" + std::to_string(o.config.map.capacity) + ")";
-  bool warned_capacity = false, warned_return = false;
+  CapacityWarnings capacity(o.config.map.capacity);
   for (std::size_t i = 0; i < n; ++i) {
     pipeline::ScanResult r;
     try {
@@ -144,65 +111,10 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
     }
     stats.write(r);
     summarize(summary, r);
-    if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity) {
-      warned_capacity = true;
-      warn(summary, capacity + " reached at scan " + std::to_string(r.index) +
-                        ": the oldest surfels are evicted (raise map.capacity to keep them)");
-    }
-    if (r.return_deferred > 0 && !warned_return) {
-      warned_return = true;
-      warn(summary, capacity + " full at scan " + std::to_string(r.index) + ": " +
-                        std::to_string(r.return_deferred) +
-                        " surfels of the old map stay in host memory (raise map.capacity)");
-    }
+    capacity.check(summary, r);
     progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
   }
   progress.finish();
-}
-
-void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph) {
-  const auto st = graph.optimiser().stats();
-  summary.loop_edges = graph.loopEdges();
-  summary.optimisations = st.optimisations;
-  summary.optimiser_ms = st.total_ms;
-  if (const auto last = graph.optimiser().lastResult())
-    summary.optimiser_message = graph::toString(last->stop);
-}
-
-/// Poses (three conventions), ground truth, map, top view and report.json.
-void writeOutputs(const std::string& out_dir, const io::ScanSource& source, const Trajectory& trajectory,
-                  const pipeline::SumaPipeline& suma, const gpu::Context& ctx, RunSummary& summary) {
-  const fs::path out(out_dir);
-  io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
-  if (const auto Tr = source.T_cam0_velo()) {
-    io::KittiWriteOptions o;
-    o.T_cam0_velo = *Tr;
-    io::writeKittiPoses((out / "poses_kitti_cam0.txt").string(), trajectory, o);
-  }
-  io::writeTumTrajectory((out / "poses_tum.txt").string(), trajectory);
-  for (GroundTruth gt : source.groundTruth()) {  // the references, for `suma eval`
-    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
-    io::writeKittiPoses((out / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
-  }
-  summary.peak_rss_before_export_mib = peakRssMib();
-  summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
-  summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
-  pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
-  summary.peak_rss_mib = peakRssMib();
-  if (ctx.validationMessageCount() > 0) {
-    summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
-  }
-  writeTimingSvg((out / "timing.svg").string(), summary);
-  writeReportJson((out / "report.json").string(), summary);
-}
-
-void printSummary(const RunSummary& summary) {
-  std::cout << "suma run: " << summary.frames << " scans (" << summary.skipped << " skipped, " << summary.lost
-            << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device << "\n"
-            << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
-            << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
-            << summary.map_surfels << " surfels\n"
-            << "  outputs in " << summary.output_dir << "\n";
 }
 
 }  // namespace
@@ -240,8 +152,8 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
-  writeOutputs(o.out_dir, *source, trajectory, suma, ctx, summary);
-  printSummary(summary);
+  writeOutputs(o.out_dir, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary);
+  printSummary("suma run", summary);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }
 

@@ -13,5 +13,7 @@ int cmdEval(const std::vector<std::string>& args);
 int cmdRun(const std::vector<std::string>& args);
 int cmdSim(const std::vector<std::string>& args);
 int cmdGraph(const std::vector<std::string>& args);
+int cmdDriver(const std::vector<std::string>& args);
+int cmdOdometry(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

@@ -23,6 +23,8 @@ commands:
   convert      KITTI raw / odometry -> MRPT rawlog
   eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
   sim          procedural-city LiDAR simulator: a KITTI sequence with ground truth and GNSS
+  driver       the driver shim of a deployment over LCM: a source's scans and GNSS fixes (rate or lossless)
+  odometry     the odometry process of a deployment over LCM: the pipeline over the driver's scans
   graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
 
 Run 'suma <command> --help' for the options of a command.
@@ -55,6 +57,8 @@ int main(int argc, char** argv) {
     if (command == "eval") return suma::cli::cmdEval(args);
     if (command == "sim") return suma::cli::cmdSim(args);
     if (command == "graph") return suma::cli::cmdGraph(args);
+    if (command == "driver") return suma::cli::cmdDriver(args);
+    if (command == "odometry") return suma::cli::cmdOdometry(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

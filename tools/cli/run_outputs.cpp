@@ -1,7 +1,10 @@
 #include "run_outputs.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 
 #include <sys/resource.h>
@@ -10,6 +13,8 @@
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/trajectory_io.hpp"
+#include "suma/pipeline/map_export.hpp"
 
 namespace suma::cli {
 
@@ -104,7 +109,15 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   }
   j << "]},\n  \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
-  j << "]\n}\n";
+  j << "]";
+  if (!s.deployment.empty()) {  // suma odometry: the LCM side's counters
+    j << ",\n  \"deployment\": {";
+    for (std::size_t i = 0; i < s.deployment.size(); ++i) {
+      j << (i ? ", " : "") << jsonString(s.deployment[i].first) << ": " << s.deployment[i].second;
+    }
+    j << "}";
+  }
+  j << "\n}\n";
   std::ofstream out(path);
   out << j.str();
   if (!out) throw Error("cannot write '" + path + "'");
@@ -166,6 +179,103 @@ double peakRssMib() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+void summarize(RunSummary& s, const pipeline::ScanResult& r) {
+  s.wall_ms.push_back(r.wall_ms);
+  addTiming(s, r);
+  auto add = [&](const std::string& name, double ms) {
+    auto it = std::find_if(s.gpu_ms.begin(), s.gpu_ms.end(), [&](const auto& e) { return e.first == name; });
+    if (it == s.gpu_ms.end()) {
+      s.gpu_ms.push_back({name, {}});
+      it = s.gpu_ms.end() - 1;
+    }
+    it->second.push_back(ms);
+  };
+  for (const pipeline::Stage stage : pipeline::kStages) {
+    if (r.gpu_ms.ran(stage)) add(pipeline::toString(stage), r.gpu_ms.ms(stage));
+  }
+  if (r.gpu_ms.ran(pipeline::Stage::MapUpdate)) {
+    for (std::size_t k = 0; k < mapping::kUpdatePassCount; ++k) {
+      add(std::string("map_update.") + mapping::toString(static_cast<mapping::UpdatePass>(k)),
+          r.map_pass_ms[k]);
+    }
+  }
+  s.lost += r.status == pipeline::TrackingStatus::Lost;
+  s.recovered += r.status == pipeline::TrackingStatus::RecoveredFrameToFrame;
+  s.degenerate += r.status == pipeline::TrackingStatus::Degenerate;
+  s.host_surfels_peak = std::max<std::uint64_t>(s.host_surfels_peak, r.surfels_host);
+}
+
+void warn(RunSummary& summary, const std::string& w) {
+  summary.warnings.push_back(w);
+  std::cerr << "\nwarning: " << w << "\n";
+}
+
+CapacityWarnings::CapacityWarnings(std::uint32_t capacity)
+    : capacity_("surfel capacity (" + std::to_string(capacity) + ")") {}
+
+void CapacityWarnings::check(RunSummary& summary, const pipeline::ScanResult& r) {
+  const std::string& capacity = capacity_;
+  if ((r.surfels_dropped > 0 || r.evict_before > 0) && !warned_capacity_) {
+    warned_capacity_ = true;
+    warn(summary, capacity + " reached at scan " + std::to_string(r.index) +
+                      ": the oldest surfels are evicted (raise map.capacity to keep them)");
+  }
+  if (r.return_deferred > 0 && !warned_return_) {
+    warned_return_ = true;
+    warn(summary, capacity + " full at scan " + std::to_string(r.index) + ": " +
+                      std::to_string(r.return_deferred) +
+                      " surfels of the old map stay in host memory (raise map.capacity)");
+  }
+}
+
+void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph) {
+  const auto st = graph.optimiser().stats();
+  summary.loop_edges = graph.loopEdges();
+  summary.optimisations = st.optimisations;
+  summary.optimiser_ms = st.total_ms;
+  if (const auto last = graph.optimiser().lastResult())
+    summary.optimiser_message = graph::toString(last->stop);
+}
+
+void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
+                  const std::optional<Eigen::Isometry3d>& T_cam0_velo,
+                  const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
+                  const gpu::Context& ctx, RunSummary& summary) {
+  namespace fs = std::filesystem;
+  const fs::path out(out_dir);
+  io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
+  if (const auto& Tr = T_cam0_velo) {
+    io::KittiWriteOptions o;
+    o.T_cam0_velo = *Tr;
+    io::writeKittiPoses((out / "poses_kitti_cam0.txt").string(), trajectory, o);
+  }
+  io::writeTumTrajectory((out / "poses_tum.txt").string(), trajectory);
+  for (GroundTruth gt : references) {  // the references, for `suma eval`
+    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
+    io::writeKittiPoses((out / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
+  }
+  summary.peak_rss_before_export_mib = peakRssMib();
+  summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
+  summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
+  pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
+  summary.peak_rss_mib = peakRssMib();
+  if (ctx.validationMessageCount() > 0) {
+    summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
+  }
+  writeTimingSvg((out / "timing.svg").string(), summary);
+  writeReportJson((out / "report.json").string(), summary);
+}
+
+void printSummary(const std::string& command, const RunSummary& summary) {
+  std::cout << command << ": " << summary.frames << " scans (" << summary.skipped << " skipped, "
+            << summary.lost << " lost, " << summary.recovered << " frame-to-frame) on " << summary.device
+            << "\n"
+            << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
+            << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
+            << summary.map_surfels << " surfels\n"
+            << "  outputs in " << summary.output_dir << "\n";
 }
 
 }  // namespace suma::cli

@@ -2,11 +2,18 @@
 // The files `suma run` writes, and its progress line.
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "suma/core/trajectory.hpp"
 #include "suma/eval/timing_plot.hpp"
+#include "suma/gpu/context.hpp"
 #include "suma/loop/loop_closer.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
 namespace suma::cli {
@@ -42,7 +49,36 @@ struct RunSummary {
   std::size_t optimisations = 0;
   double optimiser_ms = 0.0;      ///< total time in the background optimiser
   std::string optimiser_message;  ///< of the last optimisation
+  /// suma odometry: the LCM side's counters (report.json "deployment"; empty for suma run).
+  std::vector<std::pair<std::string, std::int64_t>> deployment;
 };
+
+/// Adds scan `r` to the summary: wall and GPU stage times, tracking status counts, host surfels.
+void summarize(RunSummary& s, const pipeline::ScanResult& r);
+/// A warning for the report and the terminal (once each).
+void warn(RunSummary& summary, const std::string& w);
+
+/// The map-capacity warnings, once each per run.
+class CapacityWarnings {
+ public:
+  explicit CapacityWarnings(std::uint32_t capacity);
+  void check(RunSummary& summary, const pipeline::ScanResult& r);
+
+ private:
+  std::string capacity_;
+  bool warned_capacity_ = false, warned_return_ = false;
+};
+
+/// The in-process optimiser's figures for the report.
+void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph);
+/// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
+/// and report.json.
+void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
+                  const std::optional<Eigen::Isometry3d>& T_cam0_velo,
+                  const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
+                  const gpu::Context& ctx, RunSummary& summary);
+/// "<command>: N scans (...) on DEVICE", the median / p95 and the output directory on stdout.
+void printSummary(const std::string& command, const RunSummary& summary);
 
 void writeReportJson(const std::string& path, const RunSummary& s);
 

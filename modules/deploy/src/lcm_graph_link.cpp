@@ -1,5 +1,6 @@
 #include "suma/deploy/lcm_graph_link.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "suma/core/errors.hpp"
@@ -57,6 +58,7 @@ void LcmGraphLink::addEdge(const PoseGraphEdge& edge) {
   w.seq = next_seq_++;
   w.utime = nowUtime();
   w.edge = edge;
+  if (edge.kind == PoseGraphEdge::Kind::Loop) last_loop_seq_ = w.seq;
   const auto from = index_.find(edge.from);
   if (from != index_.end()) w.T_world_from = estimates_[from->second];
   const pose_graph_edge_t msg = ipc::toMessage(w);
@@ -138,6 +140,7 @@ void LcmGraphLink::onCorrections(const lcm::ReceiveBuffer* rbuf, const std::stri
   }
   if (latest_) ++stats_.corrections_superseded;
   received_revision_ = c.revision;
+  corrections_edge_seq_ = std::max(corrections_edge_seq_, c.edge_seq);
   latest_ = std::move(c);
 }
 
@@ -172,6 +175,16 @@ std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> LcmGraphLink::takeCorre
 std::size_t LcmGraphLink::unacknowledged() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return unacked_.size();
+}
+
+std::int64_t LcmGraphLink::lastLoopSeq() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_loop_seq_;
+}
+
+std::int64_t LcmGraphLink::correctionsEdgeSeq() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return corrections_edge_seq_;
 }
 
 LcmGraphLinkStats LcmGraphLink::stats() const {

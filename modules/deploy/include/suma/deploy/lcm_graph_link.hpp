@@ -70,6 +70,10 @@ class LcmGraphLink : public pipeline::PoseGraphLink {
   /// Resends unacknowledged edges that waited resend_timeout_s. Returns how many it resent.
   std::size_t poll();
   std::size_t unacknowledged() const;
+  /// Seq of the last loop edge sent (-1: none), and the edge_seq of the newest corrections received
+  /// (-1: none): the end of a run waits until the second reaches the first.
+  std::int64_t lastLoopSeq() const;
+  std::int64_t correctionsEdgeSeq() const;
   LcmGraphLinkStats stats() const;
   std::string lastError() const;
 
@@ -93,6 +97,8 @@ class LcmGraphLink : public pipeline::PoseGraphLink {
   std::vector<Eigen::Isometry3d> estimates_;
   std::optional<ipc::Corrections> latest_;  // newest received, not taken yet
   std::int64_t received_revision_ = 0;
+  std::int64_t last_loop_seq_ = -1;
+  std::int64_t corrections_edge_seq_ = -1;
   LcmGraphLinkStats stats_;
   std::string last_error_;
 };

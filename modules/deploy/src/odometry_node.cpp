@@ -1,0 +1,264 @@
+#include "suma/deploy/odometry_node.hpp"
+
+#include <algorithm>
+
+#include <unistd.h>
+
+#include "suma/core/errors.hpp"
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/ipc/scan_codec.hpp"
+#include "wall_clock.hpp"
+
+namespace suma::deploy {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::nowUtime;
+
+}  // namespace
+
+OdometryNode::OdometryNode(lcm::LCM& lcm, const OdometryNodeOptions& options) : lcm_(lcm), options_(options) {
+  if (!lcm.good()) throw Error("odometry: the LCM instance is not usable (bad URL or no multicast route?)");
+  subs_.push_back(lcm_.subscribe(ipc::kScanChannel, &OdometryNode::onScan, this));
+  subs_.push_back(lcm_.subscribe(ipc::kScanEndChannel, &OdometryNode::onEnd, this));
+  subs_.push_back(lcm_.subscribe(ipc::kGnssChannel, &OdometryNode::onGnss, this));
+  // Scans are 2 MB: the queue of undispatched messages must not grow without bound while the
+  // pipeline is busy (the handler thread keeps up; this bounds the burst).
+  for (lcm::Subscription* s : subs_) s->setQueueCapacity(options_.lossless ? 256 : 8);
+}
+
+OdometryNode::~OdometryNode() {
+  for (lcm::Subscription* s : subs_) lcm_.unsubscribe(s);
+}
+
+void OdometryNode::warnLocked(const std::string& kind, const std::string& what) {
+  last_error_ = what;
+  if (warned_.insert(kind).second && options_.on_warning) options_.on_warning(what);
+}
+
+void OdometryNode::warn(const std::string& kind, const std::string& what) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  warnLocked(kind, what);
+}
+
+void OdometryNode::onScan(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const auto msg = ipc::decode<scan_t>(rbuf->data, rbuf->data_size);
+  const auto received = Clock::now();
+  if (!msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.decode_errors;
+    warnLocked("decode " + channel,
+               "a message on " + channel + " is no scan_t (wrong type, truncated or inconsistent lengths; " +
+                   std::to_string(rbuf->data_size) + " bytes): dropped, counted in decode_errors");
+    return;
+  }
+  IncomingScan in;
+  in.seq = msg->seq;
+  in.utime = msg->utime;
+  in.received = received;
+  try {
+    if (msg->seq < 0) throw InputError(channel, msg->seq, "scan_t has a negative seq");
+    in.scan = ipc::fromMessage(*msg, channel);
+  } catch (const InputError& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.invalid_messages;
+    warnLocked("invalid " + channel, std::string(e.what()) + ": dropped, counted in invalid_messages");
+    return;
+  }
+  if (options_.drop_received && options_.drop_received(in.seq)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.scans_received;
+  newest_utime_ = std::max(newest_utime_, in.utime);
+  if (options_.lossless) {
+    if (in.seq < next_expected_ || waiting_.count(in.seq) != 0) {
+      ++stats_.scans_duplicate;
+      publishAckLocked();  // the driver resent: our acknowledgement may have been lost
+      return;
+    }
+    if (waiting_.size() >= options_.max_buffered) {
+      ++stats_.scans_overflow;
+      return;  // the driver resends it
+    }
+    stats_.newest_seq = std::max(stats_.newest_seq, in.seq);
+    waiting_.emplace(in.seq, std::move(in));
+  } else {
+    if (in.seq <= stats_.newest_seq) {
+      ++stats_.scans_duplicate;
+      return;
+    }
+    if (stats_.newest_seq >= 0) stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
+    stats_.newest_seq = in.seq;
+    for (const auto& [seq, old] : waiting_) {  // the newest wins: the older one is dropped
+      ++stats_.scans_dropped;
+      stats_.acked_seq = std::max(stats_.acked_seq, seq);
+    }
+    waiting_.clear();
+    waiting_.emplace(in.seq, std::move(in));
+  }
+  cv_.notify_all();
+}
+
+void OdometryNode::onEnd(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const auto msg = ipc::decode<scan_end_t>(rbuf->data, rbuf->data_size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!msg) {
+    ++stats_.decode_errors;
+    warnLocked("decode " + channel, "a message on " + channel +
+                                        " is no scan_end_t (wrong type or truncated): dropped, counted");
+    return;
+  }
+  if (msg->last_seq < -1) {
+    ++stats_.invalid_messages;
+    warnLocked("invalid " + channel, "scan_end_t on " + channel + " has last_seq " +
+                                         std::to_string(msg->last_seq) + ": dropped, counted");
+    return;
+  }
+  if (!stats_.end_seen) {
+    stats_.end_seen = true;
+    stats_.end_last_seq = msg->last_seq;
+    // Live: the seqs after the newest received up to the announced last one never came.
+    if (!options_.lossless && msg->last_seq > stats_.newest_seq) {
+      stats_.scans_lost += static_cast<std::uint64_t>(msg->last_seq - stats_.newest_seq);
+    }
+  }
+  if (endedLocked()) publishAckLocked();  // repeated while the driver repeats the end
+  cv_.notify_all();
+}
+
+void OdometryNode::onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const auto msg = ipc::decode<gnss_t>(rbuf->data, rbuf->data_size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!msg) {
+    ++stats_.decode_errors;
+    warnLocked("decode " + channel,
+               "a message on " + channel + " is no gnss_t (wrong type or truncated): dropped, counted");
+    return;
+  }
+  ++stats_.gnss_received;
+}
+
+std::optional<IncomingScan> OdometryNode::next(double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const auto ready = [&] {
+    if (waiting_.empty()) return false;
+    return !options_.lossless || waiting_.begin()->first == next_expected_;
+  };
+  cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return ready() || endedLocked(); });
+  if (!ready()) return std::nullopt;
+  IncomingScan out = std::move(waiting_.begin()->second);
+  waiting_.erase(waiting_.begin());
+  if (options_.lossless) ++next_expected_;
+  busy_ = true;
+  return out;
+}
+
+void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int status) {
+  pose_t p;
+  p.utime = in.utime;
+  p.scan_id = in.seq;
+  p.frame = options_.frame;
+  p.child_frame = options_.child_frame;
+  double a[7];
+  ipc::poseToArray(T, a);
+  for (int i = 0; i < 3; ++i) p.position[i] = a[i];
+  for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
+  p.status = static_cast<std::int8_t>(status);
+  lcm_.publish(ipc::kPoseChannel, &p);
+  std::lock_guard<std::mutex> lock(mutex_);
+  busy_ = false;
+  ++stats_.scans_processed;
+  last_done_utime_ = in.utime;
+  stats_.acked_seq = options_.lossless ? next_expected_ - 1 : std::max(stats_.acked_seq, in.seq);
+  publishAckLocked();
+  cv_.notify_all();
+}
+
+bool OdometryNode::endedLocked() const {
+  if (!stats_.end_seen || busy_) return false;
+  if (options_.lossless) return next_expected_ > stats_.end_last_seq;
+  return waiting_.empty();
+}
+
+bool OdometryNode::ended() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return endedLocked();
+}
+
+void OdometryNode::publishAckLocked() {
+  scan_ack_t a;
+  a.utime = nowUtime();
+  a.acked_seq = stats_.acked_seq;
+  a.scans_processed = static_cast<std::int64_t>(stats_.scans_processed);
+  a.end_of_stream = endedLocked() ? 1 : 0;
+  lcm_.publish(ipc::kScanAckChannel, &a);
+}
+
+void OdometryNode::poll() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto now = Clock::now();
+  if (now - last_status_ < std::chrono::duration<double>(options_.status_period_s)) return;
+  last_status_ = now;
+  const status_t s = statusLocked();
+  lcm_.publish(ipc::kStatusChannel, &s);
+  publishAckLocked();
+}
+
+void OdometryNode::setExtraStatus(std::function<std::vector<std::pair<std::string, std::int64_t>>()> counters,
+                                  std::function<std::int64_t()> revision) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  extra_counters_ = std::move(counters);
+  extra_revision_ = std::move(revision);
+}
+
+OdometryNodeStats OdometryNode::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  OdometryNodeStats s = stats_;
+  s.lag_s = static_cast<double>(newest_utime_ - last_done_utime_) * 1e-6;
+  return s;
+}
+
+std::string OdometryNode::lastError() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_error_;
+}
+
+status_t OdometryNode::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return statusLocked();
+}
+
+status_t OdometryNode::statusLocked() const {
+  status_t s;
+  s.utime = nowUtime();
+  s.process = options_.process_name;
+  s.pid = static_cast<std::int32_t>(::getpid());
+  s.revision = extra_revision_ ? extra_revision_() : 0;
+  s.lag_s = stats_.scans_processed > 0 ? static_cast<double>(newest_utime_ - last_done_utime_) * 1e-6 : 0.0;
+  s.queue_depth = static_cast<std::int32_t>(waiting_.size());
+  std::vector<std::pair<std::string, std::int64_t>> counters = {
+      {"scans_received", static_cast<std::int64_t>(stats_.scans_received)},
+      {"scans_processed", static_cast<std::int64_t>(stats_.scans_processed)},
+      {"scans_dropped", static_cast<std::int64_t>(stats_.scans_dropped)},
+      {"scans_lost", static_cast<std::int64_t>(stats_.scans_lost)},
+      {"scans_duplicate", static_cast<std::int64_t>(stats_.scans_duplicate)},
+      {"scans_overflow", static_cast<std::int64_t>(stats_.scans_overflow)},
+      {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},
+      {"invalid_messages", static_cast<std::int64_t>(stats_.invalid_messages)},
+      {"gnss_received", static_cast<std::int64_t>(stats_.gnss_received)},
+      {"acked_seq", stats_.acked_seq},
+      {"end_of_stream", stats_.end_seen ? 1 : 0},
+  };
+  if (extra_counters_) {
+    for (auto& c : extra_counters_()) counters.push_back(std::move(c));
+  }
+  for (const auto& [name, value] : counters) {
+    s.counter_names.push_back(name);
+    s.counter_values.push_back(value);
+  }
+  s.num_counters = static_cast<std::int32_t>(s.counter_names.size());
+  s.last_error = last_error_;
+  return s;
+}
+
+}  // namespace suma::deploy

@@ -1,0 +1,206 @@
+// The driver shim and the odometry's LCM side over real LCM in process (memq://), on a real KITTI
+// raw drive (0048, 22 scans): lossless delivery (with lost packets resent), live dropping of
+// superseded scans, the end of the stream, and malformed messages.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "suma/deploy/driver_node.hpp"
+#include "suma/deploy/odometry_node.hpp"
+#include "suma/io/scan_source.hpp"
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/ipc/scan_codec.hpp"
+#include "test_data.hpp"
+
+namespace suma::deploy {
+
+namespace {
+
+/// Runs lcm.handle in a thread for the lifetime of the object.
+class Handler {
+ public:
+  explicit Handler(lcm::LCM& bus) : thread_([this, &bus] {
+    while (!stop_) bus.handleTimeout(5);
+  }) {}
+  ~Handler() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+bool samePoints(const Scan& a, const Scan& b) {
+  return a.points.size() == b.points.size() &&
+         std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Point)) == 0;
+}
+
+/// The odometry side's loop without a pipeline: takes every scan, optionally sleeps, says done.
+struct Consumer {
+  std::vector<std::int64_t> seqs;
+  std::vector<Scan> scans;
+  void run(OdometryNode& node, double work_s = 0.0, double timeout_s = 30.0) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!node.ended() && std::chrono::steady_clock::now() < until) {
+      const auto in = node.next(0.02);
+      node.poll();
+      if (!in) continue;
+      if (work_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(work_s));
+      seqs.push_back(in->seq);
+      scans.push_back(in->scan);
+      node.done(*in, Eigen::Isometry3d::Identity(), 0);
+    }
+  }
+};
+
+}  // namespace
+
+TEST(DeployNodes, LosslessDeliversEveryScanInOrderAndTheEnd) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto source = io::openSource(drive);
+  lcm::LCM bus("memq://");
+  OdometryNodeOptions oo;
+  oo.lossless = true;
+  // Lose the first send of three scans: the driver's resend must fill the gaps.
+  std::set<std::int64_t> lost{0, 5, 21};
+  std::mutex lost_mutex;
+  oo.drop_received = [&](std::int64_t seq) {
+    std::lock_guard<std::mutex> lock(lost_mutex);
+    return lost.erase(seq) > 0;
+  };
+  OdometryNode node(bus, oo);
+  std::int64_t gnss = 0;
+  struct GnssCount {
+    std::int64_t* n;
+    void on(const lcm::ReceiveBuffer*, const std::string&, const gnss_t* m) { *n += std::isfinite(m->latitude_deg); }
+  } gc{&gnss};
+  bus.subscribe(ipc::kGnssChannel, &GnssCount::on, &gc);
+  DriverNodeOptions dopt;
+  dopt.lossless = true;
+  dopt.window = 3;
+  dopt.resend_timeout_s = 0.2;
+  DriverNode driver(bus, dopt);
+  Handler handler(bus);
+  std::thread producer([&] { driver.run(*source); });
+  Consumer c;
+  c.run(node);
+  producer.join();
+
+  ASSERT_EQ(c.seqs.size(), source->size());
+  for (std::size_t i = 0; i < c.seqs.size(); ++i) {
+    EXPECT_EQ(c.seqs[i], static_cast<std::int64_t>(i));
+    EXPECT_TRUE(samePoints(c.scans[i], source->read(i))) << "scan " << i << " differs from the source";
+  }
+  const auto d = driver.stats();
+  EXPECT_EQ(d.scans_published, source->size());
+  EXPECT_GE(d.scans_resent, 3u);
+  EXPECT_EQ(d.acked_seq, static_cast<std::int64_t>(source->size()) - 1);
+  EXPECT_TRUE(d.end_acknowledged) << driver.lastError();
+  EXPECT_EQ(d.gnss_published, source->gnss().size());
+  EXPECT_GT(d.gnss_published, 0u);  // KITTI raw: OXTS fixes
+  EXPECT_EQ(gnss, static_cast<std::int64_t>(d.gnss_published));
+  const auto s = node.stats();
+  EXPECT_EQ(s.scans_processed, source->size());
+  EXPECT_TRUE(s.end_seen);
+  EXPECT_EQ(s.end_last_seq, static_cast<std::int64_t>(source->size()) - 1);
+  EXPECT_EQ(s.scans_dropped + s.scans_lost + s.decode_errors + s.invalid_messages, 0u);
+  EXPECT_EQ(s.gnss_received, d.gnss_published);
+  EXPECT_TRUE(node.ended());
+}
+
+TEST(DeployNodes, LiveDropsSupersededScansAndCountsThem) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto source = io::openSource(drive);
+  lcm::LCM bus("memq://");
+  OdometryNode node(bus);  // live
+  DriverNodeOptions dopt;
+  dopt.rate = 4.0;  // 40 Hz: faster than the 0.06 s each scan "takes" below
+  dopt.end_timeout_s = 5.0;
+  DriverNode driver(bus, dopt);
+  Handler handler(bus);
+  std::thread producer([&] { driver.run(*source); });
+  Consumer c;
+  c.run(node, 0.06);
+  producer.join();
+  const auto s = node.stats();
+  const std::uint64_t n = source->size();
+  EXPECT_GT(s.scans_dropped, 0u) << "the consumer was slower than the driver";
+  EXPECT_EQ(s.scans_processed + s.scans_dropped + s.scans_lost, n);
+  EXPECT_EQ(s.scans_lost, 0u);  // memq loses nothing
+  EXPECT_EQ(s.scans_processed, c.seqs.size());
+  for (std::size_t i = 1; i < c.seqs.size(); ++i) EXPECT_GT(c.seqs[i], c.seqs[i - 1]);
+  ASSERT_FALSE(c.seqs.empty());
+  EXPECT_EQ(c.seqs.back(), static_cast<std::int64_t>(n) - 1);  // the newest is never dropped
+  EXPECT_TRUE(driver.stats().end_acknowledged);
+  const status_t st = node.status();
+  bool found = false;
+  for (int i = 0; i < st.num_counters; ++i) {
+    if (st.counter_names[i] == "scans_dropped") {
+      found = true;
+      EXPECT_EQ(st.counter_values[i], static_cast<std::int64_t>(s.scans_dropped));
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(DeployNodes, MalformedMessagesAreCountedLoggedOnceAndDoNotStopTheNode) {
+  lcm::LCM bus("memq://");
+  std::vector<std::string> warnings;
+  std::mutex wm;
+  OdometryNodeOptions oo;
+  oo.lossless = true;
+  oo.on_warning = [&](const std::string& w) {
+    std::lock_guard<std::mutex> lock(wm);
+    warnings.push_back(w);
+  };
+  OdometryNode node(bus, oo);
+  Scan scan;
+  scan.timestamp_s = 1.5;
+  for (int i = 0; i < 100; ++i) scan.points.push_back({1.0f * i, 2.0f, 3.0f, 0.5f});
+  const scan_t good = ipc::toMessage(scan, 0, "velodyne");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(good.getEncodedSize()));
+  good.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+
+  const std::uint8_t garbage[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  for (int k = 0; k < 3; ++k) {
+    bus.publish(ipc::kScanChannel, garbage, sizeof(garbage));              // no message at all
+    bus.publish(ipc::kScanChannel, bytes.data(), static_cast<unsigned>(bytes.size() / 2));  // truncated
+    pose_t wrong{};
+    wrong.frame = "world";
+    wrong.child_frame = "velodyne";
+    bus.publish(ipc::kScanChannel, &wrong);  // the wrong type on the channel
+    scan_t bad = good;
+    bad.num_coords = 3;  // sizes disagree
+    bus.publish(ipc::kScanChannel, &bad);
+    scan_t nan = good;
+    nan.xyz[4] = NAN;
+    bus.publish(ipc::kScanChannel, &nan);
+    bus.publish(ipc::kScanEndChannel, garbage, sizeof(garbage));
+  }
+  std::vector<std::uint8_t> huge = bytes;  // a stated length far beyond the bytes
+  const std::size_t at = 8 + 8 + 8 + 4 + 9 + 4 + 9;  // hash utime seq "velodyne" "velodyne" -> num_points
+  huge[at] = 0x7f;
+  bus.publish(ipc::kScanChannel, huge.data(), static_cast<unsigned>(huge.size()));
+  bus.publish(ipc::kScanChannel, bytes.data(), static_cast<unsigned>(bytes.size()));  // then a good one
+  while (bus.handleTimeout(0) > 0) {
+  }
+  const auto s = node.stats();
+  EXPECT_EQ(s.decode_errors, 3u * 4u + 1u);  // garbage, truncated, wrong type, end garbage; huge
+  EXPECT_EQ(s.invalid_messages, 3u * 2u);    // sizes, NaN
+  EXPECT_EQ(warnings.size(), 3u) << "once per kind: undecodable scan, invalid scan, undecodable end";
+  const auto in = node.next(1.0);
+  ASSERT_TRUE(in.has_value()) << "the good scan after the bad ones";
+  EXPECT_EQ(in->seq, 0);
+  EXPECT_TRUE(samePoints(in->scan, scan));
+  EXPECT_FALSE(node.lastError().empty());
+}
+
+}  // namespace suma::deploy

@@ -1,0 +1,209 @@
+// suma odometry: the SuMa pipeline as a process of the live deployment: scans from LCM
+// (deploy::OdometryNode), the pose graph in `suma graph` (deploy::LcmGraphLink) or in process, and
+// the outputs of `suma run`.
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "gpu_options.hpp"
+#include "lcm_process.hpp"
+#include "run_outputs.hpp"
+#include "suma/config/pipeline_yaml.hpp"
+#include "suma/config/sensor_yaml.hpp"
+#include "suma/core/errors.hpp"
+#include "suma/deploy/lcm_graph_link.hpp"
+#include "suma/deploy/odometry_node.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
+#include "suma/pipeline/suma_pipeline.hpp"
+
+namespace suma::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kHelp = R"(usage: suma odometry --out DIR [options]
+
+The odometry of a live deployment (docs/deployment.md): the pipeline of `suma run` over the scans
+of SUMA_SCAN (scan_t from `suma driver`). Publishes every scan's pose (pose_t on SUMA_ODOMETRY_POSE,
+scan_id = the driver's seq), acknowledges the stream (scan_ack_t on SUMA_SCAN_ACK) and a status
+(SUMA_STATUS) every second. When the driver announces the end (SUMA_SCAN_END), or on SIGINT /
+SIGTERM, it finishes and writes to DIR what `suma run` writes (poses_kitti.txt, poses_tum.txt,
+map.ply, map_top.png, stats.csv, timing.svg, report.json with the deployment's counters); no
+calibration or ground truth travels over LCM, so no poses_kitti_cam0.txt or ground_truth_*.txt.
+
+Live (default): when it falls behind, it processes the newest scan and drops the older ones
+(counted: status, report.json). --lossless: every scan in order (with `suma driver --lossless`).
+
+  --out DIR          output directory (created; existing files are replaced)
+  --lcm URL          LCM provider (default: LCM's, or $LCM_DEFAULT_URL); 2 MB scans over udpm need
+                     recv_buf_size=4194304 in the URL and net.core.rmem_max at least that
+  --lossless         process every scan in seq order, acknowledge each (the driver's --lossless)
+  --graph G          where the pose graph runs with loops on: lcm (default: `suma graph` over LCM,
+                     SUMA_GRAPH_EDGE / SUMA_GRAPH_ACK / SUMA_GRAPH_POSES) or local (in this process)
+  --graph-timeout S  at the end, wait at most S seconds for the graph's acknowledgements and last
+                     corrections (default 30)
+  --sensor S / --config FILE / --no-loops / --device D / --validation: as suma run
+  --quiet            no start and stop lines on stderr
+)";
+
+int poseStatus(pipeline::TrackingStatus s) {
+  switch (s) {
+    case pipeline::TrackingStatus::Degenerate:
+      return 1;
+    case pipeline::TrackingStatus::Lost:
+    case pipeline::TrackingStatus::Skipped:
+      return 2;
+    case pipeline::TrackingStatus::RecoveredFrameToFrame:
+      return 3;
+    default:
+      return 0;
+  }
+}
+
+}  // namespace
+
+int cmdOdometry(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device"},
+                  {"--lossless", "--no-loops", "--validation", "--quiet", "--help"});
+  if (args.flag("--help")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+  const auto out_dir = args.value("--out");
+  if (!out_dir) throw UsageError("--out DIR is required (see suma odometry --help)");
+  pipeline::PipelineConfig config;
+  config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
+  if (args.flag("--no-loops")) config.loops.enabled = false;
+  const std::string graph_where = args.value("--graph", "lcm");
+  if (graph_where != "lcm" && graph_where != "local") throw UsageError("--graph must be lcm or local");
+  const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
+  const bool quiet = args.flag("--quiet");
+  fs::create_directories(*out_dir);
+
+  const auto lcm = openLcm(args.value("--lcm", ""));
+  installStopHandlers();
+  deploy::OdometryNodeOptions no;
+  no.lossless = args.flag("--lossless");
+  no.on_warning = [](const std::string& w) { std::cerr << "suma odometry: warning: " << w << "\n"; };
+  deploy::OdometryNode node(*lcm, no);
+
+  gpu::Context ctx(gpuOptions(args));
+  pipeline::SumaPipeline suma(ctx, config);
+  std::unique_ptr<pipeline::OptimiserLink> local;
+  std::unique_ptr<deploy::LcmGraphLink> remote;
+  if (config.loops.enabled && graph_where == "local") {
+    local = std::make_unique<pipeline::OptimiserLink>();
+    suma.setPoseGraphLink(local.get());
+  } else if (config.loops.enabled) {
+    deploy::LcmGraphLinkOptions lo;
+    lo.publish_poses = false;  // the node publishes pose_t with the driver's seq
+    remote = std::make_unique<deploy::LcmGraphLink>(*lcm, lo);
+    suma.setPoseGraphLink(remote.get());
+    node.setExtraStatus(
+        [&] {
+          const auto s = remote->stats();
+          return std::vector<std::pair<std::string, std::int64_t>>{
+              {"edges_sent", static_cast<std::int64_t>(s.edges_sent)},
+              {"edges_resent", static_cast<std::int64_t>(s.edges_resent)},
+              {"edges_acked_seq", s.acked_seq},
+              {"edges_unacknowledged", static_cast<std::int64_t>(remote->unacknowledged())},
+              {"corrections_applied", static_cast<std::int64_t>(s.corrections_applied)},
+              {"corrections_stale", static_cast<std::int64_t>(s.corrections_stale)},
+              {"graph_decode_errors", static_cast<std::int64_t>(s.decode_errors)}};
+        },
+        [&] { return remote->stats().revision; });
+  }
+  std::atomic<bool> done{false};
+  std::thread handler([&] {
+    while (!done) lcm->handleTimeout(50);
+  });
+  struct JoinHandler {
+    std::atomic<bool>& done;
+    std::thread& t;
+    ~JoinHandler() {
+      done = true;
+      if (t.joinable()) t.join();
+    }
+  } join_handler{done, handler};
+
+  if (!quiet) {
+    std::cerr << "suma odometry: " << (no.lossless ? "lossless" : "live") << ", loops "
+              << (config.loops.enabled ? "on (graph " + graph_where + ")" : std::string("off")) << ", on "
+              << ctx.info().name << "; waiting for scans on SUMA_SCAN\n";
+  }
+  RunSummary summary;
+  summary.input = "LCM " + args.value("--lcm", std::string("(default URL)")) + " SUMA_SCAN";
+  summary.device = ctx.info().name;
+  summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
+  summary.output_dir = *out_dir;
+  {
+    StatsCsv stats((fs::path(*out_dir) / "stats.csv").string());
+    CapacityWarnings capacity(config.map.capacity);
+    while (!stopRequested()) {
+      const auto in = node.next(0.05);
+      node.poll();
+      if (remote) remote->poll();
+      if (!in) {
+        if (node.ended()) break;
+        continue;
+      }
+      pipeline::ScanResult r;
+      try {
+        r = suma.process(in->scan);
+      } catch (const InputError& e) {  // a live process keeps going: the scan is skipped, counted
+        node.warn("pipeline", std::string("skipped: ") + e.what());
+        warn(summary, std::string("skipped: ") + e.what());
+        r = suma.skip(in->scan.timestamp_s);
+        ++summary.skipped;
+      }
+      node.done(*in, r.T_world_sensor, poseStatus(r.status));
+      stats.write(r);
+      summarize(summary, r);
+      capacity.check(summary, r);
+    }
+  }
+  // The end: the graph process has every edge and has answered the last loop.
+  if (remote) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(graph_timeout_s);
+    while (std::chrono::steady_clock::now() < until &&
+           (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < remote->lastLoopSeq())) {
+      remote->poll();
+      node.poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < remote->lastLoopSeq()) {
+      warn(summary, std::to_string(remote->unacknowledged()) +
+                        " edges unacknowledged / last loop unanswered by the graph process after " +
+                        std::to_string(graph_timeout_s) + " s (is suma graph running?)");
+    }
+  }
+  const Trajectory trajectory = suma.finish(local.get());
+  summary.frames = trajectory.size();
+  summary.loops_enabled = config.loops.enabled;
+  summary.loops = suma.loopEvents();
+  if (local) summarizeOptimiser(summary, *local);
+  if (remote) summary.loop_edges = static_cast<std::size_t>(remote->lastLoopSeq() >= 0);
+  const status_t st = node.status();
+  for (int i = 0; i < st.num_counters; ++i) summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
+  writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
+  node.poll();
+  if (!quiet) {
+    const auto s = node.stats();
+    std::cerr << "suma odometry: " << s.scans_processed << " scans processed of " << s.scans_received
+              << " received (" << s.scans_dropped << " dropped as superseded, " << s.scans_lost << " lost, "
+              << s.scans_duplicate << " duplicates, " << s.decode_errors + s.invalid_messages
+              << " bad messages)" << (s.end_seen ? "" : ", stopped before the end of the stream") << "\n";
+  }
+  printSummary("suma odometry", summary);
+  return ctx.validationMessageCount() == 0 ? 0 : 1;
+}
+
+}  // namespace suma::cli
