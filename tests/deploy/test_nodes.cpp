@@ -25,9 +25,10 @@ namespace {
 /// Runs lcm.handle in a thread for the lifetime of the object.
 class Handler {
  public:
-  explicit Handler(lcm::LCM& bus) : thread_([this, &bus] {
-    while (!stop_) bus.handleTimeout(5);
-  }) {}
+  explicit Handler(lcm::LCM& bus)
+      : thread_([this, &bus] {
+          while (!stop_) bus.handleTimeout(5);
+        }) {}
   ~Handler() {
     stop_ = true;
     thread_.join();
@@ -80,7 +81,9 @@ TEST(DeployNodes, LosslessDeliversEveryScanInOrderAndTheEnd) {
   std::int64_t gnss = 0;
   struct GnssCount {
     std::int64_t* n;
-    void on(const lcm::ReceiveBuffer*, const std::string&, const gnss_t* m) { *n += std::isfinite(m->latitude_deg); }
+    void on(const lcm::ReceiveBuffer*, const std::string&, const gnss_t* m) {
+      *n += std::isfinite(m->latitude_deg);
+    }
   } gc{&gnss};
   bus.subscribe(ipc::kGnssChannel, &GnssCount::on, &gc);
   DriverNodeOptions dopt;
@@ -171,7 +174,7 @@ TEST(DeployNodes, MalformedMessagesAreCountedLoggedOnceAndDoNotStopTheNode) {
 
   const std::uint8_t garbage[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
   for (int k = 0; k < 3; ++k) {
-    bus.publish(ipc::kScanChannel, garbage, sizeof(garbage));              // no message at all
+    bus.publish(ipc::kScanChannel, garbage, sizeof(garbage));  // no message at all
     bus.publish(ipc::kScanChannel, bytes.data(), static_cast<unsigned>(bytes.size() / 2));  // truncated
     pose_t wrong{};
     wrong.frame = "world";
@@ -185,7 +188,7 @@ TEST(DeployNodes, MalformedMessagesAreCountedLoggedOnceAndDoNotStopTheNode) {
     bus.publish(ipc::kScanChannel, &nan);
     bus.publish(ipc::kScanEndChannel, garbage, sizeof(garbage));
   }
-  std::vector<std::uint8_t> huge = bytes;  // a stated length far beyond the bytes
+  std::vector<std::uint8_t> huge = bytes;            // a stated length far beyond the bytes
   const std::size_t at = 8 + 8 + 8 + 4 + 9 + 4 + 9;  // hash utime seq "velodyne" "velodyne" -> num_points
   huge[at] = 0x7f;
   bus.publish(ipc::kScanChannel, huge.data(), static_cast<unsigned>(huge.size()));

@@ -45,10 +45,10 @@ SIGINT / SIGTERM: stops publishing, announces the end, exits 0.
 }  // namespace
 
 int cmdDriver(const std::vector<std::string>& argv) {
-  const Args args(argv,
-                  {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans",
-                   "--sensor-label"},
-                  {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
+  const Args args(
+      argv,
+      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label"},
+      {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -89,8 +89,9 @@ int cmdDriver(const std::vector<std::string>& argv) {
   });
   if (!quiet) {
     std::cerr << "suma driver: " << source->describe() << "; "
-              << (o.lossless ? "lossless, window " + std::to_string(o.window)
-                             : o.rate > 0 ? "rate x" + std::to_string(o.rate) : std::string("as fast as read"))
+              << (o.lossless   ? "lossless, window " + std::to_string(o.window)
+                  : o.rate > 0 ? "rate x" + std::to_string(o.rate)
+                               : std::string("as fast as read"))
               << "\n";
   }
   try {
@@ -105,8 +106,9 @@ int cmdDriver(const std::vector<std::string>& argv) {
   const auto s = node.stats();
   if (!quiet) {
     std::cerr << "suma driver: " << s.scans_published << " scans published (" << s.scans_resent << " resent, "
-              << s.scans_unreadable << " unreadable), " << s.gnss_published << " GNSS fixes, acknowledged up to "
-              << s.acked_seq << ", end " << (s.end_acknowledged ? "acknowledged" : "NOT acknowledged") << "\n";
+              << s.scans_unreadable << " unreadable), " << s.gnss_published
+              << " GNSS fixes, acknowledged up to " << s.acked_seq << ", end "
+              << (s.end_acknowledged ? "acknowledged" : "NOT acknowledged") << "\n";
     if (!node.lastError().empty()) std::cerr << "suma driver: last error: " << node.lastError() << "\n";
   }
   return 0;

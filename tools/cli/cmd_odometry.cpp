@@ -192,7 +192,8 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   if (local) summarizeOptimiser(summary, *local);
   if (remote) summary.loop_edges = static_cast<std::size_t>(remote->lastLoopSeq() >= 0);
   const status_t st = node.status();
-  for (int i = 0; i < st.num_counters; ++i) summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
+  for (int i = 0; i < st.num_counters; ++i)
+    summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
   writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
   node.poll();
   if (!quiet) {

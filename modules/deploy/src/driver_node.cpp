@@ -32,9 +32,10 @@ gnss_t toMessage(const GnssFix& f, const std::string& sensor) {
   m.hdop = NAN;
   const bool h = std::isfinite(f.horizontal_accuracy_m), v = std::isfinite(f.vertical_accuracy_m);
   for (double& c : m.position_covariance) c = 0.0;
-  m.position_covariance[0] = m.position_covariance[4] = h ? f.horizontal_accuracy_m * f.horizontal_accuracy_m : NAN;
+  m.position_covariance[0] = m.position_covariance[4] =
+      h ? f.horizontal_accuracy_m * f.horizontal_accuracy_m : NAN;
   m.position_covariance[8] = v ? f.vertical_accuracy_m * f.vertical_accuracy_m : NAN;
-  m.covariance_type = (h && v) ? gnss_t::COVARIANCE_DIAGONAL_KNOWN
+  m.covariance_type = (h && v)   ? gnss_t::COVARIANCE_DIAGONAL_KNOWN
                       : (h || v) ? gnss_t::COVARIANCE_APPROXIMATED
                                  : gnss_t::COVARIANCE_UNKNOWN;
   if (!h && !v) {
@@ -47,8 +48,10 @@ gnss_t toMessage(const GnssFix& f, const std::string& sensor) {
 
 DriverNode::DriverNode(lcm::LCM& lcm, const DriverNodeOptions& options) : lcm_(lcm), options_(options) {
   if (!lcm.good()) throw Error("driver: the LCM instance is not usable (bad URL or no multicast route?)");
-  if (options_.lossless && options_.window == 0) throw ConfigError("driver: the lossless window must be >= 1");
-  if (!(options_.rate >= 0.0) || !std::isfinite(options_.rate)) throw ConfigError("driver: rate must be >= 0");
+  if (options_.lossless && options_.window == 0)
+    throw ConfigError("driver: the lossless window must be >= 1");
+  if (!(options_.rate >= 0.0) || !std::isfinite(options_.rate))
+    throw ConfigError("driver: rate must be >= 0");
   sub_ = lcm_.subscribe(ipc::kScanAckChannel, &DriverNode::onAck, this);
 }
 
@@ -94,8 +97,7 @@ bool DriverNode::waitForWindow(std::size_t limit) {
 
 void DriverNode::run(const io::ScanSource& source) {
   sensor_ = options_.sensor.empty() ? source.sensorLabel() : options_.sensor;
-  const std::size_t n =
-      options_.max_scans == 0 ? source.size() : std::min(options_.max_scans, source.size());
+  const std::size_t n = options_.max_scans == 0 ? source.size() : std::min(options_.max_scans, source.size());
   std::vector<GnssFix> fixes;
   if (options_.publish_gnss) fixes = source.gnss();
   std::sort(fixes.begin(), fixes.end(),

@@ -87,7 +87,8 @@ void OdometryNode::onScan(const lcm::ReceiveBuffer* rbuf, const std::string& cha
       ++stats_.scans_duplicate;
       return;
     }
-    if (stats_.newest_seq >= 0) stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
+    if (stats_.newest_seq >= 0)
+      stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
     stats_.newest_seq = in.seq;
     for (const auto& [seq, old] : waiting_) {  // the newest wins: the older one is dropped
       ++stats_.scans_dropped;
@@ -104,8 +105,8 @@ void OdometryNode::onEnd(const lcm::ReceiveBuffer* rbuf, const std::string& chan
   std::lock_guard<std::mutex> lock(mutex_);
   if (!msg) {
     ++stats_.decode_errors;
-    warnLocked("decode " + channel, "a message on " + channel +
-                                        " is no scan_end_t (wrong type or truncated): dropped, counted");
+    warnLocked("decode " + channel,
+               "a message on " + channel + " is no scan_end_t (wrong type or truncated): dropped, counted");
     return;
   }
   if (msg->last_seq < -1) {

@@ -51,9 +51,9 @@ struct DriverNodeOptions {
 };
 
 struct DriverNodeStats {
-  std::uint64_t scans_published = 0;  ///< first sends
-  std::uint64_t scans_resent = 0;     ///< lossless resends
-  std::uint64_t scans_unreadable = 0; ///< the source threw InputError for them (skipped, not sent)
+  std::uint64_t scans_published = 0;   ///< first sends
+  std::uint64_t scans_resent = 0;      ///< lossless resends
+  std::uint64_t scans_unreadable = 0;  ///< the source threw InputError for them (skipped, not sent)
   std::uint64_t gnss_published = 0;
   std::uint64_t acks_received = 0;
   std::uint64_t decode_errors = 0;  ///< undecodable messages on SUMA_SCAN_ACK

@@ -56,17 +56,17 @@ struct OdometryNodeOptions {
 };
 
 struct OdometryNodeStats {
-  std::uint64_t scans_received = 0;   ///< scan_t decoded and valid (duplicates included)
-  std::uint64_t scans_processed = 0;  ///< done() calls
-  std::uint64_t scans_dropped = 0;    ///< live: superseded by a newer scan before processing
-  std::uint64_t scans_lost = 0;       ///< live: seqs that never arrived (gaps)
-  std::uint64_t scans_duplicate = 0;  ///< seq already done or waiting (a resend)
-  std::uint64_t scans_overflow = 0;   ///< lossless: dropped, the buffer ahead of a gap was full
-  std::uint64_t decode_errors = 0;    ///< undecodable messages on SUMA_SCAN / SUMA_SCAN_END
-  std::uint64_t invalid_messages = 0; ///< decoded, but not a valid scan
+  std::uint64_t scans_received = 0;    ///< scan_t decoded and valid (duplicates included)
+  std::uint64_t scans_processed = 0;   ///< done() calls
+  std::uint64_t scans_dropped = 0;     ///< live: superseded by a newer scan before processing
+  std::uint64_t scans_lost = 0;        ///< live: seqs that never arrived (gaps)
+  std::uint64_t scans_duplicate = 0;   ///< seq already done or waiting (a resend)
+  std::uint64_t scans_overflow = 0;    ///< lossless: dropped, the buffer ahead of a gap was full
+  std::uint64_t decode_errors = 0;     ///< undecodable messages on SUMA_SCAN / SUMA_SCAN_END
+  std::uint64_t invalid_messages = 0;  ///< decoded, but not a valid scan
   std::uint64_t gnss_received = 0;
-  std::int64_t acked_seq = -1;        ///< every seq up to this one is done
-  std::int64_t newest_seq = -1;       ///< highest seq received
+  std::int64_t acked_seq = -1;   ///< every seq up to this one is done
+  std::int64_t newest_seq = -1;  ///< highest seq received
   bool end_seen = false;
   std::int64_t end_last_seq = -1;
   double lag_s = 0.0;  ///< newest received scan time - last processed scan time
@@ -123,8 +123,8 @@ class OdometryNode {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::int64_t, IncomingScan> waiting_;  // live: at most one
-  std::int64_t next_expected_ = 0;                 // lossless: the seq to process next
-  bool busy_ = false;                              // a scan was taken and is not done yet
+  std::int64_t next_expected_ = 0;                // lossless: the seq to process next
+  bool busy_ = false;                             // a scan was taken and is not done yet
   std::int64_t last_done_utime_ = 0;
   std::int64_t newest_utime_ = 0;
   std::set<std::string> warned_;

@@ -1,0 +1,150 @@
+// The deployment against `suma run` (issue 15's equivalence): `suma driver --lossless` and
+// `suma odometry --lossless` as real processes over udpm inside a private network namespace, loops
+// off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to
+// `suma run`'s on the same drive; the TUM poses differ only in timestamps below a microsecond
+// (scan_t.utime is microseconds).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <sched.h>
+#include <signal.h>
+
+#include "test_data.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string l = log.string();
+    if (std::freopen(l.c_str(), "w", stderr) == nullptr || std::freopen(l.c_str(), "a", stdout) == nullptr) {
+      ::_exit(126);
+    }
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(SUMA_BIN, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+/// Waits for `pid` at most `seconds`; kills it past that. Returns the exit status (-1: killed).
+int waitExit(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+struct Tum {
+  std::vector<double> t;
+  std::vector<std::string> pose;  // the columns after the timestamp, as written
+};
+
+Tum readTum(const fs::path& p) {
+  Tum out;
+  std::istringstream in(slurp(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto sp = line.find(' ');
+    out.t.push_back(std::stod(line.substr(0, sp)));
+    out.pose.push_back(line.substr(sp + 1));
+  }
+  return out;
+}
+
+/// Enters a private network namespace with loopback multicast; skips (locally) or fails (CI).
+bool enterNamespace(std::string& why) {
+  if (::unshare(CLONE_NEWNET) != 0) {
+    why = "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
+    return false;
+  }
+  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") != 0) {
+    why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
+    return false;
+  }
+  return true;
+}
+
+void checkDrive(const std::string& name, const std::string& drive) {
+  const fs::path work = fs::temp_directory_path() / ("suma_equivalence_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path ref = work / "run", odo = work / "odometry";
+
+  const pid_t run = spawn({SUMA_BIN, "run", drive, "--out", ref.string(), "--no-loops"}, work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+
+  const pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", odo.string(), "--no-loops",
+                                "--lossless"},
+                               work / "odometry.log");
+  // The driver may start first: in lossless mode it resends what nobody acknowledged.
+  const pid_t driver = spawn({SUMA_BIN, "driver", drive, "--lcm", kUrl, "--lossless", "--window", "4",
+                              "--resend-timeout", "1"},
+                             work / "driver.log");
+  const int driver_exit = waitExit(driver, 600);
+  const int odometry_exit = waitExit(odometry, 60);
+  ASSERT_EQ(driver_exit, 0) << slurp(work / "driver.log");
+  ASSERT_EQ(odometry_exit, 0) << slurp(work / "odometry.log");
+  const std::string driver_log = slurp(work / "driver.log");
+  EXPECT_NE(driver_log.find("end acknowledged"), std::string::npos) << driver_log;
+
+  const std::string a = slurp(ref / "poses_kitti.txt"), b = slurp(odo / "poses_kitti.txt");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), std::count(b.begin(), b.end(), '\n'));
+  EXPECT_TRUE(a == b) << name << ": poses_kitti.txt differs between suma run and the deployment";
+  EXPECT_TRUE(slurp(ref / "map.ply") == slurp(odo / "map.ply")) << name << ": map.ply differs";
+  const Tum ta = readTum(ref / "poses_tum.txt"), tb = readTum(odo / "poses_tum.txt");
+  ASSERT_EQ(ta.t.size(), tb.t.size());
+  for (std::size_t i = 0; i < ta.t.size(); ++i) {
+    EXPECT_EQ(ta.pose[i], tb.pose[i]) << "scan " << i;
+    EXPECT_LE(std::abs(ta.t[i] - tb.t[i]), 1e-6) << "scan " << i;
+  }
+  const std::string report = slurp(odo / "report.json");
+  EXPECT_NE(report.find("\"scans_dropped\": 0"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"decode_errors\": 0"), std::string::npos) << report;
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+}  // namespace
+
+TEST(DeploymentEquivalence, LosslessDriverAndOdometryOverUdpmMatchSumaRunBitForBit) {
+  SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
+  SUMA_REQUIRE_KITTI_DRIVE(d52, "2011_09_26_drive_0052_sync");
+  std::string why;
+  if (!enterNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the udpm deployment test runs only where it is";
+  }
+  checkDrive("0048", d48);
+  checkDrive("0052", d52);
+}
