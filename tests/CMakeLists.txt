@@ -73,3 +73,7 @@ suma_add_test(test_deploy_nodes SOURCES deploy/test_nodes.cpp LIBS suma::deploy 
 suma_add_test(test_deployment_equivalence SOURCES deploy/test_deployment_equivalence.cpp TIMEOUT 900)
 target_compile_definitions(test_deployment_equivalence PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_deployment_equivalence suma)
+# suma up: the whole deployment in a namespace; the graph killed and restarted; SIGINT stops in order.
+suma_add_test(test_launcher SOURCES deploy/test_launcher.cpp LIBS suma::deploy TIMEOUT 300)
+target_compile_definitions(test_launcher PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_launcher suma)

@@ -88,7 +88,8 @@ bool enterNamespace(std::string& why) {
     why = "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
     return false;
   }
-  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") != 0) {
+  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
+      0) {
     why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
     return false;
   }
@@ -96,7 +97,8 @@ bool enterNamespace(std::string& why) {
 }
 
 void checkDrive(const std::string& name, const std::string& drive) {
-  const fs::path work = fs::temp_directory_path() / ("suma_equivalence_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path work =
+      fs::temp_directory_path() / ("suma_equivalence_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(work);
   fs::create_directories(work);
   const fs::path ref = work / "run", odo = work / "odometry";
@@ -104,13 +106,13 @@ void checkDrive(const std::string& name, const std::string& drive) {
   const pid_t run = spawn({SUMA_BIN, "run", drive, "--out", ref.string(), "--no-loops"}, work / "run.log");
   ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
 
-  const pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", odo.string(), "--no-loops",
-                                "--lossless"},
-                               work / "odometry.log");
+  const pid_t odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", odo.string(), "--no-loops", "--lossless"},
+            work / "odometry.log");
   // The driver may start first: in lossless mode it resends what nobody acknowledged.
-  const pid_t driver = spawn({SUMA_BIN, "driver", drive, "--lcm", kUrl, "--lossless", "--window", "4",
-                              "--resend-timeout", "1"},
-                             work / "driver.log");
+  const pid_t driver = spawn(
+      {SUMA_BIN, "driver", drive, "--lcm", kUrl, "--lossless", "--window", "4", "--resend-timeout", "1"},
+      work / "driver.log");
   const int driver_exit = waitExit(driver, 600);
   const int odometry_exit = waitExit(odometry, 60);
   ASSERT_EQ(driver_exit, 0) << slurp(work / "driver.log");

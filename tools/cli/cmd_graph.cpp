@@ -1,6 +1,7 @@
 // suma graph: the pose-graph optimiser as a process of the live deployment (deploy::GraphNode).
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <lcm/lcm-cpp.hpp>
@@ -52,6 +53,9 @@ int cmdGraph(const std::vector<std::string>& argv) {
   if (!journal) throw UsageError("--journal FILE is required (see suma graph --help)");
   deploy::GraphNodeOptions options;
   options.journal_path = *journal;
+  if (const auto dir = std::filesystem::path(*journal).parent_path(); !dir.empty()) {
+    std::filesystem::create_directories(dir);  // a deployment's fresh output directory
+  }
   options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
   if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
   const bool quiet = args.flag("--quiet");

@@ -15,5 +15,6 @@ int cmdSim(const std::vector<std::string>& args);
 int cmdGraph(const std::vector<std::string>& args);
 int cmdDriver(const std::vector<std::string>& args);
 int cmdOdometry(const std::vector<std::string>& args);
+int cmdUp(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

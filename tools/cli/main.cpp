@@ -26,6 +26,7 @@ commands:
   driver       the driver shim of a deployment over LCM: a source's scans and GNSS fixes (rate or lossless)
   odometry     the odometry process of a deployment over LCM: the pipeline over the driver's scans
   graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
+  up           starts a deployment from a YAML file: prefixed output, restarts with back-off, ordered stop
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
     if (command == "graph") return suma::cli::cmdGraph(args);
     if (command == "driver") return suma::cli::cmdDriver(args);
     if (command == "odometry") return suma::cli::cmdOdometry(args);
+    if (command == "up") return suma::cli::cmdUp(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {
