@@ -40,20 +40,21 @@ bool enterNamespace(std::string& why) {
     why = "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
     return false;
   }
-  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") != 0) {
+  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
+      0) {
     why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
     return false;
   }
   return true;
 }
 
-#define SUMA_REQUIRE_NAMESPACE()                                                     \
-  do {                                                                               \
-    std::string why_;                                                                \
-    if (!enterNamespace(why_)) {                                                     \
-      if (suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure";   \
-      GTEST_SKIP() << why_ << ": the launcher test runs only where it is";           \
-    }                                                                                \
+#define SUMA_REQUIRE_NAMESPACE()                                                   \
+  do {                                                                             \
+    std::string why_;                                                              \
+    if (!enterNamespace(why_)) {                                                   \
+      if (suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure"; \
+      GTEST_SKIP() << why_ << ": the launcher test runs only where it is";         \
+    }                                                                              \
   } while (0)
 
 /// `suma up FILE` with its stdout read line by line; on_line sees each as it comes.
@@ -118,7 +119,8 @@ fs::path writeYaml(const fs::path& dir, const std::string& drive, const std::str
     << "restart: {max_restarts: 3, backoff_initial_s: 0.3, backoff_max_s: 2}\n"
     << "stop_timeout_s: 60\n"
     << "processes:\n"
-    << "  - name: graph\n    args: [graph, --journal, " << (dir / "graph.jnl").string() << "]\n    daemon: true\n"
+    << "  - name: graph\n    args: [graph, --journal, " << (dir / "graph.jnl").string()
+    << "]\n    daemon: true\n"
     << "  - name: odometry\n    args: [odometry, --out, " << (dir / "odometry").string()
     << ", --graph-timeout, 20]\n    restart: false\n"
     << "  - name: driver\n    args: [driver, " << drive << ", " << driver_mode << "]\n    restart: false\n";
@@ -130,12 +132,14 @@ fs::path writeYaml(const fs::path& dir, const std::string& drive, const std::str
 TEST(Launcher, DeploymentFileIsValidated) {
   const fs::path dir = fs::temp_directory_path() / ("suma_up_yaml_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::ofstream(dir / "bad.yaml") << "processes:\n  - name: a\n    args: [graph]\n  - name: a\n    args: [graph]\n";
+  std::ofstream(dir / "bad.yaml")
+      << "processes:\n  - name: a\n    args: [graph]\n  - name: a\n    args: [graph]\n";
   EXPECT_THROW(suma::deploy::loadDeployment((dir / "bad.yaml").string()), suma::ConfigError);
   std::ofstream(dir / "none.yaml") << "lcm: memq://\n";
   EXPECT_THROW(suma::deploy::loadDeployment((dir / "none.yaml").string()), suma::ConfigError);
   EXPECT_THROW(suma::deploy::loadDeployment((dir / "missing.yaml").string()), suma::ConfigError);
-  std::ofstream(dir / "ok.yaml") << "lcm: memq://\nprocesses:\n  - {name: g, args: [graph, --journal, x], daemon: true}\n";
+  std::ofstream(dir / "ok.yaml")
+      << "lcm: memq://\nprocesses:\n  - {name: g, args: [graph, --journal, x], daemon: true}\n";
   const auto spec = suma::deploy::loadDeployment((dir / "ok.yaml").string());
   ASSERT_EQ(spec.processes.size(), 1u);
   EXPECT_TRUE(spec.processes[0].daemon);

@@ -1,5 +1,6 @@
 // suma driver: the driver shim of a live deployment (deploy::DriverNode): an offline source's scans
 // (and GNSS fixes) on LCM, at the recording's rate, a multiple, or lossless.
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <thread>
@@ -109,6 +110,15 @@ int cmdDriver(const std::vector<std::string>& argv) {
               << s.scans_unreadable << " unreadable), " << s.gnss_published
               << " GNSS fixes, acknowledged up to " << s.acked_seq << ", end "
               << (s.end_acknowledged ? "acknowledged" : "NOT acknowledged") << "\n";
+    if (!s.latency_ms.empty()) {
+      std::vector<double> l = s.latency_ms;
+      std::sort(l.begin(), l.end());
+      const auto q = [&](double p) {
+        return l[static_cast<std::size_t>(p * static_cast<double>(l.size() - 1))];
+      };
+      std::cerr << "suma driver: publish -> pose latency over " << l.size() << " poses: p50 " << q(0.5)
+                << " ms, p95 " << q(0.95) << " ms, max " << l.back() << " ms\n";
+    }
     if (!node.lastError().empty()) std::cerr << "suma driver: last error: " << node.lastError() << "\n";
   }
   return 0;

@@ -49,8 +49,8 @@ int cmdUp(const std::vector<std::string>& argv) {
   deploy::Supervisor sup(spec, selfExe(), [](const std::string& line) { std::cout << line << std::endl; });
   const int rc = sup.run([] { return stopRequested(); });
   for (const auto& s : sup.states()) {
-    std::cout << "[up] " << s.name << ": " << s.starts << " starts, " << s.restarts << " restarts, last status "
-              << s.last_status << (s.gave_up ? ", gave up" : "") << "\n";
+    std::cout << "[up] " << s.name << ": " << s.starts << " starts, " << s.restarts
+              << " restarts, last status " << s.last_status << (s.gave_up ? ", gave up" : "") << "\n";
   }
   return rc;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <thread>
 
 #include <unistd.h>
@@ -53,9 +54,24 @@ DriverNode::DriverNode(lcm::LCM& lcm, const DriverNodeOptions& options) : lcm_(l
   if (!(options_.rate >= 0.0) || !std::isfinite(options_.rate))
     throw ConfigError("driver: rate must be >= 0");
   sub_ = lcm_.subscribe(ipc::kScanAckChannel, &DriverNode::onAck, this);
+  pose_sub_ = lcm_.subscribe(ipc::kPoseChannel, &DriverNode::onPose, this);
 }
 
-DriverNode::~DriverNode() { lcm_.unsubscribe(sub_); }
+DriverNode::~DriverNode() {
+  lcm_.unsubscribe(sub_);
+  lcm_.unsubscribe(pose_sub_);
+}
+
+void DriverNode::onPose(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  const auto now = Clock::now();
+  const auto m = ipc::decode<pose_t>(rbuf->data, rbuf->data_size);
+  if (!m) return;  // not ours to judge: the pose's consumers count bad poses
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = published_at_.find(m->scan_id);
+  if (it == published_at_.end()) return;
+  stats_.latency_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+  published_at_.erase(published_at_.begin(), std::next(it));
+}
 
 void DriverNode::onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   const auto m = ipc::decode<scan_ack_t>(rbuf->data, rbuf->data_size);
@@ -150,6 +166,11 @@ void DriverNode::run(const io::ScanSource& source) {
     f.seq = seq;
     f.bytes.resize(static_cast<std::size_t>(msg.getEncodedSize()));
     msg.encode(f.bytes.data(), 0, static_cast<int>(f.bytes.size()));
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      published_at_[seq] = Clock::now();
+      while (published_at_.size() > 1000) published_at_.erase(published_at_.begin());
+    }
     lcm_.publish(ipc::kScanChannel, f.bytes.data(), static_cast<unsigned int>(f.bytes.size()));
     last_seq = seq;
     {
@@ -230,7 +251,17 @@ status_t DriverNode::status() const {
   s.revision = 0;
   s.lag_s = lag_s_;
   s.queue_depth = static_cast<std::int32_t>(in_flight_.size());
+  std::vector<double> lat(stats_.latency_ms.end() - std::min<std::ptrdiff_t>(100, stats_.latency_ms.size()),
+                          stats_.latency_ms.end());  // the last 100 poses
+  std::sort(lat.begin(), lat.end());
+  const auto q = [&](double p) {
+    return lat.empty()
+               ? -1
+               : static_cast<std::int64_t>(1000.0 * lat[static_cast<std::size_t>(p * (lat.size() - 1))]);
+  };
   const std::pair<const char*, std::int64_t> counters[] = {
+      {"latency_p50_us", q(0.5)},
+      {"latency_p95_us", q(0.95)},
       {"scans_published", static_cast<std::int64_t>(stats_.scans_published)},
       {"scans_resent", static_cast<std::int64_t>(stats_.scans_resent)},
       {"scans_unreadable", static_cast<std::int64_t>(stats_.scans_unreadable)},

@@ -6,10 +6,11 @@
 #include <cstring>
 #include <thread>
 
-#include <fcntl.h>
-#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <fcntl.h>
+#include <poll.h>
 #include <yaml-cpp/yaml.h>
 
 #include "suma/core/errors.hpp"
@@ -54,7 +55,8 @@ DeploymentSpec loadDeployment(const std::string& path) {
     throw ConfigError(path + ": restart / stop_timeout_s values out of range");
   }
   const YAML::Node procs = root["processes"];
-  if (!procs || !procs.IsSequence() || procs.size() == 0) throw ConfigError(path + ": 'processes' must be a list");
+  if (!procs || !procs.IsSequence() || procs.size() == 0)
+    throw ConfigError(path + ": 'processes' must be a list");
   for (const YAML::Node& p : procs) {
     ProcessSpec ps;
     ps.name = get<std::string>(p, "name", "", path);
@@ -194,7 +196,8 @@ void Supervisor::reap() {
       continue;
     }
     c.restart_pending = true;
-    c.restart_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.backoff_s));
+    c.restart_at = Clock::now() +
+                   std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.backoff_s));
     say(c.spec.name + " " + how + "; restart " + std::to_string(c.state.restarts + 1) + " in " +
         std::to_string(c.backoff_s).substr(0, 4) + " s");
     c.backoff_s = std::min(2.0 * c.backoff_s, spec_.backoff_max_s);

@@ -14,6 +14,9 @@
 //   (the same bytes) when the acknowledgement has not moved for resend_timeout_s, so a lost
 //   fragment of a 2 MB scan costs a resend, never a scan.
 //
+// Latency: the driver subscribes pose_t (SUMA_ODOMETRY_POSE) and keeps, per scan, the time from
+// its publish to the arrival of the pose with that scan_id (status: latency_p50_us, latency_p95_us).
+//
 // The end: scan_end_t (last seq) every 0.2 s until the odometry answers end_of_stream = 1 or
 // end_timeout_s passes (lossless: counted from the last acknowledgement's progress).
 //
@@ -25,6 +28,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -62,6 +66,9 @@ struct DriverNodeStats {
   std::int64_t acked_seq = -1;
   bool end_acknowledged = false;
   std::uint64_t bytes_published = 0;
+  /// Publish of scan seq -> arrival of the odometry's pose_t with scan_id = seq, milliseconds, in
+  /// seq order (the end-to-end latency of the deployment as the driver sees it).
+  std::vector<double> latency_ms;
 };
 
 class DriverNode {
@@ -87,6 +94,7 @@ class DriverNode {
     std::vector<std::uint8_t> bytes;
   };
   void onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onPose(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void publishStatusIfDue(bool force = false);
   /// Lossless: waits until fewer than `limit` scans are in flight, resending on timeout.
   bool waitForWindow(std::size_t limit);
@@ -95,6 +103,8 @@ class DriverNode {
   lcm::LCM& lcm_;
   DriverNodeOptions options_;
   lcm::Subscription* sub_ = nullptr;
+  lcm::Subscription* pose_sub_ = nullptr;
+  std::map<std::int64_t, std::chrono::steady_clock::time_point> published_at_;  // seq -> publish time
   std::atomic<bool> stop_{false};
   mutable std::mutex mutex_;
   std::condition_variable cv_;

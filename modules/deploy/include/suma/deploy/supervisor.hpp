@@ -54,9 +54,9 @@ struct ProcessState {
   pid_t pid = -1;  ///< -1: not running
   int starts = 0;
   int restarts = 0;
-  int last_status = 0;  ///< exit code, or -signal
-  bool done = false;    ///< exited 0 (or stopped by the supervisor)
-  bool gave_up = false; ///< crashed more than max_restarts times
+  int last_status = 0;   ///< exit code, or -signal
+  bool done = false;     ///< exited 0 (or stopped by the supervisor)
+  bool gave_up = false;  ///< crashed more than max_restarts times
 };
 
 class Supervisor {
