@@ -2,8 +2,10 @@
 // `suma odometry --lossless` as real processes over udpm inside a private network namespace, loops
 // off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to
 // `suma run`'s on the same drive; the TUM poses differ only in timestamps below a microsecond
-// (scan_t.utime is microseconds).
+// (scan_t.utime is microseconds). And a running `suma odometry` that receives malformed, truncated
+// and wrong-type messages counts them, logs each kind once, and goes on.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -19,9 +21,12 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 #include <sched.h>
 #include <signal.h>
 
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/ipc/scan_codec.hpp"
 #include "test_data.hpp"
 
 namespace {
@@ -149,4 +154,75 @@ TEST(DeploymentEquivalence, LosslessDriverAndOdometryOverUdpmMatchSumaRunBitForB
   }
   checkDrive("0048", d48);
   checkDrive("0052", d52);
+}
+
+namespace {
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+struct StatusWatch {
+  std::atomic<bool> odometry{false};
+  void on(const lcm::ReceiveBuffer*, const std::string&, const suma::status_t* m) {
+    if (m->process == "odometry") odometry = true;
+  }
+};
+
+}  // namespace
+
+TEST(DeploymentEquivalence, OdometryProcessCountsBadMessagesLogsEachKindOnceAndGoesOn) {
+  SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
+  std::string why;
+  if (!enterNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the udpm deployment test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_bad_messages_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const pid_t odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "o").string(), "--no-loops", "--lossless"},
+            work / "odometry.log");
+  lcm::LCM bus(kUrl);
+  ASSERT_TRUE(bus.good());
+  StatusWatch watch;
+  bus.subscribe(suma::ipc::kStatusChannel, &StatusWatch::on, &watch);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!watch.odometry && std::chrono::steady_clock::now() < until) bus.handleTimeout(100);
+  ASSERT_TRUE(watch.odometry) << "the odometry never published a status: " << slurp(work / "odometry.log");
+
+  suma::Scan scan;
+  scan.points = {{1, 2, 3, 4}, {5, 6, 7, 8}};
+  const suma::scan_t good = suma::ipc::toMessage(scan, 0, "velodyne");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(good.getEncodedSize()));
+  good.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const std::uint8_t garbage[] = {0xde, 0xad, 0xbe, 0xef, 1, 2, 3, 4, 5};
+  for (int k = 0; k < 3; ++k) {
+    bus.publish(suma::ipc::kScanChannel, garbage, sizeof(garbage));
+    bus.publish(suma::ipc::kScanChannel, bytes.data(), static_cast<unsigned>(bytes.size() - 5));  // truncated
+    suma::pose_t wrong{};
+    bus.publish(suma::ipc::kScanChannel, &wrong);  // another type on the channel
+    suma::scan_t bad = good;
+    bad.num_coords = 3;
+    bus.publish(suma::ipc::kScanChannel, &bad);  // sizes disagree
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const pid_t driver =
+      spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--lossless", "--max-scans", "5"}, work / "driver.log");
+  ASSERT_EQ(waitExit(driver, 120), 0) << slurp(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "odometry.log");
+  const std::string log = slurp(work / "odometry.log");
+  EXPECT_EQ(occurrences(log, "is no scan_t"), 1u) << log;
+  EXPECT_EQ(occurrences(log, "array sizes disagree"), 1u) << log;
+  const std::string report = slurp(work / "o" / "report.json");
+  EXPECT_NE(report.find("\"decode_errors\": 9"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"invalid_messages\": 3"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"scans_processed\": 5"), std::string::npos) << report;
+  const std::string poses = slurp(work / "o" / "poses_kitti.txt");
+  EXPECT_EQ(std::count(poses.begin(), poses.end(), '\n'), 5);
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

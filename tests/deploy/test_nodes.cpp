@@ -209,3 +209,38 @@ TEST(DeployNodes, MalformedMessagesAreCountedLoggedOnceAndDoNotStopTheNode) {
 }
 
 }  // namespace suma::deploy
+
+namespace suma::deploy {
+
+TEST(DeployNodes, LiveTakesARestartedDriversStreamAndSaysWhenItWaits) {
+  lcm::LCM bus("memq://");
+  OdometryNodeOptions oo;
+  oo.status_period_s = 0.0;
+  oo.silence_warning_s = 0.1;
+  OdometryNode node(bus, oo);
+  Scan scan;
+  scan.points = {{1, 2, 3, 4}};
+  const auto send = [&](std::int64_t seq) {
+    scan.timestamp_s = 0.1 * static_cast<double>(seq);
+    const scan_t m = ipc::toMessage(scan, seq, "velodyne");
+    bus.publish(ipc::kScanChannel, &m);
+    while (bus.handleTimeout(0) > 0) {
+    }
+    const auto in = node.next(0.5);
+    ASSERT_TRUE(in.has_value()) << "seq " << seq;
+    EXPECT_EQ(in->seq, seq);
+    node.done(*in, Eigen::Isometry3d::Identity(), 0);
+  };
+  for (std::int64_t k = 0; k < 5; ++k) send(k);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the driver is gone
+  node.poll();
+  EXPECT_NE(node.lastError().find("waiting for the driver"), std::string::npos) << node.lastError();
+  for (std::int64_t k = 0; k < 3; ++k) send(k);  // restarted: seqs from 0 again, all taken
+  const auto s = node.stats();
+  EXPECT_EQ(s.stream_restarts, 1u);
+  EXPECT_EQ(s.scans_processed, 8u);
+  EXPECT_EQ(s.scans_lost + s.scans_dropped, 0u);
+  EXPECT_NE(node.lastError().find("the driver restarted"), std::string::npos) << node.lastError();
+}
+
+}  // namespace suma::deploy

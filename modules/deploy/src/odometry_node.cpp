@@ -69,6 +69,7 @@ void OdometryNode::onScan(const lcm::ReceiveBuffer* rbuf, const std::string& cha
   if (options_.drop_received && options_.drop_received(in.seq)) return;
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.scans_received;
+  last_scan_ = received;
   newest_utime_ = std::max(newest_utime_, in.utime);
   if (options_.lossless) {
     if (in.seq < next_expected_ || waiting_.count(in.seq) != 0) {
@@ -83,9 +84,16 @@ void OdometryNode::onScan(const lcm::ReceiveBuffer* rbuf, const std::string& cha
     stats_.newest_seq = std::max(stats_.newest_seq, in.seq);
     waiting_.emplace(in.seq, std::move(in));
   } else {
-    if (in.seq <= stats_.newest_seq) {
-      ++stats_.scans_duplicate;
-      return;
+    if (in.seq <= stats_.newest_seq) {  // live streams are never resent: the driver restarted
+      ++stats_.stream_restarts;
+      warnLocked("restart " + channel, "scan seq " + std::to_string(in.seq) + " after " +
+                                           std::to_string(stats_.newest_seq) +
+                                           ": the driver restarted; taking the new stream");
+      stats_.scans_dropped += waiting_.size();  // the old stream's scan still waiting
+      waiting_.clear();
+      stats_.newest_seq = in.seq - 1;
+      stats_.acked_seq = in.seq - 1;
+      stats_.end_seen = false;
     }
     if (stats_.newest_seq >= 0)
       stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
@@ -200,6 +208,10 @@ void OdometryNode::poll() {
   const auto now = Clock::now();
   if (now - last_status_ < std::chrono::duration<double>(options_.status_period_s)) return;
   last_status_ = now;
+  const double silent_s = std::chrono::duration<double>(now - last_scan_).count();
+  if (!endedLocked() && silent_s > options_.silence_warning_s) {
+    last_error_ = "waiting for the driver: no scan for " + std::to_string(static_cast<int>(silent_s)) + " s";
+  }
   const status_t s = statusLocked();
   lcm_.publish(ipc::kStatusChannel, &s);
   publishAckLocked();
@@ -247,6 +259,10 @@ status_t OdometryNode::statusLocked() const {
       {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},
       {"invalid_messages", static_cast<std::int64_t>(stats_.invalid_messages)},
       {"gnss_received", static_cast<std::int64_t>(stats_.gnss_received)},
+      {"stream_restarts", static_cast<std::int64_t>(stats_.stream_restarts)},
+      {"since_last_scan_ms",
+       static_cast<std::int64_t>(
+           std::chrono::duration<double, std::milli>(Clock::now() - last_scan_).count())},
       {"acked_seq", stats_.acked_seq},
       {"end_of_stream", stats_.end_seen ? 1 : 0},
   };

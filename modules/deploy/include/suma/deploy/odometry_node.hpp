@@ -16,6 +16,10 @@
 // (decode_errors / invalid_messages), reported once per kind through on_warning, kept as the
 // status's last_error, and dropped; nothing stops the node.
 //
+// Live, a seq below the newest one means the driver restarted (its seqs start at 0 again): the new
+// stream is taken (stream_restarts). While no scan has come for silence_warning_s, the status says
+// that the node waits for the driver (last_error, since_last_scan_ms).
+//
 // The end: scan_end_t announces the last seq; once every scan up to it is done (lossless) or
 // nothing waits any more (live), ended() is true and the acknowledgement carries
 // end_of_stream = 1 (repeated whenever scan_end_t comes again).
@@ -47,6 +51,7 @@ struct OdometryNodeOptions {
   std::size_t max_buffered = 64;  ///< lossless: scans held ahead of a gap
   std::string process_name = "odometry";
   double status_period_s = 1.0;
+  double silence_warning_s = 2.0;
   std::string frame = "world";
   std::string child_frame = "velodyne";
   /// Called once per kind of bad message (and for other first-time warnings), from the handler thread.
@@ -65,8 +70,9 @@ struct OdometryNodeStats {
   std::uint64_t decode_errors = 0;     ///< undecodable messages on SUMA_SCAN / SUMA_SCAN_END
   std::uint64_t invalid_messages = 0;  ///< decoded, but not a valid scan
   std::uint64_t gnss_received = 0;
-  std::int64_t acked_seq = -1;   ///< every seq up to this one is done
-  std::int64_t newest_seq = -1;  ///< highest seq received
+  std::uint64_t stream_restarts = 0;  ///< live: a seq below the newest (the driver restarted)
+  std::int64_t acked_seq = -1;        ///< every seq up to this one is done
+  std::int64_t newest_seq = -1;       ///< highest seq received
   bool end_seen = false;
   std::int64_t end_last_seq = -1;
   double lag_s = 0.0;  ///< newest received scan time - last processed scan time
@@ -131,6 +137,7 @@ class OdometryNode {
   OdometryNodeStats stats_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{};
+  std::chrono::steady_clock::time_point last_scan_ = std::chrono::steady_clock::now();
   std::function<std::vector<std::pair<std::string, std::int64_t>>()> extra_counters_;
   std::function<std::int64_t()> extra_revision_;
 };
