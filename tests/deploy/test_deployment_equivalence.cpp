@@ -3,7 +3,9 @@
 // off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to
 // `suma run`'s on the same drive; the TUM poses differ only in timestamps below a microsecond
 // (scan_t.utime is microseconds). And a running `suma odometry` that receives malformed, truncated
-// and wrong-type messages counts them, logs each kind once, and goes on.
+// and wrong-type messages counts them, logs each kind once, and goes on. Under 5 % packet loss
+// (nftables on the namespace's input hook): lossless still gives byte-identical poses (resends);
+// live, the lost scans are counted and no pose-graph edge is lost.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -224,5 +226,87 @@ TEST(DeploymentEquivalence, OdometryProcessCountsBadMessagesLogsEachKindOnceAndG
   EXPECT_NE(report.find("\"scans_processed\": 5"), std::string::npos) << report;
   const std::string poses = slurp(work / "o" / "poses_kitti.txt");
   EXPECT_EQ(std::count(poses.begin(), poses.end(), '\n'), 5);
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+namespace {
+
+/// 5 % of every packet the namespace receives dropped (this kernel has no netem).
+bool dropFivePercent(std::string& why) {
+  if (std::system("command -v nft >/dev/null") != 0) {
+    why = "nft (package nftables) is not installed";
+    return false;
+  }
+  if (std::system("nft add table inet suma_loss && nft add chain inet suma_loss in "
+                  "'{ type filter hook input priority 0; }' && "
+                  "nft add rule inet suma_loss in numgen random mod 100 lt 5 drop") != 0) {
+    why = "cannot add the nftables drop rule";
+    return false;
+  }
+  return true;
+}
+
+std::string counter(const std::string& report, const std::string& name) {
+  const std::string key = "\"" + name + "\": ";
+  const auto at = report.find(key);
+  if (at == std::string::npos) return "";
+  return report.substr(at + key.size(), report.find_first_of(",}", at) - at - key.size());
+}
+
+}  // namespace
+
+TEST(DeploymentEquivalence, FivePercentPacketLoss) {
+  SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
+  SUMA_REQUIRE_KITTI_DRIVE(d52, "2011_09_26_drive_0052_sync");
+  std::string why;
+  if (!enterNamespace(why) || !dropFivePercent(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the packet-loss test runs only where it can";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_loss_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+
+  // Lossless: every scan arrives in the end (resent), the poses are suma run's.
+  const pid_t run =
+      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "lossless").string(),
+                          "--no-loops", "--lossless"},
+                         work / "lossless.log");
+  pid_t driver = spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--lossless", "--resend-timeout", "0.3"},
+                       work / "driver_lossless.log");
+  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver_lossless.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "lossless.log");
+  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "lossless" / "poses_kitti.txt"))
+      << "lossless under 5 % loss: poses differ from suma run";
+  EXPECT_EQ(slurp(work / "driver_lossless.log").find(" (0 resent"), std::string::npos)
+      << "5 % loss of ~30 fragments per scan must have cost resends: " << slurp(work / "driver_lossless.log");
+
+  // Live, loops on, the graph as a process: scans lost are counted, every edge reaches the graph.
+  const pid_t graph =
+      spawn({SUMA_BIN, "graph", "--lcm", kUrl, "--journal", (work / "g.jnl").string()}, work / "graph.log");
+  odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "live").string(), "--graph-timeout", "60"},
+            work / "live.log");
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // live: scans before it listens are lost
+  driver = spawn({SUMA_BIN, "driver", d52, "--lcm", kUrl, "--rate", "1"}, work / "driver_live.log");
+  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver_live.log");
+  ASSERT_EQ(waitExit(odometry, 120), 0) << slurp(work / "live.log");
+  ::kill(graph, SIGTERM);
+  EXPECT_EQ(waitExit(graph, 60), 0) << slurp(work / "graph.log");
+  const std::string report = slurp(work / "live" / "report.json");
+  const long processed = std::stol(counter(report, "scans_processed"));
+  const long lost = std::stol(counter(report, "scans_lost"));
+  const long dropped = std::stol(counter(report, "scans_dropped"));
+  EXPECT_GT(lost, 0) << report;
+  EXPECT_GT(processed, 0) << report;
+  EXPECT_EQ(processed + lost + dropped, 78) << "every scan accounted for: " << report;
+  EXPECT_EQ(counter(report, "end_of_stream"), "1") << report;
+  EXPECT_EQ(counter(report, "edges_unacknowledged"), "0") << "an edge was lost: " << report;
+  const std::string sent = counter(report, "edges_sent");
+  EXPECT_EQ(std::stol(counter(report, "edges_acked_seq")) + 1, std::stol(sent)) << report;
+  EXPECT_NE(slurp(work / "graph.log").find(sent + " edges held"), std::string::npos)
+      << "the graph holds every edge: " << slurp(work / "graph.log") << " sent " << sent;
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

@@ -95,8 +95,8 @@ void OdometryNode::onScan(const lcm::ReceiveBuffer* rbuf, const std::string& cha
       stats_.acked_seq = in.seq - 1;
       stats_.end_seen = false;
     }
-    if (stats_.newest_seq >= 0)
-      stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
+    // The seqs between (from 0 for the first scan: published before this node heard them) never came.
+    stats_.scans_lost += static_cast<std::uint64_t>(in.seq - stats_.newest_seq - 1);
     stats_.newest_seq = in.seq;
     for (const auto& [seq, old] : waiting_) {  // the newest wins: the older one is dropped
       ++stats_.scans_dropped;

@@ -64,7 +64,7 @@ struct OdometryNodeStats {
   std::uint64_t scans_received = 0;    ///< scan_t decoded and valid (duplicates included)
   std::uint64_t scans_processed = 0;   ///< done() calls
   std::uint64_t scans_dropped = 0;     ///< live: superseded by a newer scan before processing
-  std::uint64_t scans_lost = 0;        ///< live: seqs that never arrived (gaps)
+  std::uint64_t scans_lost = 0;        ///< live: seqs that never arrived (gaps, and those before the first)
   std::uint64_t scans_duplicate = 0;   ///< seq already done or waiting (a resend)
   std::uint64_t scans_overflow = 0;    ///< lossless: dropped, the buffer ahead of a gap was full
   std::uint64_t decode_errors = 0;     ///< undecodable messages on SUMA_SCAN / SUMA_SCAN_END
