@@ -23,6 +23,7 @@
 #include <signal.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/deploy/lcm_preflight.hpp"
 #include "suma/deploy/supervisor.hpp"
 #include "test_data.hpp"
 
@@ -220,4 +221,34 @@ TEST(Launcher, SigintStopsInReverseOrderWithOutputsFlushed) {
   EXPECT_LT(n, 78) << "stopped before the end of the drive";
   EXPECT_TRUE(fs::exists(dir / "odometry" / "report.json"));
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+TEST(Launcher, PreflightSaysWhatLcmNeedsAndHowToFixIt) {
+  using L = suma::deploy::LcmFinding::Level;
+  const auto has = [](const std::vector<suma::deploy::LcmFinding>& fs, L level, const std::string& text) {
+    for (const auto& f : fs) {
+      if (f.level == level && f.message.find(text) != std::string::npos) return true;
+    }
+    return false;
+  };
+  const auto memq = suma::deploy::checkLcmUrl("memq://");
+  EXPECT_FALSE(has(memq, L::Error, "") || has(memq, L::Warning, ""));
+  EXPECT_TRUE(has(suma::deploy::checkLcmUrl("carrier-pigeon://x"), L::Error, "not an LCM URL"));
+  if (::unshare(CLONE_NEWNET) != 0) {
+    if (suma::test::inCi()) FAIL() << "unshare -n refused; CI=true, so this is a failure";
+    GTEST_SKIP() << "a private network namespace is not permitted here";
+  }
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  // A fresh namespace: loopback down, no multicast route.
+  EXPECT_TRUE(has(suma::deploy::checkLcmUrl(url), L::Error, "ip route add 224.0.0.0/4 dev lo"));
+  ASSERT_EQ(
+      std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo"), 0);
+  const auto ok = suma::deploy::checkLcmUrl(url);
+  EXPECT_FALSE(has(ok, L::Error, "")) << (ok.empty() ? "" : ok[0].message);
+  EXPECT_TRUE(has(ok, L::Info, "ttl=0"));
+  EXPECT_TRUE(
+      has(suma::deploy::checkLcmUrl("udpm://239.255.76.67:7667?ttl=1"), L::Warning, "recv_buf_size=4194304"));
+  EXPECT_TRUE(has(suma::deploy::checkLcmUrl("udpm://239.255.76.67:7667?ttl=1"), L::Info, "leaves this host"));
+  EXPECT_TRUE(has(suma::deploy::checkLcmUrl("udpm://239.255.76.67:7667?recv_buf_size=999999999999"),
+                  L::Warning, "sysctl -w net.core.rmem_max=999999999999"));
 }

@@ -78,7 +78,7 @@ int cmdDriver(const std::vector<std::string>& argv) {
   so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   const auto source = io::openSource(args.positionals()[0], so);
 
-  const auto lcm = openLcm(args.value("--lcm", ""));
+  const auto lcm = openLcm(args.value("--lcm", ""), "suma driver", !quiet);
   installStopHandlers();
   deploy::DriverNode node(*lcm, o);
   std::atomic<bool> done{false};

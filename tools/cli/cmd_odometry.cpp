@@ -88,7 +88,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const bool quiet = args.flag("--quiet");
   fs::create_directories(*out_dir);
 
-  const auto lcm = openLcm(args.value("--lcm", ""));
+  const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
   installStopHandlers();
   deploy::OdometryNodeOptions no;
   no.lossless = args.flag("--lossless");

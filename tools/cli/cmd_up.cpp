@@ -8,13 +8,14 @@
 #include "commands.hpp"
 #include "lcm_process.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/deploy/lcm_preflight.hpp"
 #include "suma/deploy/supervisor.hpp"
 
 namespace suma::cli {
 
 namespace {
 
-const char* kHelp = R"(usage: suma up DEPLOY.yaml
+const char* kHelp = R"(usage: suma up DEPLOY.yaml [--check]
 
 Starts the processes of a deployment (docs/deployment.md) in the file's order, prefixes each line
 they print with [name], restarts a crashed one (non-zero exit or a signal) with a back-off that
@@ -24,6 +25,10 @@ daemon has ended. Example: docs/deploy.example.yaml.
 
   lcm: URL                  given to each process as --lcm URL
   processes:                a list of {name, args: [subcommand, options...], restart, daemon}
+
+Before it starts anything it checks what LCM on Linux needs for the URL (a multicast route for the
+group, recv_buf_size against net.core.rmem_max, the TTL) and prints each finding with its fix; an
+error (LCM cannot open the URL) stops it. --check: only these checks.
 
 Exit status: 0 when every process that is not a daemon exited 0, 1 otherwise.
 )";
@@ -38,13 +43,25 @@ std::string selfExe() {
 }  // namespace
 
 int cmdUp(const std::vector<std::string>& argv) {
-  const Args args(argv, {}, {"--help"});
+  const Args args(argv, {}, {"--help", "--check"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
   }
   if (args.positionals().size() != 1) throw UsageError("expected one DEPLOY.yaml (see suma up --help)");
   const deploy::DeploymentSpec spec = deploy::loadDeployment(args.positionals()[0]);
+  bool refused = false;
+  for (const auto& f : deploy::checkLcmUrl(spec.lcm_url)) {
+    const bool error = f.level == deploy::LcmFinding::Level::Error;
+    refused = refused || error;
+    std::cout << "[up] "
+              << (error                                           ? "error: "
+                  : f.level == deploy::LcmFinding::Level::Warning ? "warning: "
+                                                                  : "")
+              << f.message << "\n";
+  }
+  if (refused) throw Error("up: LCM is not ready for '" + spec.lcm_url + "' (see above)");
+  if (args.flag("--check")) return 0;
   installStopHandlers();
   deploy::Supervisor sup(spec, selfExe(), [](const std::string& line) { std::cout << line << std::endl; });
   const int rc = sup.run([] { return stopRequested(); });

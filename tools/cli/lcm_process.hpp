@@ -9,8 +9,10 @@
 
 namespace suma::cli {
 
-/// Opens `url` ("" = LCM's default); throws suma::Error with the fix when it is not usable.
-std::unique_ptr<lcm::LCM> openLcm(const std::string& url);
+/// Opens `url` ("" = LCM's default); throws suma::Error with the fix when it is not usable. With
+/// `warn`, prints deploy::checkLcmUrl's warnings (e.g. no recv_buf_size for 2 MB scans) on stderr
+/// as "<who>: warning: ...".
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const std::string& who = "", bool warn = false);
 
 /// Installs SIGINT / SIGTERM handlers that set the flag stopRequested() reads.
 void installStopHandlers();
