@@ -70,7 +70,7 @@ add_dependencies(test_graph_process suma)
 # The driver shim and the odometry's LCM side over memq (a real KITTI raw drive).
 suma_add_test(test_deploy_nodes SOURCES deploy/test_nodes.cpp LIBS suma::deploy suma::io TIMEOUT 120)
 # suma driver + suma odometry over udpm in a private network namespace == suma run (0048, 0052).
-suma_add_test(test_deployment_equivalence SOURCES deploy/test_deployment_equivalence.cpp LIBS suma::ipc TIMEOUT 900)
+suma_add_test(test_deployment_equivalence SOURCES deploy/test_deployment_equivalence.cpp LIBS suma::deploy TIMEOUT 900)
 target_compile_definitions(test_deployment_equivalence PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_deployment_equivalence suma)
 # suma up: the whole deployment in a namespace; the graph killed and restarted; SIGINT stops in order.

@@ -5,7 +5,9 @@
 // (scan_t.utime is microseconds). And a running `suma odometry` that receives malformed, truncated
 // and wrong-type messages counts them, logs each kind once, and goes on. Under 5 % packet loss
 // (nftables on the namespace's input hook): lossless still gives byte-identical poses (resends);
-// live, the lost scans are counted and no pose-graph edge is lost.
+// live, the lost scans are counted and no pose-graph edge is lost. A deployment recorded with
+// lcm-logger replays to the same poses, through `suma driver LOG --lossless` and through
+// lcm-logplayer into a live odometry.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -27,6 +29,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "suma/deploy/lcm_log_source.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
 #include "test_data.hpp"
@@ -308,5 +311,82 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
   EXPECT_EQ(std::stol(counter(report, "edges_acked_seq")) + 1, std::stol(sent)) << report;
   EXPECT_NE(slurp(work / "graph.log").find(sent + " edges held"), std::string::npos)
       << "the graph holds every edge: " << slurp(work / "graph.log") << " sent " << sent;
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
+  SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
+  std::string why;
+  if (std::system("command -v lcm-logger >/dev/null && command -v lcm-logplayer >/dev/null") != 0) {
+    why = "lcm-logger / lcm-logplayer (package liblcm-bin) are not installed";
+  } else {
+    enterNamespace(why);
+  }
+  if (!why.empty()) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why;
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_replay_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const pid_t run =
+      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+
+  // Record a 10 Hz drive (the driver alone: a live sensor does not wait for anyone).
+  const std::string log = (work / "drive.lcm").string();
+  const pid_t logger = ::fork();
+  if (logger == 0) {
+    ::execlp("lcm-logger", "lcm-logger", "-q", "-f", (std::string("--lcm-url=") + kUrl).c_str(), log.c_str(),
+             static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The logger creates its file once it listens.
+  for (int k = 0; k < 200 && !fs::exists(log); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const pid_t driver = spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--rate", "1", "--end-timeout", "0.5"},
+                             work / "driver.log");
+  ASSERT_EQ(waitExit(driver, 120), 0) << slurp(work / "driver.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(logger, SIGINT);
+  waitExit(logger, 10);
+  const suma::deploy::LcmLogSource recorded(log);
+  ASSERT_EQ(recorded.size(), 22u) << "lcm-logger missed scans";
+  EXPECT_EQ(recorded.gnss().size(), 22u);
+
+  // 1. suma driver replays the log (lossless).
+  pid_t odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "a").string(), "--no-loops", "--lossless"},
+            work / "a.log");
+  const pid_t replay = spawn({SUMA_BIN, "driver", log, "--lcm", kUrl, "--lossless"}, work / "replay.log");
+  ASSERT_EQ(waitExit(replay, 300), 0) << slurp(work / "replay.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "a.log");
+  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "a" / "poses_kitti.txt"))
+      << "suma driver LOG --lossless: poses differ from suma run";
+
+  // 2. lcm-logplayer at a quarter of the speed into a live odometry (time for every scan).
+  odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "b").string(), "--no-loops"},
+                   work / "b.log");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < until &&
+         slurp(work / "b.log").find("waiting for scans") == std::string::npos) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const pid_t player = ::fork();
+  if (player == 0) {
+    ::execlp("lcm-logplayer", "lcm-logplayer", "-s", "0.25", (std::string("--lcm-url=") + kUrl).c_str(),
+             log.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  EXPECT_EQ(waitExit(player, 120), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ::kill(odometry, SIGINT);  // it may have ended already on the recorded scan_end_t
+  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "b.log");
+  const std::string report = slurp(work / "b" / "report.json");
+  EXPECT_NE(report.find("\"scans_processed\": 22"), std::string::npos) << report;
+  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "b" / "poses_kitti.txt"))
+      << "lcm-logplayer -> suma odometry: poses differ from suma run";
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

@@ -10,6 +10,7 @@
 #include "lcm_process.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/driver_node.hpp"
+#include "suma/deploy/lcm_log_source.hpp"
 #include "suma/io/scan_source.hpp"
 
 namespace suma::cli {
@@ -19,7 +20,8 @@ namespace {
 const char* kHelp = R"(usage: suma driver SOURCE [options]
 
 The driver shim of a live deployment (docs/deployment.md): publishes every scan of SOURCE (a KITTI
-odometry sequence, a KITTI raw drive, an MRPT .rawlog: what `suma run` reads) as scan_t on
+odometry sequence, a KITTI raw drive, an MRPT .rawlog: what `suma run` reads; or an LCM log that
+lcm-logger recorded: its SUMA_SCAN and SUMA_GNSS messages, replayed) as scan_t on
 SUMA_SCAN, the source's GNSS fixes (KITTI raw OXTS, rawlog GPS) as gnss_t on SUMA_GNSS, a status
 (SUMA_STATUS) every second, and at the end scan_end_t on SUMA_SCAN_END (repeated until the odometry
 answers, at most --end-timeout seconds).
@@ -76,7 +78,7 @@ int cmdDriver(const std::vector<std::string>& argv) {
   io::SourceOptions so;
   so.sensor_label = args.value("--sensor-label", "");
   so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
-  const auto source = io::openSource(args.positionals()[0], so);
+  const auto source = deploy::openDriverSource(args.positionals()[0], so);
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma driver", !quiet);
   installStopHandlers();

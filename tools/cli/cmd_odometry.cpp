@@ -194,7 +194,12 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const status_t st = node.status();
   for (int i = 0; i < st.num_counters; ++i)
     summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
-  writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
+  if (trajectory.empty()) {  // stopped before any scan came: the report says so, nothing else to write
+    warn(summary, "no scan received: no poses, no map");
+    writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
+  } else {
+    writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
+  }
   node.poll();
   if (!quiet) {
     const auto s = node.stats();

@@ -42,20 +42,23 @@ std::vector<LcmFinding> checkLcmUrl(const std::string& given) {
   const std::string scheme = scheme_end == std::string::npos ? "" : url.substr(0, scheme_end);
   if (scheme != "udpm") {
     if (scheme != "memq" && scheme != "file" && scheme != "tcpq") {
-      out.push_back({L::Error, "'" + url + "': not an LCM URL this deployment knows (udpm://GROUP:PORT?...)"});
+      out.push_back(
+          {L::Error, "'" + url + "': not an LCM URL this deployment knows (udpm://GROUP:PORT?...)"});
     } else if (scheme != "udpm") {
       out.push_back({L::Info, "'" + url + "': " + scheme + " provider, no network set-up needed"});
     }
     return out;
   }
-  const std::string host = url.substr(scheme_end + 3, url.find_first_of(":?", scheme_end + 3) - scheme_end - 3);
+  const std::string host =
+      url.substr(scheme_end + 3, url.find_first_of(":?", scheme_end + 3) - scheme_end - 3);
   const auto q = query(url);
   {
     lcm::LCM probe(url);
     if (!probe.good()) {
-      out.push_back({L::Error, "LCM cannot open '" + url + "': is there a multicast route for " + host +
-                                   "? On one host: ip link set lo multicast on && ip route add 224.0.0.0/4 dev "
-                                   "lo (on a LAN: a route on the vehicle network's interface)"});
+      out.push_back(
+          {L::Error, "LCM cannot open '" + url + "': is there a multicast route for " + host +
+                         "? On one host: ip link set lo multicast on && ip route add 224.0.0.0/4 dev "
+                         "lo (on a LAN: a route on the vehicle network's interface)"});
     }
   }
   const auto ttl = q.find("ttl");
@@ -68,15 +71,17 @@ std::vector<LcmFinding> checkLcmUrl(const std::string& given) {
   std::ifstream("/proc/sys/net/core/rmem_max") >> rmem;
   const auto buf = q.find("recv_buf_size");
   if (buf == q.end()) {
-    out.push_back({L::Warning, "no recv_buf_size in '" + url + "': 2 MB scans are dropped with the default socket "
-                               "buffer; add &recv_buf_size=" + std::to_string(kScanBuffer) +
-                               " (and sysctl -w net.core.rmem_max=" + std::to_string(kScanBuffer) + ")"});
+    out.push_back({L::Warning, "no recv_buf_size in '" + url +
+                                   "': 2 MB scans are dropped with the default socket "
+                                   "buffer; add &recv_buf_size=" +
+                                   std::to_string(kScanBuffer) +
+                                   " (and sysctl -w net.core.rmem_max=" + std::to_string(kScanBuffer) + ")"});
   } else {
     const long long want = std::atoll(buf->second.c_str());
     if (rmem >= 0 && want > rmem) {
       out.push_back({L::Warning, "recv_buf_size=" + buf->second + " is above net.core.rmem_max (" +
-                                     std::to_string(rmem) + "): the kernel caps it; sysctl -w net.core.rmem_max=" +
-                                     buf->second});
+                                     std::to_string(rmem) +
+                                     "): the kernel caps it; sysctl -w net.core.rmem_max=" + buf->second});
     }
   }
   return out;
