@@ -7,7 +7,8 @@
 // (nftables on the namespace's input hook): lossless still gives byte-identical poses (resends);
 // live, the lost scans are counted and no pose-graph edge is lost. A deployment recorded with
 // lcm-logger replays to the same poses, through `suma driver LOG --lossless` and through
-// lcm-logplayer into a live odometry.
+// lcm-logplayer into a live odometry. Three network namespaces joined by veth pairs and a bridge
+// stand for three computers (driver, odometry, graph; ttl=1): the same poses as suma run.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -388,5 +390,96 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   EXPECT_NE(report.find("\"scans_processed\": 22"), std::string::npos) << report;
   EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "b" / "poses_kitti.txt"))
       << "lcm-logplayer -> suma odometry: poses differ from suma run";
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+namespace {
+
+/// Three "computers" (named network namespaces) on one bridge; removed again on destruction.
+struct ThreeHosts {
+  std::string suffix = std::to_string(::getpid());
+  std::vector<std::string> names;
+  bool ok = false;
+  std::string ns(const std::string& host) const { return "suma_" + host + "_" + suffix; }
+  ThreeHosts() {
+    std::string cmd =
+        "ip link set lo up && ip link add br0 type bridge && "
+        "ip link set br0 type bridge mcast_snooping 0 && ip link set br0 up";
+    int i = 1;
+    for (const char* h : {"drv", "odo", "gph"}) {
+      const std::string n = ns(h);
+      names.push_back(n);
+      cmd += " && ip netns add " + n + " && ip link add v_" + h + " type veth peer name eth0 netns " + n +
+             " && ip link set v_" + h + " master br0 up && ip -n " + n + " link set lo up && ip -n " + n +
+             " addr add 10.77.0." + std::to_string(i++) + "/24 dev eth0 && ip -n " + n +
+             " link set eth0 up multicast on && ip -n " + n + " route add 224.0.0.0/4 dev eth0";
+    }
+    ok = std::system(cmd.c_str()) == 0;
+  }
+  ~ThreeHosts() {
+    for (const auto& n : names) std::system(("ip netns del " + n + " 2>/dev/null").c_str());
+  }
+};
+
+}  // namespace
+
+TEST(DeploymentEquivalence, ThreeHostsOnABridgeWithTtl1GiveSumaRunsPoses) {
+  SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
+  std::string why;
+  if (::unshare(CLONE_NEWNET) != 0) why = "a private network namespace is not permitted here";
+  std::unique_ptr<ThreeHosts> hosts;
+  if (why.empty()) {
+    hosts = std::make_unique<ThreeHosts>();
+    if (!hosts->ok) why = "cannot build three namespaces with veth pairs and a bridge (iproute2?)";
+  }
+  if (!why.empty()) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why;
+  }
+  const char* url = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304";
+  const fs::path work = fs::temp_directory_path() / ("suma_hosts_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  // Loops on (0048 has no loop closure, so the graph process changes no pose: suma run's poses).
+  const pid_t run = spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string()}, work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  const auto on = [&](const std::string& host, std::vector<std::string> args) {
+    std::vector<std::string> full{"/usr/bin/env", "ip", "netns", "exec", hosts->ns(host), SUMA_BIN};
+    full.insert(full.end(), args.begin(), args.end());
+    return full;
+  };
+  const auto spawnOn = [&](const std::string& host, const std::vector<std::string>& args,
+                           const fs::path& log) {
+    const std::vector<std::string> full = on(host, args);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string l = log.string();
+      if (std::freopen(l.c_str(), "w", stderr) == nullptr ||
+          std::freopen(l.c_str(), "a", stdout) == nullptr) {
+        ::_exit(126);
+      }
+      std::vector<char*> argv;
+      for (const auto& a : full) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    return pid;
+  };
+  const pid_t graph =
+      spawnOn("gph", {"graph", "--lcm", url, "--journal", (work / "g.jnl").string()}, work / "graph.log");
+  const pid_t odometry = spawnOn(
+      "odo", {"odometry", "--lcm", url, "--out", (work / "o").string(), "--lossless"}, work / "odometry.log");
+  const pid_t driver = spawnOn("drv", {"driver", d48, "--lcm", url, "--lossless"}, work / "driver.log");
+  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 120), 0) << slurp(work / "odometry.log");
+  ::kill(graph, SIGTERM);
+  EXPECT_EQ(waitExit(graph, 60), 0) << slurp(work / "graph.log");
+  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "o" / "poses_kitti.txt"))
+      << "three hosts: poses differ from suma run";
+  const std::string report = slurp(work / "o" / "report.json");
+  EXPECT_NE(report.find("\"edges_sent\": 21"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"edges_unacknowledged\": 0"), std::string::npos) << report;
+  EXPECT_NE(slurp(work / "graph.log").find("21 edges held"), std::string::npos) << slurp(work / "graph.log");
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

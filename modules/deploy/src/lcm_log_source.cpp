@@ -25,10 +25,12 @@ std::int64_t bigEndian64(const std::uint8_t* b) {
 bool isLcmLog(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   unsigned char b[4] = {};
-  return f.read(reinterpret_cast<char*>(b), 4) && b[0] == 0xED && b[1] == 0xA1 && b[2] == 0xDA && b[3] == 0x01;
+  return f.read(reinterpret_cast<char*>(b), 4) && b[0] == 0xED && b[1] == 0xA1 && b[2] == 0xDA &&
+         b[3] == 0x01;
 }
 
-LcmLogSource::LcmLogSource(const std::string& path, const std::string& channel, const std::string& gnss_channel)
+LcmLogSource::LcmLogSource(const std::string& path, const std::string& channel,
+                           const std::string& gnss_channel)
     : path_(path), channel_(channel) {
   if (!isLcmLog(path)) throw InputError(path, -1, "not an LCM log (no event sync word at its start)");
   lcm::LogFile log(path, "r");
@@ -63,7 +65,8 @@ LcmLogSource::LcmLogSource(const std::string& path, const std::string& channel, 
   lcm::LogFile again(path, "r");
   std::fseek(again.getFilePtr(), offsets_[0], SEEK_SET);
   if (const lcm::LogEvent* e = again.readNextEvent()) {
-    if (const auto m = ipc::decode<scan_t>(e->data, static_cast<std::size_t>(e->datalen))) sensor_ = m->sensor;
+    if (const auto m = ipc::decode<scan_t>(e->data, static_cast<std::size_t>(e->datalen)))
+      sensor_ = m->sensor;
   }
 }
 
@@ -75,7 +78,8 @@ Scan LcmLogSource::read(std::size_t i) const {
     throw InputError(path_, static_cast<std::int64_t>(i), "cannot read the LCM log");
   }
   const lcm::LogEvent* e = log.readNextEvent();
-  if (e == nullptr) throw InputError(path_, static_cast<std::int64_t>(i), "the LCM log ends inside this event");
+  if (e == nullptr)
+    throw InputError(path_, static_cast<std::int64_t>(i), "the LCM log ends inside this event");
   const auto m = ipc::decode<scan_t>(e->data, static_cast<std::size_t>(e->datalen));
   if (!m) throw InputError(path_, static_cast<std::int64_t>(i), "the event on " + channel_ + " is no scan_t");
   return ipc::fromMessage(*m, path_);
