@@ -77,3 +77,8 @@ add_dependencies(test_deployment_equivalence suma)
 suma_add_test(test_launcher SOURCES deploy/test_launcher.cpp LIBS suma::deploy TIMEOUT 300)
 target_compile_definitions(test_launcher PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_launcher suma)
+# The deployment on a simulated loop drive, the graph killed during the loops (3-5 minutes on lavapipe).
+suma_add_test(test_loop_deployment SOURCES deploy/test_loop_deployment.cpp LIBS suma::eval suma::io suma::ipc
+              TIMEOUT 1800)
+target_compile_definitions(test_loop_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_loop_deployment suma)

@@ -190,7 +190,10 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   summary.loops_enabled = config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (local) summarizeOptimiser(summary, *local);
-  if (remote) summary.loop_edges = static_cast<std::size_t>(remote->lastLoopSeq() >= 0);
+  if (remote) {
+    summary.loop_edges = remote->stats().loop_edges_sent;
+    summary.optimisations = remote->stats().corrections_applied;  // the graph process's, as applied here
+  }
   const status_t st = node.status();
   for (int i = 0; i < st.num_counters; ++i)
     summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);

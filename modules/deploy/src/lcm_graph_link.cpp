@@ -58,7 +58,10 @@ void LcmGraphLink::addEdge(const PoseGraphEdge& edge) {
   w.seq = next_seq_++;
   w.utime = nowUtime();
   w.edge = edge;
-  if (edge.kind == PoseGraphEdge::Kind::Loop) last_loop_seq_ = w.seq;
+  if (edge.kind == PoseGraphEdge::Kind::Loop) {
+    last_loop_seq_ = w.seq;
+    ++stats_.loop_edges_sent;
+  }
   const auto from = index_.find(edge.from);
   if (from != index_.end()) w.T_world_from = estimates_[from->second];
   const pose_graph_edge_t msg = ipc::toMessage(w);

@@ -43,6 +43,7 @@ struct LcmGraphLinkOptions {
 
 struct LcmGraphLinkStats {
   std::uint64_t edges_sent = 0;  ///< first sends (dropped ones included)
+  std::uint64_t loop_edges_sent = 0;
   std::uint64_t edges_resent = 0;
   std::uint64_t edges_dropped_by_hook = 0;
   std::int64_t acked_seq = -1;        ///< highest acknowledged
