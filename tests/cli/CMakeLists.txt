@@ -124,3 +124,8 @@ add_test(NAME cli.graph_help COMMAND ${SUMA_BIN} graph --help)
 set_tests_properties(cli.graph_help PROPERTIES PASS_REGULAR_EXPRESSION "journal.*acknowledges")
 add_test(NAME cli.graph_needs_journal COMMAND ${SUMA_BIN} graph --lcm memq://)
 set_tests_properties(cli.graph_needs_journal PROPERTIES WILL_FAIL TRUE)
+
+# suma bench lcm: the scan messages' encode / decode cost, after a bit-identity check.
+add_test(NAME cli.bench_lcm_kitti_raw COMMAND ${SUMA_BIN} bench lcm ${_drive} --max-scans 2 --repeat 1)
+set_tests_properties(cli.bench_lcm_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data
+  PASS_REGULAR_EXPRESSION "round-trips bit-identical.*encode +median.*decode +median.*message +median 1\\.[0-9]+ MiB")

@@ -62,7 +62,8 @@ struct GraphWatch {
 
 TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
   if (::unshare(CLONE_NEWNET) != 0 ||
-      std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") != 0) {
+      std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
+          0) {
     const char* why = "a private network namespace with loopback multicast is not available here";
     if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
     GTEST_SKIP() << why;
@@ -71,7 +72,8 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
   fs::remove_all(work);
   fs::create_directories(work);
   const std::string bin = SUMA_BIN;
-  ASSERT_EQ(runQuiet(bin + " sim --out " + (work / "sim").string() + " --route block --speed 12 --scans 330"), 0);
+  ASSERT_EQ(runQuiet(bin + " sim --out " + (work / "sim").string() + " --route block --speed 12 --scans 330"),
+            0);
   const std::string seq = (work / "sim" / "sequences" / "00").string();
   ASSERT_EQ(runQuiet(bin + " run " + seq + " --out " + (work / "run").string()), 0);
 
@@ -123,7 +125,8 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
       out += line + "\n";
       partial.erase(0, nl + 1);
       std::smatch m;
-      if (graph_pid < 0 && std::regex_search(line, m, started)) graph_pid = static_cast<pid_t>(std::stol(m[1]));
+      if (graph_pid < 0 && std::regex_search(line, m, started))
+        graph_pid = static_cast<pid_t>(std::stol(m[1]));
     }
   }
   ::close(fds[0]);
@@ -150,11 +153,12 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
   // ATE within 10 % of suma run's.
   const auto gt = suma::io::readKittiPoses((work / "run" / "ground_truth_kitti_poses.txt").string());
   const double ate_run =
-      suma::eval::computeAte(suma::io::readKittiPoses((work / "run" / "poses_kitti.txt").string()), gt).rmse_m;
+      suma::eval::computeAte(suma::io::readKittiPoses((work / "run" / "poses_kitti.txt").string()), gt)
+          .rmse_m;
   const double ate_dep =
       suma::eval::computeAte(suma::io::readKittiPoses((work / "o" / "poses_kitti.txt").string()), gt).rmse_m;
-  std::printf("block drive: ATE suma run %.4f m, deployment with the graph killed and restarted %.4f m\n", ate_run,
-              ate_dep);
+  std::printf("block drive: ATE suma run %.4f m, deployment with the graph killed and restarted %.4f m\n",
+              ate_run, ate_dep);
   EXPECT_LE(ate_dep, 1.1 * ate_run);
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

@@ -1,5 +1,8 @@
 // suma bench: commands that print performance figures (docs/benchmarks.md). Correctness first:
 // each benchmark checks its first result against the CPU reference before timing.
+#include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 
@@ -9,7 +12,11 @@
 #include "gpu_options.hpp"
 #include "scan_input.hpp"
 #include "suma/config/sensor_yaml.hpp"
+#include "suma/core/errors.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/scan_source.hpp"
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/ipc/scan_codec.hpp"
 #include "suma/preprocess/compare.hpp"
 #include "suma/preprocess/preprocess_cpu.hpp"
 #include "suma/preprocess/preprocessor.hpp"
@@ -20,6 +27,7 @@ namespace {
 
 const char* kHelp = R"(usage: suma bench preprocess INPUT [options]
        suma bench graph [options]
+       suma bench lcm SOURCE [--max-scans N] [--repeat N]
 
 Times paper step 2 (projection, vertex map, normal map) per scan on the GPU: per-pass GPU time from
 timestamp queries and the wall time of upload + dispatch + wait. INPUT as for 'suma preprocess'.
@@ -45,6 +53,10 @@ and prints time (factorisation apart), cost, error against the truth and the BLA
   --anneal X       kernel annealing factor per step (default 10; 1: off)
   --iterations N   LM iteration limit (default 20)
   --verbose        one line per iteration
+
+'lcm' times the deployment's scan messages per scan of SOURCE (what `suma driver` reads): Scan ->
+scan_t -> bytes (what the driver does) and bytes -> scan_t -> Scan (what the odometry does), after
+checking that the first scan comes back bit-identical; and the message size.
 )";
 
 void printRow(const std::string& name, const std::vector<double>& v) {
@@ -116,6 +128,47 @@ int benchPreprocess(const Args& args) {
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }
 
+int benchLcm(const Args& args) {
+  if (args.positionals().size() != 2) throw UsageError("expected: suma bench lcm SOURCE");
+  const auto source = io::openSource(args.positionals()[1]);
+  const int max_scans = args.intValue("--max-scans", -1);
+  const std::size_t n = max_scans < 0 ? source->size() : std::min<std::size_t>(source->size(), max_scans);
+  const int repeat = args.intValue("--repeat", 3);
+  if (n == 0 || repeat < 1) throw UsageError("nothing to time");
+  std::vector<Scan> scans;
+  for (std::size_t i = 0; i < n; ++i) scans.push_back(source->read(i));
+  std::vector<double> enc, dec, mib;
+  for (int r = 0; r < repeat; ++r) {
+    for (std::size_t i = 0; i < n; ++i) {
+      using Clock = std::chrono::steady_clock;
+      const auto t0 = Clock::now();
+      const scan_t m = ipc::toMessage(scans[i], static_cast<std::int64_t>(i), "velodyne");
+      std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      const auto t1 = Clock::now();
+      const auto back = ipc::decode<scan_t>(bytes.data(), bytes.size());
+      if (!back) throw Error("bench lcm: scan " + std::to_string(i) + " does not decode");
+      const Scan s = ipc::fromMessage(*back);
+      const auto t2 = Clock::now();
+      if (r == 0 && i == 0 &&
+          (s.points.size() != scans[0].points.size() ||
+           std::memcmp(s.points.data(), scans[0].points.data(), s.points.size() * sizeof(Point)) != 0)) {
+        throw Error("bench lcm: the first scan does not come back bit-identical");
+      }
+      enc.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      dec.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+      if (r == 0) mib.push_back(static_cast<double>(bytes.size()) / (1024.0 * 1024.0));
+    }
+  }
+  std::cout << "bench lcm: " << source->describe() << ", " << n << " scans x " << repeat
+            << "; the first scan round-trips bit-identical\n";
+  printRow("encode", enc);
+  printRow("decode", dec);
+  std::cout << "  message      median " << std::fixed << std::setprecision(3) << eval::quantile(mib, 0.5)
+            << " MiB   max " << eval::quantile(mib, 1.0) << " MiB\n";
+  return 0;
+}
+
 }  // namespace
 
 int cmdBench(const std::vector<std::string>& argv) {
@@ -129,7 +182,8 @@ int cmdBench(const std::vector<std::string>& argv) {
   }
   if (args.positionals()[0] == "preprocess") return benchPreprocess(args);
   if (args.positionals()[0] == "graph") return benchGraph(args);
-  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess, graph)");
+  if (args.positionals()[0] == "lcm") return benchLcm(args);
+  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess, graph, lcm)");
 }
 
 }  // namespace suma::cli
