@@ -67,3 +67,18 @@ suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp LIBS suma::deploy)
 suma_add_test(test_graph_process SOURCES deploy/test_graph_process.cpp LIBS suma::deploy TIMEOUT 120)
 target_compile_definitions(test_graph_process PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_graph_process suma)
+# The driver shim and the odometry's LCM side over memq (a real KITTI raw drive).
+suma_add_test(test_deploy_nodes SOURCES deploy/test_nodes.cpp LIBS suma::deploy suma::io TIMEOUT 120)
+# suma driver + suma odometry over udpm in a private network namespace == suma run (0048, 0052).
+suma_add_test(test_deployment_equivalence SOURCES deploy/test_deployment_equivalence.cpp LIBS suma::deploy TIMEOUT 900)
+target_compile_definitions(test_deployment_equivalence PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_deployment_equivalence suma)
+# suma up: the whole deployment in a namespace; the graph killed and restarted; SIGINT stops in order.
+suma_add_test(test_launcher SOURCES deploy/test_launcher.cpp LIBS suma::deploy TIMEOUT 300)
+target_compile_definitions(test_launcher PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_launcher suma)
+# The deployment on a simulated loop drive, the graph killed during the loops (3-5 minutes on lavapipe).
+suma_add_test(test_loop_deployment SOURCES deploy/test_loop_deployment.cpp LIBS suma::eval suma::io suma::ipc
+              TIMEOUT 1800)
+target_compile_definitions(test_loop_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_loop_deployment suma)
