@@ -149,6 +149,14 @@ TEST(KittiRaw, Drive0048OxtsAsGnssFixes) {
   EXPECT_DOUBLE_EQ(fixes[0].horizontal_accuracy_m, 0.11751595636338);
   EXPECT_EQ(fixes[0].num_satellites, 7);  // the data README: 7 satellites
   EXPECT_EQ(fixes[0].fix_mode, 5);
+  EXPECT_EQ(fixes[0].quality, gnss_quality::kRtkFloat);  // OXTS posmode 5: RTK float (data README)
+  EXPECT_DOUBLE_EQ(fixes[0].roll_rad, 0.050175);
+  EXPECT_DOUBLE_EQ(fixes[0].pitch_rad, 0.003312);
+  // The IMU in the velodyne frame (calib_imu_to_velo.txt T): the antenna lever arm.
+  const auto T = openSource(drive)->T_sensor_gnss();
+  ASSERT_TRUE(T);
+  EXPECT_DOUBLE_EQ(T->translation().x(), -8.086759e-01);
+  EXPECT_DOUBLE_EQ(T->translation().z(), -7.997231e-01);
   for (std::size_t i = 1; i < fixes.size(); ++i) EXPECT_GT(fixes[i].timestamp_s, fixes[i - 1].timestamp_s);
 }
 

@@ -363,6 +363,17 @@ TEST(SimDataset, OpensWithGroundTruth) {
     EXPECT_NEAR(src->timestamp(i), 0.1 * static_cast<double>(i), 1e-9);
   }
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "gnss.csv"));
+  // The sequence reads its gnss.csv back (two levels up), every digit.
+  const auto written = simulateGnss(poses, GnssOptions{});
+  const auto read = src->gnss();
+  ASSERT_EQ(read.size(), written.size());
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].latitude_deg, written[i].latitude_deg) << i;
+    EXPECT_EQ(read[i].longitude_deg, written[i].longitude_deg) << i;
+    EXPECT_EQ(read[i].altitude_m, written[i].altitude_m) << i;
+    EXPECT_EQ(read[i].horizontal_accuracy_m, written[i].horizontal_accuracy_m) << i;
+    EXPECT_EQ(read[i].quality, gnss_quality::kSimulation) << i;
+  }
 
   // The same drive as an MRPT rawlog (suma sim --rawlog): the same scans, bit for bit, and the fixes.
   const auto fixes = simulateGnss(poses, GnssOptions{});

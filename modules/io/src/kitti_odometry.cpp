@@ -4,6 +4,7 @@
 #include "kitti_common.hpp"
 #include "sources.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/kitti_bin.hpp"
 
 namespace suma::io::detail {
@@ -18,10 +19,13 @@ class KittiOdometrySource : public KittiScanSource {
 
   std::string describe() const override {
     return "KITTI odometry sequence " + dir_ + " (" + std::to_string(files_.size()) + " scans" +
-           (gt_.empty() ? ", no ground truth)" : ", ground truth " + gt_file_ + ")");
+           (gt_.empty() ? ", no ground truth" : ", ground truth " + gt_file_) +
+           (gnss_.fixes.empty() ? ")" : ", " + std::to_string(gnss_.fixes.size()) + " GNSS fixes)");
   }
   std::vector<GroundTruth> groundTruth() const override { return gt_; }
   std::optional<Eigen::Isometry3d> T_cam0_velo() const override { return Tr_; }
+  std::vector<GnssFix> gnss() const override { return gnss_.fixes; }
+  std::optional<Eigen::Isometry3d> T_sensor_gnss() const override { return gnss_.T_sensor_gnss; }
 
  private:
   void loadPoses(const std::string& path);
@@ -30,6 +34,7 @@ class KittiOdometrySource : public KittiScanSource {
   Eigen::Isometry3d Tr_ = Eigen::Isometry3d::Identity();
   std::vector<GroundTruth> gt_;
   std::string gt_file_;
+  GnssCsv gnss_;  ///< a simulated drive's gnss.csv (KITTI's own sequences have none)
 };
 
 KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOptions& options)
@@ -71,6 +76,11 @@ KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOpt
     throw InputError(poses, InputError::kNoFrame, "ground-truth pose file not found");
   }
   if (!poses.empty()) loadPoses(poses);
+  // suma sim writes OUT/gnss.csv beside OUT/sequences/SEQ.
+  fs::path seq = fs::path(dir).lexically_normal();
+  if (!seq.has_filename()) seq = seq.parent_path();
+  const fs::path gnss = seq.parent_path().parent_path() / "gnss.csv";
+  if (seq.parent_path().filename() == "sequences" && fs::exists(gnss)) gnss_ = readGnssCsv(gnss.string());
 }
 
 void KittiOdometrySource::loadPoses(const std::string& path) {

@@ -41,6 +41,7 @@ class KittiRawSource : public KittiScanSource {
   std::vector<GroundTruth> groundTruth() const override { return gt_; }
   std::vector<GnssFix> gnss() const override { return gnss_; }
   std::optional<Eigen::Isometry3d> T_cam0_velo() const override { return T_cam0_velo_; }
+  std::optional<Eigen::Isometry3d> T_sensor_gnss() const override { return T_velo_imu_; }
 
  private:
   void loadOxts(const fs::path& oxts_dir, const fs::path& date_dir);
@@ -49,6 +50,7 @@ class KittiRawSource : public KittiScanSource {
   std::vector<GroundTruth> gt_;
   std::vector<GnssFix> gnss_;
   std::optional<Eigen::Isometry3d> T_cam0_velo_;
+  std::optional<Eigen::Isometry3d> T_velo_imu_;
 };
 
 KittiRawSource::KittiRawSource(const std::string& dir, const SourceOptions& options)
@@ -94,7 +96,8 @@ void KittiRawSource::loadOxts(const fs::path& oxts_dir, const fs::path& date_dir
   for (const OxtsRecord& r : records) gnss_.push_back(toGnssFix(r));
   const std::string i2v =
       requireCalib(date_dir, "calib_imu_to_velo.txt", "IMU -> velodyne, for ground truth");
-  const Eigen::Isometry3d T_imu_velo = calibRT(i2v).inverse();
+  T_velo_imu_ = calibRT(i2v);  // calib_imu_to_velo maps IMU points into the velodyne frame
+  const Eigen::Isometry3d T_imu_velo = T_velo_imu_->inverse();
 
   auto toVelodyne = [&](const std::vector<Eigen::Isometry3d>& T_w_imu) {
     Trajectory out;

@@ -113,6 +113,30 @@ GnssFix toGnssFix(const OxtsRecord& r) {
   f.horizontal_accuracy_m = r.pos_accuracy_m;
   f.num_satellites = r.num_sats;
   f.fix_mode = r.pos_mode;
+  // OXTS position modes (RT3000 manual; KITTI oxts/dataformat.txt "posmode") on the GGA scale:
+  // 0 none, 3 SPS, 4 differential, 5 RTK float, 6 RTK integer; others (search, Doppler, ...) unknown.
+  switch (r.pos_mode) {
+    case 0:
+      f.quality = gnss_quality::kInvalid;
+      break;
+    case 3:
+      f.quality = gnss_quality::kGps;
+      break;
+    case 4:
+      f.quality = gnss_quality::kDgps;
+      break;
+    case 5:
+      f.quality = gnss_quality::kRtkFloat;
+      break;
+    case 6:
+      f.quality = gnss_quality::kRtkFixed;
+      break;
+    default:
+      f.quality = gnss_quality::kUnknown;
+      break;
+  }
+  f.roll_rad = r.roll_rad;
+  f.pitch_rad = r.pitch_rad;
   return f;
 }
 

@@ -183,6 +183,8 @@ std::optional<GnssFix> gnssFix(const mrpt::obs::CObservationGPS& o) {
     fix.altitude_m = gga->fields.altitude_meters;
     fix.num_satellites = static_cast<int>(gga->fields.satellitesUsed);
     fix.fix_mode = gga->fields.fix_quality;
+    fix.quality = gga->fields.fix_quality;
+    if (gga->fields.thereis_HDOP) fix.hdop = gga->fields.HDOP;
   } else if (bestpos) {
     fix.latitude_deg = bestpos->fields.lat;
     fix.longitude_deg = bestpos->fields.lon;

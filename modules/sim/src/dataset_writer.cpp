@@ -10,6 +10,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/geo/geodesy.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/kitti_bin.hpp"
 #include "suma/io/rawlog_writer.hpp"
 #include "suma/io/scan_source.hpp"
@@ -94,6 +95,7 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
     f.altitude_m = g.altitude_m;
     f.horizontal_accuracy_m = std::hypot(o.white_sigma_m, o.bias_sigma_m);
     f.vertical_accuracy_m = 1.5 * f.horizontal_accuracy_m;
+    f.quality = gnss_quality::kSimulation;
     out.push_back(f);
   }
   return out;
@@ -155,13 +157,7 @@ void KittiDatasetWriter::finish(const Trajectory& poses, const std::vector<GnssF
   wo.T_cam0_velo = simTrVeloToCam0();
   io::writeKittiPoses((fs::path(out_dir_) / "poses" / (sequence_ + ".txt")).string(), relative, wo);
   io::writeKittiPoses((fs::path(out_dir_) / "poses_world_velodyne.txt").string(), poses);
-  auto f = openOut((fs::path(out_dir_) / "gnss.csv").string());
-  f << "time_s,lat_deg,lon_deg,alt_m,horizontal_accuracy_m\n";
-  for (const auto& g : gnss) {
-    f << std::setprecision(6) << std::fixed << g.timestamp_s << "," << std::setprecision(9) << g.latitude_deg
-      << "," << g.longitude_deg << "," << std::setprecision(3) << g.altitude_m << ","
-      << g.horizontal_accuracy_m << "\n";
-  }
+  io::writeGnssCsv((fs::path(out_dir_) / "gnss.csv").string(), gnss);
 }
 
 }  // namespace suma::sim

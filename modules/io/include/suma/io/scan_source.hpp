@@ -44,8 +44,12 @@ class ScanSource {
 
   /// Ground-truth references in the sensor frame, one pose per scan; the first is the default.
   virtual std::vector<GroundTruth> groundTruth() const { return {}; }
-  /// GNSS fixes of the recording (KITTI raw OXTS, rawlog CObservationGPS).
+  /// GNSS fixes of the recording (KITTI raw OXTS, rawlog CObservationGPS, a simulated sequence's
+  /// gnss.csv two levels above it).
   virtual std::vector<GnssFix> gnss() const { return {}; }
+  /// The GNSS receiver's (or INS's) frame in the sensor frame, where a calibration gives it (KITTI raw:
+  /// calib_imu_to_velo.txt); its translation is the antenna lever arm.
+  virtual std::optional<Eigen::Isometry3d> T_sensor_gnss() const { return std::nullopt; }
   /// Tr: maps velodyne points into the cam0 frame, when a KITTI calibration is known.
   virtual std::optional<Eigen::Isometry3d> T_cam0_velo() const { return std::nullopt; }
 };

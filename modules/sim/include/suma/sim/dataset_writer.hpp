@@ -5,7 +5,7 @@
 //   OUT/sequences/SEQ/times.txt             one time per scan, seconds
 //   OUT/sequences/SEQ/calib.txt             P0..P3 (KITTI 00 values; no images) and Tr (velo -> cam0)
 //   OUT/poses/SEQ.txt                       ground truth, cam0 frame, first pose identity (KITTI)
-//   OUT/gnss.csv                            time_s, lat_deg, lon_deg, alt_m, horizontal_accuracy_m
+//   OUT/gnss.csv                            the fixes (io/gnss_csv.hpp: time_s, lat_deg, lon_deg, alt_m, ...)
 //   OUT/poses_world_velodyne.txt            the simulated poses (velodyne, city frame)
 #include <cstdint>
 #include <functional>
