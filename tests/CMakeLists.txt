@@ -45,7 +45,7 @@ suma_add_test(test_preprocess
   SOURCES preprocess/test_synthetic.cpp preprocess/test_kitti.cpp preprocess/test_edge_cases.cpp
   LIBS suma::preprocess suma::sim suma::io)
 suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
-suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp LIBS suma::io)
+suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp io/test_gnss_csv.cpp LIBS suma::io)
 suma_add_test(test_rawlog SOURCES io/test_rawlog.cpp LIBS suma::io)
 suma_add_test(test_eval SOURCES eval/test_eval.cpp eval/test_trajectory_io.cpp LIBS suma::eval suma::io)
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/evo.cmake)
@@ -59,7 +59,7 @@ suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
 suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 1800)
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io suma::geo)
-suma_add_test(test_geo SOURCES geo/test_geo.cpp LIBS suma::geo)
+suma_add_test(test_geo SOURCES geo/test_geo.cpp geo/test_georef.cpp LIBS suma::geo)
 
 add_subdirectory(cli)
 suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp LIBS suma::deploy)

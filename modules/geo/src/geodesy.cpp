@@ -58,6 +58,7 @@ UtmCoordinate toUtm(double latitude_deg, double longitude_deg, int zone) {
   UtmCoordinate c;
   try {
     GeographicLib::UTMUPS::Forward(latitude_deg, longitude_deg, c.zone, c.north, c.easting_m, c.northing_m,
+                                   c.convergence_deg, c.scale,
                                    zone == kStandardZone ? GeographicLib::UTMUPS::STANDARD : zone);
   } catch (const GeographicLib::GeographicErr& e) {
     throw ConfigError(std::string("UTM: ") + e.what());

@@ -40,6 +40,8 @@ struct UtmCoordinate {
   bool north = true;  ///< hemisphere
   double easting_m = 0.0;
   double northing_m = 0.0;
+  double convergence_deg = 0.0;  ///< toUtm: bearing of grid north, clockwise from true north
+  double scale = 1.0;            ///< toUtm: the projection's point scale
 };
 
 struct LatLon {
