@@ -60,7 +60,8 @@ std::vector<GnssFix> fixesFor(const Trajectory& t, const Eigen::Isometry3d& T_en
   for (std::size_t i = 0; i + 1 < t.size(); ++i) {
     const double time = t[i].timestamp_s + 0.037;
     const Eigen::Isometry3d T = *interpolatePose(t, time, 1.0) * leverArm();
-    const Eigen::Vector3d enu = T_enu_map * T.translation() + noise * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    const Eigen::Vector3d enu =
+        T_enu_map * T.translation() + noise * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     const Geodetic g = frame.toWgs84(enu);
     GnssFix f;
     f.timestamp_s = time;
@@ -241,9 +242,10 @@ TEST(Georef, InterpolatesBetweenScansAndNotAcrossGaps) {
   t[2].timestamp_s += 5.0;
   const auto mid = interpolatePose(t, t[0].timestamp_s + 0.05, 0.5);
   ASSERT_TRUE(mid);
-  EXPECT_NEAR((mid->translation() - 0.5 * (t[0].T_world_sensor.translation() + t[1].T_world_sensor.translation()))
-                  .norm(),
-              0.0, 1e-12);
+  EXPECT_NEAR(
+      (mid->translation() - 0.5 * (t[0].T_world_sensor.translation() + t[1].T_world_sensor.translation()))
+          .norm(),
+      0.0, 1e-12);
   EXPECT_FALSE(interpolatePose(t, t[1].timestamp_s + 1.0, 0.5));  // a 5 s gap
   EXPECT_FALSE(interpolatePose(t, t[0].timestamp_s - 0.01, 0.5));
 }

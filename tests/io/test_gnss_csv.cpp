@@ -73,7 +73,8 @@ TEST(GnssCsv, ErrorsNameTheFileAndLine) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.frame(), 3);
-    EXPECT_NE(std::string(e.what()).find("column lon_deg: '8.x' is not a number"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("column lon_deg: '8.x' is not a number"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos);
   }
   EXPECT_THROW(readGnssCsv(writeText("nocol.csv", "time_s,lat_deg,alt_m\n1,49,110\n")), InputError);

@@ -7,12 +7,14 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "georef_export.hpp"
 #include "gpu_options.hpp"
 #include "run_outputs.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/prefetcher.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/io/trajectory_io.hpp"
@@ -43,6 +45,10 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
   timing.svg            per-scan wall time and GPU stage times over the drive, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
+When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, rawlog GPS), also
+  gnss_fixes.csv        the fixes with the antenna lever arm (what suma export reads)
+  georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
+  gnss_residuals.csv    the georeferenced outputs (suma export --help, docs/georeferencing.md)
 
 Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
 CHOLMOD) optimised in the background; the written poses and map are the optimised ones.
@@ -61,6 +67,8 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --sensor-label L             MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
+  --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
+  --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -96,6 +104,7 @@ struct RunOptions {
   io::SourceOptions source;
   int max_scans = -1;  ///< -1: all
   bool skip_bad_scans = false;
+  GeoExportOptions geo;
 };
 
 RunOptions parseOptions(const Args& args) {
@@ -112,6 +121,7 @@ RunOptions parseOptions(const Args& args) {
   o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   o.max_scans = args.intValue("--max-scans", -1);
   o.skip_bad_scans = args.flag("--skip-bad-scans");
+  o.geo = geoExportOptions(args);
   return o;
 }
 
@@ -169,9 +179,31 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
     summary.optimiser_message = graph::toString(last->stop);
 }
 
+/// The georeferenced outputs when the input has fixes; otherwise none (stale ones of an earlier run
+/// removed, so that nothing in the directory claims a CRS), said once.
+void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
+                  RunSummary& summary) {
+  for (const char* f : {"gnss_fixes.csv", "georef.json", "map.las", "trajectory.geojson", "trajectory.kml",
+                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv"})
+    fs::remove(out / f);
+  const std::vector<GnssFix> fixes = source.gnss();
+  if (fixes.empty()) {
+    summary.georeference = "not georeferenced: the input has no GNSS fixes";
+    return;
+  }
+  io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, source.T_sensor_gnss());
+  try {
+    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options).georeference);
+  } catch (const geo::GeorefError& e) {
+    summary.georeference = std::string("not georeferenced: ") + e.what();
+    warn(summary, summary.georeference);
+  }
+}
+
 /// Poses (three conventions), ground truth, map, top view and report.json.
 void writeOutputs(const std::string& out_dir, const io::ScanSource& source, const Trajectory& trajectory,
-                  const pipeline::SumaPipeline& suma, const gpu::Context& ctx, RunSummary& summary) {
+                  const pipeline::SumaPipeline& suma, const gpu::Context& ctx, const RunOptions& options,
+                  RunSummary& summary) {
   const fs::path out(out_dir);
   io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
   if (const auto Tr = source.T_cam0_velo()) {
@@ -188,6 +220,7 @@ void writeOutputs(const std::string& out_dir, const io::ScanSource& source, cons
   summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
   summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
   pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
+  georeference(out, source, options.geo, summary);
   summary.peak_rss_mib = peakRssMib();
   if (ctx.validationMessageCount() > 0) {
     summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
@@ -202,13 +235,16 @@ void printSummary(const RunSummary& summary) {
             << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
             << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
             << summary.map_surfels << " surfels\n"
+            << "  " << summary.georeference << "\n"
             << "  outputs in " << summary.output_dir << "\n";
 }
 
 }  // namespace
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args args(argv, {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device"},
+  Args args(argv,
+            {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
+             "--lever-arm"},
             {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
@@ -240,7 +276,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
-  writeOutputs(o.out_dir, *source, trajectory, suma, ctx, summary);
+  writeOutputs(o.out_dir, *source, trajectory, suma, ctx, o, summary);
   printSummary(summary);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }

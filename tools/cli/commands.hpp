@@ -13,5 +13,6 @@ int cmdEval(const std::vector<std::string>& args);
 int cmdRun(const std::vector<std::string>& args);
 int cmdSim(const std::vector<std::string>& args);
 int cmdGraph(const std::vector<std::string>& args);
+int cmdExport(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

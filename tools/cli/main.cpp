@@ -24,6 +24,7 @@ commands:
   eval         trajectory errors against ground truth (KITTI metric, ATE, drift)
   sim          procedural-city LiDAR simulator: a KITTI sequence with ground truth and GNSS
   graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
+  export       georeferenced outputs of a finished run: map.las (UTM), GeoJSON, KML, georef.json
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
     if (command == "eval") return suma::cli::cmdEval(args);
     if (command == "sim") return suma::cli::cmdSim(args);
     if (command == "graph") return suma::cli::cmdGraph(args);
+    if (command == "export") return suma::cli::cmdExport(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

@@ -102,7 +102,7 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     j << (i ? ",\n      " : "\n      ");
     writeLoopEvent(j, s.loops[i]);
   }
-  j << "]},\n  \"warnings\": [";
+  j << "]},\n  \"georeference\": " << jsonString(s.georeference) << ",\n  \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
   j << "]\n}\n";
   std::ofstream out(path);

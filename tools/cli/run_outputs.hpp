@@ -42,6 +42,7 @@ struct RunSummary {
   std::size_t optimisations = 0;
   double optimiser_ms = 0.0;      ///< total time in the background optimiser
   std::string optimiser_message;  ///< of the last optimisation
+  std::string georeference;       ///< one line: the georeferencing's result, or why there is none
 };
 
 void writeReportJson(const std::string& path, const RunSummary& s);

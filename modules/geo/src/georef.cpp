@@ -17,6 +17,7 @@ namespace {
 /// One usable fix paired with the antenna position at its time.
 struct Pair {
   double t;
+  Geodetic fix;
   Eigen::Vector3d a;  ///< antenna, map frame (levelled in the attitude model)
   Eigen::Vector3d b;  ///< fix, ENU
   double w_h, w_v;
@@ -114,10 +115,14 @@ std::optional<std::string> rejectReason(const GnssFix& f) {
   if (!std::isfinite(f.timestamp_s)) return "no time";
   if (f.latitude_deg == 0.0 && f.longitude_deg == 0.0) return "empty position (0, 0)";
   switch (f.quality) {
-    case gnss_quality::kInvalid: return "quality 0 (no fix)";
-    case gnss_quality::kDeadReckoning: return "quality 6 (dead reckoning)";
-    case gnss_quality::kManual: return "quality 7 (manual input)";
-    default: break;
+    case gnss_quality::kInvalid:
+      return "quality 0 (no fix)";
+    case gnss_quality::kDeadReckoning:
+      return "quality 6 (dead reckoning)";
+    case gnss_quality::kManual:
+      return "quality 7 (manual input)";
+    default:
+      break;
   }
   if ((!std::isnan(f.horizontal_accuracy_m) && !(f.horizontal_accuracy_m > 0.0)) ||
       (!std::isnan(f.vertical_accuracy_m) && !(f.vertical_accuracy_m > 0.0)))
@@ -191,7 +196,8 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
   g.epsg = g.utm_zone == 0 ? (g.north ? 32661 : 32761) : (g.north ? 32600 : 32700) + g.utm_zone;
 
   bool attitude = o.use_attitude;
-  for (const GnssFix* f : usable) attitude = attitude && std::isfinite(f->roll_rad) && std::isfinite(f->pitch_rad);
+  for (const GnssFix* f : usable)
+    attitude = attitude && std::isfinite(f->roll_rad) && std::isfinite(f->pitch_rad);
   g.gravity = attitude ? Gravity::kAttitude : Gravity::kFitted;
 
   std::vector<Pair> pairs;
@@ -207,9 +213,12 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
       continue;
     }
     const Eigen::Isometry3d T_map_gnss = *T * o.T_sensor_gnss;
-    pairs.push_back({f->timestamp_s, T_map_gnss.translation(),
+    pairs.push_back({f->timestamp_s,
+                     {f->latitude_deg, f->longitude_deg, f->altitude_m},
+                     T_map_gnss.translation(),
                      frame.toEnu({f->latitude_deg, f->longitude_deg, f->altitude_m}),
-                     weight(f->horizontal_accuracy_m), weight(f->vertical_accuracy_m)});
+                     weight(f->horizontal_accuracy_m),
+                     weight(f->vertical_accuracy_m)});
     if (attitude) {  // up in the receiver frame: (Ry(pitch) Rx(roll))^T e_z, then into the map
       const Eigen::Matrix3d R_level_gnss = (Eigen::AngleAxisd(f->pitch_rad, Eigen::Vector3d::UnitY()) *
                                             Eigen::AngleAxisd(f->roll_rad, Eigen::Vector3d::UnitX()))
@@ -219,8 +228,9 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
     }
   }
   if (pairs.size() < o.min_fixes) {
-    throw GeorefError("georeferencing refused: " + std::to_string(pairs.size()) + " usable GNSS fixes within the " +
-                      "trajectory, at least " + std::to_string(o.min_fixes) + " needed" + summary());
+    throw GeorefError("georeferencing refused: " + std::to_string(pairs.size()) +
+                      " usable GNSS fixes within the " + "trajectory, at least " +
+                      std::to_string(o.min_fixes) + " needed" + summary());
   }
   Eigen::Matrix3d R_level = Eigen::Matrix3d::Identity();
   double tilt_sigma_rad = 0.0;
@@ -229,7 +239,8 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
     R_level = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     double s2 = 0.0;
     for (const auto& u : ups) s2 += std::pow(std::acos(std::clamp(u.normalized().dot(up), -1.0, 1.0)), 2);
-    tilt_sigma_rad = std::sqrt(s2 / static_cast<double>(ups.size())) / std::sqrt(static_cast<double>(ups.size()));
+    tilt_sigma_rad =
+        std::sqrt(s2 / static_cast<double>(ups.size())) / std::sqrt(static_cast<double>(ups.size()));
     for (auto& p : pairs) p.a = R_level * p.a;
   }
   std::vector<std::size_t> all(pairs.size());
@@ -238,7 +249,9 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
 
   const double thr = o.inlier_threshold_m;
   auto residual = [&](const Eigen::Isometry3d& T, const Pair& p) { return Eigen::Vector3d(p.b - T * p.a); };
-  auto isInlier = [&](const Eigen::Vector3d& r) { return r.head<2>().norm() <= thr && std::abs(r.z()) <= 2 * thr; };
+  auto isInlier = [&](const Eigen::Vector3d& r) {
+    return r.head<2>().norm() <= thr && std::abs(r.z()) <= 2 * thr;
+  };
   auto inliersOf = [&](const Eigen::Isometry3d& T) {
     std::vector<std::size_t> in;
     for (std::size_t i = 0; i < pairs.size(); ++i)
@@ -275,7 +288,9 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
     in = std::move(next);
   }
   g.fixes_outliers = pairs.size() - in.size();
-  if (g.fixes_outliers > 0) g.rejected["outlier (residual over " + metres(thr) + " horizontally or " + metres(2 * thr) + " vertically)"] = g.fixes_outliers;
+  if (g.fixes_outliers > 0)
+    g.rejected["outlier (residual over " + metres(thr) + " horizontally or " + metres(2 * thr) +
+               " vertically)"] = g.fixes_outliers;
   if (in.size() < o.min_fixes) {
     throw GeorefError("georeferencing refused: only " + std::to_string(in.size()) + " of " +
                       std::to_string(pairs.size()) + " GNSS fixes agree with one rigid transform within " +
@@ -293,6 +308,7 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     FixResidual fr;
     fr.timestamp_s = pairs[i].t;
+    fr.fix = pairs[i].fix;
     fr.antenna_map = R_level.transpose() * pairs[i].a;
     fr.fix_enu = pairs[i].b;
     fr.residual_enu = residual(best, pairs[i]);
@@ -316,7 +332,8 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
   const double per_axis_h = g.residual_horizontal_rms_m / std::sqrt(2.0);
   const double yaw_sigma = r2 > 0.0 ? per_axis_h / std::sqrt(r2) : 0.0;
   g.horizontal_uncertainty_m = std::hypot(g.residual_horizontal_rms_m / std::sqrt(n), yaw_sigma * rmax);
-  const double tilt = attitude ? tilt_sigma_rad : (r2 > 0.0 ? g.residual_vertical_rms_m / std::sqrt(r2) : 0.0);
+  const double tilt =
+      attitude ? tilt_sigma_rad : (r2 > 0.0 ? g.residual_vertical_rms_m / std::sqrt(r2) : 0.0);
   g.vertical_uncertainty_m = std::hypot(g.residual_vertical_rms_m / std::sqrt(n), tilt * rmax);
   return g;
 }

@@ -1,8 +1,8 @@
 #include "suma/geo/georef_io.hpp"
 
 #include <cstdio>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -41,9 +41,9 @@ void writeTum(const std::string& path, const Trajectory& poses, const std::strin
   for (const auto& p : poses) {
     const Eigen::Isometry3d T = to(p.T_world_sensor);
     const Eigen::Quaterniond q(T.linear());
-    f << fixed(p.timestamp_s, 9) << " " << fixed(T.translation().x(), 4) << " " << fixed(T.translation().y(), 4)
-      << " " << fixed(T.translation().z(), 4) << " " << fixed(q.x(), 9) << " " << fixed(q.y(), 9) << " "
-      << fixed(q.z(), 9) << " " << fixed(q.w(), 9) << "\n";
+    f << fixed(p.timestamp_s, 9) << " " << fixed(T.translation().x(), 4) << " "
+      << fixed(T.translation().y(), 4) << " " << fixed(T.translation().z(), 4) << " " << fixed(q.x(), 9)
+      << " " << fixed(q.y(), 9) << " " << fixed(q.z(), 9) << " " << fixed(q.w(), 9) << "\n";
   }
   finish(f, path);
 }
@@ -52,8 +52,9 @@ void writeTum(const std::string& path, const Trajectory& poses, const std::strin
 
 std::string utmWkt(int zone, bool north) {
   if (zone < 1 || zone > 60) {
-    throw ConfigError("UTM WKT: zone " + std::to_string(zone) +
-                      (zone == 0 ? " is UPS (polar), which the LAS writer does not support" : " (need 1..60)"));
+    throw ConfigError(
+        "UTM WKT: zone " + std::to_string(zone) +
+        (zone == 0 ? " is UPS (polar), which the LAS writer does not support" : " (need 1..60)"));
   }
   const std::string z = std::to_string(zone) + (north ? "N" : "S");
   const int epsg = (north ? 32600 : 32700) + zone;
@@ -137,7 +138,8 @@ void writeTrajectoryKml(const std::string& path, const Georeferencer& geo, const
     << "<Document>\n<name>suma trajectory</name>\n"
     << "<Style id=\"track\"><LineStyle><color>ff1e1edc</color><width>3</width></LineStyle></Style>\n"
     << "<Placemark>\n<name>trajectory (" << poses.size() << " scans)</name>\n<styleUrl>#track</styleUrl>\n"
-    << "<LineString>\n<tessellate>1</tessellate>\n<altitudeMode>clampToGround</altitudeMode>\n<coordinates>\n";
+    << "<LineString>\n<tessellate>1</tessellate>\n<altitudeMode>clampToGround</"
+       "altitudeMode>\n<coordinates>\n";
   for (const auto& p : poses) f << lonLatAlt(geo.toWgs84(p.T_world_sensor.translation()), ",") << "\n";
   f << "</coordinates>\n</LineString>\n</Placemark>\n</Document>\n</kml>\n";
   finish(f, path);
@@ -155,9 +157,23 @@ void writeTumUtm(const std::string& path, const Georeferencer& geo, const Trajec
 void writeTumEnu(const std::string& path, const Georeferencer& geo, const Trajectory& poses) {
   const Geodetic& o = geo.georeference().origin;
   std::ostringstream c;
-  c << std::setprecision(12) << "timestamp x_east y_north z_up qx qy qz qw; ENU at WGS84 lat " << o.latitude_deg
-    << " lon " << o.longitude_deg << " h " << o.altitude_m << " (ellipsoidal)";
-  writeTum(path, poses, c.str(), [&](const Eigen::Isometry3d& T) { return geo.georeference().T_enu_map * T; });
+  c << std::setprecision(12) << "timestamp x_east y_north z_up qx qy qz qw; ENU at WGS84 lat "
+    << o.latitude_deg << " lon " << o.longitude_deg << " h " << o.altitude_m << " (ellipsoidal)";
+  writeTum(path, poses, c.str(),
+           [&](const Eigen::Isometry3d& T) { return geo.georeference().T_enu_map * T; });
+}
+
+void writeFixResiduals(const std::string& path, const Georeferencer& geo) {
+  auto f = openOut(path);
+  f << "time_s,fix_lat_deg,fix_lon_deg,fix_height_m,est_lat_deg,est_lon_deg,est_height_m,inlier\n";
+  for (const FixResidual& r : geo.georeference().residuals) {
+    const Geodetic e = geo.toWgs84(r.antenna_map);
+    f << fixed(r.timestamp_s, 9) << "," << fixed(r.fix.latitude_deg, 11) << ","
+      << fixed(r.fix.longitude_deg, 11) << "," << fixed(r.fix.altitude_m, 4) << ","
+      << fixed(e.latitude_deg, 11) << "," << fixed(e.longitude_deg, 11) << "," << fixed(e.altitude_m, 4)
+      << "," << (r.inlier ? 1 : 0) << "\n";
+  }
+  finish(f, path);
 }
 
 }  // namespace suma::geo

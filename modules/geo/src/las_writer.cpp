@@ -21,10 +21,9 @@ struct PlySurfel {
 };
 static_assert(sizeof(PlySurfel) == 40, "PLY vertex record");
 
-constexpr const char* kPlyLayout[] = {"float x",      "float y",         "float z",
-                                      "float nx",     "float ny",        "float nz",
-                                      "float radius", "float stability", "uint created_scan",
-                                      "uint updated_scan"};
+constexpr const char* kPlyLayout[] = {
+    "float x",  "float y",      "float z",         "float nx",          "float ny",
+    "float nz", "float radius", "float stability", "uint created_scan", "uint updated_scan"};
 
 /// Opens the PLY, checks that it is suma's surfel layout and returns the vertex count.
 std::size_t openPly(std::ifstream& in, const std::string& path) {
@@ -45,14 +44,16 @@ std::size_t openPly(std::ifstream& in, const std::string& path) {
     } else if (word == "element") {
       std::string name;
       s >> name >> count;
-      if (name != "vertex" || vertex) throw InputError(path, InputError::kNoFrame, "expected one vertex element");
+      if (name != "vertex" || vertex)
+        throw InputError(path, InputError::kNoFrame, "expected one vertex element");
       vertex = true;
     } else if (word == "property") {
       const std::string p = line.substr(9);
       if (property >= std::size(kPlyLayout) || p != kPlyLayout[property]) {
         throw InputError(path, InputError::kNoFrame,
-                         "property '" + p + "' is not suma's surfel layout (x y z nx ny nz radius stability "
-                         "created_scan updated_scan)");
+                         "property '" + p +
+                             "' is not suma's surfel layout (x y z nx ny nz radius stability "
+                             "created_scan updated_scan)");
       }
       ++property;
     }
@@ -143,9 +144,10 @@ Bytes header(std::uint32_t offset_to_points, std::uint64_t count, const Eigen::V
   h.put<std::uint32_t>(0).zeros(20);  // legacy counts: zero for formats 6-10
   for (int k = 0; k < 3; ++k) h.put<double>(kScale);
   for (int k = 0; k < 3; ++k) h.put<double>(offset[k]);
-  for (int k = 0; k < 3; ++k) h.put<double>(box.isEmpty() ? 0.0 : box.max()[k]).put<double>(box.isEmpty() ? 0.0 : box.min()[k]);
+  for (int k = 0; k < 3; ++k)
+    h.put<double>(box.isEmpty() ? 0.0 : box.max()[k]).put<double>(box.isEmpty() ? 0.0 : box.min()[k]);
   h.put<std::uint64_t>(0).put<std::uint64_t>(0).put<std::uint32_t>(0);  // no waveforms, no EVLRs
-  h.put<std::uint64_t>(count).put<std::uint64_t>(count).zeros(14 * 8);   // all first (single) returns
+  h.put<std::uint64_t>(count).put<std::uint64_t>(count).zeros(14 * 8);  // all first (single) returns
   return h;
 }
 
@@ -154,14 +156,16 @@ std::array<std::uint16_t, 3> heightColour(double z, double z0, double z1) {
   // blue -> cyan -> green -> yellow -> red
   const double r = std::clamp(2.0 * s - 1.0, 0.0, 1.0) * 2.0, g = 1.0 - std::abs(2.0 * s - 1.0),
                b = std::clamp(1.0 - 2.0 * s, 0.0, 1.0) * 2.0;
-  auto c = [](double v) { return static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0, 1.0) * 65535.0)); };
+  auto c = [](double v) {
+    return static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0, 1.0) * 65535.0));
+  };
   return {c(r), c(std::min(1.0, g * 1.5)), c(b)};
 }
 
 }  // namespace
 
-std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path, const Georeferencer& geo,
-                            const Trajectory& poses) {
+std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path,
+                            const Georeferencer& geo, const Trajectory& poses) {
   const Georeference& g = geo.georeference();
   const std::string wkt = utmWkt(g.utm_zone, g.north);
   // Pass 1: height range for the colours (ENU up; within centimetres of the height over a map's extent).
@@ -176,7 +180,8 @@ std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_
   const double z0 = zmin, z1 = std::min(zmax, zmin + 20.0);
 
   std::ofstream out(las_path, std::ios::binary);
-  if (!out) throw InputError(las_path, InputError::kNoFrame, "cannot write (check the directory and permissions)");
+  if (!out)
+    throw InputError(las_path, InputError::kNoFrame, "cannot write (check the directory and permissions)");
   Bytes vlrs = vlrHeader("LASF_Projection", 2112, wkt.size() + 1, "OGC WKT coordinate system");
   vlrs.text(wkt, wkt.size() + 1);
   Bytes extra = vlrHeader("LASF_Spec", 4, 192 * kExtras, "extra bytes");

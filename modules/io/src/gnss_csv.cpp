@@ -137,7 +137,8 @@ GnssCsv readGnssCsv(const std::string& path) {
 void writeGnssCsv(const std::string& path, const std::vector<GnssFix>& fixes,
                   const std::optional<Eigen::Isometry3d>& T_sensor_gnss) {
   std::ofstream out(path);
-  if (!out) throw InputError(path, InputError::kNoFrame, "cannot write (check the directory and permissions)");
+  if (!out)
+    throw InputError(path, InputError::kNoFrame, "cannot write (check the directory and permissions)");
   out << std::setprecision(17);
   if (T_sensor_gnss) {
     out << kTransformKey;

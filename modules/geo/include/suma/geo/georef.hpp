@@ -45,12 +45,12 @@ struct GeorefOptions {
   std::optional<Geodetic> origin;  ///< of the ENU frame; default: the first usable fix
   /// The receiver's frame in the sensor frame (translation: the antenna lever arm).
   Eigen::Isometry3d T_sensor_gnss = Eigen::Isometry3d::Identity();
-  bool use_attitude = true;          ///< where every usable fix has roll and pitch
-  double inlier_threshold_m = 3.0;   ///< horizontal residual; vertical: twice this
-  std::size_t min_fixes = 4;         ///< inliers needed
-  double min_extent_m = 3.0;         ///< RMS spread of the antenna positions along their main axis
-  double min_lateral_spread_m = 1.5; ///< kFitted: RMS spread across the main axis
-  double max_scan_gap_s = 0.5;       ///< a fix between two scans further apart is not interpolated
+  bool use_attitude = true;           ///< where every usable fix has roll and pitch
+  double inlier_threshold_m = 3.0;    ///< horizontal residual; vertical: twice this
+  std::size_t min_fixes = 4;          ///< inliers needed
+  double min_extent_m = 3.0;          ///< RMS spread of the antenna positions along their main axis
+  double min_lateral_spread_m = 1.5;  ///< kFitted: RMS spread across the main axis
+  double max_scan_gap_s = 0.5;        ///< a fix between two scans further apart is not interpolated
   int ransac_iterations = 400;
   std::uint64_t seed = 1;
 };
@@ -58,6 +58,7 @@ struct GeorefOptions {
 /// One usable fix as the estimate saw it.
 struct FixResidual {
   double timestamp_s = 0.0;
+  Geodetic fix;                                           ///< as the receiver reported it
   Eigen::Vector3d antenna_map = Eigen::Vector3d::Zero();  ///< the antenna at the fix's time, map frame
   Eigen::Vector3d fix_enu = Eigen::Vector3d::Zero();
   Eigen::Vector3d residual_enu = Eigen::Vector3d::Zero();  ///< fix - T_enu_map * antenna

@@ -33,13 +33,17 @@ void writeTrajectoryKml(const std::string& path, const Georeferencer& geo, const
 void writeTumUtm(const std::string& path, const Georeferencer& geo, const Trajectory& poses);
 void writeTumEnu(const std::string& path, const Georeferencer& geo, const Trajectory& poses);
 
+/// gnss_residuals.csv: every fix the estimate paired with the trajectory: time, the fix (lat, lon,
+/// height) and the georeferenced antenna position at its time, inlier flag. For independent checks.
+void writeFixResiduals(const std::string& path, const Georeferencer& geo);
+
 /// map.las from map.ply (the surfel PLY `suma run` writes, pipeline/map_export.hpp), streamed in
 /// both files: LAS 1.4 point format 7 in UTM (EPSG of the georeference) with the WKT in the
 /// LASF_Projection VLR (record 2112) and the global-encoding WKT bit, scale 0.001 m; RGB by height;
 /// GPS time: the creating scan's timestamp (from `poses`, 0 where unknown); point source id: that
 /// scan's index (mod 65536); extra bytes radius, stability and the normal in ENU (float32).
 /// Returns the number of points. Throws InputError for a PLY that is not suma's surfel layout.
-std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path, const Georeferencer& geo,
-                            const Trajectory& poses);
+std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path,
+                            const Georeferencer& geo, const Trajectory& poses);
 
 }  // namespace suma::geo
