@@ -57,3 +57,15 @@ add_test(NAME georef.run_without_fixes
 test ! -e ${_geo_none}/map.las && test ! -e ${_geo_none}/georef.json && test $(grep -c 'not georeferenced' ${_geo_none}/report.json) -eq 1 && echo no-fixes-ok")
 set_tests_properties(georef.run_without_fixes PROPERTIES FIXTURES_REQUIRED kitti_data
   PASS_REGULAR_EXPRESSION "not georeferenced: the input has no GNSS fixes.*no-fixes-ok")
+
+# A simulated drive (exact truth) with 1.5 m GNSS noise and 5 % multipath jumps of 10-30 m: every
+# multipath fix rejected, the georeferenced trajectory within 1 m of the truth in UTM (PROJ's UTM of
+# the simulator's ENU truth; tests/geo/sim_truth_check.py). 150 scans at 12 m/s: 180 m with turns.
+set(_geo_sim ${CMAKE_CURRENT_BINARY_DIR}/georef_sim)
+add_test(NAME georef.sim_drive_with_multipath
+         COMMAND sh -c "rm -rf ${_geo_sim} && ${SUMA_BIN} sim --out ${_geo_sim} --scans 150 --speed 12 --gnss-noise 1.5 --gnss-bias 0 --gnss-outliers 0.05 && \
+${SUMA_BIN} run ${_geo_sim}/sequences/00 --out ${_geo_sim}/run && \
+${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/sim_truth_check.py ${_geo_sim}/run ${_geo_sim} ${CMAKE_BINARY_DIR}/venv-geo --max-rms 1.0 --outliers ${_geo_sim}/gnss_outliers.txt --all-multipath-rejected 1")
+set_tests_properties(georef.sim_drive_with_multipath PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900
+  PASS_REGULAR_EXPRESSION "sim-truth-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: "
+  FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")

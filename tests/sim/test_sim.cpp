@@ -430,6 +430,38 @@ TEST(SimGnss, FixesAreThePosesInTheOriginsLocalFrame) {
   }
 }
 
+TEST(SimGnss, MultipathOutliersJumpTenToThirtyMetresAndAreListed) {
+  Trajectory t;
+  for (int i = 0; i < 2000; ++i) {
+    StampedPose p;
+    p.timestamp_s = 0.1 * i;
+    p.T_world_sensor.translation() = Eigen::Vector3d(0.8 * i, 0.1 * i, 0);
+    t.push_back(p);
+  }
+  GnssOptions o;
+  o.white_sigma_m = o.bias_sigma_m = o.outage_s = o.drop = 0.0;
+  o.outlier_fraction = 0.05;
+  std::vector<std::size_t> outliers;
+  const auto fixes = simulateGnss(t, o, &outliers);
+  ASSERT_EQ(fixes.size(), t.size());
+  EXPECT_GT(outliers.size(), 70u);  // 5 % of 2000: 100 expected
+  EXPECT_LT(outliers.size(), 130u);
+  const geo::LocalFrame frame({o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m});
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    const double d = (frame.toEnu({fixes[i].latitude_deg, fixes[i].longitude_deg, fixes[i].altitude_m}) -
+                      t[i].T_world_sensor.translation())
+                         .norm();
+    if (k < outliers.size() && outliers[k] == i) {
+      EXPECT_GE(d, 10.0 - 1e-6) << i;
+      EXPECT_LE(d, 30.0 + 1e-6) << i;
+      ++k;
+    } else {
+      EXPECT_LT(d, 1e-6) << i;
+    }
+  }
+}
+
 struct ScanStats {
   double points, median_range, ground_fraction, far_fraction;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -12,6 +13,7 @@
 #include "run_outputs.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/sim/city.hpp"
 #include "suma/sim/dataset_writer.hpp"
@@ -54,6 +56,13 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
   --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
                    suma convert would: every scan and every GNSS fix
+  --gnss-noise M   white GNSS noise per fix, 1-sigma horizontal (vertical 1.5x), m (default 0.3)
+  --gnss-bias M    slowly wandering bias (Gauss-Markov, 60 s), 1-sigma, m (default 1)
+  --gnss-outage S  one outage in the middle third of the drive, s (default 15)
+  --gnss-outliers F  fraction of multipath fixes, jumping 10-30 m horizontally (default 0); their
+                   times go to DIR/gnss_outliers.txt
+  --gnss-only      write DIR/gnss.csv (and gnss_outliers.txt) for the route, no scans: other GNSS
+                   for the same drive (suma export RUN_DIR --fixes DIR/gnss.csv)
 
   --estimate-elevations DIR[,DIR...]  instead of simulating: fit the 64 beam elevations of the
                    real HDL-64E scans in each KITTI drive or sequence DIR and print the table
@@ -159,6 +168,14 @@ SimOptions simOptions(const Args& args) {
   }
   o.distortion = args.flag("--motion-distortion");
   o.gnss.seed = o.seed;
+  o.gnss.white_sigma_m = args.doubleValue("--gnss-noise", o.gnss.white_sigma_m);
+  o.gnss.bias_sigma_m = args.doubleValue("--gnss-bias", o.gnss.bias_sigma_m);
+  o.gnss.outage_s = args.doubleValue("--gnss-outage", o.gnss.outage_s);
+  o.gnss.outlier_fraction = args.doubleValue("--gnss-outliers", o.gnss.outlier_fraction);
+  if (o.gnss.white_sigma_m < 0.0 || o.gnss.bias_sigma_m < 0.0 || o.gnss.outage_s < 0.0)
+    throw UsageError("--gnss-noise, --gnss-bias and --gnss-outage must not be negative");
+  if (o.gnss.outlier_fraction < 0.0 || o.gnss.outlier_fraction > 1.0)
+    throw UsageError("--gnss-outliers is a fraction from 0 to 1");
   if (const auto origin = args.doubleList("--origin", 2)) {
     o.gnss.origin_lat_deg = (*origin)[0];
     o.gnss.origin_lon_deg = (*origin)[1];
@@ -243,8 +260,9 @@ DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const si
 int cmdSim(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads",
-             "--block", "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations"},
-            {"--identical-blocks", "--motion-distortion", "--help"});
+             "--block", "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations", "--gnss-noise",
+             "--gnss-bias", "--gnss-outage", "--gnss-outliers"},
+            {"--identical-blocks", "--motion-distortion", "--gnss-only", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -254,6 +272,23 @@ int cmdSim(const std::vector<std::string>& argv) {
   const SimOptions o = simOptions(args);
   sim::CityOptions city = o.city;
   const Trajectory poses = routePoses(o, city);
+  std::vector<std::size_t> outliers;
+  const auto fixes = sim::simulateGnss(poses, o.gnss, &outliers);
+  auto writeOutliers = [&] {
+    if (o.gnss.outlier_fraction <= 0.0) return;
+    std::ofstream f((fs::path(o.out_dir) / "gnss_outliers.txt").string());
+    f.precision(17);
+    for (const std::size_t i : outliers) f << fixes[i].timestamp_s << "\n";
+    if (!f) throw InputError(o.out_dir + "/gnss_outliers.txt", InputError::kNoFrame, "cannot write");
+  };
+  if (args.flag("--gnss-only")) {
+    fs::create_directories(o.out_dir);
+    io::writeGnssCsv((fs::path(o.out_dir) / "gnss.csv").string(), fixes);
+    writeOutliers();
+    std::cout << "suma sim: " << fixes.size() << " GNSS fixes (" << outliers.size() << " multipath) for "
+              << poses.size() << " poses in " << o.out_dir << "/gnss.csv\n";
+    return 0;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Scene scene = sim::generateCity(city);
@@ -268,8 +303,8 @@ int cmdSim(const std::vector<std::string>& argv) {
 
   const sim::KittiDatasetWriter writer(o.out_dir);
   const DriveResult drive = simulateDrive(o, poses, scene, vehicles, writer);
-  const auto fixes = sim::simulateGnss(poses, o.gnss);
   writer.finish(poses, fixes);
+  writeOutliers();
   std::cout << "suma sim: " << poses.size() << " scans in " << drive.seconds
             << " s: " << static_cast<double>(poses.size()) / drive.seconds << " scans/s, "
             << drive.points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << o.threads

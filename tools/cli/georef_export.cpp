@@ -50,8 +50,10 @@ geo::ScanStatus readStatus(const std::string& path) {
 
 GeoExportOptions geoExportOptions(const Args& args) {
   GeoExportOptions o;
-  if (const auto v = args.doubleList("--geo-origin", 3)) o.origin = geo::checkedOrigin((*v)[0], (*v)[1], (*v)[2]);
-  if (const auto v = args.doubleList("--lever-arm", 3)) o.lever_arm = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
+  if (const auto v = args.doubleList("--geo-origin", 3))
+    o.origin = geo::checkedOrigin((*v)[0], (*v)[1], (*v)[2]);
+  if (const auto v = args.doubleList("--lever-arm", 3))
+    o.lever_arm = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
   o.fixes_file = args.value("--fixes", "");
   return o;
 }
@@ -64,7 +66,8 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
     throw InputError(poses_path, InputError::kNoFrame, "missing: is this the output directory of suma run?");
   }
   const Trajectory poses = io::readTumTrajectory(poses_path);
-  const std::string fixes_path = options.fixes_file.empty() ? (run / "gnss_fixes.csv").string() : options.fixes_file;
+  const std::string fixes_path =
+      options.fixes_file.empty() ? (run / "gnss_fixes.csv").string() : options.fixes_file;
   if (!fs::exists(fixes_path)) {
     throw InputError(fixes_path, InputError::kNoFrame,
                      "no GNSS fixes: suma run writes gnss_fixes.csv when its input has fixes; give others "
@@ -90,7 +93,8 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
     result.las_points = geo::writeLasFromPly(ply.string(), path("map.las"), geo, poses);
     las_points = static_cast<long long>(result.las_points);
   }
-  geo::writeTrajectoryGeojson(path("trajectory.geojson"), geo, poses, readStatus((run / "stats.csv").string()));
+  geo::writeTrajectoryGeojson(path("trajectory.geojson"), geo, poses,
+                              readStatus((run / "stats.csv").string()));
   geo::writeTrajectoryKml(path("trajectory.kml"), geo, poses);
   geo::writeTumUtm(path("poses_utm_tum.txt"), geo, poses);
   geo::writeTumEnu(path("poses_enu_tum.txt"), geo, poses);
@@ -101,12 +105,13 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
 
 std::string describe(const geo::Georeference& g) {
   char buf[400];
-  std::snprintf(buf, sizeof buf,
-                "georeferenced: EPSG:%d (UTM %d%c), %zu of %zu fixes used (%zu rejected, %zu outliers), gravity "
-                "%s, residual RMS %.3f m (horizontal %.3f m, max %.3f m)",
-                g.epsg, g.utm_zone, g.north ? 'N' : 'S', g.fixes_used, g.fixes_total, geo::total(g.rejected),
-                g.fixes_outliers, geo::toString(g.gravity), g.residual_rms_m, g.residual_horizontal_rms_m,
-                g.residual_horizontal_max_m);
+  std::snprintf(
+      buf, sizeof buf,
+      "georeferenced: EPSG:%d (UTM %d%c), %zu of %zu fixes used (%zu rejected, %zu outliers), gravity "
+      "%s, residual RMS %.3f m (horizontal %.3f m, max %.3f m)",
+      g.epsg, g.utm_zone, g.north ? 'N' : 'S', g.fixes_used, g.fixes_total, geo::total(g.rejected),
+      g.fixes_outliers, geo::toString(g.gravity), g.residual_rms_m, g.residual_horizontal_rms_m,
+      g.residual_horizontal_max_m);
   return buf;
 }
 

@@ -21,6 +21,7 @@ struct Pair {
   Eigen::Vector3d a;  ///< antenna, map frame (levelled in the attitude model)
   Eigen::Vector3d b;  ///< fix, ENU
   double w_h, w_v;
+  double sigma_h;  ///< the fix's horizontal accuracy, NaN where unknown
 };
 
 std::string metres(double v) {
@@ -218,7 +219,10 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
                      T_map_gnss.translation(),
                      frame.toEnu({f->latitude_deg, f->longitude_deg, f->altitude_m}),
                      weight(f->horizontal_accuracy_m),
-                     weight(f->vertical_accuracy_m)});
+                     weight(f->vertical_accuracy_m),
+                     std::isfinite(f->horizontal_accuracy_m) && f->horizontal_accuracy_m > 0.0
+                         ? f->horizontal_accuracy_m
+                         : NAN});
     if (attitude) {  // up in the receiver frame: (Ry(pitch) Rx(roll))^T e_z, then into the map
       const Eigen::Matrix3d R_level_gnss = (Eigen::AngleAxisd(f->pitch_rad, Eigen::Vector3d::UnitY()) *
                                             Eigen::AngleAxisd(f->roll_rad, Eigen::Vector3d::UnitX()))
@@ -247,16 +251,31 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   checkGeometry(pairs, all, attitude, o, "GNSS antenna positions");
 
+  // Inlier: horizontal residual within max(threshold, k sigma), vertical within twice that; sigma the
+  // fix's accuracy or, where the receiver reports none, the inliers' own scale (Rayleigh median).
   const double thr = o.inlier_threshold_m;
+  double data_sigma = NAN;
+  auto threshold = [&](const Pair& p) {
+    const double sigma = std::isnan(p.sigma_h) ? data_sigma : p.sigma_h;
+    return std::isnan(sigma) ? thr : std::max(thr, o.inlier_sigmas * sigma);
+  };
   auto residual = [&](const Eigen::Isometry3d& T, const Pair& p) { return Eigen::Vector3d(p.b - T * p.a); };
-  auto isInlier = [&](const Eigen::Vector3d& r) {
-    return r.head<2>().norm() <= thr && std::abs(r.z()) <= 2 * thr;
+  auto isInlier = [&](const Eigen::Vector3d& r, const Pair& p) {
+    const double t = threshold(p);
+    return r.head<2>().norm() <= t && std::abs(r.z()) <= 2 * t;
   };
   auto inliersOf = [&](const Eigen::Isometry3d& T) {
     std::vector<std::size_t> in;
     for (std::size_t i = 0; i < pairs.size(); ++i)
-      if (isInlier(residual(T, pairs[i]))) in.push_back(i);
+      if (isInlier(residual(T, pairs[i]), pairs[i])) in.push_back(i);
     return in;
+  };
+  auto estimateScale = [&](const Eigen::Isometry3d& T, const std::vector<std::size_t>& in) {
+    std::vector<double> r;
+    for (const std::size_t i : in) r.push_back(residual(T, pairs[i]).head<2>().norm());
+    if (r.size() < 2) return;
+    std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+    data_sigma = r[r.size() / 2] / std::sqrt(2.0 * std::log(2.0));
   };
   // RANSAC (MSAC cost) over minimal samples: 2 pairs for yaw + translation, 3 for 6 DOF.
   const std::size_t k = attitude ? 2 : 3;
@@ -276,21 +295,24 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
     double cost = 0.0;
     for (const Pair& p : pairs) {
       const Eigen::Vector3d r = residual(T, p);
-      cost += isInlier(r) ? r.head<2>().squaredNorm() : thr * thr;
+      const double t = threshold(p);
+      cost += isInlier(r, p) ? r.head<2>().squaredNorm() : t * t;
     }
     if (cost < best_cost) best_cost = cost, best = T;
   }
   std::vector<std::size_t> in = inliersOf(best);
   for (int round = 0; round < 20 && in.size() >= k; ++round) {  // re-fit on the inliers until stable
     best = fit(pairs, in, attitude);
+    estimateScale(best, in);
     std::vector<std::size_t> next = inliersOf(best);
     if (next == in) break;
     in = std::move(next);
   }
   g.fixes_outliers = pairs.size() - in.size();
   if (g.fixes_outliers > 0)
-    g.rejected["outlier (residual over " + metres(thr) + " horizontally or " + metres(2 * thr) +
-               " vertically)"] = g.fixes_outliers;
+    g.rejected["outlier (residual over max(" + metres(thr) + ", " +
+               std::to_string(o.inlier_sigmas).substr(0, 3) +
+               " sigma) horizontally or twice that vertically)"] = g.fixes_outliers;
   if (in.size() < o.min_fixes) {
     throw GeorefError("georeferencing refused: only " + std::to_string(in.size()) + " of " +
                       std::to_string(pairs.size()) + " GNSS fixes agree with one rigid transform within " +

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/units.hpp"
 #include "suma/geo/geodesy.hpp"
 #include "suma/io/gnss_csv.hpp"
 #include "suma/io/kitti_bin.hpp"
@@ -61,7 +62,8 @@ void KittiDatasetWriter::writeRawlog(const std::string& path, const std::vector<
   io::writeRawlog(src, path, {}, progress);
 }
 
-std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o) {
+std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o,
+                                  std::vector<std::size_t>* outliers) {
   std::vector<GnssFix> out;
   if (poses.empty()) return out;
   std::mt19937_64 rng(o.seed ^ 0x6A5D39EAE116586Dull);
@@ -86,7 +88,13 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o)
     const Eigen::Vector3d noise(gauss(rng), gauss(rng), 1.5 * gauss(rng));
     const bool dropped = uni(rng) < o.drop;
     if (dropped || (p.timestamp_s >= out0 && p.timestamp_s < out1)) continue;
-    const Eigen::Vector3d enu = p.T_world_sensor.translation() + bias + o.white_sigma_m * noise;
+    Eigen::Vector3d enu = p.T_world_sensor.translation() + bias + o.white_sigma_m * noise;
+    if (o.outlier_fraction > 0.0 && uni(rng) < o.outlier_fraction) {
+      const double r = o.outlier_min_m + (o.outlier_max_m - o.outlier_min_m) * uni(rng);
+      const double a = 2.0 * kPi * uni(rng);
+      enu += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+      if (outliers) outliers->push_back(out.size());
+    }
     GnssFix f;
     f.timestamp_s = p.timestamp_s;
     const geo::Geodetic g = frame.toWgs84(enu);

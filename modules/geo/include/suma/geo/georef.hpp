@@ -45,8 +45,12 @@ struct GeorefOptions {
   std::optional<Geodetic> origin;  ///< of the ENU frame; default: the first usable fix
   /// The receiver's frame in the sensor frame (translation: the antenna lever arm).
   Eigen::Isometry3d T_sensor_gnss = Eigen::Isometry3d::Identity();
-  bool use_attitude = true;           ///< where every usable fix has roll and pitch
-  double inlier_threshold_m = 3.0;    ///< horizontal residual; vertical: twice this
+  bool use_attitude = true;  ///< where every usable fix has roll and pitch
+  /// An inlier's horizontal residual is within max(inlier_threshold_m, inlier_sigmas * sigma), its
+  /// vertical one within twice that; sigma: the fix's horizontal accuracy, or where unknown the
+  /// inliers' own scale (from the median residual).
+  double inlier_threshold_m = 3.0;
+  double inlier_sigmas = 3.5;
   std::size_t min_fixes = 4;          ///< inliers needed
   double min_extent_m = 3.0;          ///< RMS spread of the antenna positions along their main axis
   double min_lateral_spread_m = 1.5;  ///< kFitted: RMS spread across the main axis

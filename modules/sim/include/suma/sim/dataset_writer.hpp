@@ -27,11 +27,17 @@ struct GnssOptions {
   double bias_sigma_m = 1.0;   ///< slowly wandering bias (Gauss-Markov, 60 s), 1-sigma
   double outage_s = 15.0;      ///< one outage in the middle third of the drive (none if the drive is short)
   double drop = 0.02;          ///< isolated missing fixes
+  /// Multipath: this fraction of the fixes jumps horizontally by outlier_min_m..outlier_max_m in a
+  /// random direction (0: none, and the random sequence of the other fixes is the one without).
+  double outlier_fraction = 0.0;
+  double outlier_min_m = 10.0, outlier_max_m = 30.0;
 };
 
 /// One fix per pose (10 Hz), outages left out. Positions from the pose's translation, read as
 /// east / north / up metres in the local tangent frame at the origin (WGS84, geo::LocalFrame).
-std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& options);
+/// `outliers`, when given, receives the indices (into the result) of the multipath fixes.
+std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& options,
+                                  std::vector<std::size_t>* outliers = nullptr);
 
 class KittiDatasetWriter {
  public:
