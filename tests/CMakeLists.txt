@@ -53,7 +53,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)
 suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry suma::preprocess suma::sim suma::io)
 suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp mapping/test_offload.cpp LIBS suma::mapping suma::preprocess suma::sim suma::io)
 suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp pipeline/test_map_export.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
-suma_add_test(test_graph SOURCES graph/test_graph.cpp LIBS suma::graph)
+suma_add_test(test_graph SOURCES graph/test_graph.cpp graph/test_position_priors.cpp LIBS suma::graph)
 # The simulated drives take 3-5 minutes each on lavapipe (320-330 HDL-64E scans with loop closure),
 # up to 12 minutes on a loaded machine.
 suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 1800)

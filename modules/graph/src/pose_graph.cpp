@@ -27,6 +27,27 @@ std::string edgeName(const PoseGraphEdge& e) {
 
 // Robust cost of one edge of squared Mahalanobis error chi2, and the weight (d cost / d chi2) its
 // information is scaled by in the normal equations.
+// A position prior's residual (world frame) and, when asked, its Jacobian for the right update
+// T exp(dx): d(T exp(dx) l) = R (dt + dw x l), so J = [R, -R [l]x].
+Eigen::Vector3d priorResidual(const Eigen::Isometry3d& T, const PositionPrior& p,
+                              Eigen::Matrix<double, 3, 6>* J = nullptr) {
+  if (J) {
+    const Eigen::Matrix3d& R = T.linear();
+    const Eigen::Vector3d& l = p.lever;
+    Eigen::Matrix3d lx;
+    lx << 0, -l.z(), l.y(), l.z(), 0, -l.x(), -l.y(), l.x(), 0;
+    J->leftCols<3>() = R;
+    J->rightCols<3>() = -R * lx;
+  }
+  return T * p.lever - p.position;
+}
+
+double cauchy(double chi2, double c, double* weight) {
+  const double c2 = c * c;
+  *weight = 1.0 / (1.0 + chi2 / c2);
+  return c2 * std::log1p(chi2 / c2);
+}
+
 double robustCost(double chi2, bool loop, const OptimiseOptions& o, double* weight) {
   if (!loop || o.loop_kernel == Robust::None) {
     *weight = 1.0;
@@ -52,6 +73,8 @@ void checkOptions(const OptimiseOptions& o) {
   if (!(o.dcs_phi > 0.0) || !std::isfinite(o.dcs_phi)) throw Error("pose graph: dcs_phi must be > 0");
   if (!(o.cauchy_c > 0.0) || !std::isfinite(o.cauchy_c)) throw Error("pose graph: cauchy_c must be > 0");
   if (!std::isfinite(o.anneal_factor)) throw Error("pose graph: anneal_factor must be finite");
+  if (!(o.prior_cauchy_c > 0.0) || !std::isfinite(o.prior_cauchy_c))
+    throw Error("pose graph: prior_cauchy_c must be > 0");
 }
 
 }  // namespace
@@ -200,6 +223,9 @@ PoseGraph::PoseGraph(const PoseGraph& other)
       edges_(other.edges_),
       edge_poses_(other.edge_poses_),
       weights_(other.weights_),
+      priors_(other.priors_),
+      prior_poses_(other.prior_poses_),
+      prior_weights_(other.prior_weights_),
       analyses_(other.analyses_) {}
 
 PoseGraph& PoseGraph::operator=(const PoseGraph& other) {
@@ -281,6 +307,22 @@ void PoseGraph::addEdge(const PoseGraphEdge& edge) {
   weights_.push_back(1.0);
 }
 
+void PoseGraph::addPositionPrior(const PositionPrior& p) {
+  const auto it = index_.find(p.id);
+  const std::string name = "pose graph: position prior on pose " + std::to_string(p.id);
+  if (it == index_.end()) throw Error(name + ": unknown pose");
+  if (!p.lever.allFinite() || !p.position.allFinite() || !p.information.allFinite())
+    throw Error(name + ": not finite");
+  if ((p.information - p.information.transpose()).cwiseAbs().maxCoeff() >
+      1e-9 * std::max(1.0, p.information.cwiseAbs().maxCoeff()))
+    throw Error(name + ": information not symmetric");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(p.information);
+  if (es.eigenvalues().minCoeff() < -1e-9 * std::max(1e-300, es.eigenvalues().cwiseAbs().maxCoeff()))
+    throw Error(name + ": information not positive semi-definite");
+  priors_.push_back(p);
+  prior_poses_.push_back(it->second);
+}
+
 const Eigen::Isometry3d& PoseGraph::pose(std::uint32_t id) const {
   const auto it = index_.find(id);
   if (it == index_.end()) throw Error("pose graph: unknown pose " + std::to_string(id));
@@ -329,6 +371,13 @@ double PoseGraph::evaluate(const std::vector<Eigen::Isometry3d>& poses, const Op
     total += robustCost(r.dot(e.information * r), e.kind == PoseGraphEdge::Kind::Loop, options, &w);
     if (weights != nullptr) (*weights)[k] = w;
   }
+  if (weights != nullptr) prior_weights_.resize(priors_.size());
+  for (std::size_t k = 0; k < priors_.size(); ++k) {
+    const Eigen::Vector3d r = priorResidual(poses[prior_poses_[k]], priors_[k]);
+    double w;
+    total += cauchy(r.dot(priors_[k].information * r), options.prior_cauchy_c, &w);
+    if (weights != nullptr) prior_weights_[k] = w;
+  }
   return total;
 }
 
@@ -355,6 +404,7 @@ class PoseGraph::AnnealedKernel {
     widen_ = f;
     kernel_.dcs_phi = requested_.dcs_phi * f;
     kernel_.cauchy_c = requested_.cauchy_c * std::sqrt(f);
+    kernel_.prior_cauchy_c = requested_.prior_cauchy_c * std::sqrt(f);
   }
   const OptimiseOptions& requested_;
   OptimiseOptions kernel_;
@@ -409,7 +459,7 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   const std::vector<int> pose_var = variableIndices();
   const bool free_pose = std::any_of(pose_var.begin(), pose_var.end(), [](int v) { return v >= 0; });
   res.initial_cost = evaluate(poses_, options, nullptr);
-  if (!free_pose || edges_.empty()) {
+  if (!free_pose || (edges_.empty() && priors_.empty())) {
     res.stop = StopReason::NothingToOptimise;
   } else {
     if (!solver_) solver_ = std::make_unique<Solver>();
@@ -435,17 +485,28 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
 }
 
 double PoseGraph::initialWidening(const OptimiseOptions& options) const {
-  if (options.loop_kernel == Robust::None || options.anneal_factor <= 1.0) return 1.0;
-  double max_chi2 = 0.0;
-  for (std::size_t k = 0; k < edges_.size(); ++k) {
-    const PoseGraphEdge& e = edges_[k];
-    if (e.kind != PoseGraphEdge::Kind::Loop) continue;
-    const Vector6d r = edgeResidual(poses_[edge_poses_[k].first], poses_[edge_poses_[k].second], e.T_from_to);
-    max_chi2 = std::max(max_chi2, r.dot(e.information * r));
+  if (options.anneal_factor <= 1.0) return 1.0;
+  double widening = 1.0;
+  if (options.loop_kernel != Robust::None) {
+    double max_chi2 = 0.0;
+    for (std::size_t k = 0; k < edges_.size(); ++k) {
+      const PoseGraphEdge& e = edges_[k];
+      if (e.kind != PoseGraphEdge::Kind::Loop) continue;
+      const Vector6d r =
+          edgeResidual(poses_[edge_poses_[k].first], poses_[edge_poses_[k].second], e.T_from_to);
+      max_chi2 = std::max(max_chi2, r.dot(e.information * r));
+    }
+    const double width =
+        options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
+    widening = std::max(widening, max_chi2 / width);
   }
-  const double width =
-      options.loop_kernel == Robust::DCS ? options.dcs_phi : options.cauchy_c * options.cauchy_c;
-  return std::max(1.0, max_chi2 / width);
+  // Position priors (always Cauchy) anneal alike: a drifted start trusts every fix at first.
+  double max_prior = 0.0;
+  for (std::size_t k = 0; k < priors_.size(); ++k) {
+    const Eigen::Vector3d r = priorResidual(poses_[prior_poses_[k]], priors_[k]);
+    max_prior = std::max(max_prior, r.dot(priors_[k].information * r));
+  }
+  return std::max(widening, max_prior / (options.prior_cauchy_c * options.prior_cauchy_c));
 }
 
 double PoseGraph::linearise(const OptimiseOptions& kernel, OptimiseResult& res) {
@@ -484,6 +545,18 @@ double PoseGraph::linearise(const OptimiseOptions& kernel, OptimiseResult& res) 
         s.addOffDiagonal(vt, s.edge_slot[k], Hft);
       }
     }
+  }
+  for (std::size_t k = 0; k < priors_.size(); ++k) {
+    const PositionPrior& p = priors_[k];
+    Eigen::Matrix<double, 3, 6> J;
+    const Eigen::Vector3d r = priorResidual(poses_[prior_poses_[k]], p, &J);
+    const Eigen::Vector3d Or = p.information * r;
+    double wk;
+    total += cauchy(r.dot(Or), kernel.prior_cauchy_c, &wk);
+    const int v = s.var[prior_poses_[k]];
+    if (v < 0) continue;
+    s.g.segment<6>(Eigen::Index{6} * v) += J.transpose() * (wk * Or);
+    s.addDiagonal(v, J.transpose() * (wk * p.information) * J);
   }
   res.linearise_ms += msSince(t0);
   return total;

@@ -48,6 +48,9 @@ struct OptimiseOptions {
   /// paper's value, scales true loops by ~0.1 and biases the solution towards the odometry).
   double dcs_phi = 20.0;
   double cauchy_c = 1.0;  ///< Cauchy kernel width (in sqrt(chi2))
+  /// Cauchy width of the position priors (GNSS), in sqrt(chi2): a prior several sigmas off keeps
+  /// little weight, so a multipath fix the gates let through cannot pull the graph far.
+  double prior_cauchy_c = 3.0;
   /// Kernel annealing (graduated non-convexity) for starts far from the solution, where every loop
   /// has a chi2 far above phi and a kernel applied as is would see only flat, ignored loops: the
   /// kernel starts wide enough to trust every loop at the initial estimate (phi = the largest loop
@@ -93,6 +96,16 @@ struct OptimiseResult {
   std::vector<double> loop_weights;
 };
 
+/// A unary factor on one pose's position (a GNSS fix): the point `lever` of the pose's frame is
+/// measured at `position` (world frame) with 3x3 `information`; r = T_world * lever - position,
+/// under the Cauchy kernel of OptimiseOptions::prior_cauchy_c.
+struct PositionPrior {
+  std::uint32_t id = 0;
+  Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+};
+
 class PoseGraph {
  public:
   PoseGraph();
@@ -112,6 +125,13 @@ class PoseGraph {
   /// rigid, or the information is not finite, symmetric and positive semi-definite (eigenvalues
   /// down to -1e-4 of the largest are rounding: they are clamped to 0).
   void addEdge(const PoseGraphEdge& edge);
+
+  /// Throws suma::Error for an unknown pose, non-finite values or an information that is not
+  /// symmetric positive semi-definite. The lowest-id pose stays held (the gauge) as without priors.
+  void addPositionPrior(const PositionPrior& prior);
+  const std::vector<PositionPrior>& positionPriors() const { return priors_; }
+  /// Robust weight of positionPriors()[k] after the last optimisation (1 before).
+  double priorWeight(std::size_t k) const { return k < prior_weights_.size() ? prior_weights_[k] : 1.0; }
 
   OptimiseResult optimise(const OptimiseOptions& options = {});
 
@@ -160,6 +180,9 @@ class PoseGraph {
   std::vector<PoseGraphEdge> edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_poses_;  // per edge: indices of from, to
   std::vector<double> weights_;                                  // per edge, after the last optimisation
+  std::vector<PositionPrior> priors_;
+  std::vector<std::size_t> prior_poses_;  // per prior: index of its pose
+  mutable std::vector<double> prior_weights_;
   std::unique_ptr<Solver> solver_;
   std::size_t analyses_ = 0;
 };

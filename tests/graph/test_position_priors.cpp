@@ -1,0 +1,114 @@
+// Position priors (GNSS factors): they pull a drifting odometry chain onto the fixes, a multipath
+// prior keeps little weight under the Cauchy kernel, and bad priors are refused.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "suma/core/errors.hpp"
+#include "suma/core/se3.hpp"
+#include "suma/graph/pose_graph.hpp"
+
+namespace suma::graph {
+namespace {
+
+Eigen::Isometry3d poseAt(int i) {  // a 100 m arc, 1 m per pose
+  const double a = 0.01 * i;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(100.0 * std::sin(a), 100.0 * (1.0 - std::cos(a)), 0.0);
+  return T;
+}
+
+struct Chain {
+  std::vector<Eigen::Isometry3d> truth, initial;
+  PoseGraph graph;
+};
+
+/// Odometry edges with a 1 mrad/pose heading bias (1 sigma; drift of ~5 m over 100 poses), information of
+/// 1 cm / 1 mrad; a prior on every 5th pose's lever arm point at its true position, 0.5 m sigma.
+Chain drifting(int n, const Eigen::Vector3d& lever) {
+  Chain c;
+  for (int i = 0; i < n; ++i) c.truth.push_back(poseAt(i));
+  c.initial.push_back(c.truth[0]);
+  const Eigen::Isometry3d bias(Eigen::AngleAxisd(0.001, Eigen::Vector3d::UnitZ()));
+  for (int i = 0; i + 1 < n; ++i) {
+    PoseGraphEdge e;
+    e.from = static_cast<std::uint32_t>(i);
+    e.to = static_cast<std::uint32_t>(i + 1);
+    e.T_from_to = c.truth[i].inverse() * c.truth[i + 1] * bias;
+    Vector6d d;
+    d << 1e4, 1e4, 1e4, 1e6, 1e6, 1e6;
+    e.information = d.asDiagonal();
+    c.initial.push_back(c.initial.back() * e.T_from_to);
+  }
+  for (int i = 0; i < n; ++i) c.graph.addPose(static_cast<std::uint32_t>(i), c.initial[i]);
+  for (int i = 0; i + 1 < n; ++i) {
+    PoseGraphEdge e;
+    e.from = static_cast<std::uint32_t>(i);
+    e.to = static_cast<std::uint32_t>(i + 1);
+    e.T_from_to = c.initial[i].inverse() * c.initial[i + 1];
+    Vector6d d;
+    d << 1e4, 1e4, 1e4, 1e6, 1e6, 1e6;
+    e.information = d.asDiagonal();
+    c.graph.addEdge(e);
+  }
+  for (int i = 5; i < n; i += 5) {
+    PositionPrior p;
+    p.id = static_cast<std::uint32_t>(i);
+    p.lever = lever;
+    p.position = c.truth[i] * lever;
+    p.information = Eigen::Matrix3d::Identity() / (0.5 * 0.5);
+    c.graph.addPositionPrior(p);
+  }
+  return c;
+}
+
+double maxError(const PoseGraph& g, const std::vector<Eigen::Isometry3d>& truth) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    e = std::max(e, (g.pose(static_cast<std::uint32_t>(i)).translation() - truth[i].translation()).norm());
+  return e;
+}
+
+TEST(PositionPriors, BendADriftingChainOntoTheFixes) {
+  Chain c = drifting(101, Eigen::Vector3d(-0.8, 0.3, -0.8));
+  const double before = maxError(c.graph, c.truth);
+  ASSERT_GT(before, 4.0);
+  const OptimiseResult r = c.graph.optimise();
+  EXPECT_TRUE(r.converged) << toString(r.stop);
+  EXPECT_LT(maxError(c.graph, c.truth), 0.3 * before) << "before " << before;  // 4.8 -> 1.2 m
+  for (std::size_t k = 0; k < c.graph.positionPriors().size(); ++k) EXPECT_GT(c.graph.priorWeight(k), 0.5);
+}
+
+TEST(PositionPriors, AMultipathPriorKeepsLittleWeight) {
+  Chain c = drifting(101, Eigen::Vector3d::Zero());
+  PositionPrior bad;
+  bad.id = 52;
+  bad.position = c.truth[52].translation() + Eigen::Vector3d(20.0, -10.0, 0.0);
+  bad.information = Eigen::Matrix3d::Identity() / (0.5 * 0.5);
+  c.graph.addPositionPrior(bad);
+  c.graph.optimise();
+  EXPECT_LT(c.graph.priorWeight(c.graph.positionPriors().size() - 1), 0.05);
+  EXPECT_LT((c.graph.pose(52).translation() - c.truth[52].translation()).norm(), 1.0);
+}
+
+TEST(PositionPriors, RefusesUnknownPosesAndBadInformation) {
+  PoseGraph g;
+  g.addPose(0, Eigen::Isometry3d::Identity());
+  PositionPrior p;
+  p.id = 7;
+  EXPECT_THROW(g.addPositionPrior(p), Error);
+  p.id = 0;
+  p.information = -Eigen::Matrix3d::Identity();
+  EXPECT_THROW(g.addPositionPrior(p), Error);
+  p.information = Eigen::Matrix3d::Identity();
+  p.position.x() = NAN;
+  EXPECT_THROW(g.addPositionPrior(p), Error);
+  OptimiseOptions o;
+  o.prior_cauchy_c = 0.0;
+  EXPECT_THROW(g.optimise(o), Error);
+}
+
+}  // namespace
+}  // namespace suma::graph
