@@ -14,7 +14,7 @@ grep -v '\"map_las_points\"' ${_geo_run}/georef.json > ${_geo_run}/a.json && gre
 cmp ${_geo_run}/a.json ${_geo_run}/b.json && echo georef-run-ok")
 set_tests_properties(georef.run_kitti_0048 PROPERTIES FIXTURES_REQUIRED kitti_data FIXTURES_SETUP georef0048
   ENVIRONMENT "${_env}"
-  PASS_REGULAR_EXPRESSION "georeferenced: EPSG:32632 \\(UTM 32N\\), 21 of 22 fixes used.*georef-run-ok"
+  PASS_REGULAR_EXPRESSION "georeferenced: EPSG:32632 \\(UTM 32N\\), 21 of 22 fixes used.*no GNSS factors \\(the rigid transform explains the fixes\\).*georef-run-ok"
   FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 
 # map.las, trajectory.geojson / .kml read by independent libraries; accuracy against the OXTS fixes in
@@ -25,6 +25,19 @@ add_test(NAME georef.independent_readers_0048
                  --report ${_geo_run}/accuracy.json)
 set_tests_properties(georef.independent_readers_0048 PROPERTIES FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "georef-outputs-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+
+# GNSS factors forced on: the map moves with each scan's correction; the independent check applies
+# the same corrections (poses_gnss_tum.txt against poses_tum.txt) to map.ply and must find map.las.
+add_test(NAME georef.export_gnss_factors_on_0048
+         COMMAND sh -c "rm -rf ${_geo_run}_factors && mkdir -p ${_geo_run}_factors && cp ${_geo_run}/poses_tum.txt ${_geo_run}/map.ply ${_geo_run}/stats.csv ${_geo_run}/gnss_fixes.csv ${_geo_run}_factors/ && \
+${SUMA_BIN} export ${_geo_run}_factors --gnss-factors on && test -s ${_geo_run}_factors/poses_gnss_tum.txt && \
+grep -q 'gnss_factors.: .*enabled.: true' ${_geo_run}_factors/georef.json && \
+${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/check_georef_outputs.py ${_geo_run}_factors ${CMAKE_BINARY_DIR}/venv-geo --expect-epsg 32632 --max-fix-rms 0.5")
+set_tests_properties(georef.export_gnss_factors_on_0048 PROPERTIES FIXTURES_REQUIRED georef0048
+  PASS_REGULAR_EXPRESSION "GNSS factors: 21 .*georef-outputs-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+add_test(NAME georef.export_bad_gnss_factors_value COMMAND sh -c "${SUMA_BIN} export ${_geo_run} --gnss-factors maybe 2>&1; test $? -eq 2")
+set_tests_properties(georef.export_bad_gnss_factors_value PROPERTIES FIXTURES_REQUIRED georef0048
+  PASS_REGULAR_EXPRESSION "--gnss-factors expects auto, on or off, got 'maybe'")
 
 # Refusals: a clear message, exit 1, nothing written that claims a CRS.
 add_test(NAME georef.export_origin_out_of_range

@@ -128,6 +128,25 @@ def check(run_dir, opts):
     step = max(1, len(ply) // 2000)
     idx = np.arange(0, len(ply), step)
     pm = np.stack([ply["x"][idx], ply["y"][idx], ply["z"][idx]]).astype(np.float64)
+    if os.path.exists(p("poses_gnss_tum.txt")):
+        # GNSS factors moved each scan: a surfel follows its creating scan, C = T_bent T_run^-1.
+        def matrices(path):
+            a = np.loadtxt(path, ndmin=2)
+            out = []
+            for t, x, y, z, qx, qy, qz, qw in a:
+                R = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+                              [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+                              [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
+                M = np.eye(4)
+                M[:3, :3], M[:3, 3] = R, (x, y, z)
+                out.append(M)
+            return out
+        bent, orig = matrices(p("poses_gnss_tum.txt")), matrices(p("poses_tum.txt"))
+        C = [b @ np.linalg.inv(o) for b, o in zip(bent, orig)]
+        created = ply["created"][idx]
+        for j, k in enumerate(created):
+            if k < len(C):
+                pm[:, j] = C[k][:3, :3] @ pm[:, j] + C[k][:3, 3]
     enu = T[:3, :3] @ pm + T[:3, 3:4]
     lon, lat, hh = geodetic_to_enu.transform(enu[0], enu[1], enu[2], direction="INVERSE")
     e, n = to_utm.transform(lon, lat)

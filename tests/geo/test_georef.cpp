@@ -11,6 +11,7 @@
 #include "suma/core/units.hpp"
 #include "suma/geo/georef.hpp"
 #include "suma/geo/georef_io.hpp"
+#include "suma/geo/gnss_factors.hpp"
 
 namespace suma::geo {
 namespace {
@@ -248,6 +249,46 @@ TEST(Georef, InterpolatesBetweenScansAndNotAcrossGaps) {
       0.0, 1e-12);
   EXPECT_FALSE(interpolatePose(t, t[1].timestamp_s + 1.0, 0.5));  // a 5 s gap
   EXPECT_FALSE(interpolatePose(t, t[0].timestamp_s - 0.01, 0.5));
+}
+
+TEST(GnssFactors, BendADriftingTrajectoryOntoTheFixes) {
+  // The truth drive, fixes from it (0.3 m noise, every 20th fix a 15 m multipath jump), and an
+  // odometry that drifts 0.03 deg per metre in heading: the rigid fit cannot follow, the factors can.
+  const Trajectory truth = drive(600, true);
+  std::vector<GnssFix> fixes = fixesFor(truth, truthTransform(), false, kOrigin, 0.3);
+  const LocalFrame frame(kOrigin);
+  for (std::size_t i = 0; i < fixes.size(); i += 20) {
+    const Eigen::Vector3d e =
+        frame.toEnu({fixes[i].latitude_deg, fixes[i].longitude_deg, fixes[i].altitude_m});
+    const Geodetic g = frame.toWgs84(e + Eigen::Vector3d(15.0, 0.0, 0.0));
+    fixes[i].latitude_deg = g.latitude_deg, fixes[i].longitude_deg = g.longitude_deg;
+  }
+  Trajectory drifted = truth;
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    Eigen::Isometry3d d = truth[i - 1].T_world_sensor.inverse() * truth[i].T_world_sensor;
+    d.linear() =
+        d.linear() * Eigen::AngleAxisd(deg2rad(0.03) * d.translation().norm(), Eigen::Vector3d::UnitZ())
+                         .toRotationMatrix();
+    drifted[i].T_world_sensor = drifted[i - 1].T_world_sensor * d;
+  }
+  auto maxError = [&](const Trajectory& t, const Georeference& g) {
+    double e = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const Eigen::Vector3d p = g.T_enu_map * t[i].T_world_sensor.translation();
+      e = std::max(e, (p - truthTransform() * truth[i].T_world_sensor.translation()).head<2>().norm());
+    }
+    return e;
+  };
+  const GeorefOptions o = options();
+  const Georeference rigid = estimateGeoreference(drifted, fixes, o);
+  ASSERT_TRUE(gnssFactorsNeeded(rigid));  // most fixes disagree with the rigid transform
+  EXPECT_FALSE(gnssFactorsNeeded(estimateGeoreference(truth, fixes, o)));
+  const GnssFactorResult bent = georeferenceWithGnssFactors(drifted, fixes, o);
+  const double before = maxError(drifted, rigid), after = maxError(bent.poses, bent.georeference);
+  EXPECT_GT(before, 5.0);
+  EXPECT_LT(after, 1.0) << "rigid " << before;
+  EXPECT_EQ(bent.georeference.fixes_outliers, (fixes.size() + 19) / 20);  // the multipath ones
+  EXPECT_EQ(bent.corrections.size(), drifted.size());
 }
 
 TEST(UtmWkt, NamesTheZoneAndRefusesUps) {

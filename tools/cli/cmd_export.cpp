@@ -30,6 +30,12 @@ Writes to DIR (default RUN_DIR):
   --fixes FILE             GNSS fixes as CSV (io/gnss_csv.hpp) instead of RUN_DIR/gnss_fixes.csv
   --geo-origin LAT,LON,ALT origin of the ENU frame (default: the first usable fix)
   --lever-arm X,Y,Z        the antenna in the sensor frame, metres (default: from the fixes file)
+  --gnss-factors auto|on|off  bend the trajectory onto the fixes by GNSS position factors in a
+                           pose graph (CHOLMOD), the map moved with each scan (poses_gnss_tum.txt:
+                           the bent poses, map frame). auto (default): only when the rigid transform
+                           does not explain the fixes (over 20 % of them outliers, or a residual
+                           over 1.5 x their stated accuracy: a drifting trajectory)
+  --no-gnss-factors        the same as --gnss-factors off
 
 Exit status 1 with a message when the fixes cannot georeference the run (too few, on a line without
 attitude, all rejected); nothing is written then.
@@ -38,7 +44,8 @@ attitude, all rejected); nothing is written then.
 }  // namespace
 
 int cmdExport(const std::vector<std::string>& argv) {
-  Args args(argv, {"--out", "--fixes", "--geo-origin", "--lever-arm"}, {"--help"});
+  Args args(argv, {"--out", "--fixes", "--geo-origin", "--lever-arm", "--gnss-factors"},
+            {"--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -47,8 +54,7 @@ int cmdExport(const std::vector<std::string>& argv) {
   const std::string run_dir = args.positionals()[0];
   const GeoExportOptions options = geoExportOptions(args);
   const GeoExportResult r = exportGeoreferenced(run_dir, args.value("--out", run_dir), options);
-  std::cout << "suma export: " << describe(r.georeference) << "\n  " << r.las_points
-            << " points in map.las; wrote";
+  std::cout << "suma export: " << describe(r) << "\n  " << r.las_points << " points in map.las; wrote";
   for (const auto& f : r.files) std::cout << " " << f;
   std::cout << "\n";
   return 0;

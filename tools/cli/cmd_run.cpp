@@ -69,6 +69,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
   --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
   --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
+  --gnss-factors auto|on|off   GNSS factors in a pose graph bend the trajectory and map onto the
+                               fixes; auto (default) when the rigid transform does not explain them
+                               (suma export --help); --no-gnss-factors: off
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -184,7 +187,7 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
 void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
                   RunSummary& summary) {
   for (const char* f : {"gnss_fixes.csv", "georef.json", "map.las", "trajectory.geojson", "trajectory.kml",
-                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv"})
+                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
     fs::remove(out / f);
   const std::vector<GnssFix> fixes = source.gnss();
   if (fixes.empty()) {
@@ -193,7 +196,7 @@ void georeference(const fs::path& out, const io::ScanSource& source, const GeoEx
   }
   io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, source.T_sensor_gnss());
   try {
-    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options).georeference);
+    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options));
   } catch (const geo::GeorefError& e) {
     summary.georeference = std::string("not georeferenced: ") + e.what();
     warn(summary, summary.georeference);
@@ -244,8 +247,9 @@ void printSummary(const RunSummary& summary) {
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
-             "--lever-arm"},
-            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation", "--help"});
+             "--lever-arm", "--gnss-factors"},
+            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
+             "--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;

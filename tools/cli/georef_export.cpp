@@ -55,6 +55,17 @@ GeoExportOptions geoExportOptions(const Args& args) {
   if (const auto v = args.doubleList("--lever-arm", 3))
     o.lever_arm = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
   o.fixes_file = args.value("--fixes", "");
+  const std::string f = args.value("--gnss-factors", "auto");
+  if (f == "auto") {
+    o.gnss_factors = GeoExportOptions::Factors::Auto;
+  } else if (f == "on") {
+    o.gnss_factors = GeoExportOptions::Factors::On;
+  } else if (f == "off") {
+    o.gnss_factors = GeoExportOptions::Factors::Off;
+  } else {
+    throw UsageError("--gnss-factors expects auto, on or off, got '" + f + "'");
+  }
+  if (args.flag("--no-gnss-factors")) o.gnss_factors = GeoExportOptions::Factors::Off;
   return o;
 }
 
@@ -80,7 +91,25 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
   if (options.lever_arm) go.T_sensor_gnss.translation() = *options.lever_arm;
 
   GeoExportResult result;
-  result.georeference = geo::estimateGeoreference(poses, fixes.fixes, go);
+  result.rigid = geo::estimateGeoreference(poses, fixes.fixes, go);
+  Trajectory out_poses = poses;
+  std::vector<Eigen::Isometry3d> corrections;
+  bool bend = options.gnss_factors == GeoExportOptions::Factors::On;
+  if (options.gnss_factors == GeoExportOptions::Factors::Auto) {
+    const auto why = geo::gnssFactorsNeeded(result.rigid);
+    bend = why.has_value();
+    result.factors_reason = why ? *why : "the rigid transform explains the fixes";
+  } else {
+    result.factors_reason = bend ? "--gnss-factors on" : "--gnss-factors off";
+  }
+  if (bend) {
+    result.factors = geo::georeferenceWithGnssFactors(poses, fixes.fixes, go);
+    out_poses = result.factors->poses;
+    corrections = result.factors->corrections;
+    result.georeference = result.factors->georeference;
+  } else {
+    result.georeference = result.rigid;
+  }
   const geo::Georeferencer geo(result.georeference);
   fs::create_directories(out);
   auto path = [&](const char* name) {
@@ -90,17 +119,37 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
   const fs::path ply = run / "map.ply";
   long long las_points = -1;
   if (fs::exists(ply)) {
-    result.las_points = geo::writeLasFromPly(ply.string(), path("map.las"), geo, poses);
+    result.las_points = geo::writeLasFromPly(ply.string(), path("map.las"), geo, out_poses, corrections);
     las_points = static_cast<long long>(result.las_points);
   }
-  geo::writeTrajectoryGeojson(path("trajectory.geojson"), geo, poses,
+  geo::writeTrajectoryGeojson(path("trajectory.geojson"), geo, out_poses,
                               readStatus((run / "stats.csv").string()));
-  geo::writeTrajectoryKml(path("trajectory.kml"), geo, poses);
-  geo::writeTumUtm(path("poses_utm_tum.txt"), geo, poses);
-  geo::writeTumEnu(path("poses_enu_tum.txt"), geo, poses);
+  geo::writeTrajectoryKml(path("trajectory.kml"), geo, out_poses);
+  geo::writeTumUtm(path("poses_utm_tum.txt"), geo, out_poses);
+  geo::writeTumEnu(path("poses_enu_tum.txt"), geo, out_poses);
   geo::writeFixResiduals(path("gnss_residuals.csv"), geo);
-  geo::writeGeorefJson(path("georef.json"), result.georeference, las_points);
+  if (result.factors) {
+    io::writeTumTrajectory(path("poses_gnss_tum.txt"), out_poses);
+  } else {
+    fs::remove(out / "poses_gnss_tum.txt");  // an earlier export's: it would claim a bend
+  }
+  geo::writeGeorefJson(path("georef.json"), result.georeference, las_points,
+                       result.factors ? &*result.factors : nullptr, result.factors_reason);
   return result;
+}
+
+std::string describe(const GeoExportResult& r) {
+  std::string s = describe(r.georeference);
+  if (r.factors) {
+    char buf[200];
+    std::snprintf(
+        buf, sizeof buf, "; GNSS factors: %zu (%zu down-weighted, %d rounds), scans moved up to %.3f m",
+        r.factors->factors, r.factors->downweighted, r.factors->rounds, r.factors->max_correction_m);
+    s += buf + (" (" + r.factors_reason + ")");
+  } else {
+    s += "; no GNSS factors (" + r.factors_reason + ")";
+  }
+  return s;
 }
 
 std::string describe(const geo::Georeference& g) {

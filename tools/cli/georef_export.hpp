@@ -9,6 +9,7 @@
 
 #include "args.hpp"
 #include "suma/geo/georef.hpp"
+#include "suma/geo/gnss_factors.hpp"
 
 namespace suma::cli {
 
@@ -16,25 +17,36 @@ struct GeoExportOptions {
   std::optional<geo::Geodetic> origin;       ///< --geo-origin LAT,LON,ALT
   std::optional<Eigen::Vector3d> lever_arm;  ///< --lever-arm X,Y,Z: the antenna in the sensor frame
   std::string fixes_file;                    ///< --fixes FILE; default RUN_DIR/gnss_fixes.csv
+  /// --gnss-factors auto|on|off (--no-gnss-factors = off): auto bends the trajectory onto the fixes
+  /// only when the rigid transform does not explain them (geo::gnssFactorsNeeded).
+  enum class Factors { Auto, On, Off } gnss_factors = Factors::Auto;
 };
 
-/// --geo-origin (range-checked) and --lever-arm; UsageError / ConfigError naming the option.
+/// --geo-origin (range-checked), --lever-arm, --fixes, --no-gnss-factors; UsageError / ConfigError
+/// naming the option.
 GeoExportOptions geoExportOptions(const Args& args);
 
 struct GeoExportResult {
-  geo::Georeference georeference;
+  geo::Georeference georeference;  ///< of the written trajectory (after the GNSS factors, if on)
+  geo::Georeference rigid;         ///< the rigid estimate on the run's own trajectory
+  std::optional<geo::GnssFactorResult> factors;
+  std::string factors_reason;  ///< why the factors ran or did not
   std::size_t las_points = 0;
   std::vector<std::string> files;  ///< written, in out_dir
 };
 
 /// Reads RUN_DIR/poses_tum.txt, the fixes, RUN_DIR/map.ply and RUN_DIR/stats.csv (scan status; optional)
-/// and writes georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt and
-/// poses_enu_tum.txt into out_dir. Throws geo::GeorefError when the fixes cannot georeference the
-/// run (then nothing is written), InputError for missing or bad files.
+/// and writes georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt,
+/// poses_enu_tum.txt, gnss_residuals.csv and (GNSS factors on) poses_gnss_tum.txt into out_dir:
+/// the trajectory rigidly placed on the fixes, then (on by default) bent onto them by GNSS factors
+/// in the pose graph and placed again, the map moved with it. Throws geo::GeorefError when the fixes cannot
+/// georeference the run (then nothing is written), InputError for missing or bad files.
 GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::string& out_dir,
                                     const GeoExportOptions& options);
 
 /// "georeferenced: EPSG:32632, 21 of 22 fixes used (1 rejected), residual RMS 0.12 m (horizontal 0.08 m)".
 std::string describe(const geo::Georeference& g);
+/// The same with the GNSS factors' line.
+std::string describe(const GeoExportResult& r);
 
 }  // namespace suma::cli

@@ -22,6 +22,7 @@ struct Pair {
   Eigen::Vector3d b;  ///< fix, ENU
   double w_h, w_v;
   double sigma_h;  ///< the fix's horizontal accuracy, NaN where unknown
+  double sigma_v = NAN;
 };
 
 std::string metres(double v) {
@@ -214,15 +215,17 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
       continue;
     }
     const Eigen::Isometry3d T_map_gnss = *T * o.T_sensor_gnss;
-    pairs.push_back({f->timestamp_s,
-                     {f->latitude_deg, f->longitude_deg, f->altitude_m},
-                     T_map_gnss.translation(),
-                     frame.toEnu({f->latitude_deg, f->longitude_deg, f->altitude_m}),
-                     weight(f->horizontal_accuracy_m),
-                     weight(f->vertical_accuracy_m),
-                     std::isfinite(f->horizontal_accuracy_m) && f->horizontal_accuracy_m > 0.0
-                         ? f->horizontal_accuracy_m
-                         : NAN});
+    pairs.push_back(
+        {f->timestamp_s,
+         {f->latitude_deg, f->longitude_deg, f->altitude_m},
+         T_map_gnss.translation(),
+         frame.toEnu({f->latitude_deg, f->longitude_deg, f->altitude_m}),
+         weight(f->horizontal_accuracy_m),
+         weight(f->vertical_accuracy_m),
+         std::isfinite(f->horizontal_accuracy_m) && f->horizontal_accuracy_m > 0.0 ? f->horizontal_accuracy_m
+                                                                                   : NAN,
+         std::isfinite(f->vertical_accuracy_m) && f->vertical_accuracy_m > 0.0 ? f->vertical_accuracy_m
+                                                                               : NAN});
     if (attitude) {  // up in the receiver frame: (Ry(pitch) Rx(roll))^T e_z, then into the map
       const Eigen::Matrix3d R_level_gnss = (Eigen::AngleAxisd(f->pitch_rad, Eigen::Vector3d::UnitY()) *
                                             Eigen::AngleAxisd(f->roll_rad, Eigen::Vector3d::UnitX()))
@@ -331,6 +334,8 @@ Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector
     FixResidual fr;
     fr.timestamp_s = pairs[i].t;
     fr.fix = pairs[i].fix;
+    fr.sigma_h_m = pairs[i].sigma_h;
+    fr.sigma_v_m = pairs[i].sigma_v;
     fr.antenna_map = R_level.transpose() * pairs[i].a;
     fr.fix_enu = pairs[i].b;
     fr.residual_enu = residual(best, pairs[i]);

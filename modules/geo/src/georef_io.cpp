@@ -73,7 +73,8 @@ std::string utmWkt(int zone, bool north) {
          std::to_string(epsg) + "\"]]";
 }
 
-void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points) {
+void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points,
+                     const GnssFactorResult* factors, const std::string& factors_reason) {
   auto f = openOut(path);
   auto num = [](double v) { return jsonNumber(v); };
   f << "{\n  \"origin\": {\"latitude_deg\": " << num(g.origin.latitude_deg)
@@ -106,6 +107,16 @@ void writeGeorefJson(const std::string& path, const Georeference& g, long long m
     << ",\n  \"horizontal_uncertainty_m\": " << num(g.horizontal_uncertainty_m)
     << ",\n  \"vertical_uncertainty_m\": " << num(g.vertical_uncertainty_m);
   if (map_points >= 0) f << ",\n  \"map_las_points\": " << map_points;
+  f << ",\n  \"gnss_factors\": ";
+  if (factors) {
+    f << "{\"enabled\": true, \"factors\": " << factors->factors
+      << ", \"downweighted\": " << factors->downweighted << ", \"rounds\": " << factors->rounds
+      << ", \"max_correction_m\": " << num(factors->max_correction_m)
+      << ", \"optimiser\": " << jsonString(factors->stop) << ", \"reason\": " << jsonString(factors_reason)
+      << "}";
+  } else {
+    f << "{\"enabled\": false, \"reason\": " << jsonString(factors_reason) << "}";
+  }
   f << "\n}\n";
   finish(f, path);
 }

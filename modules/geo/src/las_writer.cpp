@@ -165,14 +165,26 @@ std::array<std::uint16_t, 3> heightColour(double z, double z0, double z1) {
 }  // namespace
 
 std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path,
-                            const Georeferencer& geo, const Trajectory& poses) {
+                            const Georeferencer& geo, const Trajectory& poses,
+                            const std::vector<Eigen::Isometry3d>& corrections) {
   const Georeference& g = geo.georeference();
+  // A surfel follows the correction of the scan that created it (map frame), as in the pipeline.
+  auto correct = [&](const PlySurfel& s, Eigen::Vector3d& p, Eigen::Vector3d& n) {
+    p = Eigen::Vector3d(s.x, s.y, s.z);
+    n = Eigen::Vector3d(s.nx, s.ny, s.nz);
+    if (s.created < corrections.size()) {
+      p = corrections[s.created] * p;
+      n = corrections[s.created].linear() * n;
+    }
+  };
   const std::string wkt = utmWkt(g.utm_zone, g.north);
   // Pass 1: height range for the colours (ENU up; within centimetres of the height over a map's extent).
   double zmin = INFINITY, zmax = -INFINITY;
   forEachChunk(ply_path, [&](const PlySurfel* s, std::size_t n) {
     for (std::size_t k = 0; k < n; ++k) {
-      const double z = geo.toEnu(Eigen::Vector3d(s[k].x, s[k].y, s[k].z)).z();
+      Eigen::Vector3d p, nrm;
+      correct(s[k], p, nrm);
+      const double z = geo.toEnu(p).z();
       zmin = std::min(zmin, z), zmax = std::max(zmax, z);
     }
   });
@@ -206,7 +218,8 @@ std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_
   forEachChunk(ply_path, [&](const PlySurfel* s, std::size_t n) {
     buf.resize(n * kRecord);
     for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Vector3d p_map(s[k].x, s[k].y, s[k].z);
+      Eigen::Vector3d p_map, n_map;
+      correct(s[k], p_map, n_map);
       const Eigen::Vector3d u = geo.toUtm(p_map);
       std::int32_t q[3];
       Eigen::Vector3d snapped;
@@ -215,7 +228,7 @@ std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_
         snapped[a] = q[a] * kScale + offset[a];
       }
       box.extend(snapped);
-      const Eigen::Vector3f nrm = (R * Eigen::Vector3d(s[k].nx, s[k].ny, s[k].nz)).cast<float>();
+      const Eigen::Vector3f nrm = (R * n_map).cast<float>();
       const auto rgb = heightColour(geo.toEnu(p_map).z(), z0, z1);
       const double t = s[k].created < poses.size() ? poses[s[k].created].timestamp_s : 0.0;
       char* r = &buf[k * kRecord];

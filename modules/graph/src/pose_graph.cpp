@@ -226,6 +226,7 @@ PoseGraph::PoseGraph(const PoseGraph& other)
       priors_(other.priors_),
       prior_poses_(other.prior_poses_),
       prior_weights_(other.prior_weights_),
+      hold_lowest_(other.hold_lowest_),
       analyses_(other.analyses_) {}
 
 PoseGraph& PoseGraph::operator=(const PoseGraph& other) {
@@ -356,7 +357,7 @@ std::vector<int> PoseGraph::variableIndices() const {
       static_cast<std::size_t>(std::min_element(ids_.begin(), ids_.end()) - ids_.begin());
   int next = 0;
   for (std::size_t i = 0; i < ids_.size(); ++i) {
-    if (i != gauge && fixed_[i] == 0) var[i] = next++;
+    if ((i != gauge || !hold_lowest_) && fixed_[i] == 0) var[i] = next++;
   }
   return var;
 }

@@ -66,6 +66,7 @@ struct FixResidual {
   Eigen::Vector3d antenna_map = Eigen::Vector3d::Zero();  ///< the antenna at the fix's time, map frame
   Eigen::Vector3d fix_enu = Eigen::Vector3d::Zero();
   Eigen::Vector3d residual_enu = Eigen::Vector3d::Zero();  ///< fix - T_enu_map * antenna
+  double sigma_h_m = NAN, sigma_v_m = NAN;                 ///< the fix's accuracies, NaN unknown
   bool inlier = false;
 };
 

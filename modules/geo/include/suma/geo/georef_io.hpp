@@ -6,6 +6,7 @@
 
 #include "suma/core/trajectory.hpp"
 #include "suma/geo/georef.hpp"
+#include "suma/geo/gnss_factors.hpp"
 
 namespace suma::geo {
 
@@ -15,7 +16,9 @@ std::string utmWkt(int zone, bool north);
 
 /// georef.json: origin, T_enu_map, zone and EPSG, fix counts (used, each rejection reason),
 /// residuals, uncertainties. `map_points` is how many points map.las holds (omitted when negative).
-void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points = -1);
+/// `factors`: the GNSS factors' result when the trajectory was bent onto the fixes (else null).
+void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points = -1,
+                     const GnssFactorResult* factors = nullptr, const std::string& factors_reason = "");
 
 /// Per-scan tracking status ("tracked", "lost", ...) beside `poses`; empty: none known.
 using ScanStatus = std::vector<std::string>;
@@ -42,8 +45,11 @@ void writeFixResiduals(const std::string& path, const Georeferencer& geo);
 /// LASF_Projection VLR (record 2112) and the global-encoding WKT bit, scale 0.001 m; RGB by height;
 /// GPS time: the creating scan's timestamp (from `poses`, 0 where unknown); point source id: that
 /// scan's index (mod 65536); extra bytes radius, stability and the normal in ENU (float32).
+/// `corrections` (map frame, per scan; empty: none): each surfel is moved by its creating scan's,
+/// the poses' change by the GNSS factors (surfels follow their scan's pose, as in the pipeline).
 /// Returns the number of points. Throws InputError for a PLY that is not suma's surfel layout.
 std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_path,
-                            const Georeferencer& geo, const Trajectory& poses);
+                            const Georeferencer& geo, const Trajectory& poses,
+                            const std::vector<Eigen::Isometry3d>& corrections = {});
 
 }  // namespace suma::geo

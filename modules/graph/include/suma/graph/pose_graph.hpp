@@ -130,6 +130,9 @@ class PoseGraph {
   /// symmetric positive semi-definite. The lowest-id pose stays held (the gauge) as without priors.
   void addPositionPrior(const PositionPrior& prior);
   const std::vector<PositionPrior>& positionPriors() const { return priors_; }
+  /// false: the lowest-id pose is not held either (position priors that span the space fix the
+  /// frame; without them the problem has no gauge). Default true.
+  void setHoldLowest(bool hold) { hold_lowest_ = hold; }
   /// Robust weight of positionPriors()[k] after the last optimisation (1 before).
   double priorWeight(std::size_t k) const { return k < prior_weights_.size() ? prior_weights_[k] : 1.0; }
 
@@ -183,6 +186,7 @@ class PoseGraph {
   std::vector<PositionPrior> priors_;
   std::vector<std::size_t> prior_poses_;  // per prior: index of its pose
   mutable std::vector<double> prior_weights_;
+  bool hold_lowest_ = true;
   std::unique_ptr<Solver> solver_;
   std::size_t analyses_ = 0;
 };
