@@ -353,7 +353,8 @@ TEST(LasWriter, WritesLas14Format7InUtmWithTheWktAndMillimetres) {
     const std::size_t r = offset_to_points + i * record;
     const Eigen::Vector3d expected = geo.toUtm(pts[i].cast<double>());
     for (int a = 0; a < 3; ++a) {
-      const double v = at<std::int32_t>(b, r + 4 * a) * scale + at<double>(b, 155 + 8 * a);
+      const std::size_t k = static_cast<std::size_t>(a);
+      const double v = at<std::int32_t>(b, r + 4 * k) * scale + at<double>(b, 155 + 8 * k);
       EXPECT_NEAR(v, expected[a], 0.0005 + 1e-9);
     }
     EXPECT_EQ(at<double>(b, r + 22), t[i].timestamp_s);

@@ -15,7 +15,8 @@ GnssFactorResult bendOntoGnss(const Trajectory& poses, const Georeference& g, co
   out.corrections.assign(poses.size(), Eigen::Isometry3d::Identity());
   if (poses.size() < 2) return out;
   graph::PoseGraph graph;
-  for (std::size_t i = 0; i < poses.size(); ++i) graph.addPose(static_cast<std::uint32_t>(i), poses[i].T_world_sensor);
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    graph.addPose(static_cast<std::uint32_t>(i), poses[i].T_world_sensor);
   for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
     PoseGraphEdge e;
     e.from = static_cast<std::uint32_t>(i);
@@ -64,7 +65,8 @@ GnssFactorResult bendOntoGnss(const Trajectory& poses, const Georeference& g, co
   oo.max_iterations = fo.max_iterations;
   const graph::OptimiseResult res = graph.optimise(oo);
   out.stop = graph::toString(res.stop);
-  for (std::size_t k = 0; k < graph.positionPriors().size(); ++k) out.downweighted += graph.priorWeight(k) < 0.1;
+  for (std::size_t k = 0; k < graph.positionPriors().size(); ++k)
+    out.downweighted += graph.priorWeight(k) < 0.1;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const Eigen::Isometry3d& T = graph.pose(static_cast<std::uint32_t>(i));
     out.corrections[i] = T * poses[i].T_world_sensor.inverse();
@@ -78,7 +80,8 @@ GnssFactorResult bendOntoGnss(const Trajectory& poses, const Georeference& g, co
 std::optional<std::string> gnssFactorsNeeded(const Georeference& g, double max_outlier_fraction,
                                              double max_residual_ratio) {
   const std::size_t paired = g.residuals.size();
-  if (paired > 0 && static_cast<double>(g.fixes_outliers) > max_outlier_fraction * static_cast<double>(paired)) {
+  if (paired > 0 &&
+      static_cast<double>(g.fixes_outliers) > max_outlier_fraction * static_cast<double>(paired)) {
     return std::to_string(g.fixes_outliers) + " of " + std::to_string(paired) +
            " fixes disagree with the rigid transform (the trajectory drifts)";
   }
@@ -86,11 +89,13 @@ std::optional<std::string> gnssFactorsNeeded(const Georeference& g, double max_o
   for (const FixResidual& r : g.residuals)
     if (r.inlier && !std::isnan(r.sigma_h_m)) sigmas.push_back(r.sigma_h_m);
   if (sigmas.empty()) return std::nullopt;
-  std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<std::ptrdiff_t>(sigmas.size() / 2), sigmas.end());
+  std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<std::ptrdiff_t>(sigmas.size() / 2),
+                   sigmas.end());
   const double sigma = sigmas[sigmas.size() / 2], per_axis = g.residual_horizontal_rms_m / std::sqrt(2.0);
   if (per_axis > max_residual_ratio * sigma) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "the rigid fit's residual (%.3f m per axis) exceeds %.1f x the fixes' accuracy (%.3f m)",
+    std::snprintf(buf, sizeof buf,
+                  "the rigid fit's residual (%.3f m per axis) exceeds %.1f x the fixes' accuracy (%.3f m)",
                   per_axis, max_residual_ratio, sigma);
     return std::string(buf);
   }

@@ -147,7 +147,8 @@ Bytes header(std::uint32_t offset_to_points, std::uint64_t count, const Eigen::V
   for (int k = 0; k < 3; ++k)
     h.put<double>(box.isEmpty() ? 0.0 : box.max()[k]).put<double>(box.isEmpty() ? 0.0 : box.min()[k]);
   h.put<std::uint64_t>(0).put<std::uint64_t>(0).put<std::uint32_t>(0);  // no waveforms, no EVLRs
-  h.put<std::uint64_t>(count).put<std::uint64_t>(count).zeros(14 * 8);  // all first (single) returns
+  h.put<std::uint64_t>(count).put<std::uint64_t>(count);                // all first (single) returns
+  h.zeros(std::size_t{14} * 8);
   return h;
 }
 

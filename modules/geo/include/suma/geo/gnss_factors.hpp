@@ -26,12 +26,12 @@ struct GnssFactorOptions {
 };
 
 struct GnssFactorResult {
-  Trajectory poses;                             ///< the bent trajectory (map frame)
+  Trajectory poses;                            ///< the bent trajectory (map frame)
   std::vector<Eigen::Isometry3d> corrections;  ///< per scan: new pose * old pose^-1 (map frame)
-  std::size_t factors = 0;                      ///< fixes in the graph (the georeference's inliers)
-  std::size_t downweighted = 0;                 ///< factors left with a robust weight below 0.1
-  double max_correction_m = 0.0;                ///< the largest move of a scan position
-  std::string stop;                             ///< why the optimiser stopped (last round)
+  std::size_t factors = 0;                     ///< fixes in the graph (the georeference's inliers)
+  std::size_t downweighted = 0;                ///< factors left with a robust weight below 0.1
+  double max_correction_m = 0.0;               ///< the largest move of a scan position
+  std::string stop;                            ///< why the optimiser stopped (last round)
   int rounds = 0;
   Georeference georeference;  ///< the rigid georeference of the bent trajectory
 };
