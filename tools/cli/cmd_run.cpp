@@ -7,12 +7,14 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "georef_export.hpp"
 #include "gpu_options.hpp"
 #include "run_outputs.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/prefetcher.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/io/trajectory_io.hpp"
@@ -43,6 +45,10 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
   timing.svg            per-scan wall time and GPU stage times over the drive, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
+When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, rawlog GPS), also
+  gnss_fixes.csv        the fixes with the antenna lever arm (what suma export reads)
+  georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
+  gnss_residuals.csv    the georeferenced outputs (suma export --help, docs/georeferencing.md)
 
 Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
 CHOLMOD) optimised in the background; the written poses and map are the optimised ones.
@@ -61,6 +67,11 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --sensor-label L             MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
+  --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
+  --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
+  --gnss-factors auto|on|off   GNSS factors in a pose graph bend the trajectory and map onto the
+                               fixes; auto (default) when the rigid transform does not explain them
+                               (suma export --help); --no-gnss-factors: off
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -70,6 +81,7 @@ struct RunOptions {
   io::SourceOptions source;
   int max_scans = -1;  ///< -1: all
   bool skip_bad_scans = false;
+  GeoExportOptions geo;
 };
 
 RunOptions parseOptions(const Args& args) {
@@ -86,6 +98,7 @@ RunOptions parseOptions(const Args& args) {
   o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   o.max_scans = args.intValue("--max-scans", -1);
   o.skip_bad_scans = args.flag("--skip-bad-scans");
+  o.geo = geoExportOptions(args);
   return o;
 }
 
@@ -117,11 +130,35 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
   progress.finish();
 }
 
+/// The georeferenced outputs when the input has fixes; otherwise none (stale ones of an earlier run
+/// removed, so that nothing in the directory claims a CRS), said once.
+void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
+                  RunSummary& summary) {
+  for (const char* f : {"gnss_fixes.csv", "georef.json", "map.las", "trajectory.geojson", "trajectory.kml",
+                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
+    fs::remove(out / f);
+  const std::vector<GnssFix> fixes = source.gnss();
+  if (fixes.empty()) {
+    summary.georeference = "not georeferenced: the input has no GNSS fixes";
+    return;
+  }
+  io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, source.T_sensor_gnss());
+  try {
+    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options));
+  } catch (const geo::GeorefError& e) {
+    summary.georeference = std::string("not georeferenced: ") + e.what();
+    warn(summary, summary.georeference);
+  }
+}
+
 }  // namespace
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args args(argv, {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device"},
-            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation", "--help"});
+  Args args(argv,
+            {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
+             "--lever-arm", "--gnss-factors"},
+            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
+             "--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -152,7 +189,8 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
-  writeOutputs(o.out_dir, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary);
+  writeOutputs(o.out_dir, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
+               [&](const fs::path& out) { georeference(out, *source, o.geo, summary); });
   printSummary("suma run", summary);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }

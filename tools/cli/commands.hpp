@@ -16,5 +16,6 @@ int cmdGraph(const std::vector<std::string>& args);
 int cmdDriver(const std::vector<std::string>& args);
 int cmdOdometry(const std::vector<std::string>& args);
 int cmdUp(const std::vector<std::string>& args);
+int cmdExport(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

@@ -27,6 +27,7 @@ commands:
   odometry     the odometry process of a deployment over LCM: the pipeline over the driver's scans
   graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
   up           starts a deployment from a YAML file: prefixed output, restarts with back-off, ordered stop
+  export       georeferenced outputs of a finished run: map.las (UTM), GeoJSON, KML, georef.json
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
     if (command == "driver") return suma::cli::cmdDriver(args);
     if (command == "odometry") return suma::cli::cmdOdometry(args);
     if (command == "up") return suma::cli::cmdUp(args);
+    if (command == "export") return suma::cli::cmdExport(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

@@ -107,7 +107,7 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     j << (i ? ",\n      " : "\n      ");
     writeLoopEvent(j, s.loops[i]);
   }
-  j << "]},\n  \"warnings\": [";
+  j << "]},\n  \"georeference\": " << jsonString(s.georeference) << ",\n  \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
   j << "]";
   if (!s.deployment.empty()) {  // suma odometry: the LCM side's counters
@@ -242,7 +242,8 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
 void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
-                  const gpu::Context& ctx, RunSummary& summary) {
+                  const gpu::Context& ctx, RunSummary& summary,
+                  const std::function<void(const std::filesystem::path&)>& after_map) {
   namespace fs = std::filesystem;
   const fs::path out(out_dir);
   io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
@@ -260,6 +261,7 @@ void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
   summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
   summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
   pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
+  if (after_map) after_map(out);
   summary.peak_rss_mib = peakRssMib();
   if (ctx.validationMessageCount() > 0) {
     summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
@@ -274,8 +276,9 @@ void printSummary(const std::string& command, const RunSummary& summary) {
             << "\n"
             << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
             << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
-            << summary.map_surfels << " surfels\n"
-            << "  outputs in " << summary.output_dir << "\n";
+            << summary.map_surfels << " surfels\n";
+  if (!summary.georeference.empty()) std::cout << "  " << summary.georeference << "\n";
+  std::cout << "  outputs in " << summary.output_dir << "\n";
 }
 
 }  // namespace suma::cli

@@ -2,6 +2,8 @@
 // The files `suma run` writes, and its progress line.
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -51,6 +53,7 @@ struct RunSummary {
   std::string optimiser_message;  ///< of the last optimisation
   /// suma odometry: the LCM side's counters (report.json "deployment"; empty for suma run).
   std::vector<std::pair<std::string, std::int64_t>> deployment;
+  std::string georeference;  ///< one line: the georeferencing's result, or why there is none
 };
 
 /// Adds scan `r` to the summary: wall and GPU stage times, tracking status counts, host surfels.
@@ -72,11 +75,13 @@ class CapacityWarnings {
 /// The in-process optimiser's figures for the report.
 void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph);
 /// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
-/// and report.json.
+/// and report.json; `after_map` (suma run: the georeferenced outputs) runs once map.ply is written,
+/// before report.json.
 void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
-                  const gpu::Context& ctx, RunSummary& summary);
+                  const gpu::Context& ctx, RunSummary& summary,
+                  const std::function<void(const std::filesystem::path&)>& after_map = {});
 /// "<command>: N scans (...) on DEVICE", the median / p95 and the output directory on stdout.
 void printSummary(const std::string& command, const RunSummary& summary);
 
