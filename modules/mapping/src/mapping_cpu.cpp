@@ -303,7 +303,9 @@ std::uint32_t coveringNeighbour(const std::vector<GpuSurfel>& surfels,
     if (row < 0 || row >= H) continue;
     for (int dx = -1; dx <= 1; ++dx) {
       if (dx == 0 && dy == 0) continue;
-      const std::uint32_t si = model_indices[static_cast<std::size_t>(row * W + (u0 + dx + W) % W)];
+      const std::size_t q = static_cast<std::size_t>(row) * static_cast<std::size_t>(W) +
+                            static_cast<std::size_t>((u0 + dx + W) % W);
+      const std::uint32_t si = model_indices[q];
       if (si == SUMA_INVALID_INDEX) continue;
       if (si >= p.num_surfels) throw Error("associateCpu: index map names a slot not in use");
       const GpuSurfel& s = surfels[si];

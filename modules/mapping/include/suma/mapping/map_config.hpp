@@ -5,7 +5,8 @@
 namespace suma::mapping {
 
 struct MapConfig {
-  std::uint32_t capacity = 2'000'000;       ///< surfels on the GPU (48 bytes each, two buffers: 192 MB)
+  std::uint32_t capacity =
+      2'750'000;  ///< surfels on the GPU (48 bytes each, two buffers: 264 MB; lavapipe: <= 2.79 M)
   std::uint32_t active_window_scans = 100;  ///< surfels updated within this many scans are active
   std::uint32_t max_splat_px = 1;           ///< cap of a splat's half-size in pixels (3 x 3 at most)
   double model_max_range_m = 100.0;         ///< model views render surfels up to this range
