@@ -47,15 +47,16 @@ uint coveringNeighbour(uint pix, vec3 v, vec3 n, MapConstants k, out float best_
       uint q = uint(row * W + (u0 + dx + W) % W);
       uint si = sumaTexelUint(model_indices, q);
       if (si == SUMA_INVALID_INDEX) continue;
-      mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
       vec4 position = sumaSurfelPosition(surfel_texels, si);
+      if (position.w > r) continue;  // first, before the pose's four texels: the common rejection
+      mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
       vec3 c = (T * vec4(position.xyz, 1.0)).xyz;
       vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
       vec3 e = v - c;
       float along = dot(ns, e);
       float d = abs(along);
       if (!(d < best_d) || dot(ns, n) < k.min_normal_cos) continue;
-      if (position.w > r || dot(e, e) - along * along > position.w * position.w) continue;
+      if (dot(e, e) - along * along > position.w * position.w) continue;
       best = si;
       best_d = d;
     }
