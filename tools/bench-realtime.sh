@@ -76,6 +76,7 @@ EOF
 rows=()
 peer=()
 for d in "${drives[@]}"; do
+  sensor=()
   case $d in
     0048 | 0052)
       input=$(raw_drive "$d")
@@ -91,13 +92,14 @@ for d in "${drives[@]}"; do
     demo)
       input=$(simulate demo --route block --scans 840 --speed 12)
       early=(100 300 240) ;;
-    vlp16) input=$(simulate vlp16 --route eight --scans 600 --sensor vlp16); early=(100 300 200) ;;
-    os1) input=$(simulate os1 --route eight --scans 600 --sensor os1_64); early=(100 300 200) ;;
+    vlp16) input=$(simulate vlp16 --route eight --scans 600 --sensor vlp16); early=(100 300 200); sensor=(--sensor vlp16) ;;
+    os1) input=$(simulate os1 --route eight --scans 600 --sensor os1_64); early=(100 300 200); sensor=(--sensor os1_64) ;;
     *) echo "bench-realtime: unknown drive '$d' (0048 0052 kitti00 demo vlp16 os1)" >&2; exit 2 ;;
   esac
   echo "bench-realtime: suma run $d" >&2
   rm -rf "$out/$d/run"
-  "$suma" run "$input" --out "$out/$d/run" > "$out/$d.run.log" 2>&1 || { cat "$out/$d.run.log" >&2; exit 1; }
+  "$suma" run "$input" --out "$out/$d/run" ${sensor[@]+"${sensor[@]}"} > "$out/$d.run.log" 2>&1 ||
+    { cat "$out/$d.run.log" >&2; exit 1; }
   rows+=("$(summary "$d" "$out/$d/run" "${early[@]}")")
   if [ "$d" = 0048 ] || [ "$d" = 0052 ]; then
     peer+=("$input")
