@@ -13,7 +13,7 @@ add_test(NAME unpack_kitti_data
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/unpack-data.sh ${SUMA_DATA_DIR} ${SUMA_TEST_DATA_DIR})
 set_tests_properties(unpack_kitti_data PROPERTIES FIXTURES_SETUP kitti_data)
 
-add_library(suma_test_support STATIC support/test_data.cpp support/gpu_test.cpp)
+add_library(suma_test_support STATIC support/test_data.cpp support/gpu_test.cpp support/netns.cpp)
 target_include_directories(suma_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(suma_test_support PUBLIC suma::gpu GTest::gtest)
 target_compile_definitions(suma_test_support PRIVATE SUMA_TEST_DATA_DIR="${SUMA_TEST_DATA_DIR}")

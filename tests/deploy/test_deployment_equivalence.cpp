@@ -31,6 +31,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "netns.hpp"
 #include "suma/deploy/lcm_log_source.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
@@ -41,11 +42,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   const pid_t pid = ::fork();
@@ -83,7 +79,7 @@ struct Tum {
 
 Tum readTum(const fs::path& p) {
   Tum out;
-  std::istringstream in(slurp(p));
+  std::istringstream in(suma::test::readWholeFile(p));
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -95,19 +91,6 @@ Tum readTum(const fs::path& p) {
 }
 
 /// Enters a private network namespace with loopback multicast; skips (locally) or fails (CI).
-bool enterNamespace(std::string& why) {
-  if (::unshare(CLONE_NEWNET) != 0) {
-    why = "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
-    return false;
-  }
-  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
-      0) {
-    why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
-    return false;
-  }
-  return true;
-}
-
 void checkDrive(const std::string& name, const std::string& drive) {
   const fs::path work =
       fs::temp_directory_path() / ("suma_equivalence_" + std::to_string(::getpid()) + "_" + name);
@@ -116,7 +99,7 @@ void checkDrive(const std::string& name, const std::string& drive) {
   const fs::path ref = work / "run", odo = work / "odometry";
 
   const pid_t run = spawn({SUMA_BIN, "run", drive, "--out", ref.string(), "--no-loops"}, work / "run.log");
-  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
 
   const pid_t odometry =
       spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", odo.string(), "--no-loops", "--lossless"},
@@ -127,23 +110,25 @@ void checkDrive(const std::string& name, const std::string& drive) {
       work / "driver.log");
   const int driver_exit = waitExit(driver, 600);
   const int odometry_exit = waitExit(odometry, 60);
-  ASSERT_EQ(driver_exit, 0) << slurp(work / "driver.log");
-  ASSERT_EQ(odometry_exit, 0) << slurp(work / "odometry.log");
-  const std::string driver_log = slurp(work / "driver.log");
+  ASSERT_EQ(driver_exit, 0) << suma::test::readWholeFile(work / "driver.log");
+  ASSERT_EQ(odometry_exit, 0) << suma::test::readWholeFile(work / "odometry.log");
+  const std::string driver_log = suma::test::readWholeFile(work / "driver.log");
   EXPECT_NE(driver_log.find("end acknowledged"), std::string::npos) << driver_log;
 
-  const std::string a = slurp(ref / "poses_kitti.txt"), b = slurp(odo / "poses_kitti.txt");
+  const std::string a = suma::test::readWholeFile(ref / "poses_kitti.txt"),
+                    b = suma::test::readWholeFile(odo / "poses_kitti.txt");
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), std::count(b.begin(), b.end(), '\n'));
   EXPECT_TRUE(a == b) << name << ": poses_kitti.txt differs between suma run and the deployment";
-  EXPECT_TRUE(slurp(ref / "map.ply") == slurp(odo / "map.ply")) << name << ": map.ply differs";
+  EXPECT_TRUE(suma::test::readWholeFile(ref / "map.ply") == suma::test::readWholeFile(odo / "map.ply"))
+      << name << ": map.ply differs";
   const Tum ta = readTum(ref / "poses_tum.txt"), tb = readTum(odo / "poses_tum.txt");
   ASSERT_EQ(ta.t.size(), tb.t.size());
   for (std::size_t i = 0; i < ta.t.size(); ++i) {
     EXPECT_EQ(ta.pose[i], tb.pose[i]) << "scan " << i;
     EXPECT_LE(std::abs(ta.t[i] - tb.t[i]), 1e-6) << "scan " << i;
   }
-  const std::string report = slurp(odo / "report.json");
+  const std::string report = suma::test::readWholeFile(odo / "report.json");
   EXPECT_NE(report.find("\"scans_dropped\": 0"), std::string::npos) << report;
   EXPECT_NE(report.find("\"decode_errors\": 0"), std::string::npos) << report;
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
@@ -155,7 +140,7 @@ TEST(DeploymentEquivalence, LosslessDriverAndOdometryOverUdpmMatchSumaRunBitForB
   SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
   SUMA_REQUIRE_KITTI_DRIVE(d52, "2011_09_26_drive_0052_sync");
   std::string why;
-  if (!enterNamespace(why)) {
+  if (!suma::test::enterLoopbackNamespace(why)) {
     if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
     GTEST_SKIP() << why << ": the udpm deployment test runs only where it is";
   }
@@ -183,7 +168,7 @@ struct StatusWatch {
 TEST(DeploymentEquivalence, OdometryProcessCountsBadMessagesLogsEachKindOnceAndGoesOn) {
   SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
   std::string why;
-  if (!enterNamespace(why)) {
+  if (!suma::test::enterLoopbackNamespace(why)) {
     if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
     GTEST_SKIP() << why << ": the udpm deployment test runs only where it is";
   }
@@ -199,7 +184,8 @@ TEST(DeploymentEquivalence, OdometryProcessCountsBadMessagesLogsEachKindOnceAndG
   bus.subscribe(suma::ipc::kStatusChannel, &StatusWatch::on, &watch);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!watch.odometry && std::chrono::steady_clock::now() < until) bus.handleTimeout(100);
-  ASSERT_TRUE(watch.odometry) << "the odometry never published a status: " << slurp(work / "odometry.log");
+  ASSERT_TRUE(watch.odometry) << "the odometry never published a status: "
+                              << suma::test::readWholeFile(work / "odometry.log");
 
   suma::Scan scan;
   scan.points = {{1, 2, 3, 4}, {5, 6, 7, 8}};
@@ -220,16 +206,16 @@ TEST(DeploymentEquivalence, OdometryProcessCountsBadMessagesLogsEachKindOnceAndG
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const pid_t driver =
       spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--lossless", "--max-scans", "5"}, work / "driver.log");
-  ASSERT_EQ(waitExit(driver, 120), 0) << slurp(work / "driver.log");
-  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "odometry.log");
-  const std::string log = slurp(work / "odometry.log");
+  ASSERT_EQ(waitExit(driver, 120), 0) << suma::test::readWholeFile(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / "odometry.log");
+  const std::string log = suma::test::readWholeFile(work / "odometry.log");
   EXPECT_EQ(occurrences(log, "is no scan_t"), 1u) << log;
   EXPECT_EQ(occurrences(log, "array sizes disagree"), 1u) << log;
-  const std::string report = slurp(work / "o" / "report.json");
+  const std::string report = suma::test::readWholeFile(work / "o" / "report.json");
   EXPECT_NE(report.find("\"decode_errors\": 9"), std::string::npos) << report;
   EXPECT_NE(report.find("\"invalid_messages\": 3"), std::string::npos) << report;
   EXPECT_NE(report.find("\"scans_processed\": 5"), std::string::npos) << report;
-  const std::string poses = slurp(work / "o" / "poses_kitti.txt");
+  const std::string poses = suma::test::readWholeFile(work / "o" / "poses_kitti.txt");
   EXPECT_EQ(std::count(poses.begin(), poses.end(), '\n'), 5);
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
@@ -264,7 +250,7 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
   SUMA_REQUIRE_KITTI_DRIVE(d48, "2011_09_26_drive_0048_sync");
   SUMA_REQUIRE_KITTI_DRIVE(d52, "2011_09_26_drive_0052_sync");
   std::string why;
-  if (!enterNamespace(why) || !dropFivePercent(why)) {
+  if (!suma::test::enterLoopbackNamespace(why) || !dropFivePercent(why)) {
     if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
     GTEST_SKIP() << why << ": the packet-loss test runs only where it can";
   }
@@ -275,18 +261,20 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
   // Lossless: every scan arrives in the end (resent), the poses are suma run's.
   const pid_t run =
       spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
-  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
   pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "lossless").string(),
                           "--no-loops", "--lossless"},
                          work / "lossless.log");
   pid_t driver = spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--lossless", "--resend-timeout", "0.3"},
                        work / "driver_lossless.log");
-  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver_lossless.log");
-  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "lossless.log");
-  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "lossless" / "poses_kitti.txt"))
+  ASSERT_EQ(waitExit(driver, 600), 0) << suma::test::readWholeFile(work / "driver_lossless.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / "lossless.log");
+  EXPECT_TRUE(suma::test::readWholeFile(work / "run" / "poses_kitti.txt") ==
+              suma::test::readWholeFile(work / "lossless" / "poses_kitti.txt"))
       << "lossless under 5 % loss: poses differ from suma run";
-  EXPECT_EQ(slurp(work / "driver_lossless.log").find(" (0 resent"), std::string::npos)
-      << "5 % loss of ~30 fragments per scan must have cost resends: " << slurp(work / "driver_lossless.log");
+  EXPECT_EQ(suma::test::readWholeFile(work / "driver_lossless.log").find(" (0 resent"), std::string::npos)
+      << "5 % loss of ~30 fragments per scan must have cost resends: "
+      << suma::test::readWholeFile(work / "driver_lossless.log");
 
   // Live, loops on, the graph as a process: scans lost are counted, every edge reaches the graph.
   const pid_t graph =
@@ -296,11 +284,11 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
             work / "live.log");
   std::this_thread::sleep_for(std::chrono::seconds(2));  // live: scans before it listens are lost
   driver = spawn({SUMA_BIN, "driver", d52, "--lcm", kUrl, "--rate", "1"}, work / "driver_live.log");
-  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver_live.log");
-  ASSERT_EQ(waitExit(odometry, 120), 0) << slurp(work / "live.log");
+  ASSERT_EQ(waitExit(driver, 600), 0) << suma::test::readWholeFile(work / "driver_live.log");
+  ASSERT_EQ(waitExit(odometry, 120), 0) << suma::test::readWholeFile(work / "live.log");
   ::kill(graph, SIGTERM);
-  EXPECT_EQ(waitExit(graph, 60), 0) << slurp(work / "graph.log");
-  const std::string report = slurp(work / "live" / "report.json");
+  EXPECT_EQ(waitExit(graph, 60), 0) << suma::test::readWholeFile(work / "graph.log");
+  const std::string report = suma::test::readWholeFile(work / "live" / "report.json");
   const long processed = std::stol(counter(report, "scans_processed"));
   const long lost = std::stol(counter(report, "scans_lost"));
   const long dropped = std::stol(counter(report, "scans_dropped"));
@@ -311,8 +299,8 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
   EXPECT_EQ(counter(report, "edges_unacknowledged"), "0") << "an edge was lost: " << report;
   const std::string sent = counter(report, "edges_sent");
   EXPECT_EQ(std::stol(counter(report, "edges_acked_seq")) + 1, std::stol(sent)) << report;
-  EXPECT_NE(slurp(work / "graph.log").find(sent + " edges held"), std::string::npos)
-      << "the graph holds every edge: " << slurp(work / "graph.log") << " sent " << sent;
+  EXPECT_NE(suma::test::readWholeFile(work / "graph.log").find(sent + " edges held"), std::string::npos)
+      << "the graph holds every edge: " << suma::test::readWholeFile(work / "graph.log") << " sent " << sent;
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
 
@@ -322,7 +310,7 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   if (std::system("command -v lcm-logger >/dev/null && command -v lcm-logplayer >/dev/null") != 0) {
     why = "lcm-logger / lcm-logplayer (package liblcm-bin) are not installed";
   } else {
-    enterNamespace(why);
+    suma::test::enterLoopbackNamespace(why);
   }
   if (!why.empty()) {
     if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
@@ -333,7 +321,7 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   fs::create_directories(work);
   const pid_t run =
       spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
-  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
 
   // Record a 10 Hz drive (the driver alone: a live sensor does not wait for anyone).
   const std::string log = (work / "drive.lcm").string();
@@ -349,7 +337,7 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const pid_t driver = spawn({SUMA_BIN, "driver", d48, "--lcm", kUrl, "--rate", "1", "--end-timeout", "0.5"},
                              work / "driver.log");
-  ASSERT_EQ(waitExit(driver, 120), 0) << slurp(work / "driver.log");
+  ASSERT_EQ(waitExit(driver, 120), 0) << suma::test::readWholeFile(work / "driver.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ::kill(logger, SIGINT);
   waitExit(logger, 10);
@@ -362,9 +350,10 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
       spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "a").string(), "--no-loops", "--lossless"},
             work / "a.log");
   const pid_t replay = spawn({SUMA_BIN, "driver", log, "--lcm", kUrl, "--lossless"}, work / "replay.log");
-  ASSERT_EQ(waitExit(replay, 300), 0) << slurp(work / "replay.log");
-  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "a.log");
-  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "a" / "poses_kitti.txt"))
+  ASSERT_EQ(waitExit(replay, 300), 0) << suma::test::readWholeFile(work / "replay.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / "a.log");
+  EXPECT_TRUE(suma::test::readWholeFile(work / "run" / "poses_kitti.txt") ==
+              suma::test::readWholeFile(work / "a" / "poses_kitti.txt"))
       << "suma driver LOG --lossless: poses differ from suma run";
 
   // 2. lcm-logplayer at a quarter of the speed into a live odometry (time for every scan).
@@ -372,7 +361,7 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
                    work / "b.log");
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < until &&
-         slurp(work / "b.log").find("waiting for scans") == std::string::npos) {
+         suma::test::readWholeFile(work / "b.log").find("waiting for scans") == std::string::npos) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -385,10 +374,11 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   EXPECT_EQ(waitExit(player, 120), 0);
   std::this_thread::sleep_for(std::chrono::seconds(1));
   ::kill(odometry, SIGINT);  // it may have ended already on the recorded scan_end_t
-  ASSERT_EQ(waitExit(odometry, 60), 0) << slurp(work / "b.log");
-  const std::string report = slurp(work / "b" / "report.json");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / "b.log");
+  const std::string report = suma::test::readWholeFile(work / "b" / "report.json");
   EXPECT_NE(report.find("\"scans_processed\": 22"), std::string::npos) << report;
-  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "b" / "poses_kitti.txt"))
+  EXPECT_TRUE(suma::test::readWholeFile(work / "run" / "poses_kitti.txt") ==
+              suma::test::readWholeFile(work / "b" / "poses_kitti.txt"))
       << "lcm-logplayer -> suma odometry: poses differ from suma run";
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
@@ -442,7 +432,7 @@ TEST(DeploymentEquivalence, ThreeHostsOnABridgeWithTtl1GiveSumaRunsPoses) {
   fs::create_directories(work);
   // Loops on (0048 has no loop closure, so the graph process changes no pose: suma run's poses).
   const pid_t run = spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string()}, work / "run.log");
-  ASSERT_EQ(waitExit(run, 600), 0) << slurp(work / "run.log");
+  ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
   const auto on = [&](const std::string& host, std::vector<std::string> args) {
     std::vector<std::string> full{"/usr/bin/env", "ip", "netns", "exec", hosts->ns(host), SUMA_BIN};
     full.insert(full.end(), args.begin(), args.end());
@@ -471,15 +461,17 @@ TEST(DeploymentEquivalence, ThreeHostsOnABridgeWithTtl1GiveSumaRunsPoses) {
   const pid_t odometry = spawnOn(
       "odo", {"odometry", "--lcm", url, "--out", (work / "o").string(), "--lossless"}, work / "odometry.log");
   const pid_t driver = spawnOn("drv", {"driver", d48, "--lcm", url, "--lossless"}, work / "driver.log");
-  ASSERT_EQ(waitExit(driver, 600), 0) << slurp(work / "driver.log");
-  ASSERT_EQ(waitExit(odometry, 120), 0) << slurp(work / "odometry.log");
+  ASSERT_EQ(waitExit(driver, 600), 0) << suma::test::readWholeFile(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 120), 0) << suma::test::readWholeFile(work / "odometry.log");
   ::kill(graph, SIGTERM);
-  EXPECT_EQ(waitExit(graph, 60), 0) << slurp(work / "graph.log");
-  EXPECT_TRUE(slurp(work / "run" / "poses_kitti.txt") == slurp(work / "o" / "poses_kitti.txt"))
+  EXPECT_EQ(waitExit(graph, 60), 0) << suma::test::readWholeFile(work / "graph.log");
+  EXPECT_TRUE(suma::test::readWholeFile(work / "run" / "poses_kitti.txt") ==
+              suma::test::readWholeFile(work / "o" / "poses_kitti.txt"))
       << "three hosts: poses differ from suma run";
-  const std::string report = slurp(work / "o" / "report.json");
+  const std::string report = suma::test::readWholeFile(work / "o" / "report.json");
   EXPECT_NE(report.find("\"edges_sent\": 21"), std::string::npos) << report;
   EXPECT_NE(report.find("\"edges_unacknowledged\": 0"), std::string::npos) << report;
-  EXPECT_NE(slurp(work / "graph.log").find("21 edges held"), std::string::npos) << slurp(work / "graph.log");
+  EXPECT_NE(suma::test::readWholeFile(work / "graph.log").find("21 edges held"), std::string::npos)
+      << suma::test::readWholeFile(work / "graph.log");
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

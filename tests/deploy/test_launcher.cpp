@@ -22,6 +22,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "netns.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/lcm_preflight.hpp"
 #include "suma/deploy/supervisor.hpp"
@@ -31,28 +32,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
-bool enterNamespace(std::string& why) {
-  if (::unshare(CLONE_NEWNET) != 0) {
-    why = "a private network namespace is not permitted here (unshare -n needs root or CAP_SYS_ADMIN)";
-    return false;
-  }
-  if (std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
-      0) {
-    why = "cannot set up loopback multicast in the namespace (is iproute2 installed?)";
-    return false;
-  }
-  return true;
-}
-
 #define SUMA_REQUIRE_NAMESPACE()                                                   \
   do {                                                                             \
     std::string why_;                                                              \
-    if (!enterNamespace(why_)) {                                                   \
+    if (!suma::test::enterLoopbackNamespace(why_)) {                               \
       if (suma::test::inCi()) FAIL() << why_ << "; CI=true, so this is a failure"; \
       GTEST_SKIP() << why_ << ": the launcher test runs only where it is";         \
     }                                                                              \
@@ -178,7 +161,7 @@ TEST(Launcher, GraphKilledWithSigkillIsRestartedAndTheDeploymentEnds) {
   EXPECT_NE(up.find("[driver] suma driver: 78 scans published"), std::string::npos) << out;
   EXPECT_NE(up.find("[odometry] suma odometry: "), std::string::npos) << out;
   EXPECT_EQ(up.find("edges unacknowledged"), std::string::npos) << "every edge reached the journal: " << out;
-  const std::string report = slurp(dir / "odometry" / "report.json");
+  const std::string report = suma::test::readWholeFile(dir / "odometry" / "report.json");
   EXPECT_NE(report.find("\"end_of_stream\": 1"), std::string::npos) << report;
   EXPECT_NE(report.find("\"edges_unacknowledged\": 0"), std::string::npos) << report;
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
@@ -215,7 +198,7 @@ TEST(Launcher, SigintStopsInReverseOrderWithOutputsFlushed) {
     EXPECT_LT(d, o);
     EXPECT_LT(o, g);
   }
-  const std::string poses = slurp(dir / "odometry" / "poses_kitti.txt");
+  const std::string poses = suma::test::readWholeFile(dir / "odometry" / "poses_kitti.txt");
   const auto n = std::count(poses.begin(), poses.end(), '\n');
   EXPECT_GT(n, 5) << "the odometry wrote what it had";
   EXPECT_LT(n, 78) << "stopped before the end of the drive";

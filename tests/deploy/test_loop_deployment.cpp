@@ -23,6 +23,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "netns.hpp"
 #include "suma/eval/ate.hpp"
 #include "suma/io/trajectory_io.hpp"
 #include "suma/ipc/graph_codec.hpp"
@@ -33,11 +34,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
 
 int runQuiet(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); }
 
@@ -138,8 +134,8 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
   ASSERT_TRUE(killed) << "the graph never held 260 edges: " << out;
   EXPECT_NE(out.find("[up] graph was killed by signal 9; restart 1"), std::string::npos) << out;
 
-  const std::string run_report = slurp(work / "run" / "report.json");
-  const std::string report = slurp(work / "o" / "report.json");
+  const std::string run_report = suma::test::readWholeFile(work / "run" / "report.json");
+  const std::string report = suma::test::readWholeFile(work / "o" / "report.json");
   // The same loops: as many verified as suma run's, as many loop edges.
   EXPECT_EQ(counter(report, "confirmed"), counter(run_report, "confirmed")) << report;
   EXPECT_EQ(counter(report, "loop_edges"), counter(run_report, "loop_edges")) << report;
