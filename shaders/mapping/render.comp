@@ -37,8 +37,9 @@ bool drawn(uvec4 meta, float stability) {
 // read at or below `key` (even a stale one) means the atomic would change nothing. The result is
 // the same; most discs of a long drive's map lie behind a nearer one, and on lavapipe each atomic
 // is a scalar compare-and-swap loop over the lanes while a texel fetch is one vector gather.
-void drawKey(uint pix, uint64_t key) {
-  if (key < packUint2x32(sumaTexelU64Words(key_texels, pix))) atomicMin(keys[pix], key);
+// `held`: the pixel's key as read (sumaTexelU64Words(key_texels, pix)).
+void drawKey(uint pix, uint64_t key, uvec2 held) {
+  if (key < packUint2x32(held)) atomicMin(keys[pix], key);
 }
 
 void main() {
@@ -60,7 +61,9 @@ void main() {
   if (!sumaProject(c, pc.p.image, px, range_m)) return;
   ImageGeometry g = pc.p.image;
   if (pc.p.points_only != 0u) {
-    drawKey(px.y * g.width + px.x, (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i));
+    uint pix = px.y * g.width + px.x;
+    uint64_t key = (uint64_t(floatBitsToUint(range_m)) << 32) | uint64_t(i);
+    drawKey(pix, key, sumaTexelU64Words(key_texels, pix));
     return;
   }
   float radius = position.w;
@@ -84,8 +87,7 @@ void main() {
       if (denom > -1e-3) continue;  // parallel to the disc, or its back side
       float t = nc / denom;
       if (t <= 0.0 || distance(t * d, c) > radius) continue;
-      uint64_t key = (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i);
-      if (key < packUint2x32(held)) atomicMin(keys[pix], key);  // as drawKey, with the key read above
+      drawKey(pix, (uint64_t(floatBitsToUint(t)) << 32) | uint64_t(i), held);
     }
   }
 }

@@ -192,7 +192,8 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   req.mode = RenderMode::Active;
   req.active_since = activeSince(scan);
   req.points_only = true;  // associate each measurement with the surfel whose centre falls in its pixel
-  const std::vector<std::uint32_t> bounds = map.blockBoundsInUse();
+  const std::vector<std::uint32_t> bounds = map.blockBoundsInUse();  // one read for render and maintain
+  req.block_bounds = &bounds;
   scope(UpdatePass::Render);
   renderer_.record(cmd, map, req, view);
   done();

@@ -103,8 +103,9 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   std::uint32_t groups = gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D);
   if (p.use_list != 0u) {  // a block whose surfels were all updated before the window draws nothing
     const std::uint32_t since = req.active_since;
-    view.blockList().set(
-        selectBlocks(map.blockBoundsInUse(), [since](std::uint32_t b) { return b >= since; }));
+    const auto keep = [since](std::uint32_t b) { return b >= since; };
+    view.blockList().set(req.block_bounds ? selectBlocks(*req.block_bounds, keep)
+                                          : selectBlocks(map.blockBoundsInUse(), keep));
     groups = view.blockList().size();
   }
   if (groups == 0) return;

@@ -60,17 +60,6 @@ std::vector<std::uint32_t> SurfelMap::blockBoundsInUse() const {
   return bounds;
 }
 
-std::uint32_t SurfelMap::slotsInActiveBlocks(std::uint32_t active_since) const {
-  if (count_ == 0) return 0;
-  const std::vector<std::uint32_t> bounds = blockBoundsInUse();
-  const auto blocks = static_cast<std::uint32_t>(bounds.size());
-  std::uint32_t slots = 0;
-  for (std::uint32_t b = 0; b < blocks; ++b) {  // as render.comp: a block below the window draws nothing
-    if (bounds[b] >= active_since) slots += std::min<std::uint32_t>(SUMA_WG_1D, count_ - b * SUMA_WG_1D);
-  }
-  return slots;
-}
-
 void SurfelMap::boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended) {
   if (appended.empty()) return;
   const std::uint32_t b0 = first / SUMA_WG_1D;

@@ -258,7 +258,7 @@ TrackResult SumaPipeline::track() {
   }
   t.render_ms = gpu::submitTimed(cmd_, timer_, toString(Stage::RenderModel),
                                  [&] { updater_.renderer().record(cmd_, map_, req, model_); });
-  t.render_surfels = map_.slotsInActiveBlocks(req.active_since);
+  t.render_surfels = model_.blockList().slots(map_.size());  // the slots the render dispatched
 
   const Eigen::Isometry3d predicted = last_increment_;  // constant velocity
   odometry::IcpResult res = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(), model_.vertices,

@@ -18,15 +18,18 @@ class BlockList {
   BlockList(const gpu::Context& ctx, std::string name);
   /// Uploads `blocks` (ascending block indices); record the dispatch after this and before the next
   /// set() (one list per submission).
-  void set(const std::vector<std::uint32_t>& blocks);
-  std::uint32_t size() const { return size_; }
+  void set(std::vector<std::uint32_t> blocks);
+  std::uint32_t size() const { return static_cast<std::uint32_t>(blocks_.size()); }
+  /// The slots in use (of `slots_in_use`) that the listed blocks cover: what the pass dispatched
+  /// work for (stats.csv's surfels_render_model).
+  std::uint32_t slots(std::uint32_t slots_in_use) const;
   const gpu::Buffer& buffer() const { return *buffer_; }
 
  private:
   const gpu::Context* ctx_;
   std::string name_;
   std::unique_ptr<gpu::Buffer> buffer_;  ///< host-visible, grown geometrically
-  std::uint32_t size_ = 0;
+  std::vector<std::uint32_t> blocks_;    ///< the host's copy of the list
 };
 
 /// The blocks b < blocks with keep(bounds[b]), ascending.

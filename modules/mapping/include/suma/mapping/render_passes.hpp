@@ -31,6 +31,9 @@ struct RenderRequest {
   std::uint32_t active_since = 0;  ///< surfels with updated >= this are active
   float min_stability = -1e30f;    ///< draw only surfels at least this stable (log-odds)
   bool points_only = false;        ///< surfel centres only, one pixel each (the update's index map)
+  /// The map's block bounds (SurfelMap::blockBoundsInUse) when the caller has read them already for
+  /// this submission; else an active render reads them itself.
+  const std::vector<std::uint32_t>* block_bounds = nullptr;
 };
 
 /// The rendered maps of one view (buffers on the GPU), in the view frame.
@@ -50,6 +53,7 @@ class ModelView {
   const gpu::Buffer& viewPoses() const { return *view_poses_; }
   /// The blocks an active render of this view dispatches (set by SurfelRenderPass::record).
   BlockList& blockList() { return block_list_; }
+  const BlockList& blockList() const { return block_list_; }
 
  private:
   const gpu::Context* ctx_;

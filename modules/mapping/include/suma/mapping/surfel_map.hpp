@@ -47,11 +47,6 @@ class SurfelMap {
   gpu::Buffer& blockBounds() { return *block_bounds_; }
   const gpu::Buffer& blockBounds() const { return *block_bounds_; }
   std::uint32_t numBlocks() const { return config_.capacity / SUMA_WG_1D + 1; }
-  /// Slots in use in blocks whose bound is at least `active_since`: those an active render with that
-  /// window dispatches work for after block culling (stats.csv's surfels_render_model). Reads the
-  /// bounds of the blocks in use back (a copy where the buffer is mapped, as on lavapipe): call after
-  /// the submission, for a measurement.
-  std::uint32_t slotsInActiveBlocks(std::uint32_t active_since) const;
   /// The bounds of the blocks in use (a copy where the buffer is mapped, as on lavapipe; else a
   /// download): what the passes choose their blocks from (BlockList).
   std::vector<std::uint32_t> blockBoundsInUse() const;
