@@ -25,13 +25,10 @@ drives=("$@")
 [ ${#drives[@]} -gt 0 ] || drives=(0048 0052 kitti00 demo vlp16 os1)
 mkdir -p "$out"
 
-raw_drive() {  # raw_drive 0048 -> the unpacked ..._sync folder
+raw_drive() {  # raw_drive 0048 -> the unpacked ..._sync folder (tools/unpack-data.sh, as the tests)
   local dir=$build/testdata/2011_09_26/2011_09_26_drive_$1_sync
-  if [ ! -d "$dir/velodyne_points/data" ]; then
-    local archive=$data/kitti_raw_2011_09_26_drive_$1_sync.tar.xz
-    [ -f "$archive" ] || { echo "bench-realtime: neither $dir nor $archive" >&2; exit 1; }
-    mkdir -p "$build/testdata" && tar -xJf "$archive" -C "$build/testdata"
-  fi
+  [ -d "$dir/velodyne_points/data" ] || bash "$root/tools/unpack-data.sh" "$data" "$build/testdata" >&2
+  [ -d "$dir/velodyne_points/data" ] || { echo "bench-realtime: no $dir (data in $data?)" >&2; exit 1; }
   echo "$dir"
 }
 
