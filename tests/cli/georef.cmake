@@ -6,10 +6,10 @@ set(_geo_run ${CMAKE_CURRENT_BINARY_DIR}/georef0048)
 set(_geo_drive ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0048_sync)
 add_test(NAME georef.run_kitti_0048
          COMMAND sh -c "rm -rf ${_geo_run} ${_geo_run}_export && ${SUMA_BIN} run ${_geo_drive} --out ${_geo_run} && \
-for f in gnss_fixes.csv georef.json map.las trajectory.geojson trajectory.kml poses_utm_tum.txt poses_enu_tum.txt gnss_residuals.csv; do test -s ${_geo_run}/$f || { echo missing $f; exit 1; }; done && \
+for f in gnss_fixes.csv georef.json map.las map_enu.ply trajectory.geojson trajectory.kml poses_utm_tum.txt poses_enu_tum.txt gnss_residuals.csv; do test -s ${_geo_run}/$f || { echo missing $f; exit 1; }; done && \
 grep -q '\"epsg\": 32632' ${_geo_run}/georef.json && grep -q '\"georeference\": \"georeferenced: EPSG:32632' ${_geo_run}/report.json && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_export && cmp -i 94 ${_geo_run}/map.las ${_geo_run}_export/map.las && \
-for f in trajectory.geojson poses_utm_tum.txt gnss_residuals.csv; do cmp ${_geo_run}/$f ${_geo_run}_export/$f || exit 1; done && \
+for f in map_enu.ply trajectory.geojson poses_utm_tum.txt gnss_residuals.csv; do cmp ${_geo_run}/$f ${_geo_run}_export/$f || exit 1; done && \
 grep -v '\"map_las_points\"' ${_geo_run}/georef.json > ${_geo_run}/a.json && grep -v '\"map_las_points\"' ${_geo_run}_export/georef.json > ${_geo_run}/b.json && \
 cmp ${_geo_run}/a.json ${_geo_run}/b.json && echo georef-run-ok")
 set_tests_properties(georef.run_kitti_0048 PROPERTIES FIXTURES_REQUIRED kitti_data FIXTURES_SETUP georef0048

@@ -10,6 +10,8 @@ With laspy, pyproj (PROJ) and geographiclib (GeographicLib's Python geodesics) f
     (and --expect-epsg), as many points as map.ply, and the bounds contain the trajectory;
     a sample of map.ply's points taken through georef.json's T_enu_map and PROJ's own topocentric
     and UTM conversions lands where map.las has them (within 2 mm).
+  map_enu.ply: the origin in its header is georef.json's, as many points as map.ply, and its points
+    taken from ENU by PROJ's topocentric inverse and UTM land where map.las has them (within 2 mm).
   trajectory.geojson: strict JSON (no NaN), RFC 7946 (FeatureCollection, no crs member, positions
     [lon, lat, height] in range, near the origin: a swapped order fails), one Point per scan;
     its positions in UTM by PROJ agree with poses_utm_tum.txt within 1 mm.
@@ -156,6 +158,42 @@ def check(run_dir, opts):
     print(f"map.las vs PROJ over {len(idx)} points: max |dE| {dx:.5f} m, |dN| {dy:.5f} m, |dh| {dz:.5f} m")
     if not (max(dx, dy, dz) <= 0.002):  # NaN fails too
         fail(f"map.las points differ from PROJ's conversion of map.ply by up to {max(dx, dy, dz):.4f} m")
+
+    # --- map_enu.ply: the same surfels in ENU, the origin in the header
+    enu_ply = p("map_enu.ply")
+    if not os.path.exists(enu_ply):
+        fail("map_enu.ply missing (written beside map.las)")
+    with open(enu_ply, "rb") as f:
+        header = []
+        while True:
+            line = f.readline().decode("ascii").strip()
+            header.append(line)
+            if line == "end_header":
+                break
+    comment = [h for h in header if h.startswith("comment origin WGS84")]
+    if not comment:
+        fail("map_enu.ply: no 'comment origin WGS84 ...' line in its header")
+    words = comment[0].split()
+    got = {words[k]: float(words[k + 1]) for k in range(3, len(words) - 1, 2)}
+    if (abs(got["latitude_deg"] - lat0) > 1e-9 or abs(got["longitude_deg"] - lon0) > 1e-9
+            or abs(got["ellipsoidal_height_m"] - h0) > 1e-3):
+        fail(f"map_enu.ply origin {got} is not georef.json's ({lat0}, {lon0}, {h0})")
+    if not any(h == f"comment the same points in UTM: map.las (EPSG:{epsg})" for h in header):
+        fail("map_enu.ply: no UTM EPSG comment matching georef.json")
+    enu_points = ply_points(enu_ply)
+    if len(enu_points) != len(ply):
+        fail(f"map_enu.ply has {len(enu_points)} points, map.ply {len(ply)}")
+    # Its points, from ENU through PROJ's own topocentric inverse and UTM, land where map.las has them.
+    ee = np.stack([enu_points["x"][idx], enu_points["y"][idx], enu_points["z"][idx]]).astype(np.float64)
+    lon_e, lat_e, h_e = geodetic_to_enu.transform(ee[0], ee[1], ee[2], direction="INVERSE")
+    e_e, n_e = to_utm.transform(lon_e, lat_e)
+    d_enu = max(np.abs(np.asarray(las.x)[idx] - e_e).max(), np.abs(np.asarray(las.y)[idx] - n_e).max(),
+                np.abs(np.asarray(las.z)[idx] - h_e).max())
+    print(f"map_enu.ply vs map.las through PROJ over {len(idx)} points: max difference {d_enu:.5f} m")
+    if not (d_enu <= 0.002):
+        fail(f"map_enu.ply points differ from map.las by up to {d_enu:.4f} m")
+    if not np.array_equal(enu_points["created"], ply["created"]):
+        fail("map_enu.ply's created_scan differs from map.ply's")
 
     # --- trajectory.geojson (RFC 7946)
     gj = strict_json(p("trajectory.geojson"))

@@ -14,12 +14,13 @@ const char* kHelp = R"(usage: suma export RUN_DIR [--out DIR] [options]
 Georeferences a finished run from its GNSS fixes (docs/georeferencing.md). Reads from RUN_DIR:
   poses_tum.txt    the trajectory (map frame), required
   gnss_fixes.csv   the fixes suma run kept from its input (or --fixes FILE), required
-  map.ply          the surfel map, for map.las (skipped when absent)
+  map.ply          the surfel map, for map.las and map_enu.ply (skipped when absent)
   stats.csv        the scans' tracking status, for the GeoJSON (optional)
 Writes to DIR (default RUN_DIR):
   georef.json          origin (WGS84), T_enu_map, UTM zone and EPSG, fixes used / rejected by reason,
                        residuals, horizontal and vertical uncertainty
   map.las              LAS 1.4 point format 7 in UTM (WKT in the LASF_Projection VLR), millimetres
+  map_enu.ply          the surfel map in the local ENU frame at the origin (origin in its header)
   trajectory.geojson   RFC 7946 (lon, lat, height): the LineString and a Point per scan
   trajectory.kml       the LineString for Google Earth
   poses_utm_tum.txt    TUM format in UTM (easting northing height), orientation about grid north

@@ -47,7 +47,7 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
 When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, rawlog GPS), also
   gnss_fixes.csv        the fixes with the antenna lever arm (what suma export reads)
-  georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
+  georef.json, map.las, map_enu.ply, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
   gnss_residuals.csv    the georeferenced outputs (suma export --help, docs/georeferencing.md)
 
 Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
@@ -134,8 +134,9 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
 /// removed, so that nothing in the directory claims a CRS), said once.
 void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
                   RunSummary& summary) {
-  for (const char* f : {"gnss_fixes.csv", "georef.json", "map.las", "trajectory.geojson", "trajectory.kml",
-                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
+  for (const char* f :
+       {"gnss_fixes.csv", "georef.json", "map.las", "map_enu.ply", "trajectory.geojson", "trajectory.kml",
+        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
     fs::remove(out / f);
   const std::vector<GnssFix> fixes = source.gnss();
   if (fixes.empty()) {

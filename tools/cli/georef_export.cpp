@@ -121,6 +121,7 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
   if (fs::exists(ply)) {
     result.las_points = geo::writeLasFromPly(ply.string(), path("map.las"), geo, out_poses, corrections);
     las_points = static_cast<long long>(result.las_points);
+    geo::writeEnuPlyFromPly(ply.string(), path("map_enu.ply"), geo, corrections);
   }
   geo::writeTrajectoryGeojson(path("trajectory.geojson"), geo, out_poses,
                               readStatus((run / "stats.csv").string()));

@@ -9,80 +9,14 @@
 
 #include "suma/core/version.hpp"
 #include "suma/geo/georef_io.hpp"
+#include "surfel_ply.hpp"
 
 namespace suma::geo {
 
 namespace {
 
-/// The PLY vertex record of pipeline::writeSurfelPly.
-struct PlySurfel {
-  float x, y, z, nx, ny, nz, radius, stability;
-  std::uint32_t created, updated;
-};
-static_assert(sizeof(PlySurfel) == 40, "PLY vertex record");
-
-constexpr const char* kPlyLayout[] = {
-    "float x",  "float y",      "float z",         "float nx",          "float ny",
-    "float nz", "float radius", "float stability", "uint created_scan", "uint updated_scan"};
-
-/// Opens the PLY, checks that it is suma's surfel layout and returns the vertex count.
-std::size_t openPly(std::ifstream& in, const std::string& path) {
-  in.open(path, std::ios::binary);
-  if (!in) throw InputError(path, InputError::kNoFrame, "cannot open the map (PLY)");
-  std::string line;
-  std::getline(in, line);
-  if (line != "ply") throw InputError(path, InputError::kNoFrame, "not a PLY file");
-  std::size_t count = 0, property = 0;
-  bool binary = false, vertex = false;
-  while (std::getline(in, line)) {
-    if (line == "end_header") break;
-    std::istringstream s(line);
-    std::string word;
-    s >> word;
-    if (word == "format") {
-      binary = line == "format binary_little_endian 1.0";
-    } else if (word == "element") {
-      std::string name;
-      s >> name >> count;
-      if (name != "vertex" || vertex)
-        throw InputError(path, InputError::kNoFrame, "expected one vertex element");
-      vertex = true;
-    } else if (word == "property") {
-      const std::string p = line.substr(9);
-      if (property >= std::size(kPlyLayout) || p != kPlyLayout[property]) {
-        throw InputError(path, InputError::kNoFrame,
-                         "property '" + p +
-                             "' is not suma's surfel layout (x y z nx ny nz radius stability "
-                             "created_scan updated_scan)");
-      }
-      ++property;
-    }
-  }
-  if (line != "end_header" || !binary || !vertex || property != std::size(kPlyLayout)) {
-    throw InputError(path, InputError::kNoFrame,
-                     "not a binary little-endian PLY with suma's surfel layout (written by suma run)");
-  }
-  return count;
-}
-
-/// Reads the vertex records in chunks; fn(records, n).
-template <class Fn>
-void forEachChunk(const std::string& path, Fn fn) {
-  std::ifstream in;
-  const std::size_t count = openPly(in, path);
-  std::vector<PlySurfel> buf(std::min<std::size_t>(count, 65536));
-  std::size_t done = 0;
-  while (done < count) {
-    const std::size_t n = std::min(buf.size(), count - done);
-    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(n * sizeof(PlySurfel)));
-    if (!in) {
-      throw InputError(path, InputError::kNoFrame,
-                       "truncated: " + std::to_string(done) + " of " + std::to_string(count) + " surfels");
-    }
-    fn(buf.data(), n);
-    done += n;
-  }
-}
+using detail::forEachChunk;
+using detail::PlySurfel;
 
 class Bytes {
  public:
@@ -171,12 +105,7 @@ std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_
   const Georeference& g = geo.georeference();
   // A surfel follows the correction of the scan that created it (map frame), as in the pipeline.
   auto correct = [&](const PlySurfel& s, Eigen::Vector3d& p, Eigen::Vector3d& n) {
-    p = Eigen::Vector3d(s.x, s.y, s.z);
-    n = Eigen::Vector3d(s.nx, s.ny, s.nz);
-    if (s.created < corrections.size()) {
-      p = corrections[s.created] * p;
-      n = corrections[s.created].linear() * n;
-    }
+    detail::correctedSurfel(s, corrections, p, n);
   };
   const std::string wkt = utmWkt(g.utm_zone, g.north);
   // Pass 1: height range for the colours (ENU up; within centimetres of the height over a map's extent).

@@ -52,4 +52,13 @@ std::size_t writeLasFromPly(const std::string& ply_path, const std::string& las_
                             const Georeferencer& geo, const Trajectory& poses,
                             const std::vector<Eigen::Isometry3d>& corrections = {});
 
+/// map_enu.ply from map.ply: the same surfel layout, positions and normals in the local ENU frame
+/// at the georeference's origin (float32: sub-millimetre within 8 km of it), the origin (WGS84
+/// latitude, longitude, ellipsoidal height) and the UTM EPSG code in header comments. Streamed;
+/// written as OUT.part and renamed when complete. `corrections` as for writeLasFromPly. Returns the
+/// number of points.
+std::size_t writeEnuPlyFromPly(const std::string& ply_path, const std::string& out_path,
+                               const Georeferencer& geo,
+                               const std::vector<Eigen::Isometry3d>& corrections = {});
+
 }  // namespace suma::geo
