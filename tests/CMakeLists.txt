@@ -57,7 +57,7 @@ suma_add_test(test_graph SOURCES graph/test_graph.cpp graph/test_position_priors
 # The simulated drives take 3-5 minutes each on lavapipe (320-330 HDL-64E scans with loop closure),
 # up to 12 minutes on a loaded machine.
 suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipeline suma::sim suma::eval TIMEOUT 1800)
-suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp LIBS suma::ipc suma::io)
+suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp ipc/test_gnss_codec.cpp LIBS suma::ipc suma::io)
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io suma::geo)
 suma_add_test(test_geo SOURCES geo/test_geo.cpp geo/test_georef.cpp LIBS suma::geo)
 

@@ -8,7 +8,9 @@
 // live, the lost scans are counted and no pose-graph edge is lost. A deployment recorded with
 // lcm-logger replays to the same poses, through `suma driver LOG --lossless` and through
 // lcm-logplayer into a live odometry. Three network namespaces joined by veth pairs and a bridge
-// stand for three computers (driver, odometry, graph; ttl=1): the same poses as suma run.
+// stand for three computers (driver, odometry, graph; ttl=1): the same poses as suma run. The GNSS
+// fixes cross as gnss_t: the deployment's georeferenced outputs are suma run's (0048 has OXTS fixes,
+// 0052 none).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -18,6 +20,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -90,6 +93,41 @@ Tum readTum(const fs::path& p) {
   return out;
 }
 
+/// The numbers of a text in order, and the text with each number replaced by '#'.
+std::pair<std::vector<double>, std::string> numbersOf(const std::string& text) {
+  static const std::regex number(R"([-+]?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?)");
+  std::vector<double> values;
+  std::string rest;
+  std::size_t at = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), number); it != std::sregex_iterator(); ++it) {
+    values.push_back(std::stod(it->str()));
+    rest += text.substr(at, static_cast<std::size_t>(it->position()) - at) + "#";
+    at = static_cast<std::size_t>(it->position() + it->length());
+  }
+  return {values, rest + text.substr(at)};
+}
+
+/// The georeferenced outputs of the deployment (from the gnss_t the driver published) against suma
+/// run's (from the input's fixes): both or neither, the same words, numbers within 0.1 mm (fix and
+/// scan times cross LCM in microseconds).
+void expectSameGeoreference(const std::string& name, const fs::path& ref, const fs::path& odo) {
+  for (const char* f : {"georef.json", "trajectory.geojson", "poses_utm_tum.txt", "gnss_residuals.csv"}) {
+    ASSERT_EQ(fs::exists(ref / f), fs::exists(odo / f)) << name << ": " << f;
+    if (!fs::exists(ref / f)) continue;
+    const auto a = numbersOf(suma::test::readWholeFile(ref / f)),
+               b = numbersOf(suma::test::readWholeFile(odo / f));
+    EXPECT_EQ(a.second, b.second) << name << ": " << f << " differs in more than its numbers";
+    ASSERT_EQ(a.first.size(), b.first.size()) << name << ": " << f;
+    std::size_t off = 0;
+    for (std::size_t k = 0; k < a.first.size(); ++k)
+      if (std::abs(a.first[k] - b.first[k]) > 1e-4 + 1e-9 * std::abs(a.first[k])) ++off;
+    EXPECT_EQ(off, 0u) << name << ": " << off << " numbers of " << f << " differ by more than 0.1 mm";
+  }
+  ASSERT_EQ(fs::exists(ref / "map.las"), fs::exists(odo / "map.las")) << name;
+  if (fs::exists(ref / "map.las"))
+    EXPECT_EQ(fs::file_size(ref / "map.las"), fs::file_size(odo / "map.las")) << name << ": map.las";
+}
+
 /// Enters a private network namespace with loopback multicast; skips (locally) or fails (CI).
 void checkDrive(const std::string& name, const std::string& drive) {
   const fs::path work =
@@ -128,8 +166,10 @@ void checkDrive(const std::string& name, const std::string& drive) {
     EXPECT_EQ(ta.pose[i], tb.pose[i]) << "scan " << i;
     EXPECT_LE(std::abs(ta.t[i] - tb.t[i]), 1e-6) << "scan " << i;
   }
+  expectSameGeoreference(name, ref, odo);
   const std::string report = suma::test::readWholeFile(odo / "report.json");
   EXPECT_NE(report.find("\"scans_dropped\": 0"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"gnss_invalid\": 0"), std::string::npos) << report;
   EXPECT_NE(report.find("\"decode_errors\": 0"), std::string::npos) << report;
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

@@ -36,6 +36,10 @@ scan_id = the driver's seq), acknowledges the stream (scan_ack_t on SUMA_SCAN_AC
 SIGTERM, it finishes and writes to DIR what `suma run` writes (poses_kitti.txt, poses_tum.txt,
 map.ply, map_top.png, stats.csv, timing.svg, report.json with the deployment's counters); no
 calibration or ground truth travels over LCM, so no poses_kitti_cam0.txt or ground_truth_*.txt.
+The GNSS fixes of SUMA_GNSS (gnss_t, with the antenna calibration the driver's source has)
+georeference the run as suma run's input fixes do: georef.json, map.las, map_enu.ply,
+trajectory.geojson / .kml, poses in UTM and ENU (docs/georeferencing.md). Fixes are not resent:
+one lost on the network is counted by the driver's gnss_published against gnss_received here.
 
 Live (default): when it falls behind, it processes the newest scan and drops the older ones
 (counted: status, report.json). --lossless: every scan in order (with `suma driver --lossless`).
@@ -49,6 +53,8 @@ Live (default): when it falls behind, it processes the newest scan and drops the
   --graph-timeout S  at the end, wait at most S seconds for the graph's acknowledgements and last
                      corrections (default 30)
   --sensor S / --config FILE / --no-loops / --device D / --validation: as suma run
+  --geo-origin LAT,LON,ALT / --lever-arm X,Y,Z / --gnss-factors auto|on|off / --no-gnss-factors:
+                     the georeferencing's options, as suma run
   --quiet            no start and stop lines on stderr
 )";
 
@@ -69,8 +75,10 @@ int poseStatus(pipeline::TrackingStatus s) {
 }  // namespace
 
 int cmdOdometry(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device"},
-                  {"--lossless", "--no-loops", "--validation", "--quiet", "--help"});
+  const Args args(argv,
+                  {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device",
+                   "--geo-origin", "--lever-arm", "--gnss-factors"},
+                  {"--lossless", "--no-loops", "--validation", "--quiet", "--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -86,6 +94,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   if (graph_where != "lcm" && graph_where != "local") throw UsageError("--graph must be lcm or local");
   const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
   const bool quiet = args.flag("--quiet");
+  const GeoExportOptions geo_options = geoExportOptions(args);
   fs::create_directories(*out_dir);
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
@@ -201,7 +210,10 @@ int cmdOdometry(const std::vector<std::string>& argv) {
     warn(summary, "no scan received: no poses, no map");
     writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
   } else {
-    writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
+    // The fixes received on SUMA_GNSS georeference the run as suma run's input fixes do.
+    writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary, [&](const fs::path& out) {
+      georeferenceRun(out, node.gnssFixes(), node.gnssCalibration(), geo_options, summary);
+    });
   }
   node.poll();
   if (!quiet) {

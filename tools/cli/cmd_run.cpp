@@ -130,28 +130,6 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
   progress.finish();
 }
 
-/// The georeferenced outputs when the input has fixes; otherwise none (stale ones of an earlier run
-/// removed, so that nothing in the directory claims a CRS), said once.
-void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
-                  RunSummary& summary) {
-  for (const char* f :
-       {"gnss_fixes.csv", "georef.json", "map.las", "map_enu.ply", "trajectory.geojson", "trajectory.kml",
-        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
-    fs::remove(out / f);
-  const std::vector<GnssFix> fixes = source.gnss();
-  if (fixes.empty()) {
-    summary.georeference = "not georeferenced: the input has no GNSS fixes";
-    return;
-  }
-  io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, source.T_sensor_gnss());
-  try {
-    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options));
-  } catch (const geo::GeorefError& e) {
-    summary.georeference = std::string("not georeferenced: ") + e.what();
-    warn(summary, summary.georeference);
-  }
-}
-
 }  // namespace
 
 int cmdRun(const std::vector<std::string>& argv) {
@@ -191,7 +169,9 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
   writeOutputs(o.out_dir, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
-               [&](const fs::path& out) { georeference(out, *source, o.geo, summary); });
+               [&](const fs::path& out) {
+                 georeferenceRun(out, source->gnss(), source->T_sensor_gnss(), o.geo, summary);
+               });
   printSummary("suma run", summary);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }

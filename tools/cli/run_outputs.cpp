@@ -13,6 +13,7 @@
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
 #include "suma/eval/statistics.hpp"
+#include "suma/io/gnss_csv.hpp"
 #include "suma/io/trajectory_io.hpp"
 #include "suma/pipeline/map_export.hpp"
 
@@ -279,6 +280,26 @@ void printSummary(const std::string& command, const RunSummary& summary) {
             << summary.map_surfels << " surfels\n";
   if (!summary.georeference.empty()) std::cout << "  " << summary.georeference << "\n";
   std::cout << "  outputs in " << summary.output_dir << "\n";
+}
+
+void georeferenceRun(const std::filesystem::path& out, const std::vector<GnssFix>& fixes,
+                     const std::optional<Eigen::Isometry3d>& T_sensor_gnss, const GeoExportOptions& options,
+                     RunSummary& summary) {
+  for (const char* f :
+       {"gnss_fixes.csv", "georef.json", "map.las", "map_enu.ply", "trajectory.geojson", "trajectory.kml",
+        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
+    std::filesystem::remove(out / f);
+  if (fixes.empty()) {
+    summary.georeference = "not georeferenced: the input has no GNSS fixes";
+    return;
+  }
+  io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, T_sensor_gnss);
+  try {
+    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options));
+  } catch (const geo::GeorefError& e) {
+    summary.georeference = std::string("not georeferenced: ") + e.what();
+    warn(summary, summary.georeference);
+  }
 }
 
 }  // namespace suma::cli

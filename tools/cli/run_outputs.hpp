@@ -11,6 +11,8 @@
 
 #include <Eigen/Geometry>
 
+#include "georef_export.hpp"
+#include "suma/core/gnss.hpp"
 #include "suma/core/trajectory.hpp"
 #include "suma/eval/timing_plot.hpp"
 #include "suma/gpu/context.hpp"
@@ -82,6 +84,14 @@ void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
                   const gpu::Context& ctx, RunSummary& summary,
                   const std::function<void(const std::filesystem::path&)>& after_map = {});
+/// The georeferenced outputs of a run in `out` (suma run: the input's fixes; suma odometry: those
+/// received as gnss_t) after map.ply is written: gnss_fixes.csv and what suma export writes; stale
+/// ones of an earlier run removed first, so that nothing in the directory claims a CRS it does not
+/// have. No fixes, or fixes that cannot georeference the run: summary.georeference says why (the
+/// latter also as a warning).
+void georeferenceRun(const std::filesystem::path& out, const std::vector<GnssFix>& fixes,
+                     const std::optional<Eigen::Isometry3d>& T_sensor_gnss, const GeoExportOptions& options,
+                     RunSummary& summary);
 /// "<command>: N scans (...) on DEVICE", the median / p95 and the output directory on stdout.
 void printSummary(const std::string& command, const RunSummary& summary);
 

@@ -9,6 +9,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/io/prefetcher.hpp"
+#include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
 #include "wall_clock.hpp"
@@ -19,31 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using detail::nowUtime;
-
-gnss_t toMessage(const GnssFix& f, const std::string& sensor) {
-  gnss_t m;
-  m.utime = static_cast<std::int64_t>(std::llround(f.timestamp_s * 1e6));
-  m.sensor = sensor;
-  m.latitude_deg = f.latitude_deg;
-  m.longitude_deg = f.longitude_deg;
-  m.altitude_m = f.altitude_m;
-  // The sources give no GGA quality; a fix with a position is a GPS fix as far as we know.
-  m.fix_quality = gnss_t::FIX_GPS;
-  m.num_satellites = static_cast<std::int16_t>(f.num_satellites);
-  m.hdop = NAN;
-  const bool h = std::isfinite(f.horizontal_accuracy_m), v = std::isfinite(f.vertical_accuracy_m);
-  for (double& c : m.position_covariance) c = 0.0;
-  m.position_covariance[0] = m.position_covariance[4] =
-      h ? f.horizontal_accuracy_m * f.horizontal_accuracy_m : NAN;
-  m.position_covariance[8] = v ? f.vertical_accuracy_m * f.vertical_accuracy_m : NAN;
-  m.covariance_type = (h && v)   ? gnss_t::COVARIANCE_DIAGONAL_KNOWN
-                      : (h || v) ? gnss_t::COVARIANCE_APPROXIMATED
-                                 : gnss_t::COVARIANCE_UNKNOWN;
-  if (!h && !v) {
-    for (double& c : m.position_covariance) c = NAN;
-  }
-  return m;
-}
 
 }  // namespace
 
@@ -116,6 +92,7 @@ void DriverNode::run(const io::ScanSource& source) {
   const std::size_t n = options_.max_scans == 0 ? source.size() : std::min(options_.max_scans, source.size());
   std::vector<GnssFix> fixes;
   if (options_.publish_gnss) fixes = source.gnss();
+  const std::optional<Eigen::Isometry3d> T_sensor_gnss = source.T_sensor_gnss();
   std::sort(fixes.begin(), fixes.end(),
             [](const GnssFix& a, const GnssFix& b) { return a.timestamp_s < b.timestamp_s; });
   std::size_t next_fix = 0;
@@ -155,7 +132,7 @@ void DriverNode::run(const io::ScanSource& source) {
     }
     if (stop_) break;
     for (; next_fix < fixes.size() && fixes[next_fix].timestamp_s <= scan.timestamp_s; ++next_fix) {
-      const gnss_t g = toMessage(fixes[next_fix], "gps");
+      const gnss_t g = ipc::toMessage(fixes[next_fix], "gps", T_sensor_gnss);
       lcm_.publish(ipc::kGnssChannel, &g);
       std::lock_guard<std::mutex> lock(mutex_);
       ++stats_.gnss_published;
@@ -186,7 +163,7 @@ void DriverNode::run(const io::ScanSource& source) {
   }
   // The fixes after the last scan's time (a fix is small: no pacing for them).
   for (; !stop_ && next_fix < fixes.size() && (options_.max_scans == 0 || n == source.size()); ++next_fix) {
-    const gnss_t g = toMessage(fixes[next_fix], "gps");
+    const gnss_t g = ipc::toMessage(fixes[next_fix], "gps", T_sensor_gnss);
     lcm_.publish(ipc::kGnssChannel, &g);
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.gnss_published;

@@ -7,6 +7,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "suma/core/errors.hpp"
+#include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
 
@@ -46,18 +47,13 @@ LcmLogSource::LcmLogSource(const std::string& path, const std::string& channel,
       times_.push_back(static_cast<double>(bigEndian64(data + 8)) * 1e-6);  // hash | utime | seq
     } else if (e->channel == gnss_channel) {
       const auto m = ipc::decode<gnss_t>(e->data, static_cast<std::size_t>(e->datalen));
-      if (!m) continue;
-      GnssFix f;
-      f.timestamp_s = static_cast<double>(m->utime) * 1e-6;
-      f.latitude_deg = m->latitude_deg;
-      f.longitude_deg = m->longitude_deg;
-      f.altitude_m = m->altitude_m;
-      f.num_satellites = m->num_satellites;
-      if (m->covariance_type != gnss_t::COVARIANCE_UNKNOWN) {
-        f.horizontal_accuracy_m = std::sqrt(m->position_covariance[0]);
-        f.vertical_accuracy_m = std::sqrt(m->position_covariance[8]);
+      try {
+        if (!m) throw InputError(gnss_channel, InputError::kNoFrame, "no gnss_t");
+        fixes_.push_back(ipc::fromMessage(*m, gnss_channel));
+        if (const auto T = ipc::sensorFromGnss(*m)) T_sensor_gnss_ = *T;
+      } catch (const InputError&) {
+        ++gnss_unusable_;  // counted in describe(); the georeferencing never sees it
       }
-      fixes_.push_back(f);
     }
   }
   if (offsets_.empty()) throw InputError(path, -1, "the LCM log holds no message on " + channel_);
@@ -87,7 +83,10 @@ Scan LcmLogSource::read(std::size_t i) const {
 
 std::string LcmLogSource::describe() const {
   return "LCM log " + path_ + " (" + std::to_string(offsets_.size()) + " scans on " + channel_ + ", " +
-         std::to_string(fixes_.size()) + " GNSS fixes)";
+         std::to_string(fixes_.size()) + " GNSS fixes" +
+         (gnss_unusable_ > 0 ? ", " + std::to_string(gnss_unusable_) + " unusable GNSS messages skipped"
+                             : "") +
+         ")";
 }
 
 std::unique_ptr<io::ScanSource> openDriverSource(const std::string& path, const io::SourceOptions& options) {

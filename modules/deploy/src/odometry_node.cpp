@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
 #include "wall_clock.hpp"
@@ -144,7 +145,28 @@ void OdometryNode::onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& cha
                "a message on " + channel + " is no gnss_t (wrong type or truncated): dropped, counted");
     return;
   }
+  try {
+    fixes_[msg->utime] = ipc::fromMessage(*msg, channel);
+    if (const auto T = ipc::sensorFromGnss(*msg)) T_sensor_gnss_ = *T;
+  } catch (const InputError& e) {
+    ++stats_.gnss_invalid;
+    warnLocked("invalid " + channel, std::string(e.what()) + ": dropped, counted");
+    return;
+  }
   ++stats_.gnss_received;
+}
+
+std::vector<GnssFix> OdometryNode::gnssFixes() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<GnssFix> out;
+  out.reserve(fixes_.size());
+  for (const auto& [utime, fix] : fixes_) out.push_back(fix);
+  return out;
+}
+
+std::optional<Eigen::Isometry3d> OdometryNode::gnssCalibration() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return T_sensor_gnss_;
 }
 
 std::optional<IncomingScan> OdometryNode::next(double timeout_s) {
@@ -259,6 +281,7 @@ status_t OdometryNode::statusLocked() const {
       {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},
       {"invalid_messages", static_cast<std::int64_t>(stats_.invalid_messages)},
       {"gnss_received", static_cast<std::int64_t>(stats_.gnss_received)},
+      {"gnss_invalid", static_cast<std::int64_t>(stats_.gnss_invalid)},
       {"stream_restarts", static_cast<std::int64_t>(stats_.stream_restarts)},
       {"since_last_scan_ms",
        static_cast<std::int64_t>(

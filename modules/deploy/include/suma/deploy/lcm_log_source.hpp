@@ -5,6 +5,7 @@
 // event, from the message's header: no scan is decoded); read(i) seeks and decodes scan i.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,12 +30,16 @@ class LcmLogSource : public io::ScanSource {
   std::string sensorLabel() const override { return sensor_; }
   std::string describe() const override;
   std::vector<GnssFix> gnss() const override { return fixes_; }
+  /// The calibration the fixes carried (the last one seen), nullopt where none did.
+  std::optional<Eigen::Isometry3d> T_sensor_gnss() const override { return T_sensor_gnss_; }
 
  private:
   std::string path_, channel_, sensor_;
   std::vector<long> offsets_;
   std::vector<double> times_;
   std::vector<GnssFix> fixes_;
+  std::optional<Eigen::Isometry3d> T_sensor_gnss_;
+  std::size_t gnss_unusable_ = 0;  ///< gnss_t events that did not decode or failed ipc::fromMessage
 };
 
 /// The driver's sources: an LCM log as above, else io::openSource (KITTI, rawlogs).

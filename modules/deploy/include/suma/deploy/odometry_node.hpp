@@ -41,6 +41,7 @@
 #include <Eigen/Geometry>
 #include <lcm/lcm-cpp.hpp>
 
+#include "suma/core/gnss.hpp"
 #include "suma/core/scan.hpp"
 #include "suma/status_t.hpp"
 
@@ -69,10 +70,11 @@ struct OdometryNodeStats {
   std::uint64_t scans_overflow = 0;    ///< lossless: dropped, the buffer ahead of a gap was full
   std::uint64_t decode_errors = 0;     ///< undecodable messages on SUMA_SCAN / SUMA_SCAN_END
   std::uint64_t invalid_messages = 0;  ///< decoded, but not a valid scan
-  std::uint64_t gnss_received = 0;
-  std::uint64_t stream_restarts = 0;  ///< live: a seq below the newest (the driver restarted)
-  std::int64_t acked_seq = -1;        ///< every seq up to this one is done
-  std::int64_t newest_seq = -1;       ///< highest seq received
+  std::uint64_t gnss_received = 0;     ///< gnss_t decoded and valid (repeats of a utime included)
+  std::uint64_t gnss_invalid = 0;      ///< decoded, but no fix a receiver could send (ipc::fromMessage)
+  std::uint64_t stream_restarts = 0;   ///< live: a seq below the newest (the driver restarted)
+  std::int64_t acked_seq = -1;         ///< every seq up to this one is done
+  std::int64_t newest_seq = -1;        ///< highest seq received
   bool end_seen = false;
   std::int64_t end_last_seq = -1;
   double lag_s = 0.0;  ///< newest received scan time - last processed scan time
@@ -111,6 +113,10 @@ class OdometryNode {
   void warn(const std::string& kind, const std::string& what);
 
   OdometryNodeStats stats() const;
+  /// The GNSS fixes received so far, in time order, one per utime (a repeat replaces the earlier),
+  /// for the georeferenced outputs; and the calibration they carried (the latest), nullopt where none.
+  std::vector<GnssFix> gnssFixes() const;
+  std::optional<Eigen::Isometry3d> gnssCalibration() const;
   status_t status() const;
   std::string lastError() const;
 
@@ -135,6 +141,8 @@ class OdometryNode {
   std::int64_t newest_utime_ = 0;
   std::set<std::string> warned_;
   OdometryNodeStats stats_;
+  std::map<std::int64_t, GnssFix> fixes_;  // by utime
+  std::optional<Eigen::Isometry3d> T_sensor_gnss_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{};
   std::chrono::steady_clock::time_point last_scan_ = std::chrono::steady_clock::now();
