@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -119,6 +120,51 @@ TEST(DeployNodes, LosslessDeliversEveryScanInOrderAndTheEnd) {
   EXPECT_EQ(s.scans_dropped + s.scans_lost + s.decode_errors + s.invalid_messages, 0u);
   EXPECT_EQ(s.gnss_received, d.gnss_published);
   EXPECT_TRUE(node.ended());
+}
+
+// Lossless: GNSS fixes lost on the way are sent again at the end (they are not acknowledged one by
+// one): the odometry ends only with every fix the end announced, each once.
+TEST(DeployNodes, LosslessEndsOnlyWithEveryFixResendingLostOnes) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto source = io::openSource(drive);
+  const std::vector<GnssFix> fixes = source->gnss();
+  ASSERT_GE(fixes.size(), 10u);
+  lcm::LCM bus("memq://");
+  OdometryNodeOptions oo;
+  oo.lossless = true;
+  std::set<std::int64_t> lost;  // the first send of the first, a middle and the last fix
+  for (std::size_t k : {std::size_t{0}, fixes.size() / 2, fixes.size() - 1})
+    lost.insert(static_cast<std::int64_t>(std::llround(fixes[k].timestamp_s * 1e6)));
+  std::mutex lost_mutex;
+  oo.drop_gnss = [&](std::int64_t utime) {
+    std::lock_guard<std::mutex> lock(lost_mutex);
+    return lost.erase(utime) > 0;
+  };
+  OdometryNode node(bus, oo);
+  DriverNodeOptions dopt;
+  dopt.lossless = true;
+  dopt.window = 3;
+  DriverNode driver(bus, dopt);
+  Handler handler(bus);
+  std::thread producer([&] { driver.run(*source); });
+  Consumer c;
+  c.run(node);
+  producer.join();
+  {
+    std::lock_guard<std::mutex> lock(lost_mutex);
+    EXPECT_TRUE(lost.empty()) << "a fix to lose was never sent";
+  }
+  EXPECT_TRUE(node.ended());
+  const auto d = driver.stats();
+  EXPECT_TRUE(d.end_acknowledged) << driver.lastError();
+  EXPECT_GE(d.gnss_resends, 1u);
+  const std::vector<GnssFix> got = node.gnssFixes();
+  ASSERT_EQ(got.size(), fixes.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_NEAR(got[k].timestamp_s, fixes[k].timestamp_s, 1e-6) << "fix " << k;
+    EXPECT_EQ(got[k].latitude_deg, fixes[k].latitude_deg) << "fix " << k;
+  }
+  EXPECT_GE(node.stats().gnss_received, fixes.size());  // the resent ones counted again
 }
 
 TEST(DeployNodes, LiveDropsSupersededScansAndCountsThem) {

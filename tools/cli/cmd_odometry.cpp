@@ -38,8 +38,8 @@ map.ply, map_top.png, stats.csv, timing.svg, report.json with the deployment's c
 calibration or ground truth travels over LCM, so no poses_kitti_cam0.txt or ground_truth_*.txt.
 The GNSS fixes of SUMA_GNSS (gnss_t, with the antenna calibration the driver's source has)
 georeference the run as suma run's input fixes do: georef.json, map.las, map_enu.ply,
-trajectory.geojson / .kml, poses in UTM and ENU (docs/georeferencing.md). Fixes are not resent:
-one lost on the network is counted by the driver's gnss_published against gnss_received here.
+trajectory.geojson / .kml, poses in UTM and ENU (docs/georeferencing.md). --lossless ends only
+with every fix the driver announced (it resends lost ones); live, a lost fix stays lost.
 
 Live (default): when it falls behind, it processes the newest scan and drops the older ones
 (counted: status, report.json). --lossless: every scan in order (with `suma driver --lossless`).

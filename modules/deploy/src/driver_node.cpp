@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <set>
 #include <thread>
 
 #include <unistd.h>
@@ -62,6 +63,7 @@ void DriverNode::onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channe
     last_progress_ = Clock::now();
     while (!in_flight_.empty() && in_flight_.front().seq <= m->acked_seq) in_flight_.pop_front();
   }
+  odometry_fixes_ = std::max(odometry_fixes_, m->fixes_received);
   if (m->end_of_stream == 1) stats_.end_acknowledged = true;
   cv_.notify_all();
 }
@@ -170,23 +172,36 @@ void DriverNode::run(const io::ScanSource& source) {
   }
   // Lossless: everything acknowledged before the end is announced (the resends go on meanwhile).
   if (options_.lossless) waitForWindow(0);
-  announceEnd(last_seq);
+  std::vector<gnss_t> sent;  // what went out, for the end's resends
+  for (std::size_t k = 0; k < next_fix; ++k) sent.push_back(ipc::toMessage(fixes[k], "gps", T_sensor_gnss));
+  announceEnd(last_seq, sent);
   publishStatusIfDue(true);
 }
 
-void DriverNode::announceEnd(std::int64_t last_seq) {
+void DriverNode::announceEnd(std::int64_t last_seq, const std::vector<gnss_t>& fixes) {
   scan_end_t e;
   e.sensor = sensor_;
   e.last_seq = last_seq;
   e.num_scans = last_seq + 1;
+  std::set<std::int64_t> utimes;
+  for (const gnss_t& g : fixes) utimes.insert(g.utime);
+  e.num_fixes = options_.lossless ? static_cast<std::int64_t>(utimes.size()) : 0;
   // Stopped (SIGINT): the end still goes out, for a second at most.
   const double timeout_s = stop_ ? std::min(1.0, options_.end_timeout_s) : options_.end_timeout_s;
   const auto end =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   std::unique_lock<std::mutex> lock(mutex_);
+  int rounds = 0;
   while (!stats_.end_acknowledged && Clock::now() < end) {
     e.utime = nowUtime();
+    // Lossless: a fix lost on the way is sent again (all of them: the odometry keeps one per utime).
+    const bool resend_fixes = options_.lossless && odometry_fixes_ < e.num_fixes && rounds++ > 0;
     lock.unlock();
+    if (resend_fixes) {
+      for (const gnss_t& g : fixes) lcm_.publish(ipc::kGnssChannel, &g);
+      std::lock_guard<std::mutex> relock(mutex_);
+      ++stats_.gnss_resends;
+    }
     lcm_.publish(ipc::kScanEndChannel, &e);
     publishStatusIfDue();
     lock.lock();
@@ -243,6 +258,7 @@ status_t DriverNode::status() const {
       {"scans_resent", static_cast<std::int64_t>(stats_.scans_resent)},
       {"scans_unreadable", static_cast<std::int64_t>(stats_.scans_unreadable)},
       {"gnss_published", static_cast<std::int64_t>(stats_.gnss_published)},
+      {"gnss_resends", static_cast<std::int64_t>(stats_.gnss_resends)},
       {"acks_received", static_cast<std::int64_t>(stats_.acks_received)},
       {"acked_seq", stats_.acked_seq},
       {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},

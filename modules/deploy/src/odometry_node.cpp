@@ -127,12 +127,15 @@ void OdometryNode::onEnd(const lcm::ReceiveBuffer* rbuf, const std::string& chan
   if (!stats_.end_seen) {
     stats_.end_seen = true;
     stats_.end_last_seq = msg->last_seq;
+    end_num_fixes_ = msg->num_fixes;
     // Live: the seqs after the newest received up to the announced last one never came.
     if (!options_.lossless && msg->last_seq > stats_.newest_seq) {
       stats_.scans_lost += static_cast<std::uint64_t>(msg->last_seq - stats_.newest_seq);
     }
   }
-  if (endedLocked()) publishAckLocked();  // repeated while the driver repeats the end
+  // Repeated while the driver repeats the end; lossless also before we are done, so that the driver
+  // learns how many fixes arrived (and resends them when some did not).
+  if (endedLocked() || options_.lossless) publishAckLocked();
   cv_.notify_all();
 }
 
@@ -145,6 +148,7 @@ void OdometryNode::onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& cha
                "a message on " + channel + " is no gnss_t (wrong type or truncated): dropped, counted");
     return;
   }
+  if (options_.drop_gnss && options_.drop_gnss(msg->utime)) return;
   try {
     fixes_[msg->utime] = ipc::fromMessage(*msg, channel);
     if (const auto T = ipc::sensorFromGnss(*msg)) T_sensor_gnss_ = *T;
@@ -154,6 +158,8 @@ void OdometryNode::onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& cha
     return;
   }
   ++stats_.gnss_received;
+  if (endedLocked()) publishAckLocked();  // the last resent fix completes the end
+  cv_.notify_all();
 }
 
 std::vector<GnssFix> OdometryNode::gnssFixes() const {
@@ -207,7 +213,10 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
 
 bool OdometryNode::endedLocked() const {
   if (!stats_.end_seen || busy_) return false;
-  if (options_.lossless) return next_expected_ > stats_.end_last_seq;
+  if (options_.lossless) {
+    // Every scan, and every fix the end announced (the driver resends them until we hold them).
+    return next_expected_ > stats_.end_last_seq && static_cast<std::int64_t>(fixes_.size()) >= end_num_fixes_;
+  }
   return waiting_.empty();
 }
 
@@ -222,6 +231,7 @@ void OdometryNode::publishAckLocked() {
   a.acked_seq = stats_.acked_seq;
   a.scans_processed = static_cast<std::int64_t>(stats_.scans_processed);
   a.end_of_stream = endedLocked() ? 1 : 0;
+  a.fixes_received = static_cast<std::int64_t>(fixes_.size());
   lcm_.publish(ipc::kScanAckChannel, &a);
 }
 

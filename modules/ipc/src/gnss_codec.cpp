@@ -33,7 +33,8 @@ suma::gnss_t toMessage(const GnssFix& f, const std::string& sensor,
   m.pitch_rad = f.pitch_rad;
   m.has_sensor_from_gnss = T_sensor_gnss ? 1 : 0;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) m.sensor_from_gnss[4 * r + c] = T_sensor_gnss ? T_sensor_gnss->matrix()(r, c) : NAN;
+    for (int c = 0; c < 4; ++c)
+      m.sensor_from_gnss[4 * r + c] = T_sensor_gnss ? T_sensor_gnss->matrix()(r, c) : NAN;
   }
   return m;
 }
@@ -47,7 +48,8 @@ namespace {
 // Accuracy (1-sigma) from a variance: NaN stays unknown; a negative or infinite one is no variance.
 double sigma(double variance, const std::string& channel, const char* axis) {
   if (std::isnan(variance)) return NAN;
-  if (!std::isfinite(variance) || variance < 0.0) bad(channel, std::string("the ") + axis + " variance is not >= 0");
+  if (!std::isfinite(variance) || variance < 0.0)
+    bad(channel, std::string("the ") + axis + " variance is not >= 0");
   return std::sqrt(variance);
 }
 

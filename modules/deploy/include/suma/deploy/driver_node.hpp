@@ -35,6 +35,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "suma/gnss_t.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/status_t.hpp"
 
@@ -59,6 +60,7 @@ struct DriverNodeStats {
   std::uint64_t scans_resent = 0;      ///< lossless resends
   std::uint64_t scans_unreadable = 0;  ///< the source threw InputError for them (skipped, not sent)
   std::uint64_t gnss_published = 0;
+  std::uint64_t gnss_resends = 0;  ///< lossless: rounds of resending the fixes at the end
   std::uint64_t acks_received = 0;
   std::uint64_t decode_errors = 0;  ///< undecodable messages on SUMA_SCAN_ACK
   std::uint64_t late_scans = 0;     ///< rate mode: published more than 0.1 s after their due time
@@ -98,7 +100,9 @@ class DriverNode {
   void publishStatusIfDue(bool force = false);
   /// Lossless: waits until fewer than `limit` scans are in flight, resending on timeout.
   bool waitForWindow(std::size_t limit);
-  void announceEnd(std::int64_t last_seq);
+  /// scan_end_t until acknowledged; lossless: `fixes` (those published) again while the odometry
+  /// holds fewer than were published.
+  void announceEnd(std::int64_t last_seq, const std::vector<gnss_t>& fixes);
 
   lcm::LCM& lcm_;
   DriverNodeOptions options_;
@@ -115,7 +119,8 @@ class DriverNode {
   std::string last_error_;
   std::string sensor_;
   std::int64_t next_seq_ = 0;
-  double lag_s_ = 0.0;  ///< rate mode: how late the last scan went out
+  double lag_s_ = 0.0;               ///< rate mode: how late the last scan went out
+  std::int64_t odometry_fixes_ = 0;  ///< the odometry's fixes_received (its acks)
 };
 
 }  // namespace suma::deploy

@@ -59,6 +59,8 @@ struct OdometryNodeOptions {
   std::function<void(const std::string&)> on_warning;
   /// Test hook: called for every valid scan received; true drops it (as a lost packet).
   std::function<bool(std::int64_t seq)> drop_received;
+  /// Test hook: called for every valid gnss_t received (its utime); true drops it (a lost packet).
+  std::function<bool(std::int64_t utime)> drop_gnss;
 };
 
 struct OdometryNodeStats {
@@ -142,6 +144,7 @@ class OdometryNode {
   std::set<std::string> warned_;
   OdometryNodeStats stats_;
   std::map<std::int64_t, GnssFix> fixes_;  // by utime
+  std::int64_t end_num_fixes_ = 0;         // the end's num_fixes: lossless waits for them
   std::optional<Eigen::Isometry3d> T_sensor_gnss_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{};
