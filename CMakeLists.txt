@@ -31,6 +31,17 @@ include(SumaLcmTypes)
 
 option(SUMA_BUILD_TESTS "Build the test suite" ON)
 option(SUMA_WERROR "Treat compiler warnings as errors" OFF)
+# libFuzzer targets (tests/fuzz; tools/fuzz.sh): clang only; every library instrumented for coverage
+# and built with AddressSanitizer and UndefinedBehaviorSanitizer.
+option(SUMA_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(SUMA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SUMA_FUZZ needs clang (CXX=clang++-14): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  set(SUMA_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+endif()
 
 if(SUMA_BUILD_TESTS)
   enable_testing()
@@ -61,4 +72,7 @@ add_subdirectory(tools)
 
 if(SUMA_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SUMA_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

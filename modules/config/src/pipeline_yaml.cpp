@@ -43,7 +43,19 @@ void overlaySection(const YAML::Node& section, const std::string& name,
 
 }  // namespace
 
+static void loadPipelineYamlUnchecked(const std::string& path, pipeline::PipelineConfig& c);
+
 void loadPipelineYaml(const std::string& path, pipeline::PipelineConfig& c) {
+  try {
+    loadPipelineYamlUnchecked(path, c);
+  } catch (const YAML::Exception& e) {
+    // What the named checks do not cover (a key that is a sequence, a preset that is a mapping, ...):
+    // still a ConfigError naming the file, with yaml-cpp's line and column (found by tests/fuzz).
+    throw ConfigError(path + ": " + e.what());
+  }
+}
+
+static void loadPipelineYamlUnchecked(const std::string& path, pipeline::PipelineConfig& c) {
   const YAML::Node root = detail::loadYamlFile(path);
   if (root.IsNull()) return;
   if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");

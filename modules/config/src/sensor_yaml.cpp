@@ -26,13 +26,17 @@ void overlay(const YAML::Node& node, const char* key, T& value, const std::strin
 }  // namespace
 
 SensorGeometry loadSensorYaml(const std::string& path, const SensorGeometry& base) {
-  const YAML::Node root = detail::loadYamlFile(path);
-  if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
-  for (const auto& kv : root) {
-    const auto key = kv.first.as<std::string>();
-    if (key != "sensor") throw ConfigError(path + ": unknown top-level key '" + key + "'");
+  try {
+    const YAML::Node root = detail::loadYamlFile(path);
+    if (!root.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
+    for (const auto& kv : root) {
+      const auto key = kv.first.as<std::string>();
+      if (key != "sensor") throw ConfigError(path + ": unknown top-level key '" + key + "'");
+    }
+    return detail::overlaySensorSection(root["sensor"], path, base);
+  } catch (const YAML::Exception& e) {  // a key that is no name, a preset that is a mapping, ...
+    throw ConfigError(path + ": " + e.what());
   }
-  return detail::overlaySensorSection(root["sensor"], path, base);
 }
 
 SensorGeometry detail::overlaySensorSection(const YAML::Node& s, const std::string& path,

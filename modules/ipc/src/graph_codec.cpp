@@ -70,10 +70,49 @@ bool plausible<scan_t>(const void* data, std::size_t size) {
   return t >= 0 && at + 4 + 4 * static_cast<std::size_t>(t) == size;
 }
 
+// The offset after the LCM string at `at` (int32 length including its NUL, then the bytes), or 0
+// when the length is below 1 or runs past the bytes: LCM 1.4's generated decoders take length - 1
+// unchecked (a length of INT32_MIN overflows; found by tests/fuzz).
+std::size_t afterString(const void* data, std::size_t size, std::size_t at) {
+  const std::int64_t n = peekInt32(data, size, at);
+  if (n < 1 || at + 4 + static_cast<std::size_t>(n) > size) return 0;
+  return at + 4 + static_cast<std::size_t>(n);
+}
+
 template <>
-bool plausible<status_t>(const void*, std::size_t size) {
+bool plausible<status_t>(const void* data, std::size_t size) {
   // Strings and counters of a status message: a sane one is far below this.
-  return size <= (1u << 20);
+  if (size > (1u << 20)) return false;
+  // hash(8) utime(8) process(4+n) pid(4) revision(8) lag_s(8) queue_depth(4) num_counters(4)
+  // counter_names[c] counter_values[c](8c) last_error(4+n): the stated count must fit the bytes
+  // before the decoder allocates c strings (found by tests/fuzz: a count of 2^30 allocated 48 GB).
+  std::size_t at = afterString(data, size, 16);
+  if (at == 0) return false;
+  at += 4 + 8 + 8 + 4;
+  const std::int64_t c = peekInt32(data, size, at);
+  if (c < 0 || at + 4 + 13 * static_cast<std::size_t>(c) + 4 > size) return false;
+  at += 4;
+  for (std::int64_t k = 0; k < c; ++k) {
+    if ((at = afterString(data, size, at)) == 0) return false;
+  }
+  at += 8 * static_cast<std::size_t>(c);
+  return afterString(data, size, at) != 0;
+}
+
+template <>
+bool plausible<gnss_t>(const void* data, std::size_t size) {
+  return afterString(data, size, 16) != 0;  // hash(8) utime(8) sensor
+}
+
+template <>
+bool plausible<scan_end_t>(const void* data, std::size_t size) {
+  return afterString(data, size, 16) != 0;  // hash(8) utime(8) sensor
+}
+
+template <>
+bool plausible<pose_t>(const void* data, std::size_t size) {
+  const std::size_t at = afterString(data, size, 24);  // hash(8) utime(8) scan_id(8) frame child_frame
+  return at != 0 && afterString(data, size, at) != 0;
 }
 
 }  // namespace

@@ -1,0 +1,61 @@
+// Every input kept under tests/fuzz/regressions/TARGET/ (crashes the fuzzers found, and the seeds)
+// replayed through the fuzz targets' own input functions in the normal suite: a fixed bug stays
+// fixed without libFuzzer. The inputs are found through SUMA_FUZZ_DIR (tests/fuzz).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fuzz_files_input.hpp"
+#include "fuzz_lcm_input.hpp"
+
+// A decoder that believes a stated length allocates for it before reading: the bug the fuzzer found
+// (status_t with 2^30 counters: 48 GB). An allocation that large is a failure here, as under ASan,
+// not a bad_alloc the decoder would quietly turn into "not a message".
+void* operator new(std::size_t size) {
+  if (size > (std::size_t{1} << 30)) {
+    std::fprintf(stderr, "FAILED: an allocation of %zu bytes for one input\n", size);
+    std::abort();
+  }
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+namespace fs = std::filesystem;
+
+template <class Fn>
+std::size_t replay(const char* target, const char* seeds_or_regressions, Fn fn) {
+  const fs::path dir = fs::path(SUMA_FUZZ_DIR) / seeds_or_regressions / target;
+  std::size_t n = 0;
+  if (!fs::exists(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                          std::istreambuf_iterator<char>());
+    SCOPED_TRACE(e.path().string());
+    fn(bytes.data(), bytes.size());
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(FuzzRegressions, LcmDecodersSurviveEveryKeptInput) {
+  EXPECT_GE(replay("fuzz_lcm", "regressions", suma::fuzz::fuzzLcmInput), 1u);
+  EXPECT_GE(replay("fuzz_lcm", "seeds", suma::fuzz::fuzzLcmInput), 9u);
+}
+
+TEST(FuzzRegressions, FileReadersSurviveEveryKeptInput) {
+  replay("fuzz_files", "regressions", suma::fuzz::fuzzFilesInput);
+  EXPECT_GE(replay("fuzz_files", "seeds", suma::fuzz::fuzzFilesInput), 10u);
+}
