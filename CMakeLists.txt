@@ -55,6 +55,7 @@ add_subdirectory(modules/odometry)
 add_subdirectory(modules/loop)
 add_subdirectory(modules/pipeline)
 add_subdirectory(modules/deploy)
+add_subdirectory(modules/hwdrivers)
 add_subdirectory(modules/config)
 
 add_subdirectory(tools)

@@ -13,7 +13,8 @@ add_test(NAME unpack_kitti_data
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/unpack-data.sh ${SUMA_DATA_DIR} ${SUMA_TEST_DATA_DIR})
 set_tests_properties(unpack_kitti_data PROPERTIES FIXTURES_SETUP kitti_data)
 
-add_library(suma_test_support STATIC support/test_data.cpp support/gpu_test.cpp support/netns.cpp)
+add_library(suma_test_support STATIC support/test_data.cpp support/gpu_test.cpp support/netns.cpp
+            support/pcap_replay.cpp)
 target_include_directories(suma_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(suma_test_support PUBLIC suma::gpu GTest::gtest)
 target_compile_definitions(suma_test_support PRIVATE SUMA_TEST_DATA_DIR="${SUMA_TEST_DATA_DIR}")
@@ -82,3 +83,10 @@ suma_add_test(test_loop_deployment SOURCES deploy/test_loop_deployment.cpp LIBS 
               TIMEOUT 1800)
 target_compile_definitions(test_loop_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_loop_deployment suma)
+# Live sensors through MRPT's drivers (modules/hwdrivers) on the real captures; the live driver
+# (suma driver -> suma-hwdriver) over UDP and udpm in a private network namespace.
+suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_nmea.cpp
+              LIBS suma::hwdrivers suma::geo TIMEOUT 120)
+suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc TIMEOUT 180)
+target_compile_definitions(test_live_driver PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_live_driver suma suma-hwdriver)

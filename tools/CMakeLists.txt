@@ -7,3 +7,10 @@ add_executable(suma
 target_link_libraries(suma PRIVATE suma::core suma::config suma::gpu suma::preprocess suma::io
                                    suma::ipc suma::graph suma::geo suma::sim suma::eval suma::pipeline suma::deploy)
 suma_set_warnings(suma)
+
+# `suma driver` with live sources (MRPT's Velodyne and NMEA drivers): a binary of its own beside
+# `suma`, which executes it, so that `suma` does not link libmrpt-hwdrivers (docs/decisions.md 77).
+add_executable(suma-hwdriver cli/hwdriver_main.cpp cli/args.cpp cli/lcm_process.cpp)
+target_link_libraries(suma-hwdriver PRIVATE suma::deploy suma::hwdrivers)
+suma_set_warnings(suma-hwdriver)
+add_dependencies(suma suma-hwdriver)

@@ -18,6 +18,12 @@ std::string kittiRawDrive(const std::string& drive) {
   return std::filesystem::is_directory(p / "velodyne_points" / "data", ec) ? p.string() : std::string();
 }
 
+std::string realCapture(const std::string& relative) {
+  const std::filesystem::path p = std::filesystem::path(testDataDir()) / "real_sensor_captures" / relative;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec) ? p.string() : std::string();
+}
+
 bool inCi() {
   const char* ci = std::getenv("CI");
   return ci && (std::strcmp(ci, "true") == 0 || std::strcmp(ci, "1") == 0);

@@ -2,8 +2,12 @@
 // (and GNSS fixes) on LCM, at the recording's rate, a multiple, or lossless.
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -42,12 +46,64 @@ answers, at most --end-timeout seconds).
   --no-gnss              publish no gnss_t
   --quiet                no start and stop lines on stderr
 
+Live sources, through MRPT's own drivers (libmrpt-hwdrivers; run by suma-hwdriver, the binary
+beside suma, so that suma itself does not load MRPT's ~330 driver libraries); no SOURCE then:
+  --velodyne-udp PORT    a Velodyne on the network: its data packets on UDP PORT (the sensor's 2368)
+                         and position packets on --velodyne-position-port (8308), MRPT's
+                         CVelodyneScanner; each full rotation -> scan_t (per-point times from the
+                         packets), each $GPRMC of a position packet -> gnss_t (no altitude)
+  --velodyne-pcap FILE   the same packets from a pcap capture (MRPT's pcap reader); --rate R: one
+                         rotation per 100/R ms (MRPT's pacing of a 600 rpm sensor), 0: as fast as read;
+                         --lossless works here (a file can wait)
+  --velodyne-model M     VLP16 (default), HDL32 or HDL64
+  --velodyne-calibration FILE  the sensor's db.xml (default: MRPT's calibration of the model)
+  --velodyne-ip IP       only packets from this sender
+  --nmea-serial DEV      an NMEA 0183 receiver on a serial port (MRPT's CSerialPort), --nmea-baud N
+                         (default 4800); or --nmea-file FILE, a log of its sentences. Each sentence
+                         through MRPT's NMEA parser (CGPSInterface); GGA + RMC of one time = one fix
+                         (position, GGA quality, satellites, HDOP, RMC status) -> gnss_t. Rejected,
+                         counted by reason and not published: bad checksums, sentences MRPT cannot
+                         parse (empty fields), status V, quality 0 / 6 / 7 (geo's screening)
+  A Velodyne and an NMEA receiver may run together. The first rotation is dropped when it is partial
+  (listening began mid-rotation); the last, unfinished one of a capture too. A first rotation and any
+  without a GPS time are stamped with the host's clock on arrival (MRPT).
+
 SIGINT / SIGTERM: stops publishing, announces the end, exits 0.
 )";
+
+/// The live-source options: `suma driver` hands such a command line to suma-hwdriver.
+bool wantsLiveSource(const std::vector<std::string>& argv) {
+  for (const auto& a : argv) {
+    for (const char* o : {"--velodyne-udp", "--velodyne-pcap", "--nmea-file", "--nmea-serial"}) {
+      if (a == o || a.rfind(std::string(o) + "=", 0) == 0) return true;
+    }
+  }
+  return false;
+}
+
+/// Replaces this process by suma-hwdriver (beside this binary) with the same options.
+[[noreturn]] void execHwDriver(const std::vector<std::string>& argv) {
+  char self[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (n <= 0) throw Error("suma driver: cannot find its own binary (/proc/self/exe)");
+  std::string path(self, static_cast<std::size_t>(n));
+  path = path.substr(0, path.rfind('/') + 1) + "suma-hwdriver";
+  std::vector<std::string> args{path};
+  args.insert(args.end(), argv.begin(), argv.end());
+  std::vector<char*> cargs;
+  for (auto& a : args) cargs.push_back(a.data());
+  cargs.push_back(nullptr);
+  ::execv(path.c_str(), cargs.data());
+  throw Error("live sources need " + path +
+              " (built with suma when libmrpt-hwdrivers-dev is installed; tools/suma setup installs it): " +
+              std::strerror(errno));
+}
 
 }  // namespace
 
 int cmdDriver(const std::vector<std::string>& argv) {
+  if (wantsLiveSource(argv) && std::find(argv.begin(), argv.end(), "--help") == argv.end())
+    execHwDriver(argv);
   const Args args(
       argv,
       {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label"},
@@ -56,7 +112,9 @@ int cmdDriver(const std::vector<std::string>& argv) {
     std::cout << kHelp;
     return 0;
   }
-  if (args.positionals().size() != 1) throw UsageError("expected one SOURCE (see suma driver --help)");
+  if (args.positionals().size() != 1) {
+    throw UsageError("expected one SOURCE or a live source (see suma driver --help)");
+  }
   deploy::DriverNodeOptions o;
   o.lossless = args.flag("--lossless");
   if (o.lossless && args.value("--rate")) throw UsageError("--rate and --lossless exclude each other");

@@ -139,28 +139,7 @@ void DriverNode::run(const io::ScanSource& source) {
       std::lock_guard<std::mutex> lock(mutex_);
       ++stats_.gnss_published;
     }
-    const std::int64_t seq = next_seq_++;
-    const scan_t msg = ipc::toMessage(scan, seq, sensor_, options_.frame);
-    InFlight f;
-    f.seq = seq;
-    f.bytes.resize(static_cast<std::size_t>(msg.getEncodedSize()));
-    msg.encode(f.bytes.data(), 0, static_cast<int>(f.bytes.size()));
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      published_at_[seq] = Clock::now();
-      while (published_at_.size() > 1000) published_at_.erase(published_at_.begin());
-    }
-    lcm_.publish(ipc::kScanChannel, f.bytes.data(), static_cast<unsigned int>(f.bytes.size()));
-    last_seq = seq;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++stats_.scans_published;
-      stats_.bytes_published += f.bytes.size();
-      if (options_.lossless) {
-        if (in_flight_.empty()) last_progress_ = Clock::now();
-        in_flight_.push_back(std::move(f));
-      }
-    }
+    last_seq = publishScan(scan);
     publishStatusIfDue();
   }
   // The fixes after the last scan's time (a fix is small: no pacing for them).
@@ -174,6 +153,89 @@ void DriverNode::run(const io::ScanSource& source) {
   if (options_.lossless) waitForWindow(0);
   std::vector<gnss_t> sent;  // what went out, for the end's resends
   for (std::size_t k = 0; k < next_fix; ++k) sent.push_back(ipc::toMessage(fixes[k], "gps", T_sensor_gnss));
+  announceEnd(last_seq, sent);
+  publishStatusIfDue(true);
+}
+
+std::int64_t DriverNode::publishScan(const Scan& scan) {
+  const std::int64_t seq = next_seq_++;
+  const scan_t msg = ipc::toMessage(scan, seq, sensor_, options_.frame);
+  InFlight f;
+  f.seq = seq;
+  f.bytes.resize(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(f.bytes.data(), 0, static_cast<int>(f.bytes.size()));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    published_at_[seq] = Clock::now();
+    while (published_at_.size() > 1000) published_at_.erase(published_at_.begin());
+  }
+  lcm_.publish(ipc::kScanChannel, f.bytes.data(), static_cast<unsigned int>(f.bytes.size()));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.scans_published;
+    stats_.bytes_published += f.bytes.size();
+    if (options_.lossless) {
+      if (in_flight_.empty()) last_progress_ = Clock::now();
+      in_flight_.push_back(std::move(f));
+    }
+  }
+  return seq;
+}
+
+gnss_t DriverNode::publishFix(const GnssFix& fix) {
+  const gnss_t g = ipc::toMessage(fix, "gps");
+  lcm_.publish(ipc::kGnssChannel, &g);
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.gnss_published;
+  return g;
+}
+
+void DriverNode::runLive(const std::vector<io::LiveSource*>& sources, const std::string& sensor,
+                         const std::function<std::vector<std::pair<std::string, std::int64_t>>()>& counters) {
+  sensor_ = options_.sensor.empty() ? sensor : options_.sensor;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_progress_ = Clock::now();
+  }
+  std::vector<bool> ended(sources.size(), false);
+  std::size_t running = sources.size();
+  std::int64_t last_seq = -1;
+  std::vector<io::LiveEvent> events;
+  std::vector<gnss_t> sent;  // lossless: the fixes published, for the end's resends
+  while (running > 0 && !stop_) {
+    for (std::size_t k = 0; k < sources.size() && !stop_; ++k) {
+      if (ended[k]) continue;
+      events.clear();
+      if (!sources[k]->poll(events)) {
+        ended[k] = true;
+        --running;
+      }
+      for (const io::LiveEvent& e : events) {
+        if (stop_) break;
+        if (e.kind == io::LiveEvent::Kind::kScan) {
+          if (options_.lossless && sources[k]->canWait() && !waitForWindow(options_.window)) break;
+          last_seq = publishScan(e.scan);
+        } else if (e.kind == io::LiveEvent::Kind::kFix) {
+          if (options_.publish_gnss) {
+            const gnss_t g = publishFix(e.fix);
+            if (options_.lossless) sent.push_back(g);
+          }
+        } else {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ++stats_.gnss_rejected;
+          ++stats_.gnss_rejected_by[e.reason];
+          last_error_ = "GNSS fix rejected: " + e.reason;
+        }
+      }
+      if (counters) {
+        auto c = counters();
+        std::lock_guard<std::mutex> lock(mutex_);
+        extra_counters_ = std::move(c);
+      }
+      publishStatusIfDue();
+    }
+  }
+  if (options_.lossless) waitForWindow(0);
   announceEnd(last_seq, sent);
   publishStatusIfDue(true);
 }
@@ -265,9 +327,14 @@ status_t DriverNode::status() const {
       {"late_scans", static_cast<std::int64_t>(stats_.late_scans)},
       {"window_waits", static_cast<std::int64_t>(stats_.waits)},
       {"end_acknowledged", stats_.end_acknowledged ? 1 : 0},
+      {"gnss_rejected", static_cast<std::int64_t>(stats_.gnss_rejected)},
   };
   for (const auto& [name, value] : counters) {
     s.counter_names.emplace_back(name);
+    s.counter_values.push_back(value);
+  }
+  for (const auto& [name, value] : extra_counters_) {
+    s.counter_names.push_back(name);
     s.counter_values.push_back(value);
   }
   s.num_counters = static_cast<std::int32_t>(s.counter_names.size());

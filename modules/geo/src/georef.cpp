@@ -116,6 +116,7 @@ std::optional<std::string> rejectReason(const GnssFix& f) {
     return "position out of range";
   if (!std::isfinite(f.timestamp_s)) return "no time";
   if (f.latitude_deg == 0.0 && f.longitude_deg == 0.0) return "empty position (0, 0)";
+  if (f.nmea_status == 'V') return "status V (receiver warning)";
   switch (f.quality) {
     case gnss_quality::kInvalid:
       return "quality 0 (no fix)";

@@ -30,6 +30,9 @@ struct GnssFix {
   int fix_mode = -1;                     ///< receiver-specific position mode, -1 where unknown
   int quality = gnss_quality::kUnknown;  ///< GGA fix quality (gnss_quality), kUnknown where not reported
   double hdop = NAN;                     ///< horizontal dilution of precision, NaN where not reported
+  /// NMEA RMC / GLL status: 'A' valid, 'V' void (the receiver's navigation warning), 0 where not
+  /// reported. A 'V' fix is rejected (geo::rejectReason).
+  char nmea_status = 0;
   /// Attitude of the receiver's frame (an INS such as KITTI's OXTS), radians: R_enu_gnss =
   /// Rz(yaw) Ry(pitch) Rx(roll). NaN where the source has no attitude. Georeferencing takes gravity
   /// (roll, pitch) from it; yaw comes from the positions.

@@ -28,6 +28,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -36,6 +37,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "suma/gnss_t.hpp"
+#include "suma/io/live_source.hpp"
 #include "suma/io/scan_source.hpp"
 #include "suma/status_t.hpp"
 
@@ -68,6 +70,8 @@ struct DriverNodeStats {
   std::int64_t acked_seq = -1;
   bool end_acknowledged = false;
   std::uint64_t bytes_published = 0;
+  std::uint64_t gnss_rejected = 0;                        ///< live sources: fixes not published
+  std::map<std::string, std::uint64_t> gnss_rejected_by;  ///< ... by reason
   /// Publish of scan seq -> arrival of the odometry's pose_t with scan_id = seq, milliseconds, in
   /// seq order (the end-to-end latency of the deployment as the driver sees it).
   std::vector<double> latency_ms;
@@ -84,6 +88,14 @@ class DriverNode {
   /// was announced. Throws what the source throws other than InputError (a bad scan is skipped,
   /// counted and logged in the status's last_error).
   void run(const io::ScanSource& source);
+  /// Publishes what live sources deliver (MRPT's Velodyne and NMEA drivers: modules/hwdrivers), as
+  /// it comes: every scan as scan_t, every usable fix as gnss_t; rejected fixes are counted by
+  /// reason (status: gnss_rejected, last_error names the latest reason). The sensor paces; rate and
+  /// max_scans are not used, lossless holds a source back only where it canWait() (a file). Returns
+  /// when every source has ended (files) or on stop(), after the end was announced. `counters`,
+  /// called from this thread at each status, adds the sources' own counters to the status.
+  void runLive(const std::vector<io::LiveSource*>& sources, const std::string& sensor,
+               const std::function<std::vector<std::pair<std::string, std::int64_t>>()>& counters = {});
   void stop() { stop_ = true; }
 
   DriverNodeStats stats() const;
@@ -103,6 +115,10 @@ class DriverNode {
   /// scan_end_t until acknowledged; lossless: `fixes` (those published) again while the odometry
   /// holds fewer than were published.
   void announceEnd(std::int64_t last_seq, const std::vector<gnss_t>& fixes);
+  /// Encodes and publishes one scan with the next seq (kept for resending when lossless).
+  std::int64_t publishScan(const Scan& scan);
+  /// Publishes one fix; returns the message (lossless: kept for the end's resends).
+  gnss_t publishFix(const GnssFix& fix);
 
   lcm::LCM& lcm_;
   DriverNodeOptions options_;
@@ -121,6 +137,7 @@ class DriverNode {
   std::int64_t next_seq_ = 0;
   double lag_s_ = 0.0;               ///< rate mode: how late the last scan went out
   std::int64_t odometry_fixes_ = 0;  ///< the odometry's fixes_received (its acks)
+  std::vector<std::pair<std::string, std::int64_t>> extra_counters_;  ///< the live sources'
 };
 
 }  // namespace suma::deploy

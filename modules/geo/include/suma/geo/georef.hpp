@@ -23,8 +23,8 @@ class GeorefError : public Error {
   using Error::Error;
 };
 
-/// Why `fix` cannot be used (NaN or empty position, out of range, quality 0 / dead reckoning /
-/// manual, a non-positive accuracy), or nullopt when it can.
+/// Why `fix` cannot be used (NaN or empty position, out of range, NMEA status V, quality 0 / dead
+/// reckoning / manual, a non-positive accuracy), or nullopt when it can.
 std::optional<std::string> rejectReason(const GnssFix& fix);
 
 /// Reasons and their counts, in a stable order.

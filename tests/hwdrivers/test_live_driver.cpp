@@ -1,0 +1,217 @@
+// `suma driver` with live sources as a real process (it executes suma-hwdriver) inside a private
+// network namespace: the real VLP-16 capture through MRPT's pcap reader, and the same capture
+// replayed onto UDP port 2368 / 8308 as the sensor sends it (the replayer resends payloads with the
+// capture's timing; the reading is MRPT's CVelodyneScanner), scans and fixes received over udpm.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+#include <signal.h>
+
+#include "netns.hpp"
+#include "pcap_replay.hpp"
+#include "suma/gnss_t.hpp"
+#include "suma/ipc/scan_codec.hpp"
+#include "suma/scan_t.hpp"
+#include "suma/status_t.hpp"
+#include "test_data.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string l = log.string();
+    if (std::freopen(l.c_str(), "w", stderr) == nullptr || std::freopen(l.c_str(), "a", stdout) == nullptr) {
+      ::_exit(126);
+    }
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(SUMA_BIN, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int waitExit(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+/// Everything the driver publishes, received in a thread of its own.
+struct Listener {
+  std::mutex mutex;
+  std::vector<suma::scan_t> scans;
+  std::vector<suma::gnss_t> fixes;
+  bool driver_status = false;
+  void onScan(const lcm::ReceiveBuffer*, const std::string&, const suma::scan_t* m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    scans.push_back(*m);
+  }
+  void onGnss(const lcm::ReceiveBuffer*, const std::string&, const suma::gnss_t* m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    fixes.push_back(*m);
+  }
+  void onStatus(const lcm::ReceiveBuffer*, const std::string&, const suma::status_t* m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (m->process == "driver") driver_status = true;
+  }
+};
+
+class Bus {
+ public:
+  Bus() : lcm_(kUrl) {
+    lcm_.subscribe(suma::ipc::kScanChannel, &Listener::onScan, &listener);
+    lcm_.subscribe("SUMA_GNSS", &Listener::onGnss, &listener);
+    lcm_.subscribe("SUMA_STATUS", &Listener::onStatus, &listener);
+    thread_ = std::thread([this] {
+      while (!done_) lcm_.handleTimeout(20);
+    });
+  }
+  ~Bus() {
+    done_ = true;
+    thread_.join();
+  }
+  bool good() { return lcm_.good(); }
+  Listener listener;
+
+ private:
+  lcm::LCM lcm_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+bool sameScan(const suma::scan_t& a, const suma::scan_t& b) {
+  return a.num_points == b.num_points && a.xyz == b.xyz;
+}
+
+void checkPlausible(const suma::scan_t& s) {
+  EXPECT_GE(s.num_points, 6000);
+  EXPECT_LE(s.num_points, 30000);
+  EXPECT_EQ(s.num_time_offsets, s.num_points);
+  EXPECT_EQ(s.sensor, "velodyne");
+}
+
+}  // namespace
+
+TEST(LiveDriver, VelodynePcapAndTheSameCaptureReplayedOverUdpArePublishedOverUdpm) {
+  SUMA_REQUIRE_CAPTURE(pcap, "velodyne/sample_velodyne_vlp16_gps.pcap");
+  std::string why;
+  if (!suma::test::enterLoopbackNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the live driver test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_live_driver_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+
+  // 1. The capture through MRPT's pcap reader.
+  std::vector<suma::scan_t> from_pcap;
+  {
+    Bus bus;
+    ASSERT_TRUE(bus.good());
+    const pid_t d = spawn(
+        {SUMA_BIN, "driver", "--velodyne-pcap", pcap, "--rate", "1", "--lcm", kUrl, "--end-timeout", "0.5"},
+        work / "pcap.log");
+    ASSERT_EQ(waitExit(d, 60), 0) << suma::test::readWholeFile(work / "pcap.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::lock_guard<std::mutex> lock(bus.listener.mutex);
+    from_pcap = bus.listener.scans;
+    ASSERT_EQ(from_pcap.size(), 3u) << suma::test::readWholeFile(work / "pcap.log");
+    for (std::size_t i = 0; i < from_pcap.size(); ++i) {
+      checkPlausible(from_pcap[i]);
+      EXPECT_EQ(from_pcap[i].seq, static_cast<std::int64_t>(i));
+    }
+    ASSERT_EQ(bus.listener.fixes.size(), 57u);
+    EXPECT_NEAR(bus.listener.fixes[0].latitude_deg, 36.82913093, 1e-7);
+    EXPECT_NEAR(bus.listener.fixes[0].longitude_deg, -2.40757155, 1e-7);
+    EXPECT_TRUE(std::isnan(bus.listener.fixes[0].altitude_m));
+    EXPECT_TRUE(bus.listener.driver_status);
+  }
+
+  // 2. The same packets on the wire: the driver listens on UDP 2368 / 8308; the capture is replayed
+  // twice at its own timing (0.39 s each).
+  {
+    Bus bus;
+    const pid_t d = spawn({SUMA_BIN, "driver", "--velodyne-udp", "2368", "--lcm", kUrl}, work / "udp.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // bound (MRPT's start) before sending
+    for (int k = 0; k < 2; ++k) {
+      const auto r = suma::test::replayPcap(pcap, 1.0);
+      ASSERT_TRUE(r.error.empty()) << r.error;
+      EXPECT_EQ(r.sent, 350u);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ::kill(d, SIGINT);  // a live source never ends: the driver stops on a signal and announces the end
+    ASSERT_EQ(waitExit(d, 30), 0) << suma::test::readWholeFile(work / "udp.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::lock_guard<std::mutex> lock(bus.listener.mutex);
+    const auto& scans = bus.listener.scans;
+    // 2 x 293 data packets: 2 x 3 whole rotations and the one across the two replays, the first
+    // partial one dropped; a packet lost on a loaded machine costs at most the rotations it is in.
+    EXPECT_GE(scans.size(), 4u) << suma::test::readWholeFile(work / "udp.log");
+    EXPECT_LE(scans.size(), 8u);
+    for (const auto& s : scans) EXPECT_GT(s.num_points, 1000);
+    // MRPT decodes the same packets to the same points, whichever way they came.
+    std::size_t identical = 0;
+    for (const auto& p : from_pcap) {
+      identical +=
+          std::any_of(scans.begin(), scans.end(), [&](const suma::scan_t& s) { return sameScan(s, p); });
+    }
+    EXPECT_GE(identical, 2u) << "of the capture's 3 rotations, found over UDP bit for bit";
+    std::cout << "over UDP: " << scans.size() << " scans, " << identical
+              << " of the capture's 3 rotations bit for bit, " << bus.listener.fixes.size() << " fixes\n";
+    EXPECT_GE(bus.listener.fixes.size(), 100u);  // 2 x 57 position packets
+    for (const auto& f : bus.listener.fixes) EXPECT_NEAR(f.latitude_deg, 36.82913093, 1e-7);
+  }
+  const std::string log = suma::test::readWholeFile(work / "udp.log");
+  EXPECT_NE(log.find("UDP ports 2368 / 8308"), std::string::npos) << log;
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+TEST(LiveDriver, BadLiveOptionsAndFilesAreClearErrors) {
+  const fs::path work = fs::temp_directory_path() / ("suma_live_bad_" + std::to_string(::getpid()));
+  fs::create_directories(work);
+  const auto run = [&](const std::vector<std::string>& args) {
+    std::vector<std::string> a{SUMA_BIN, "driver"};
+    a.insert(a.end(), args.begin(), args.end());
+    const int rc = waitExit(spawn(a, work / "bad.log"), 30);
+    return std::make_pair(rc, suma::test::readWholeFile(work / "bad.log"));
+  };
+  auto [rc, out] = run({"--velodyne-pcap", "/nonexistent/capture.pcap", "--lcm", "memq://"});
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("/nonexistent/capture.pcap"), std::string::npos) << out;
+  std::tie(rc, out) = run({"--velodyne-udp", "2368", "--lossless", "--lcm", "memq://"});
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--lossless needs a source that can wait"), std::string::npos) << out;
+  std::tie(rc, out) = run({"--nmea-file", "/nonexistent/receiver.log", "--lcm", "memq://"});
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("/nonexistent/receiver.log"), std::string::npos) << out;
+  std::tie(rc, out) = run({"--help"});
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(out.find("--velodyne-udp PORT"), std::string::npos) << out;
+  fs::remove_all(work);
+}
