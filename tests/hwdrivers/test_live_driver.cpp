@@ -17,8 +17,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <pty.h>
 #include <signal.h>
 
 #include "netns.hpp"
@@ -214,4 +216,54 @@ TEST(LiveDriver, BadLiveOptionsAndFilesAreClearErrors) {
   EXPECT_EQ(rc, 0);
   EXPECT_NE(out.find("--velodyne-udp PORT"), std::string::npos) << out;
   fs::remove_all(work);
+}
+
+TEST(LiveDriver, NmeaReceiverOnASerialPortIsPublishedFixByFix) {
+  SUMA_REQUIRE_CAPTURE(log_path, "nmea/nmea-rtk.log");
+  std::string why;
+  if (!suma::test::enterLoopbackNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the live driver test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_live_serial_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  // A pseudo-terminal stands for the receiver's serial port: the test writes the Trimble RTK
+  // receiver's log into its master side, at 20 epochs per second.
+  int master = -1, slave = -1;
+  char name[256] = {};
+  ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
+  Bus bus;
+  const pid_t d = spawn({SUMA_BIN, "driver", "--nmea-serial", name, "--nmea-baud", "115200", "--lcm", kUrl},
+                        work / "serial.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string text = suma::test::readWholeFile(log_path);
+  std::size_t lines = 0, from = 0;
+  for (std::size_t at = text.find('\n'); at != std::string::npos; from = at + 1, at = text.find('\n', from)) {
+    const std::string line = text.substr(from, at + 1 - from);
+    ASSERT_EQ(::write(master, line.data(), line.size()), static_cast<ssize_t>(line.size()));
+    if (++lines % 2 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the last epoch ends after 0.3 s of silence
+  ::kill(d, SIGINT);
+  ASSERT_EQ(waitExit(d, 30), 0) << suma::test::readWholeFile(work / "serial.log");
+  ::close(master);
+  ::close(slave);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::lock_guard<std::mutex> lock(bus.listener.mutex);
+  // The log's 122 GGA + RMC epochs, all usable: DGPS (2), RTK float (5) and fixed (4).
+  EXPECT_EQ(bus.listener.fixes.size(), 122u) << suma::test::readWholeFile(work / "serial.log");
+  std::size_t rtk = 0;
+  for (const auto& f : bus.listener.fixes) {
+    EXPECT_NEAR(f.latitude_deg, 41.575, 0.01);
+    EXPECT_NEAR(f.longitude_deg, -93.750, 0.01);
+    EXPECT_TRUE(std::isfinite(f.altitude_m));
+    EXPECT_TRUE(std::isfinite(f.hdop));
+    rtk += f.fix_quality == suma::gnss_t::FIX_RTK_FIXED || f.fix_quality == suma::gnss_t::FIX_RTK_FLOAT;
+  }
+  EXPECT_GE(rtk, 15u);
+  EXPECT_TRUE(bus.listener.scans.empty());
+  const std::string out = suma::test::readWholeFile(work / "serial.log");
+  EXPECT_NE(out.find("nmea_epochs 122"), std::string::npos) << out;
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

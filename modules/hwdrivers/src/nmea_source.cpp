@@ -216,6 +216,7 @@ struct NmeaSource::Impl {
   std::ifstream file;
   std::unique_ptr<mrpt::comms::CSerialPort> serial;
   std::string partial;  ///< serial: the bytes of an unfinished line
+  std::chrono::steady_clock::time_point last_byte = std::chrono::steady_clock::now();
   bool ended = false;
 };
 
@@ -271,9 +272,14 @@ bool NmeaSource::poll(std::vector<io::LiveEvent>& out) {
       throw InputError(m.options.serial_port, kNoFrame, "reading failed: " + what.substr(0, what.find('\n')));
     }
     if (n == 0) {
+      // A receiver sends an epoch's sentences in one burst: 0.3 s of silence ends the epoch (else
+      // it would wait for the next epoch's first sentence).
+      if (std::chrono::steady_clock::now() - m.last_byte > std::chrono::milliseconds(300))
+        m.epochs.finish(out);
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       continue;
     }
+    m.last_byte = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < n; ++i) {
       if (buf[i] == '\n' || buf[i] == '\r') {
         if (!m.partial.empty()) m.epochs.feed(m.partial, out);
