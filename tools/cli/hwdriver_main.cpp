@@ -1,6 +1,7 @@
 // suma-hwdriver: `suma driver` with live sources, through MRPT's own drivers (modules/hwdrivers).
 // A binary of its own so that `suma` does not link libmrpt-hwdrivers (~330 shared libraries, 0.4 s
 // at every start; docs/decisions.md 77): `suma driver --velodyne-... / --nmea-...` executes it.
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <memory>
@@ -25,7 +26,13 @@ int run(const std::vector<std::string>& argv) {
        "--velodyne-position-port", "--velodyne-pcap", "--velodyne-model", "--velodyne-calibration",
        "--velodyne-ip", "--nmea-file", "--nmea-serial", "--nmea-baud", "--sensor"},
       {"--lossless", "--no-gnss", "--quiet", "--help"});
-  if (!args.positionals().empty()) {
+  if (args.flag("--help")) {
+    std::cout << "suma-hwdriver: `suma driver` with live sources (MRPT's drivers); see suma driver --help\n";
+    return 0;
+  }
+  // An empty SOURCE is no source (systemd passes `${SUMA_SOURCE}` as one argument, empty or not).
+  if (std::any_of(args.positionals().begin(), args.positionals().end(),
+                  [](const std::string& p) { return !p.empty(); })) {
     throw UsageError(
         "a live source (--velodyne-udp, --velodyne-pcap, --nmea-file, --nmea-serial) takes no SOURCE");
   }

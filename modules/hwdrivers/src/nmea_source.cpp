@@ -276,8 +276,9 @@ bool NmeaSource::poll(std::vector<io::LiveEvent>& out) {
       // it would wait for the next epoch's first sentence).
       if (std::chrono::steady_clock::now() - m.last_byte > std::chrono::milliseconds(300))
         m.epochs.finish(out);
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
+      // Nothing waiting: back to the caller, which may poll a Velodyne in the same thread.
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      return true;
     }
     m.last_byte = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < n; ++i) {
