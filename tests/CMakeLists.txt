@@ -85,8 +85,10 @@ target_compile_definitions(test_loop_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:
 add_dependencies(test_loop_deployment suma)
 # Live sensors through MRPT's drivers (modules/hwdrivers) on the real captures; the live driver
 # (suma driver -> suma-hwdriver) over UDP and udpm in a private network namespace.
-suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_nmea.cpp
-              LIBS suma::hwdrivers suma::geo TIMEOUT 120)
+suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_nmea.cpp hwdrivers/test_sim_pcap.cpp
+              LIBS suma::hwdrivers suma::geo suma::io TIMEOUT 120)
+target_compile_definitions(test_hwdrivers PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_hwdrivers suma)
 suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc util TIMEOUT 180)
 target_compile_definitions(test_live_driver PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_live_driver suma suma-hwdriver)

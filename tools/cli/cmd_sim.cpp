@@ -21,6 +21,7 @@
 #include "suma/sim/rings.hpp"
 #include "suma/sim/routes.hpp"
 #include "suma/sim/vehicles.hpp"
+#include "suma/sim/velodyne_pcap.hpp"
 
 namespace suma::cli {
 
@@ -56,6 +57,11 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
   --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
                    suma convert would: every scan and every GNSS fix
+  --pcap FILE      also write what a VLP-16 puts on the wire (--sensor vlp16): a pcap of its UDP
+                   data packets (port 2368, 75 per sweep) and, before each sweep, a position packet
+                   (port 8308) with the simulated fix as $GPRMC (status V in outages); the capture's
+                   clock is the simulation's time + 2020-01-01 00:00:00 UTC. Read it with
+                   suma driver --velodyne-pcap FILE, or replay it onto UDP (docs/simulator.md)
   --gnss-noise M   white GNSS noise per fix, 1-sigma horizontal (vertical 1.5x), m (default 0.3)
   --gnss-bias M    slowly wandering bias (Gauss-Markov, 60 s), 1-sigma, m (default 1)
   --gnss-outage S  one outage in the middle third of the drive, s (default 15)
@@ -137,6 +143,7 @@ struct SimOptions {
   sim::LidarModel model;
   int vehicle_count = 0;
   std::optional<std::string> rawlog;
+  std::optional<std::string> pcap;
   bool distortion = false;
   double speed_mps = 8.0;
   int threads = 2;
@@ -166,6 +173,9 @@ SimOptions simOptions(const Args& args) {
     throw UsageError("--rawlog " + *o.rawlog +
                      ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
   }
+  o.pcap = args.value("--pcap");
+  if (o.pcap && o.model.name != "vlp16")
+    throw UsageError("--pcap writes VLP-16 packets: it needs --sensor vlp16");
   o.distortion = args.flag("--motion-distortion");
   o.gnss.seed = o.seed;
   o.gnss.white_sigma_m = args.doubleValue("--gnss-noise", o.gnss.white_sigma_m);
@@ -225,7 +235,8 @@ struct DriveResult {
 
 /// Casts and writes every scan of the drive (with a progress bar on a terminal).
 DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const sim::Scene& scene,
-                          const sim::MovingVehicles& vehicles, const sim::KittiDatasetWriter& writer) {
+                          const sim::MovingVehicles& vehicles, const sim::KittiDatasetWriter& writer,
+                          const std::vector<GnssFix>& fixes, sim::Vlp16PcapWriter* pcap) {
   sim::ScanOptions so;
   so.seed = o.seed;
   so.threads = o.threads;
@@ -247,6 +258,13 @@ DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const si
     scan.timestamp_s = poses[i].timestamp_s;
     r.points += scan.points.size();
     writer.writeScan(i, scan);
+    if (pcap) {
+      std::optional<GnssFix> fix;  // the fix of this pose's time, if the receiver had one
+      const auto it = std::lower_bound(fixes.begin(), fixes.end(), scan.timestamp_s - 1e-6,
+                                       [](const GnssFix& f, double t) { return f.timestamp_s < t; });
+      if (it != fixes.end() && std::abs(it->timestamp_s - scan.timestamp_s) < 1e-6) fix = *it;
+      pcap->writeSweep(scan, scan.timestamp_s, fix);
+    }
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.update(i + 1, el > 0 ? static_cast<double>(i + 1) / el : 0.0);
   }
@@ -261,7 +279,7 @@ int cmdSim(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads",
              "--block", "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations", "--gnss-noise",
-             "--gnss-bias", "--gnss-outage", "--gnss-outliers"},
+             "--gnss-bias", "--gnss-outage", "--gnss-outliers", "--pcap"},
             {"--identical-blocks", "--motion-distortion", "--gnss-only", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
@@ -302,13 +320,19 @@ int cmdSim(const std::vector<std::string>& argv) {
   std::cout << std::endl;
 
   const sim::KittiDatasetWriter writer(o.out_dir);
-  const DriveResult drive = simulateDrive(o, poses, scene, vehicles, writer);
+  std::optional<sim::Vlp16PcapWriter> pcap;
+  if (o.pcap) pcap.emplace(*o.pcap, o.model);
+  const DriveResult drive = simulateDrive(o, poses, scene, vehicles, writer, fixes, pcap ? &*pcap : nullptr);
   writer.finish(poses, fixes);
   writeOutliers();
   std::cout << "suma sim: " << poses.size() << " scans in " << drive.seconds
             << " s: " << static_cast<double>(poses.size()) / drive.seconds << " scans/s, "
             << drive.points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << o.threads
             << " threads\n  sequence in " << writer.sequenceDir() << "\n";
+  if (pcap) {
+    std::cout << "  pcap " << *o.pcap << " (" << pcap->dataPackets() << " VLP-16 data packets, "
+              << pcap->positionPackets() << " position packets)\n";
+  }
   if (o.rawlog) {
     writer.writeRawlog(*o.rawlog, fixes);
     std::cout << "  rawlog " << *o.rawlog << " (" << poses.size() << " scans, " << fixes.size()
