@@ -89,6 +89,6 @@ suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_
               LIBS suma::hwdrivers suma::geo suma::io TIMEOUT 120)
 target_compile_definitions(test_hwdrivers PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_hwdrivers suma)
-suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc util TIMEOUT 180)
+suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc suma::io suma::eval util TIMEOUT 300)
 target_compile_definitions(test_live_driver PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_live_driver suma suma-hwdriver)

@@ -25,7 +25,9 @@
 
 #include "netns.hpp"
 #include "pcap_replay.hpp"
+#include "suma/eval/ate.hpp"
 #include "suma/gnss_t.hpp"
+#include "suma/io/trajectory_io.hpp"
 #include "suma/ipc/scan_codec.hpp"
 #include "suma/scan_t.hpp"
 #include "suma/status_t.hpp"
@@ -265,5 +267,71 @@ TEST(LiveDriver, NmeaReceiverOnASerialPortIsPublishedFixByFix) {
   EXPECT_TRUE(bus.listener.scans.empty());
   const std::string out = suma::test::readWholeFile(work / "serial.log");
   EXPECT_NE(out.find("nmea_epochs 122"), std::string::npos) << out;
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollowsTheGroundTruth) {
+  std::string why;
+  if (!suma::test::enterLoopbackNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the live driver test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_live_sim_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string pcap = (work / "drive.pcap").string();
+  // 80 VLP-16 scans (8 s, 64 m of the block route at 8 m/s), the drive also as the sensor's packets.
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "sim", "--out", (work / "sim").string(), "--sensor", "vlp16", "--scans",
+                            "80", "--pcap", pcap},
+                           work / "sim.log"),
+                     120),
+            0)
+      << suma::test::readWholeFile(work / "sim.log");
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out",
+                            (work / "run").string(), "--sensor", "vlp16", "--no-loops"},
+                           work / "run.log"),
+                     300),
+            0)
+      << suma::test::readWholeFile(work / "run.log");
+  // MRPT 2.5.8 decodes one of the two firing sequences of a block: 900 columns (the shipped config).
+  const pid_t odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "o").string(), "--config",
+             std::string(SUMA_SOURCE_DIR) + "/docs/sensor-vlp16-mrpt.yaml", "--no-loops"},
+            work / "odometry.log");
+  const pid_t driver =
+      spawn({SUMA_BIN, "driver", "--velodyne-udp", "2368", "--lcm", kUrl}, work / "driver.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));  // both started (MRPT bound, Vulkan up)
+  const auto r = suma::test::replayPcap(pcap, 1.0);              // the sensor's own pace: 754 packets/s
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.sent, 80u * 76u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ::kill(driver, SIGINT);
+  ASSERT_EQ(waitExit(driver, 30), 0) << suma::test::readWholeFile(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 120), 0) << suma::test::readWholeFile(work / "odometry.log");
+
+  // Scan i of the drive is the one stamped 2020-01-01 00:00:00 UTC + 0.1 i s (the capture's clock).
+  const auto est = suma::io::readTumTrajectory((work / "o" / "poses_tum.txt").string());
+  const auto gt_all = suma::io::readKittiPoses((work / "run" / "ground_truth_kitti_poses.txt").string());
+  ASSERT_EQ(gt_all.size(), 80u);
+  suma::Trajectory gt;
+  for (const auto& p : est) {
+    const long i = std::lround((p.timestamp_s - 1577836800.0) / 0.1);
+    ASSERT_TRUE(i >= 0 && i < 80) << p.timestamp_s;
+    gt.push_back(gt_all[static_cast<std::size_t>(i)]);
+    gt.back().timestamp_s = p.timestamp_s;  // associated by time: the estimate's clock
+  }
+  // MRPT returns a rotation when the next begins: the last one stays; live, a scan the odometry
+  // could not take in time is dropped (counted), never more than a few here.
+  EXPECT_GE(est.size(), 70u) << suma::test::readWholeFile(work / "odometry.log");
+  EXPECT_LE(est.size(), 79u);
+  const double ate = suma::eval::computeAte(est, gt).rmse_m;
+  const double ate_run =
+      suma::eval::computeAte(suma::io::readKittiPoses((work / "run" / "poses_kitti.txt").string()), gt_all)
+          .rmse_m;
+  std::cout << "simulated VLP-16 drive over UDP: " << est.size() << " poses, ATE " << ate
+            << " m (suma run on the "
+            << "simulated scans: " << ate_run << " m)\n";
+  // Half the returns (MRPT decodes one firing sequence per block) and 2 mm ranges: still on the track.
+  EXPECT_LT(ate, std::max(0.05, 2.0 * ate_run));
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
