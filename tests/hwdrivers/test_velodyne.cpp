@@ -1,5 +1,6 @@
 // MRPT's CVelodyneScanner through suma's VelodyneSource on the real captures (a VLP-16 with GPRMC
 // position packets, an HDL-32E, a one-rotation VLP-16), and the ways a capture can be wrong.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -106,7 +107,20 @@ TEST(VelodynePcap, RealHdl32CaptureGivesTwoWholeRotations) {
   // 500 packets: 77 (partial, dropped) + 200 + 200 + 23 unfinished.
   ASSERT_EQ(r.scans.size(), 2u);
   EXPECT_EQ(counter(r, "velodyne_first_rotation_dropped"), 1);
-  for (const auto& s : r.scans) checkScan(s, 100.0, 20000, 70000);  // the HDL-32E's reach: 80-100 m
+  for (const auto& s : r.scans) {
+    checkScan(s, 100.0, 20000, 70000);  // the HDL-32E's reach: 80-100 m
+    // The HDL-32E's calibration (its lowest laser at -30.67 deg), and MRPT 2.5.8's decoding of 16 of
+    // a block's 32 returns: laser ids 0-15 only, elevations -30.67 .. 0 deg (docs/deployment.md).
+    double lo = 90.0, hi = -90.0;
+    for (const auto& p : s.points) {
+      const double el = std::atan2(p.z, std::hypot(p.x, p.y)) * 180.0 / M_PI;
+      lo = std::min(lo, el);
+      hi = std::max(hi, el);
+    }
+    EXPECT_LT(lo, -29.0);
+    EXPECT_GT(lo, -32.0);
+    EXPECT_LT(hi, 1.0);
+  }
   EXPECT_TRUE(r.fixes.empty());
   EXPECT_TRUE(r.rejected.empty());
 }

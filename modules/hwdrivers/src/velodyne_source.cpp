@@ -170,6 +170,12 @@ VelodyneSource::VelodyneSource(const VelodyneOptions& options) : impl_(std::make
   cfg.write(s, "pos_packets_min_period", 0.0);  // every position packet (MRPT's default keeps one per 0.5 s)
   try {
     m.scanner.loadConfig(cfg, s);
+    // MRPT 2.5.8's loadConfig leaves the model at VLP16 whatever "model" says (its enum lookup fails
+    // silently), and initialize() loads the model's default calibration: set it directly.
+    using Model = mrpt::hwdrivers::CVelodyneScanner;
+    m.scanner.setModelName(options.model == "HDL32"   ? Model::HDL32
+                           : options.model == "HDL64" ? Model::HDL64
+                                                      : Model::VLP16);
     m.scanner.setPCAPVerbosity(false);
     if (!options.calibration_file.empty() && !m.scanner.loadCalibrationFile(options.calibration_file)) {
       throw InputError(options.calibration_file, kNoFrame, "not a Velodyne calibration file MRPT can read");
