@@ -21,7 +21,7 @@ target_compile_definitions(suma_test_support PRIVATE SUMA_TEST_DATA_DIR="${SUMA_
 suma_set_warnings(suma_test_support)
 
 function(suma_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
@@ -29,11 +29,17 @@ function(suma_add_test name)
   target_link_libraries(${name} PRIVATE suma_test_support GTest::gtest_main ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE SUMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   suma_set_warnings(${name})
+  # SERIAL: timing-sensitive tests (a live sensor's packets do not wait) run alone under ctest -j.
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 30
     PROPERTIES
       ENVIRONMENT SUMA_VK_VALIDATION=1
       FIXTURES_REQUIRED kitti_data
+      RUN_SERIAL ${serial}
       TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
@@ -89,6 +95,7 @@ suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_
               LIBS suma::hwdrivers suma::geo suma::io TIMEOUT 120)
 target_compile_definitions(test_hwdrivers PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_hwdrivers suma)
-suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc suma::io suma::eval util TIMEOUT 300)
+suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc suma::io suma::eval util
+              TIMEOUT 300 SERIAL)
 target_compile_definitions(test_live_driver PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_live_driver suma suma-hwdriver)

@@ -135,7 +135,7 @@ TEST(VelodynePcap, ShortCaptureAndPositionPacketsWithoutNmeaAreCountedNotPublish
   EXPECT_EQ(counter(r, "velodyne_first_rotation_dropped"), 1);
   EXPECT_TRUE(r.fixes.empty());
   ASSERT_EQ(r.rejected.size(), 16u);
-  EXPECT_EQ(r.rejected.front(), "position packet without a $GPRMC sentence");
+  EXPECT_EQ(r.rejected.front(), "position packet without a $GPRMC that MRPT parses (none, or empty fields)");
 }
 
 TEST(VelodynePcap, PacingFollowsTheRate) {

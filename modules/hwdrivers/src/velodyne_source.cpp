@@ -119,7 +119,7 @@ struct VelodyneSource::Impl {
                           ? dynamic_cast<const mrpt::obs::gnss::Message_NMEA_RMC*>(g.getMsgByType(type))
                           : nullptr;
     if (!rmc) {
-      e.reason = "position packet without a $GPRMC sentence";
+      e.reason = "position packet without a $GPRMC that MRPT parses (none, or empty fields)";
       out.push_back(std::move(e));
       return;
     }
