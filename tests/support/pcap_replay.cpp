@@ -52,7 +52,7 @@ ReplayResult replayPcap(const std::string& pcap, double speed, int port_offset) 
       ++r.skipped;
       continue;
     }
-    const std::size_t ip = p + 14, udp = ip + 4 * (d[ip] & 0x0f);
+    const std::size_t ip = p + 14, udp = ip + std::size_t{4} * (d[ip] & 0x0fu);
     if (udp + 8 > o) {
       ++r.skipped;
       continue;

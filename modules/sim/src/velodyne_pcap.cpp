@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
 #include <cstring>
 #include <vector>
 
@@ -179,7 +180,7 @@ void Vlp16PcapWriter::writeSweep(const Scan& scan, double t_start_s, const std::
     const int e = 15 - 2 * row;                                  // elevation, degrees
     const int laser = e < 0 ? e + 15 : e;                        // the VLP-16's interleaved ids
     const int seq = (col - kColumns / 2 + kColumns) % kColumns;  // firing order: forward first
-    const std::size_t k = static_cast<std::size_t>(seq * kBeams + laser);
+    const std::size_t k = static_cast<std::size_t>(seq) * kBeams + static_cast<std::size_t>(laser);
     dist[k] = static_cast<std::uint16_t>(std::lround(r / 0.002));
     refl[k] = static_cast<std::uint8_t>(
         std::lround(std::clamp(static_cast<double>(p.intensity), 0.0, 1.0) * 255.0));
@@ -188,7 +189,7 @@ void Vlp16PcapWriter::writeSweep(const Scan& scan, double t_start_s, const std::
   for (int first = 0; first < kColumns; first += per_packet) {
     std::array<std::uint8_t, kDataSize> pkt{};
     for (int b = 0; b < kBlocks; ++b) {
-      std::uint8_t* blk = pkt.data() + 100 * b;
+      std::uint8_t* blk = pkt.data() + static_cast<std::ptrdiff_t>(100) * b;
       blk[0] = 0xff;  // 0xFFEE, little endian on the wire
       blk[1] = 0xee;
       const int seq = first + 2 * b;
@@ -197,8 +198,8 @@ void Vlp16PcapWriter::writeSweep(const Scan& scan, double t_start_s, const std::
       put16(blk + 2, static_cast<unsigned>(az));
       for (int f = 0; f < 2; ++f) {
         for (int laser = 0; laser < kBeams; ++laser) {
-          const std::size_t k = static_cast<std::size_t>((seq + f) * kBeams + laser);
-          std::uint8_t* ret = blk + 4 + 3 * (16 * f + laser);
+          const std::size_t k = static_cast<std::size_t>(seq + f) * kBeams + static_cast<std::size_t>(laser);
+          std::uint8_t* ret = blk + 4 + static_cast<std::ptrdiff_t>(3) * (16 * f + laser);
           put16(ret, dist[k]);
           ret[2] = refl[k];
         }
