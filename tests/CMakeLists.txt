@@ -36,7 +36,7 @@ function(suma_add_test name)
       TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
-suma_add_test(test_core SOURCES core/test_sensor.cpp core/test_png.cpp core/test_json.cpp core/test_units.cpp
+suma_add_test(test_core SOURCES core/test_sensor.cpp core/test_sensor_fit.cpp core/test_png.cpp core/test_json.cpp core/test_units.cpp
               core/test_se3.cpp LIBS suma::core)
 suma_add_test(test_config SOURCES config/test_sensor_yaml.cpp LIBS suma::config)
 suma_add_test(test_gpu SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_validation.cpp

@@ -130,3 +130,4 @@ add_test(NAME cli.bench_lcm_kitti_raw COMMAND ${SUMA_BIN} bench lcm ${_drive} --
 set_tests_properties(cli.bench_lcm_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data
   PASS_REGULAR_EXPRESSION "round-trips bit-identical.*encode +median.*decode +median.*message +median 1\\.[0-9]+ MiB")
 include(${CMAKE_CURRENT_SOURCE_DIR}/georef.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)

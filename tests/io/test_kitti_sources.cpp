@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/sensor_fit.hpp"
 #include "suma/io/kitti_bin.hpp"
 #include "suma/io/prefetcher.hpp"
 #include "suma/io/scan_source.hpp"
@@ -158,6 +159,23 @@ TEST(KittiRaw, Drive0048OxtsAsGnssFixes) {
   EXPECT_DOUBLE_EQ(T->translation().x(), -8.086759e-01);
   EXPECT_DOUBLE_EQ(T->translation().z(), -7.997231e-01);
   for (std::size_t i = 1; i < fixes.size(); ++i) EXPECT_GT(fixes[i].timestamp_s, fixes[i - 1].timestamp_s);
+}
+
+// A KITTI layout names the HDL-64E, and a real KITTI scan fits that preset with a margin (the check
+// that stops a run on a sensor that does not fit must not fire on the data it was made for).
+TEST(KittiRaw, Drive0048NamesTheHdl64AndFitsIt) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto src = openSource(drive);
+  ASSERT_TRUE(src->sensorHint().has_value());
+  EXPECT_EQ(src->sensorHint()->preset, "kitti_hdl64");
+  const SensorGeometry hdl = SensorGeometry::preset("kitti_hdl64");
+  const Scan s = src->read(0);
+  const SensorFit fit = measureSensorFit(s.points, hdl);
+  RecordProperty("rows", std::to_string(fit.rows_hit) + "/" + std::to_string(fit.rows_spanned));
+  RecordProperty("in_fov", std::to_string(fit.in_fov) + "/" + std::to_string(fit.in_range));
+  EXPECT_FALSE(sensorMisfit(fit, hdl).has_value());
+  EXPECT_GT(fit.rows_hit * 4, fit.rows_spanned * 3);  // > 75 %: far from the 50 % limit
+  EXPECT_GT(fit.in_fov * 10, fit.in_range * 9);
 }
 
 TEST(KittiRaw, Drive0052WithoutOxtsIsValid) {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/sensor_fit.hpp"
 #include "suma/io/rawlog_writer.hpp"
 #include "suma/io/scan_source.hpp"
 #include "test_data.hpp"
@@ -173,6 +174,24 @@ TEST(RawlogReal, Vlp16VelodyneScanDecodesToOneRevolution) {
   expectPlausibleVlp16(s);
   EXPECT_EQ(s.timestamp_s, src->timestamp(0));
   EXPECT_TRUE(src->gnss().empty());
+}
+
+// The recording names its sensor (the packets' model byte 0x22), and its points fit the VLP-16 preset
+// but not the HDL-64E default, which made "0 surfels" of it before (issue 18).
+TEST(RawlogReal, Vlp16VelodyneScanNamesItsSensorAndFitsOnlyIt) {
+  SUMA_REQUIRE_MRPT_DATASET(path, "test_velodyne_VLP16.rawlog");
+  const auto src = openSource(path);
+  const auto hint = src->sensorHint();
+  ASSERT_TRUE(hint.has_value());
+  EXPECT_EQ(hint->preset, "vlp16");
+  EXPECT_NE(hint->reason.find("model byte 0x22: VLP-16"), std::string::npos) << hint->reason;
+  const Scan s = src->read(0);
+  const SensorGeometry vlp = SensorGeometry::preset("vlp16"), hdl = SensorGeometry::preset("kitti_hdl64");
+  const SensorFit fits = measureSensorFit(s.points, vlp), wrong = measureSensorFit(s.points, hdl);
+  RecordProperty("vlp16_rows", std::to_string(fits.rows_hit) + "/" + std::to_string(fits.rows_spanned));
+  RecordProperty("hdl64_rows", std::to_string(wrong.rows_hit) + "/" + std::to_string(wrong.rows_spanned));
+  EXPECT_FALSE(sensorMisfit(fits, vlp).has_value());
+  EXPECT_TRUE(sensorMisfit(wrong, hdl).has_value());
 }
 
 // rot_scan_velodyne.rawlog is MRPT's fromVelodyne() of the sweep in test_velodyne_VLP16.rawlog (same

@@ -12,7 +12,9 @@
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "lcm_process.hpp"
+#include "output_dir.hpp"
 #include "run_outputs.hpp"
+#include "sensor_choice.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
@@ -36,11 +38,14 @@ scan_id = the driver's seq), acknowledges the stream (scan_ack_t on SUMA_SCAN_AC
 SIGTERM, it finishes and writes to DIR what `suma run` writes (poses_kitti.txt, poses_tum.txt,
 map.ply, map_top.png, stats.csv, timing.svg, report.json with the deployment's counters); no
 calibration or ground truth travels over LCM, so no poses_kitti_cam0.txt or ground_truth_*.txt.
+After a signal report.json says "interrupted": true and which signal; the exit status stays 0 (a
+signal is how a live process is stopped); a second signal ends it at once, without outputs.
 
 Live (default): when it falls behind, it processes the newest scan and drops the older ones
 (counted: status, report.json). --lossless: every scan in order (with `suma driver --lossless`).
 
-  --out DIR          output directory (created; existing files are replaced)
+  --out DIR          output directory (created; an earlier run's outputs there are removed first,
+                     each file written as NAME.tmp and renamed when complete, as suma run)
   --lcm URL          LCM provider (default: LCM's, or $LCM_DEFAULT_URL); 2 MB scans over udpm need
                      recv_buf_size=4194304 in the URL and net.core.rmem_max at least that
   --lossless         process every scan in seq order, acknowledge each (the driver's --lossless)
@@ -79,14 +84,14 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const auto out_dir = args.value("--out");
   if (!out_dir) throw UsageError("--out DIR is required (see suma odometry --help)");
   pipeline::PipelineConfig config;
-  config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  config.sensor = chooseSensor(args, nullptr, "suma odometry");  // no data to ask: --sensor or kitti_hdl64
   if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
   if (args.flag("--no-loops")) config.loops.enabled = false;
   const std::string graph_where = args.value("--graph", "lcm");
   if (graph_where != "lcm" && graph_where != "local") throw UsageError("--graph must be lcm or local");
   const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
   const bool quiet = args.flag("--quiet");
-  fs::create_directories(*out_dir);
+  OutputDir out(*out_dir);  // writable, and an earlier run's outputs removed, before any work
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
   installStopHandlers();
@@ -145,8 +150,9 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = *out_dir;
   {
-    StatsCsv stats((fs::path(*out_dir) / "stats.csv").string());
+    StatsCsv stats(out);
     CapacityWarnings capacity(config.map.capacity);
+    SensorFitCheck fit(config.sensor, "LCM SUMA_SCAN seq");
     while (!stopRequested()) {
       const auto in = node.next(0.05);
       node.poll();
@@ -156,6 +162,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         continue;
       }
       pipeline::ScanResult r;
+      fit.before(in->scan, in->seq);  // a sensor that does not fit the scans stops the process
       try {
         r = suma.process(in->scan);
       } catch (const InputError& e) {  // a live process keeps going: the scan is skipped, counted
@@ -164,12 +171,16 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         r = suma.skip(in->scan.timestamp_s);
         ++summary.skipped;
       }
+      fit.after(r, in->seq);
       node.done(*in, r.T_world_sensor, poseStatus(r.status));
       stats.write(r);
       summarize(summary, r);
       capacity.check(summary, r);
     }
+    stats.finish();
   }
+  summary.stop_signal = stopSignal();  // a stop signal is this process's ordinary end: exit status 0
+  summary.scans_in_input = node.stats().scans_received;
   // The end: the graph process has every edge and has answered the last loop.
   if (remote) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(graph_timeout_s);
@@ -199,9 +210,9 @@ int cmdOdometry(const std::vector<std::string>& argv) {
     summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
   if (trajectory.empty()) {  // stopped before any scan came: the report says so, nothing else to write
     warn(summary, "no scan received: no poses, no map");
-    writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
+    writeReport(out, summary);
   } else {
-    writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary);
+    writeOutputs(out, trajectory, std::nullopt, {}, suma, ctx, summary);
   }
   node.poll();
   if (!quiet) {

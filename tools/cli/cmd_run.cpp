@@ -9,7 +9,10 @@
 #include "commands.hpp"
 #include "georef_export.hpp"
 #include "gpu_options.hpp"
+#include "output_dir.hpp"
 #include "run_outputs.hpp"
+#include "sensor_choice.hpp"
+#include "stop_signal.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
@@ -50,6 +53,10 @@ When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, raw
   georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
   gnss_residuals.csv    the georeferenced outputs (suma export --help, docs/georeferencing.md)
 
+SIGINT or SIGTERM (Ctrl-C) stops after the scan in progress and writes the outputs of the scans
+processed; report.json then says "interrupted": true, the signal and scans_processed, and the exit
+status is 130 (SIGINT) or 143 (SIGTERM). A second signal ends the process at once (no outputs).
+
 Loop closure (paper step 4) is on by default: verified loops go to a pose graph (SuiteSparse
 CHOLMOD) optimised in the background; the written poses and map are the optimised ones.
 
@@ -57,8 +64,14 @@ Memory is bounded by configuration: map.capacity surfels on the GPU (the active 
 sensor), and map.host_memory_mib (256) of the old map in host memory; beyond that the oldest
 scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits and for map.ply).
 
-  --out DIR                    output directory (created; existing files are replaced)
-  --sensor S                   sensor preset or YAML file (default kitti_hdl64)
+  --out DIR                    output directory (created; the outputs of an earlier run there are
+                               removed first, other files kept; each file is written as NAME.tmp
+                               and renamed when complete, report.json last)
+  --sensor S                   sensor preset or YAML file (default: the one the data names, said on
+                               stderr: a KITTI layout is the HDL-64E, a rawlog's Velodyne packets or
+                               sensor label may name one; else kitti_hdl64). When the first scan does
+                               not fit it (most points outside its vertical field of view, most image
+                               rows empty, or no surfel after it) the run stops with an error
   --config FILE                YAML overlay with sections sensor, map, odometry, loops
                                (docs/configuration.md)
   --max-scans N                process at most N scans
@@ -91,9 +104,6 @@ RunOptions parseOptions(const Args& args) {
   const auto out_dir = args.value("--out");
   if (!out_dir) throw UsageError("--out DIR is required");
   o.out_dir = *out_dir;
-  o.config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
-  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, o.config);
-  if (args.flag("--no-loops")) o.config.loops.enabled = false;
   o.source.sensor_label = args.value("--sensor-label", "");
   o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   o.max_scans = args.intValue("--max-scans", -1);
@@ -102,52 +112,87 @@ RunOptions parseOptions(const Args& args) {
   return o;
 }
 
+/// The pipeline's configuration once the input is open: the sensor (--sensor, else what the data
+/// names, else kitti_hdl64), then the --config overlay and --no-loops.
+void configure(const Args& args, const io::ScanSource& source, RunOptions& o) {
+  o.config.sensor = chooseSensor(args, &source, "suma run");
+  if (auto c = args.value("--config")) config::loadPipelineYaml(*c, o.config);
+  if (args.flag("--no-loops")) o.config.loops.enabled = false;
+}
+
 /// The per-scan loop: every input scan through the pipeline (or skipped, on request), a line of
 /// stats.csv each, and the capacity warnings once.
+/// A stop signal (SIGINT, SIGTERM) ends the loop after the scan in progress: the outputs then cover
+/// the scans processed.
 void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
-              RunSummary& summary) {
-  StatsCsv stats((fs::path(o.out_dir) / "stats.csv").string());
+              OutputDir& out, RunSummary& summary) {
+  StatsCsv stats(out);
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
   CapacityWarnings capacity(o.config.map.capacity);
-  for (std::size_t i = 0; i < n; ++i) {
+  SensorFitCheck fit(o.config.sensor, o.input);
+  for (std::size_t i = 0; i < n && !stopRequested(); ++i) {
     pipeline::ScanResult r;
+    std::optional<io::Prefetcher::Item> item;
     try {
-      auto item = prefetch.next();
+      item = prefetch.next();
       if (!item) break;
-      r = suma.process(item->scan);
     } catch (const InputError& e) {
       if (!o.skip_bad_scans) throw;
       warn(summary, std::string("skipped: ") + e.what());
+    }
+    const auto frame = static_cast<std::int64_t>(i);
+    if (item) {
+      fit.before(item->scan, frame);  // a sensor that does not fit stops the run, --skip-bad-scans or not
+      try {
+        r = suma.process(item->scan);
+      } catch (const InputError& e) {
+        if (!o.skip_bad_scans) throw;
+        warn(summary, std::string("skipped: ") + e.what());
+        item.reset();
+      }
+    }
+    if (!item) {
       r = suma.skip(source.timestamp(i));
       ++summary.skipped;
     }
+    fit.after(r, frame);
     stats.write(r);
     summarize(summary, r);
     capacity.check(summary, r);
     progress.update(i + 1, r.wall_ms > 0 ? 1000.0 / r.wall_ms : 0.0);
   }
   progress.finish();
+  summary.stop_signal = stopSignal();
+  stats.finish();
 }
 
 /// The georeferenced outputs when the input has fixes; otherwise none (stale ones of an earlier run
 /// removed, so that nothing in the directory claims a CRS), said once.
-void georeference(const fs::path& out, const io::ScanSource& source, const GeoExportOptions& options,
+void georeference(OutputDir& out, const io::ScanSource& source, const GeoExportOptions& options,
                   RunSummary& summary) {
-  for (const char* f : {"gnss_fixes.csv", "georef.json", "map.las", "trajectory.geojson", "trajectory.kml",
-                        "poses_utm_tum.txt", "poses_enu_tum.txt", "gnss_residuals.csv", "poses_gnss_tum.txt"})
-    fs::remove(out / f);
   const std::vector<GnssFix> fixes = source.gnss();
   if (fixes.empty()) {
     summary.georeference = "not georeferenced: the input has no GNSS fixes";
     return;
   }
-  io::writeGnssCsv((out / "gnss_fixes.csv").string(), fixes, source.T_sensor_gnss());
+  out.write("gnss_fixes.csv",
+            [&](const std::string& p) { io::writeGnssCsv(p, fixes, source.T_sensor_gnss()); });
+  // Written into a staging directory by the export, then moved in: no half-written file in DIR.
+  const fs::path staging = out.path() / "georef.tmp";
+  fs::create_directories(staging);
   try {
-    summary.georeference = describe(exportGeoreferenced(out.string(), out.string(), options));
+    const GeoExportResult r = exportGeoreferenced(out.path().string(), staging.string(), options);
+    summary.georeference = describe(r);
+    out.commitDirectory(staging, r.files);
   } catch (const geo::GeorefError& e) {
+    fs::remove_all(staging);
     summary.georeference = std::string("not georeferenced: ") + e.what();
     warn(summary, summary.georeference);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
   }
 }
 
@@ -163,12 +208,14 @@ int cmdRun(const std::vector<std::string>& argv) {
     std::cout << kHelp;
     return 0;
   }
-  const RunOptions o = parseOptions(args);
+  RunOptions o = parseOptions(args);
   const auto source = io::openSource(o.input, o.source);
+  configure(args, *source, o);
   const std::size_t n = o.max_scans < 0
                             ? source->size()
                             : std::min<std::size_t>(source->size(), static_cast<std::size_t>(o.max_scans));
-  fs::create_directories(o.out_dir);
+  OutputDir out(o.out_dir);  // writable, and an earlier run's outputs removed, before any work
+  installStopHandlers();
 
   gpu::Context ctx(gpuOptions(args));
   pipeline::SumaPipeline suma(ctx, o.config);
@@ -182,16 +229,18 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.device = ctx.info().name;
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = o.out_dir;
-  runScans(suma, *source, n, o, summary);
+  summary.scans_in_input = n;
+  runScans(suma, *source, n, o, out, summary);
   // The last optimisation's result moves the map and the poses written.
   const Trajectory trajectory = suma.finish(graph.get());
   summary.frames = trajectory.size();
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
-  writeOutputs(o.out_dir, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
-               [&](const fs::path& out) { georeference(out, *source, o.geo, summary); });
+  writeOutputs(out, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
+               [&](OutputDir& dir) { georeference(dir, *source, o.geo, summary); });
   printSummary("suma run", summary);
+  if (summary.stop_signal) return exitCodeForSignal(summary.stop_signal);
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }
 

@@ -62,7 +62,7 @@ int cmdUp(const std::vector<std::string>& argv) {
   }
   if (refused) throw Error("up: LCM is not ready for '" + spec.lcm_url + "' (see above)");
   if (args.flag("--check")) return 0;
-  installStopHandlers();
+  installStopHandlers(false);  // every signal: the ordered stop of the children, never an abrupt exit
   deploy::Supervisor sup(spec, selfExe(), [](const std::string& line) { std::cout << line << std::endl; });
   const int rc = sup.run([] { return stopRequested(); });
   for (const auto& s : sup.states()) {

@@ -7,13 +7,6 @@
 
 namespace suma::cli {
 
-namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void onStopSignal(int) { g_stop = 1; }
-
-}  // namespace
-
 std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const std::string& who, bool warn) {
   auto lcm = std::make_unique<lcm::LCM>(url);
   if (!lcm->good()) {
@@ -30,15 +23,5 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const std::string& who
   }
   return lcm;
 }
-
-void installStopHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = onStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-bool stopRequested() { return g_stop != 0; }
 
 }  // namespace suma::cli

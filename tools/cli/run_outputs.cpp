@@ -1,6 +1,8 @@
 #include "run_outputs.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -10,6 +12,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "stop_signal.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
 #include "suma/eval/statistics.hpp"
@@ -42,8 +45,9 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
 
 }  // namespace
 
-StatsCsv::StatsCsv(const std::string& path) : f_(std::fopen(path.c_str(), "w")), path_(path) {
-  if (!f_) throw Error("cannot write '" + path + "'");
+StatsCsv::StatsCsv(OutputDir& out) : out_(out), path_(out.pending("stats.csv")) {
+  f_ = std::fopen(path_.c_str(), "w");
+  if (!f_) throw Error("cannot write '" + path_ + "' (" + std::strerror(errno) + ")");
   std::fprintf(
       f_,
       "scan,timestamp_s,status,icp_iterations,inliers,valid_pixels,rms_residual_m,surfels,"
@@ -57,6 +61,16 @@ StatsCsv::~StatsCsv() {
   if (f_) std::fclose(f_);
 }
 
+void StatsCsv::finish() {
+  std::FILE* f = f_;
+  f_ = nullptr;
+  const bool failed = std::fflush(f) != 0 || std::ferror(f) != 0;
+  const int err = errno;
+  if (std::fclose(f) != 0 || failed)
+    throw Error("write error on '" + path_ + "' (" + std::strerror(failed ? err : errno) + ")");
+  out_.commit("stats.csv");
+}
+
 void StatsCsv::write(const pipeline::ScanResult& r) {
   std::fprintf(f_, "%u,%.9f,%s,%u,%.0f,%.0f,%.6f,%u,%u,%u,%llu,%u,%u,%d,%u,%.3f,%.1f", r.index, r.timestamp_s,
                pipeline::toString(r.status), r.icp_iterations, r.inliers, r.valid_pixels, r.rms_residual_m,
@@ -65,13 +79,20 @@ void StatsCsv::write(const pipeline::ScanResult& r) {
                r.loop_searched ? 1 : 0, r.loop_edges, r.wall_ms, currentRssMib());
   for (const pipeline::Stage s : pipeline::kStages) std::fprintf(f_, ",%.3f", r.gpu_ms.ms(s));
   std::fprintf(f_, ",%u,%u,%u\n", r.surfels_render_model, r.surfels_map_update, r.surfels_compact);
-  if (std::ferror(f_)) throw Error("write error on '" + path_ + "'");
+  // A row per scan on disk: a watcher can follow stats.csv.tmp, and a full disk shows at once.
+  if (std::fflush(f_) != 0 || std::ferror(f_))
+    throw Error("write error on '" + path_ + "' (" + std::strerror(errno) + ")");
 }
 
 void writeReportJson(const std::string& path, const RunSummary& s) {
   std::ostringstream j;
   j << std::setprecision(6) << "{\n"
     << "  \"input\": " << jsonString(s.input) << ",\n"
+    << "  \"status\": " << (s.stop_signal ? "\"interrupted\"" : "\"complete\"") << ",\n"
+    << "  \"interrupted\": " << (s.stop_signal ? "true" : "false") << ",\n"
+    << "  \"signal\": " << (s.stop_signal ? jsonString(signalName(s.stop_signal)) : "null") << ",\n"
+    << "  \"scans_in_input\": " << s.scans_in_input << ",\n"
+    << "  \"scans_processed\": " << s.wall_ms.size() << ",\n"
     << "  \"device\": " << jsonString(s.device) << ",\n"
     << "  \"driver\": " << jsonString(s.driver) << ",\n"
     << "  \"frames\": " << s.frames << ",\n"
@@ -109,6 +130,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   }
   j << "]},\n  \"georeference\": " << jsonString(s.georeference) << ",\n  \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) j << (i ? ", " : "") << jsonString(s.warnings[i]);
+  j << "],\n  \"outputs\": [";
+  for (std::size_t i = 0; i < s.outputs.size(); ++i) j << (i ? ", " : "") << jsonString(s.outputs[i]);
   j << "]";
   if (!s.deployment.empty()) {  // suma odometry: the LCM side's counters
     j << ",\n  \"deployment\": {";
@@ -120,7 +143,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
   j << "\n}\n";
   std::ofstream out(path);
   out << j.str();
-  if (!out) throw Error("cannot write '" + path + "'");
+  out.close();
+  if (!out) throw Error("cannot write '" + path + "' (" + std::strerror(errno) + ")");
 }
 
 void addTiming(RunSummary& s, const pipeline::ScanResult& r) {
@@ -239,35 +263,43 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
     summary.optimiser_message = graph::toString(last->stop);
 }
 
-void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
+void writeOutputs(OutputDir& out, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
                   const gpu::Context& ctx, RunSummary& summary,
-                  const std::function<void(const std::filesystem::path&)>& after_map) {
-  namespace fs = std::filesystem;
-  const fs::path out(out_dir);
-  io::writeKittiPoses((out / "poses_kitti.txt").string(), trajectory);
+                  const std::function<void(OutputDir&)>& after_map) {
+  out.write("poses_kitti.txt", [&](const std::string& p) { io::writeKittiPoses(p, trajectory); });
   if (const auto& Tr = T_cam0_velo) {
     io::KittiWriteOptions o;
     o.T_cam0_velo = *Tr;
-    io::writeKittiPoses((out / "poses_kitti_cam0.txt").string(), trajectory, o);
+    out.write("poses_kitti_cam0.txt", [&](const std::string& p) { io::writeKittiPoses(p, trajectory, o); });
   }
-  io::writeTumTrajectory((out / "poses_tum.txt").string(), trajectory);
+  out.write("poses_tum.txt", [&](const std::string& p) { io::writeTumTrajectory(p, trajectory); });
   for (GroundTruth gt : references) {  // the references, for `suma eval`
     gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
-    io::writeKittiPoses((out / ("ground_truth_" + gt.name + ".txt")).string(), gt.poses);
+    out.write("ground_truth_" + gt.name + ".txt",
+              [&](const std::string& p) { io::writeKittiPoses(p, gt.poses); });
   }
   summary.peak_rss_before_export_mib = peakRssMib();
   summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
-  summary.map_surfels = pipeline::writeSurfelPly((out / "map.ply").string(), suma.map());
-  pipeline::writeTopViewPng((out / "map_top.png").string(), suma.map(), trajectory);
+  out.write("map.ply",
+            [&](const std::string& p) { summary.map_surfels = pipeline::writeSurfelPly(p, suma.map()); });
+  out.write("map_top.png",
+            [&](const std::string& p) { pipeline::writeTopViewPng(p, suma.map(), trajectory); });
   if (after_map) after_map(out);
   summary.peak_rss_mib = peakRssMib();
   if (ctx.validationMessageCount() > 0) {
     summary.warnings.push_back(std::to_string(ctx.validationMessageCount()) + " Vulkan validation messages");
   }
-  writeTimingSvg((out / "timing.svg").string(), summary);
-  writeReportJson((out / "report.json").string(), summary);
+  if (!summary.timing.ms.empty() && !summary.timing.ms[0].values.empty())
+    out.write("timing.svg", [&](const std::string& p) { writeTimingSvg(p, summary); });
+  writeReport(out, summary);
+}
+
+void writeReport(OutputDir& out, RunSummary& summary) {
+  summary.outputs = out.files();
+  summary.outputs.push_back("report.json");
+  out.write("report.json", [&](const std::string& p) { writeReportJson(p, summary); });
 }
 
 void printSummary(const std::string& command, const RunSummary& summary) {
@@ -278,6 +310,10 @@ void printSummary(const std::string& command, const RunSummary& summary) {
             << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
             << summary.map_surfels << " surfels\n";
   if (!summary.georeference.empty()) std::cout << "  " << summary.georeference << "\n";
+  if (summary.stop_signal) {
+    std::cout << "  interrupted by " << signalName(summary.stop_signal) << " after " << summary.wall_ms.size()
+              << " of " << summary.scans_in_input << " scans: the outputs cover the scans processed\n";
+  }
   std::cout << "  outputs in " << summary.output_dir << "\n";
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include "output_dir.hpp"
 #include "suma/core/trajectory.hpp"
 #include "suma/eval/timing_plot.hpp"
 #include "suma/gpu/context.hpp"
@@ -20,14 +21,20 @@
 
 namespace suma::cli {
 
-/// stats.csv: one row per input scan.
+/// stats.csv: one row per processed scan, written as stats.csv.tmp over the run (a watcher can follow
+/// it) and renamed to stats.csv by finish().
 class StatsCsv {
  public:
-  explicit StatsCsv(const std::string& path);
+  explicit StatsCsv(OutputDir& out);
   ~StatsCsv();
+  StatsCsv(const StatsCsv&) = delete;
+  StatsCsv& operator=(const StatsCsv&) = delete;
   void write(const pipeline::ScanResult& r);
+  /// Flushes, closes and commits stats.csv; throws suma::Error naming it when a write failed.
+  void finish();
 
  private:
+  OutputDir& out_;
   std::FILE* f_;
   std::string path_;
 };
@@ -53,7 +60,10 @@ struct RunSummary {
   std::string optimiser_message;  ///< of the last optimisation
   /// suma odometry: the LCM side's counters (report.json "deployment"; empty for suma run).
   std::vector<std::pair<std::string, std::int64_t>> deployment;
-  std::string georeference;  ///< one line: the georeferencing's result, or why there is none
+  std::string georeference;          ///< one line: the georeferencing's result, or why there is none
+  std::size_t scans_in_input = 0;    ///< scans the run was to process (suma run: the input's, or --max-scans)
+  int stop_signal = 0;               ///< SIGINT / SIGTERM that cut the run short; 0: it ran to the end
+  std::vector<std::string> outputs;  ///< the files written (report.json's "outputs")
 };
 
 /// Adds scan `r` to the summary: wall and GPU stage times, tracking status counts, host surfels.
@@ -77,15 +87,18 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
 /// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
 /// and report.json; `after_map` (suma run: the georeferenced outputs) runs once map.ply is written,
 /// before report.json.
-void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
+/// Every file is written through `out` (NAME.tmp, renamed when complete), report.json last.
+void writeOutputs(OutputDir& out, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
                   const gpu::Context& ctx, RunSummary& summary,
-                  const std::function<void(const std::filesystem::path&)>& after_map = {});
+                  const std::function<void(OutputDir&)>& after_map = {});
 /// "<command>: N scans (...) on DEVICE", the median / p95 and the output directory on stdout.
 void printSummary(const std::string& command, const RunSummary& summary);
 
 void writeReportJson(const std::string& path, const RunSummary& s);
+/// report.json through `out`, listing out's files and itself (summary.outputs); the last file written.
+void writeReport(OutputDir& out, RunSummary& summary);
 
 /// Adds scan `r` to s.timing (wall ms, each stage's GPU ms, 0 where it did not run; surfels).
 void addTiming(RunSummary& s, const pipeline::ScanResult& r);

@@ -72,7 +72,8 @@ void writePng(const std::string& path, int width, int height, int channels,
   putChunk(file, "IEND", {});
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));
-  if (!out) throw Error("cannot write PNG file '" + path + "': check that the directory exists");
+  out.close();  // a full disk shows only when the buffer is written
+  if (!out) throw Error("cannot write PNG file '" + path + "': check that the directory exists and has room");
 }
 
 }  // namespace suma

@@ -172,7 +172,8 @@ void writeGnssCsv(const std::string& path, const std::vector<GnssFix>& fixes,
     d(g.roll_rad) << ",";
     d(g.pitch_rad) << "\n";
   }
-  if (!out) throw InputError(path, InputError::kNoFrame, "write error");
+  out.close();  // a full disk shows only when the buffer is written
+  if (!out) throw InputError(path, InputError::kNoFrame, "write error (disk full or not writable?)");
 }
 
 }  // namespace suma::io

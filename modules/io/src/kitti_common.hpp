@@ -46,6 +46,11 @@ class KittiScanSource : public ScanSource {
   }
   double timestamp(std::size_t i) const override { return times_.at(i); }
   std::string sensorLabel() const override { return "velodyne"; }
+  /// KITTI's recordings are the HDL-64E's (a simulated drive of another sensor in this layout is
+  /// caught by the fit check of the first scan: sensor_fit.hpp).
+  std::optional<SensorHint> sensorHint() const override {
+    return SensorHint{"kitti_hdl64", "KITTI layout: Velodyne HDL-64E"};
+  }
 
  protected:
   explicit KittiScanSource(const SourceOptions& options) : options_(options) {}

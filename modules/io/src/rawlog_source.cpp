@@ -4,7 +4,9 @@
 // Decisions (intensity scaling, rotating-scan geometry, gzip checks): docs/io-rawlog.md.
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -210,6 +212,7 @@ struct ScanRef {
 
 struct RawlogIndex {
   std::map<std::string, std::vector<ScanRef>> lidar;  ///< by sensor label
+  std::map<std::string, SensorHint> hints;            ///< by sensor label: from its first scan
   std::vector<RawlogGnssFix> gnss;
   std::map<std::string, std::size_t> others;  ///< class name -> count, for error messages
   std::uint64_t objects = 0;
@@ -218,6 +221,42 @@ struct RawlogIndex {
 std::string className(const CSerializable& obj) {
   const std::string name = obj.GetRuntimeClass()->className;
   return name.substr(name.rfind(':') == std::string::npos ? 0 : name.rfind(':') + 1);
+}
+
+/// The preset a sensor label names ("VLP16_front", "velodyne-vlp-16", "os1_128"), if one.
+std::optional<SensorHint> hintFromLabel(const std::string& label) {
+  std::string key;
+  for (const char c : label) {
+    if (std::isalnum(static_cast<unsigned char>(c))) key += static_cast<char>(std::tolower(c));
+  }
+  static const std::pair<const char*, const char*> kNames[] = {
+      {"vlp16", "vlp16"},       {"puck", "vlp16"},     {"vlp32", "vlp32c"},
+      {"hdl64", "kitti_hdl64"}, {"os1128", "os1_128"}, {"os164", "os1_64"}};
+  for (const auto& [part, preset] : kNames) {
+    if (key.find(part) != std::string::npos)
+      return SensorHint{preset, "sensor label '" + label + "' names it"};
+  }
+  return std::nullopt;
+}
+
+/// What a LiDAR observation says about its sensor: a Velodyne packet's model byte (0x22 VLP-16,
+/// 0x28 VLP-32C), a rotating scan's lidarModel, else its sensor label.
+std::optional<SensorHint> sensorHintOf(const CObservation& o) {
+  if (const auto* velo = dynamic_cast<const mrpt::obs::CObservationVelodyneScan*>(&o)) {
+    if (!velo->scan_packets.empty()) {
+      const unsigned model = velo->scan_packets.front().velodyne_model_ID;
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02x", model);
+      const std::string why = std::string("CObservationVelodyneScan model byte ") + byte;
+      if (model == 0x22) return SensorHint{"vlp16", why + ": VLP-16"};
+      if (model == 0x28) return SensorHint{"vlp32c", why + ": VLP-32C"};
+    }
+  }
+  if (const auto* rot = dynamic_cast<const mrpt::obs::CObservationRotatingScan*>(&o)) {
+    if (rot->lidarModel == "VLP-16" || rot->lidarModel == "VLP16")
+      return SensorHint{"vlp16", "CObservationRotatingScan lidarModel '" + rot->lidarModel + "'"};
+  }
+  return hintFromLabel(o.sensorLabel);
 }
 
 RawlogIndex buildIndex(const std::string& path) {
@@ -237,6 +276,9 @@ RawlogIndex buildIndex(const std::string& path) {
         if (fix) index.gnss.push_back({gps->sensorLabel, *fix});
       } else if (o) {
         auto& scans = index.lidar[o->sensorLabel];
+        if (scans.empty()) {
+          if (auto hint = sensorHintOf(*o)) index.hints.emplace(o->sensorLabel, std::move(*hint));
+        }
         if (o->timestamp == INVALID_TIMESTAMP) {
           throw InputError(path, static_cast<std::int64_t>(scans.size()),
                            "LiDAR observation '" + o->sensorLabel + "' has no timestamp");
@@ -399,8 +441,8 @@ Scan toScan(CObservation& obs, const std::string& path, std::int64_t frame) {
 class RawlogSource final : public ScanSource {
  public:
   RawlogSource(std::string path, std::string label, std::vector<ScanRef> scans,
-               const std::vector<RawlogGnssFix>& gnss)
-      : path_(std::move(path)), label_(std::move(label)), scans_(std::move(scans)) {
+               const std::vector<RawlogGnssFix>& gnss, std::optional<SensorHint> hint)
+      : path_(std::move(path)), label_(std::move(label)), scans_(std::move(scans)), hint_(std::move(hint)) {
     for (const auto& g : gnss) gnss_.push_back(g.fix);
   }
 
@@ -408,6 +450,7 @@ class RawlogSource final : public ScanSource {
   double timestamp(std::size_t i) const override { return scans_.at(i).timestamp_s; }
   std::string sensorLabel() const override { return label_; }
   std::vector<GnssFix> gnss() const override { return gnss_; }
+  std::optional<SensorHint> sensorHint() const override { return hint_; }
   std::string describe() const override {
     return "MRPT rawlog " + path_ + ", LiDAR '" + label_ + "', " + std::to_string(scans_.size()) +
            " scans, " + std::to_string(gnss_.size()) + " GNSS fixes";
@@ -447,6 +490,7 @@ class RawlogSource final : public ScanSource {
   std::string path_, label_;
   std::vector<ScanRef> scans_;
   std::vector<GnssFix> gnss_;
+  std::optional<SensorHint> hint_;
   mutable std::unique_ptr<RawlogReader> reader_;
   mutable CSerializable::Ptr cached_;
   mutable std::uint64_t cached_object_ = 0;
@@ -459,7 +503,10 @@ std::vector<RawlogGnssFix> readRawlogGnss(const std::string& path) { return buil
 std::unique_ptr<ScanSource> detail::openRawlog(const std::string& path, const SourceOptions& options) {
   RawlogIndex index = buildIndex(path);
   std::string label = chooseLabel(index, options.sensor_label, path);
-  return std::make_unique<RawlogSource>(path, label, std::move(index.lidar[label]), index.gnss);
+  std::optional<SensorHint> hint;
+  if (auto h = index.hints.find(label); h != index.hints.end()) hint = h->second;
+  return std::make_unique<RawlogSource>(path, label, std::move(index.lidar[label]), index.gnss,
+                                        std::move(hint));
 }
 
 }  // namespace suma::io

@@ -43,7 +43,8 @@ std::size_t writeSurfelPly(const std::string& path, const mapping::SurfelMap& ma
               static_cast<std::streamsize>(n * sizeof(Record)));
     written += n;
   });
-  if (!out) throw Error("write error on '" + path + "'");
+  out.close();  // the last buffered block is written here: a full disk shows only now
+  if (!out) throw Error("write error on '" + path + "' (disk full or not writable?)");
   if (written != count)
     throw Error("map export: " + std::to_string(written) + " surfels written, header says " +
                 std::to_string(count));

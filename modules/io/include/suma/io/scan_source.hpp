@@ -25,6 +25,13 @@ struct SourceOptions {
   std::string kitti_poses_file;
 };
 
+/// What a recording says about its sensor: a preset name (core SensorGeometry::preset) and where
+/// that came from, for the log ("CObservationVelodyneScan model byte 0x22: VLP-16").
+struct SensorHint {
+  std::string preset;
+  std::string reason;
+};
+
 class ScanSource {
  public:
   virtual ~ScanSource() = default;
@@ -52,6 +59,9 @@ class ScanSource {
   virtual std::optional<Eigen::Isometry3d> T_sensor_gnss() const { return std::nullopt; }
   /// Tr: maps velodyne points into the cam0 frame, when a KITTI calibration is known.
   virtual std::optional<Eigen::Isometry3d> T_cam0_velo() const { return std::nullopt; }
+  /// The sensor preset the data names, where it names one (a KITTI layout: the HDL-64E; a rawlog:
+  /// the Velodyne packets' model byte, a rotating scan's model, or the sensor label).
+  virtual std::optional<SensorHint> sensorHint() const { return std::nullopt; }
 };
 
 /// Opens `path` by its layout: a KITTI odometry sequence directory (velodyne/, times.txt,

@@ -1,0 +1,43 @@
+# Interrupted, hostile and nonsensical runs of `suma run` (issue 18; docs/reliability.md).
+set(_hard ${CMAKE_CURRENT_BINARY_DIR}/hardening)
+set(_drive52 ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0052_sync)
+
+# SIGINT / SIGTERM in the middle of 0052 (78 scans): exit 130 / 143, the outputs of the scans
+# processed, consistent with each other; two signals end it at once; a second run mixes nothing.
+add_test(NAME cli.run_interrupted
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_run.sh ${SUMA_BIN} ${_drive52} ${_hard}/interrupted)
+set_tests_properties(cli.run_interrupted PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
+  PASS_REGULAR_EXPRESSION "interrupted-run-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
+  TIMEOUT 300)
+
+# The real VLP-16 scan of mrpt-common: the preset comes from its packets (model byte 0x22), and
+# the map is not empty; forced to the HDL-64E preset it stops with a message naming --sensor.
+set(_vlp16_rawlog /usr/share/mrpt/datasets/test_velodyne_VLP16.rawlog)
+if(EXISTS ${_vlp16_rawlog})
+  add_test(NAME cli.run_vlp16_rawlog_sensor_from_data
+           COMMAND sh -c "rm -rf ${_hard}/vlp16 && ${SUMA_BIN} run ${_vlp16_rawlog} --out ${_hard}/vlp16 --validation 2>&1 && \
+python3 -c \"import json,sys; r=json.load(open(sys.argv[1])); sys.exit(not (r['map_surfels'] > 100 and r['status'] == 'complete'))\" ${_hard}/vlp16/report.json && echo vlp16-ok")
+  set_tests_properties(cli.run_vlp16_rawlog_sensor_from_data PROPERTIES ENVIRONMENT "${_env}"
+    PASS_REGULAR_EXPRESSION "sensor vlp16 from the data \\(CObservationVelodyneScan model byte 0x22: VLP-16.*vlp16-ok"
+    FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
+  add_test(NAME cli.run_vlp16_rawlog_wrong_sensor
+           COMMAND sh -c "${SUMA_BIN} run ${_vlp16_rawlog} --out ${_hard}/vlp16_wrong --sensor kitti_hdl64 2>&1; \
+test $? -eq 1 && test ! -e ${_hard}/vlp16_wrong/report.json && echo wrong-sensor-refused")
+  set_tests_properties(cli.run_vlp16_rawlog_wrong_sensor PROPERTIES PASS_REGULAR_EXPRESSION
+    "test_velodyne_VLP16\\.rawlog \\(frame 0\\): the points fall on 11 of the 42 image rows of sensor 'kitti_hdl64'.*choose its sensor with --sensor.*wrong-sensor-refused")
+endif()
+
+# A KITTI drive forced onto a sensor whose field of view misses the beams (a YAML sensor looking up).
+file(WRITE ${_hard}/looking_up.yaml "sensor:\n  name: looking_up\n  width: 900\n  height: 64\n  fov_up_deg: 45.0\n  fov_down_deg: 25.0\n  min_range_m: 2.0\n  max_range_m: 75.0\n")
+add_test(NAME cli.run_kitti_wrong_sensor
+         COMMAND sh -c "${SUMA_BIN} run ${_drive} --out ${_hard}/kitti_wrong --sensor ${_hard}/looking_up.yaml --max-scans 3 2>&1; test $? -eq 1 && echo refused")
+set_tests_properties(cli.run_kitti_wrong_sensor PROPERTIES FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION
+  "2011_09_26_drive_0048_sync \\(frame 0\\): [0-9]+ of [0-9]+ points in range lie outside the vertical field of view of sensor 'looking_up'.*--sensor.*refused")
+
+# A simulated VLP-16 drive is a KITTI layout, whose preset (HDL-64E) it does not fit: without --sensor
+# the run stops at frame 0 naming --sensor, instead of running on nonsense.
+add_test(NAME cli.run_sim_vlp16_needs_sensor
+         COMMAND sh -c "rm -rf ${_hard}/sim16 && ${SUMA_BIN} sim --out ${_hard}/sim16 --scans 2 --sensor vlp16 > /dev/null && \
+${SUMA_BIN} run ${_hard}/sim16/sequences/00 --out ${_hard}/sim16/run 2>&1; test $? -eq 1 && echo refused")
+set_tests_properties(cli.run_sim_vlp16_needs_sensor PROPERTIES PASS_REGULAR_EXPRESSION
+  "sensor kitti_hdl64 from the data \\(KITTI layout.*sequences/00 \\(frame 0\\): .*sensor 'kitti_hdl64'.*--sensor.*refused")
