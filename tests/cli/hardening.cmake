@@ -41,3 +41,12 @@ add_test(NAME cli.run_sim_vlp16_needs_sensor
 ${SUMA_BIN} run ${_hard}/sim16/sequences/00 --out ${_hard}/sim16/run 2>&1; test $? -eq 1 && echo refused")
 set_tests_properties(cli.run_sim_vlp16_needs_sensor PROPERTIES PASS_REGULAR_EXPRESSION
   "sensor kitti_hdl64 from the data \\(KITTI layout.*sequences/00 \\(frame 0\\): .*sensor 'kitti_hdl64'.*--sensor.*refused")
+
+# Hostile output places, each in a private mount namespace (tmpfs mounts; skipped where unshare -m is
+# refused): read-only, not writable for the user, full disk (map, stats), spill directory gone,
+# removed while open, full spill disk.
+add_test(NAME cli.run_hostile_outputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_outputs.sh ${SUMA_BIN} ${_drive52} ${_hard}/hostile)
+set_tests_properties(cli.run_hostile_outputs PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
+  PASS_REGULAR_EXPRESSION "hostile-outputs-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
+  SKIP_RETURN_CODE 77 TIMEOUT 300)

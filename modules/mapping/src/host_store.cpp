@@ -18,9 +18,12 @@ std::string systemError() { return std::strerror(errno); }
 
 // An unnamed file in TMPDIR (default /tmp): created, then unlinked at once, so that the system
 // removes it when the process ends, however it ends.
-std::FILE* openSpillFile() {
+std::string spillDirectory() {
   const char* env = std::getenv("TMPDIR");
-  const std::string dir = env && *env ? env : "/tmp";
+  return env && *env ? env : "/tmp";
+}
+
+std::FILE* openSpillFile(const std::string& dir) {
   std::string path = dir + "/suma-spill-XXXXXX";
   const int fd = ::mkstemp(path.data());
   if (fd < 0) {
@@ -74,12 +77,15 @@ void HostSurfelStore::spillOverBudget() {
   if (budget_ == 0) return;
   while (memoryBytes() > budget_ && !memory_.empty()) {
     auto it = memory_.begin();  // the oldest scan's group
-    if (!file_) file_.reset(openSpillFile());
+    if (!file_) {
+      spill_dir_ = spillDirectory();
+      file_.reset(openSpillFile(spill_dir_));
+    }
     const std::vector<Surfel>& g = it->second;
     const std::int64_t offset = allocate(static_cast<std::int64_t>(g.size() * sizeof(Surfel)));
     if (std::fseek(file_.get(), static_cast<long>(offset), SEEK_SET) != 0 ||
         std::fwrite(g.data(), sizeof(Surfel), g.size(), file_.get()) != g.size()) {
-      throw Error("cannot write the surfel map's spill file (" + systemError() +
+      throw Error("cannot write the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
                   "): is the temporary directory full? (set TMPDIR, or raise map.host_memory_mib)");
     }
     spilled_[it->first] = Extent{offset, g.size()};
@@ -145,7 +151,8 @@ std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) 
   std::vector<Surfel> out(e.count);
   if (std::fflush(file_.get()) != 0 || std::fseek(file_.get(), static_cast<long>(e.offset), SEEK_SET) != 0 ||
       std::fread(out.data(), sizeof(Surfel), e.count, file_.get()) != e.count) {
-    throw Error("cannot read back the surfel map's spill file (" + systemError() + ")");
+    throw Error("cannot read back the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
+                "): was the temporary directory full?");
   }
   return out;
 }

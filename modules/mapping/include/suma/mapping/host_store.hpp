@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -93,6 +94,7 @@ class HostSurfelStore {
   std::size_t memory_size_ = 0;
   std::size_t budget_ = 0;
   std::unique_ptr<std::FILE, FileCloser> file_;
+  std::string spill_dir_;  ///< where the spill file was made (TMPDIR), for error messages
   std::int64_t file_end_ = 0;
   std::map<std::int64_t, std::int64_t> free_;  // offset -> bytes, disjoint, never adjacent
 };
