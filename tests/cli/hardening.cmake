@@ -50,3 +50,14 @@ add_test(NAME cli.run_hostile_outputs
 set_tests_properties(cli.run_hostile_outputs PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "hostile-outputs-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
   SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# suma odometry stopped by SIGTERM (nothing published on its memq://): exit 0, as a live process
+# ends, and a report that says it was interrupted (decision 73).
+add_test(NAME cli.odometry_sigterm_report
+         COMMAND sh -c "rm -rf ${_hard}/odo && mkdir -p ${_hard}/odo && \
+${SUMA_BIN} odometry --lcm memq:// --out ${_hard}/odo/run --no-loops 2> ${_hard}/odo/log & pid=$!; \
+i=0; until grep -q 'waiting for scans' ${_hard}/odo/log; do sleep 0.05; i=$((i+1)); [ $i -lt 1200 ] || exit 1; done; \
+kill -TERM $pid; wait $pid; rc=$?; cat ${_hard}/odo/log; test $rc -eq 0 && \
+grep -q '\"interrupted\": true' ${_hard}/odo/run/report.json && grep -q '\"signal\": \"SIGTERM\"' ${_hard}/odo/run/report.json && \
+grep -q '\"outputs\": \\[\"stats.csv\", \"report.json\"\\]' ${_hard}/odo/run/report.json && echo odometry-sigterm-ok")
+set_tests_properties(cli.odometry_sigterm_report PROPERTIES ENVIRONMENT "${_env}" PASS_REGULAR_EXPRESSION "odometry-sigterm-ok")

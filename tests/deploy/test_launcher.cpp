@@ -202,7 +202,11 @@ TEST(Launcher, SigintStopsInReverseOrderWithOutputsFlushed) {
   const auto n = std::count(poses.begin(), poses.end(), '\n');
   EXPECT_GT(n, 5) << "the odometry wrote what it had";
   EXPECT_LT(n, 78) << "stopped before the end of the drive";
-  EXPECT_TRUE(fs::exists(dir / "odometry" / "report.json"));
+  const std::string report = suma::test::readWholeFile(dir / "odometry" / "report.json");
+  // The driver, stopped first, announces the end: the odometry ends by the stream, not the signal.
+  EXPECT_NE(report.find("\"status\": \"complete\""), std::string::npos) << report;
+  EXPECT_NE(report.find("\"scans_processed\": " + std::to_string(n) + ","), std::string::npos)
+      << "every processed scan has its pose: " << report;
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
