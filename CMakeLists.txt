@@ -31,6 +31,25 @@ include(SumaLcmTypes)
 
 option(SUMA_BUILD_TESTS "Build the test suite" ON)
 option(SUMA_WERROR "Treat compiler warnings as errors" OFF)
+# tools/suma test --sanitize (docs/reliability.md): AddressSanitizer (LeakSanitizer at exit) and
+# UndefinedBehaviorSanitizer over every target, in its own build directory (build-sanitize).
+option(SUMA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(SUMA_SANITIZE)
+  # No vptr check: GCC 12's crashes in a call through a pointer to member function (LCM's C++
+  # subscription callback, lcm-cpp-impl.hpp:88; docs/reliability.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# tools/fuzz.sh (docs/reliability.md): libFuzzer targets of the parsers, clang only, every target
+# instrumented for coverage with ASan + UBSan, in its own build directory (build-fuzz).
+option(SUMA_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(SUMA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SUMA_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(SUMA_BUILD_TESTS)
   enable_testing()
@@ -61,4 +80,7 @@ add_subdirectory(tools)
 
 if(SUMA_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SUMA_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

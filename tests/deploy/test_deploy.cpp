@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "netns.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/edge_journal.hpp"
 #include "suma/deploy/graph_node.hpp"
@@ -195,6 +196,35 @@ TEST(GraphCodec, DecodeRefusesWrongTypeTruncatedAndHugeLengths) {
   huge[33] = huge[34] = huge[35] = 0xff;
   EXPECT_FALSE(ipc::decode<corrected_poses_t>(huge.data(), huge.size()));
   EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(nullptr, 0));
+}
+
+// tools/fuzz.sh found it (tests/fuzz/regressions/fuzz_ipc/status_t-2e31-counters): a 64-byte
+// status_t stating 2^31 counters made the decoder allocate gigabytes of strings.
+TEST(GraphCodec, StatusDecodeWalksTheCountersBeforeTheDecoderAllocates) {
+  status_t st;
+  st.process = "odometry";
+  st.num_counters = 2;
+  st.counter_names = {"scans_received", "decode_errors"};
+  st.counter_values = {5, 0};
+  st.last_error = "";
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.getEncodedSize()));
+  st.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const auto back = ipc::decode<status_t>(bytes.data(), bytes.size());
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->counter_names[1], "decode_errors");
+  EXPECT_EQ(back->counter_values[0], 5);
+  EXPECT_FALSE(ipc::decode<status_t>(bytes.data(), bytes.size() - 1));  // truncated
+  // num_counters (after hash, utime, process, pid, revision, lag_s, queue_depth) = 2^31 - 1
+  std::vector<std::uint8_t> huge = bytes;
+  const std::size_t at = 16 + 4 + st.process.size() + 1 + 4 + 8 + 8 + 4;
+  huge[at] = 0x7f;
+  huge[at + 1] = huge[at + 2] = huge[at + 3] = 0xff;
+  EXPECT_FALSE(ipc::decode<status_t>(huge.data(), huge.size()));
+  // The fuzzer's input itself (its first byte chose the type).
+  const std::string found = suma::test::readWholeFile(
+      fs::path(SUMA_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_ipc/status_t-2e31-counters");
+  ASSERT_EQ(found.size(), 65u);
+  EXPECT_FALSE(ipc::decode<status_t>(found.data() + 1, found.size() - 1));
 }
 
 TEST(GraphNode, AllEdgesArriveAreJournaledAndAcknowledged) {

@@ -71,9 +71,28 @@ bool plausible<scan_t>(const void* data, std::size_t size) {
 }
 
 template <>
-bool plausible<status_t>(const void*, std::size_t size) {
-  // Strings and counters of a status message: a sane one is far below this.
-  return size <= (1u << 20);
+bool plausible<status_t>(const void* data, std::size_t size) {
+  // hash(8) utime(8) process(4+n) pid(4) revision(8) lag_s(8) queue_depth(4) num_counters(4)
+  // counter_names(c x (4+n)) counter_values(8c) last_error(4+n). A size check alone let a 64-byte
+  // message state 2^31 counters: the decoder then made that many strings (found by tools/fuzz.sh).
+  std::size_t at = 16;
+  const auto skipString = [&] {
+    const std::int64_t n = peekInt32(data, size, at);
+    if (n < 1 || at + 4 + static_cast<std::size_t>(n) > size) return false;
+    at += 4 + static_cast<std::size_t>(n);
+    return true;
+  };
+  if (!skipString()) return false;
+  at += 4 + 8 + 8 + 4;
+  const std::int64_t c = peekInt32(data, size, at);
+  at += 4;
+  // Each counter takes at least 13 bytes (a 1-byte name with its length, and its value).
+  if (c < 0 || at > size || static_cast<std::size_t>(c) > (size - at) / 13) return false;
+  for (std::int64_t k = 0; k < c; ++k) {
+    if (!skipString()) return false;
+  }
+  at += 8 * static_cast<std::size_t>(c);
+  return skipString() && at == size;
 }
 
 }  // namespace

@@ -1,0 +1,11 @@
+# libFuzzer targets (tools/fuzz.sh builds them in build-fuzz with clang and runs each for N minutes).
+add_executable(fuzz_ipc fuzz_ipc.cpp)
+target_link_libraries(fuzz_ipc PRIVATE suma::ipc)
+add_executable(fuzz_kitti_text fuzz_kitti_text.cpp)
+# The KITTI text parsers are io's internals (modules/io/src), fuzzed directly.
+target_include_directories(fuzz_kitti_text PRIVATE ${PROJECT_SOURCE_DIR}/modules/io/src)
+target_link_libraries(fuzz_kitti_text PRIVATE suma::io)
+foreach(t fuzz_ipc fuzz_kitti_text)
+  target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+  suma_set_warnings(${t})
+endforeach()
