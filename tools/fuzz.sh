@@ -27,7 +27,8 @@ seeds() {
   case $t in
     fuzz_ipc) SUMA_FUZZ_SEEDS=$dir "$build/bin/fuzz_ipc" ;;
     fuzz_kitti_text)
-      local raw=$root/build/testdata/2011_09_26 d=$raw/2011_09_26_drive_0048_sync
+      local raw=$root/build/testdata/2011_09_26
+      local d=$raw/2011_09_26_drive_0048_sync
       if [ -d "$d" ]; then
         { printf '\0'; cat "$raw/calib_velo_to_cam.txt"; } > "$dir/calib_velo_to_cam"
         { printf '\0'; cat "$raw/calib_cam_to_cam.txt"; } > "$dir/calib_cam_to_cam"
@@ -56,7 +57,7 @@ for t in "${targets[@]}"; do
   rc=0
   "$build/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 "$build/corpus/$t" > "$build/$t.log" 2>&1 || rc=$?
-  grep -E '^(#[0-9]+ +(INITED|DONE)|Done|stat::number_of_executed_units|stat::peak_rss|SUMMARY|==[0-9]+==ERROR)' \
+  grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done|stat::number_of_executed_units|stat::peak_rss|SUMMARY|==[0-9]+==ERROR)' \
     "$build/$t.log" || true
   [ $rc -eq 0 ] || { echo "fuzz.sh: $t FAILED (rc $rc; log $build/$t.log, input in $build/artifacts/$t/)"; exit 1; }
 done

@@ -227,6 +227,36 @@ TEST(GraphCodec, StatusDecodeWalksTheCountersBeforeTheDecoderAllocates) {
   EXPECT_FALSE(ipc::decode<status_t>(found.data() + 1, found.size() - 1));
 }
 
+// tools/fuzz.sh found it (tests/fuzz/regressions/fuzz_ipc/pose_t-negative-string-length): lcm-gen's
+// decoders take a negative string length and compute length - 1 (signed overflow for INT_MIN).
+TEST(GraphCodec, StringLengthsAreCheckedBeforeTheGeneratedDecoder) {
+  pose_t p;
+  p.frame = "world";
+  p.child_frame = "velodyne";
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(p.getEncodedSize()));
+  p.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  ASSERT_TRUE(ipc::decode<pose_t>(bytes.data(), bytes.size()));
+  EXPECT_EQ(ipc::decode<pose_t>(bytes.data(), bytes.size())->child_frame, "velodyne");
+  for (const std::uint8_t first : {0x80, 0xff, 0x00}) {  // INT_MIN, -1, 0: the frame's length
+    std::vector<std::uint8_t> bad = bytes;
+    bad[24] = first;
+    bad[25] = bad[26] = bad[27] = first == 0x80 ? 0x00 : first;
+    EXPECT_FALSE(ipc::decode<pose_t>(bad.data(), bad.size())) << int(first);
+  }
+  scan_end_t e;
+  e.sensor = "velodyne";
+  std::vector<std::uint8_t> end(static_cast<std::size_t>(e.getEncodedSize()));
+  e.encode(end.data(), 0, static_cast<int>(end.size()));
+  ASSERT_TRUE(ipc::decode<scan_end_t>(end.data(), end.size()));
+  end[16] = 0x80;
+  end[17] = end[18] = end[19] = 0x00;
+  EXPECT_FALSE(ipc::decode<scan_end_t>(end.data(), end.size()));
+  const std::string found = suma::test::readWholeFile(
+      fs::path(SUMA_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_ipc/pose_t-negative-string-length");
+  ASSERT_FALSE(found.empty());
+  EXPECT_FALSE(ipc::decode<pose_t>(found.data() + 1, found.size() - 1));
+}
+
 TEST(GraphNode, AllEdgesArriveAreJournaledAndAcknowledged) {
   const std::string journal = tempJournal("all");
   lcm::LCM bus("memq://");

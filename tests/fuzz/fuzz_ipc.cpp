@@ -31,11 +31,8 @@ void check(const std::uint8_t* data, std::size_t size) {
   } catch (const suma::Error&) {
     // refused with a message: the contract
   }
-  // Re-encoding what decoded must give the same bytes back.
-  std::vector<std::uint8_t> again(static_cast<std::size_t>(msg->getEncodedSize()));
-  if (msg->encode(again.data(), 0, static_cast<int>(again.size())) != static_cast<int>(size) ||
-      !std::equal(again.begin(), again.end(), data))
-    std::abort();
+  // (No re-encoding oracle: an LCM string with a NUL inside decodes whole but encodes up to the
+  // NUL, so what decoded need not give its bytes back; suma never re-publishes a received message.)
 }
 
 template <class T>

@@ -70,6 +70,33 @@ bool plausible<scan_t>(const void* data, std::size_t size) {
   return t >= 0 && at + 4 + 4 * static_cast<std::size_t>(t) == size;
 }
 
+/// Whether `count` consecutive strings from `at` have lengths the bytes can hold and of at least 1 (the
+/// NUL): lcm-gen's decoders accept a negative length and compute `length - 1` (signed overflow for
+/// INT_MIN, then a huge std::string::assign; found by tools/fuzz.sh).
+bool stringsFit(const void* data, std::size_t size, std::size_t at, int count) {
+  for (int k = 0; k < count; ++k) {
+    const std::int64_t n = peekInt32(data, size, at);
+    if (n < 1 || at + 4 + static_cast<std::size_t>(n) > size) return false;
+    at += 4 + static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+template <>
+bool plausible<pose_t>(const void* data, std::size_t size) {
+  return stringsFit(data, size, 24, 2);  // hash(8) utime(8) scan_id(8) frame child_frame ...
+}
+
+template <>
+bool plausible<gnss_t>(const void* data, std::size_t size) {
+  return stringsFit(data, size, 16, 1);  // hash(8) utime(8) sensor ...
+}
+
+template <>
+bool plausible<scan_end_t>(const void* data, std::size_t size) {
+  return stringsFit(data, size, 16, 1);  // hash(8) utime(8) sensor last_seq num_scans
+}
+
 template <>
 bool plausible<status_t>(const void* data, std::size_t size) {
   // hash(8) utime(8) process(4+n) pid(4) revision(8) lag_s(8) queue_depth(4) num_counters(4)
