@@ -54,7 +54,7 @@ set_tests_properties(cli.run_hostile_outputs PROPERTIES FIXTURES_REQUIRED kitti_
 # suma odometry stopped by SIGTERM (nothing published on its memq://): exit 0, as a live process
 # ends, and a report that says it was interrupted (decision 73).
 add_test(NAME cli.odometry_sigterm_report
-         COMMAND sh -c "rm -rf ${_hard}/odo && mkdir -p ${_hard}/odo && \
+         COMMAND sh -c "rm -rf ${_hard}/odo; mkdir -p ${_hard}/odo || exit 1; \
 ${SUMA_BIN} odometry --lcm memq:// --out ${_hard}/odo/run --no-loops 2> ${_hard}/odo/log & pid=$!; \
 i=0; until grep -q 'waiting for scans' ${_hard}/odo/log; do sleep 0.05; i=$((i+1)); [ $i -lt 1200 ] || exit 1; done; \
 kill -TERM $pid; wait $pid; rc=$?; cat ${_hard}/odo/log; test $rc -eq 0 && \
