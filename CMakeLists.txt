@@ -31,16 +31,24 @@ include(SumaLcmTypes)
 
 option(SUMA_BUILD_TESTS "Build the test suite" ON)
 option(SUMA_WERROR "Treat compiler warnings as errors" OFF)
-# libFuzzer targets (tests/fuzz; tools/fuzz.sh): clang only; every library instrumented for coverage
-# and built with AddressSanitizer and UndefinedBehaviorSanitizer.
+# tools/suma test --sanitize (docs/reliability.md): AddressSanitizer (LeakSanitizer at exit) and
+# UndefinedBehaviorSanitizer over every target, in its own build directory (build-sanitize).
+option(SUMA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(SUMA_SANITIZE)
+  # No vptr check: GCC 12's crashes in a call through a pointer to member function (LCM's C++
+  # subscription callback, lcm-cpp-impl.hpp:88; docs/reliability.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# tools/fuzz.sh (docs/reliability.md): libFuzzer targets of the parsers, clang only, every target
+# instrumented for coverage with ASan + UBSan, in its own build directory (build-fuzz).
 option(SUMA_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(SUMA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "SUMA_FUZZ needs clang (CXX=clang++-14): libFuzzer is part of clang")
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SUMA_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-  set(SUMA_BUILD_TESTS OFF CACHE BOOL "" FORCE)
 endif()
 
 if(SUMA_BUILD_TESTS)

@@ -1,55 +1,65 @@
 #!/usr/bin/env bash
-# fuzz.sh [MINUTES] [TARGET...]: builds the libFuzzer targets (tests/fuzz, clang with ASan + UBSan,
-# into build-fuzz) and runs each for MINUTES (default 10) on its corpus, seeded from tests/fuzz/seeds
-# and the real data (the KITTI drives and captures in ../shared/data where unpacked); new inputs that
-# reach new code go to build-fuzz/corpus/TARGET, crashes to build-fuzz/crashes/TARGET. Prints per
-# target: runs, executions per second, coverage, crashes. A crash is reproduced with
-# build-fuzz/bin/TARGET CRASH_FILE; keep it under tests/fuzz/regressions/TARGET/ (replayed by
-# `tools/fuzz.sh 0`: every kept input once, no fuzzing). Environment: SUMA_JOBS, SUMA_DATA_DIR.
+# fuzz.sh [SECONDS] [TARGET...]: builds the libFuzzer targets (tests/fuzz) with clang in build-fuzz and
+# runs each for SECONDS (default 600) from a seed corpus, then replays the kept regression inputs
+# (tests/fuzz/regressions/TARGET/). A crash, a hang (-timeout=10 s per input), a leak or a sanitizer
+# report fails it; the input is written to build-fuzz/artifacts/TARGET/: copy it into
+# tests/fuzz/regressions/TARGET/ with the fix. Needs clang-14 and libclang-rt-14-dev (Debian).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-minutes=${1:-10}
+build=${SUMA_FUZZ_BUILD_DIR:-$root/build-fuzz}
+seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_lcm fuzz_files)
-build=${SUMA_FUZZ_BUILD_DIR:-$root/build-fuzz}
-jobs=${SUMA_JOBS:-$(nproc)}
-command -v clang++-14 > /dev/null || { echo "fuzz.sh: clang++-14 missing (apt-get install clang-14)" >&2; exit 1; }
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_ipc fuzz_kitti_text fuzz_files)
+command -v clang++-14 > /dev/null || { echo "fuzz.sh: clang++-14 missing (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 2; }
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSUMA_FUZZ=ON \
-    $(command -v ccache > /dev/null && echo -DCMAKE_CXX_COMPILER_LAUNCHER=ccache) > /dev/null
+  launcher=()
+  command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
+    -DCMAKE_CXX_COMPILER=clang++-14 -DSUMA_FUZZ=ON -DSUMA_BUILD_TESTS=OFF "${launcher[@]}"
 fi
-ninja -C "$build" -j "$jobs" "${targets[@]}"
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-export SUMA_FUZZ_TMP=$tmp
-status=0
+cmake --build "$build" -j "${SUMA_JOBS:-1}" --target "${targets[@]}"
+
+# Seeds: one valid message of each type (fuzz_ipc writes them), the real KITTI files where unpacked.
+seeds() {
+  local t=$1 dir=$build/corpus/$1
+  mkdir -p "$dir"
+  case $t in
+    fuzz_ipc) SUMA_FUZZ_SEEDS=$dir "$build/bin/fuzz_ipc" ;;
+    fuzz_kitti_text)
+      local raw=$root/build/testdata/2011_09_26
+      local d=$raw/2011_09_26_drive_0048_sync
+      if [ -d "$d" ]; then
+        { printf '\0'; cat "$raw/calib_velo_to_cam.txt"; } > "$dir/calib_velo_to_cam"
+        { printf '\0'; cat "$raw/calib_cam_to_cam.txt"; } > "$dir/calib_cam_to_cam"
+        { printf '\1'; head -1 "$d/oxts/timestamps.txt"; printf '\1'; cat "$d/oxts/data/0000000000.txt"; } > "$dir/oxts"
+        { printf '\2'; head -5 "$d/velodyne_points/timestamps.txt"; } > "$dir/raw_times"
+      fi
+      printf '\2%s\n' 0.000000e+00 1.036700e-01 2.073400e-01 > "$dir/times"
+      printf '\3%s\n' "1 0 0 0 0 1 0 0 0 0 1 0" "1 0 0 0.5 0 1 0 0 0 0 1 0" > "$dir/kitti_poses"
+      printf '\4%s\n' "# t x y z qx qy qz qw" "0.0 0 0 0 0 0 0 1" "0.1 0.5 0 0 0 0 0 1" > "$dir/tum"
+      printf '\5%s\n' "0.0 0 0 0 0 0 0 1" "0.1 0.5 0 0 0 0 0 1" > "$dir/detect"
+      ;;
+    fuzz_files) cp "$root/tests/fuzz/seeds/fuzz_files/"* "$dir/" ;;  # synthetic files in each format
+  esac
+}
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 for t in "${targets[@]}"; do
-  corpus=$build/corpus/$t crashes=$build/crashes/$t
-  mkdir -p "$corpus" "$crashes"
-  seeds=()
-  [ -d "$root/tests/fuzz/seeds/$t" ] && seeds+=("$root/tests/fuzz/seeds/$t")
+  seeds "$t"
+  mkdir -p "$build/artifacts/$t"
   regressions=$root/tests/fuzz/regressions/$t
   if [ -d "$regressions" ] && [ -n "$(ls -A "$regressions")" ]; then
-    echo "fuzz.sh: $t: replaying $(ls "$regressions" | wc -l) kept inputs" >&2
-    "$build/bin/$t" "$regressions"/* > "$tmp/$t.replay.log" 2>&1 || { cat "$tmp/$t.replay.log"; status=1; }
+    echo "fuzz.sh: $t: replaying $(ls "$regressions" | wc -l) regression inputs"
+    "$build/bin/$t" "$regressions"/*
   fi
-  [ "$minutes" = 0 ] && continue
-  echo "fuzz.sh: $t for $minutes min" >&2
-  if ! "$build/bin/$t" -max_total_time=$((minutes * 60)) -timeout=10 -rss_limit_mb=4096 -max_len=65536 \
-      -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" ${seeds[@]+"${seeds[@]}"} > "$tmp/$t.log" 2>&1; then
-    status=1
-  fi
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$tmp/$t.log" | grep -o '[0-9]*$' || echo '?')
-  speed=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$tmp/$t.log" | grep -o '[0-9]*$' || echo '?')
-  cov=$(grep -o 'cov: [0-9]*' "$tmp/$t.log" | tail -1 || true)
-  found=$(ls "$crashes" | wc -l)
-  printf '%-12s %4s min  %10s runs  %6s exec/s  %-10s  %s crash/timeout/leak inputs in %s\n' \
-    "$t" "$minutes" "$runs" "$speed" "$cov" "$found" "$crashes"
-  if [ "$found" -gt 0 ]; then
-    grep -m5 -E "ERROR|runtime error|untyped exception|SUMMARY" "$tmp/$t.log" || true
-    status=1
-  fi
+  echo "fuzz.sh: $t for $seconds s"
+  rc=0
+  "$build/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 "$build/corpus/$t" > "$build/$t.log" 2>&1 || rc=$?
+  grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done|stat::number_of_executed_units|stat::peak_rss|SUMMARY|==[0-9]+==ERROR)' \
+    "$build/$t.log" || true
+  [ $rc -eq 0 ] || { echo "fuzz.sh: $t FAILED (rc $rc; log $build/$t.log, input in $build/artifacts/$t/)"; exit 1; }
 done
-exit $status
+echo "fuzz.sh: ${targets[*]}: no finding in $seconds s each"

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "netns.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/edge_journal.hpp"
 #include "suma/deploy/graph_node.hpp"
@@ -195,6 +196,65 @@ TEST(GraphCodec, DecodeRefusesWrongTypeTruncatedAndHugeLengths) {
   huge[33] = huge[34] = huge[35] = 0xff;
   EXPECT_FALSE(ipc::decode<corrected_poses_t>(huge.data(), huge.size()));
   EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(nullptr, 0));
+}
+
+// tools/fuzz.sh found it (tests/fuzz/regressions/fuzz_ipc/status_t-2e31-counters): a 64-byte
+// status_t stating 2^31 counters made the decoder allocate gigabytes of strings.
+TEST(GraphCodec, StatusDecodeWalksTheCountersBeforeTheDecoderAllocates) {
+  status_t st;
+  st.process = "odometry";
+  st.num_counters = 2;
+  st.counter_names = {"scans_received", "decode_errors"};
+  st.counter_values = {5, 0};
+  st.last_error = "";
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.getEncodedSize()));
+  st.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const auto back = ipc::decode<status_t>(bytes.data(), bytes.size());
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->counter_names[1], "decode_errors");
+  EXPECT_EQ(back->counter_values[0], 5);
+  EXPECT_FALSE(ipc::decode<status_t>(bytes.data(), bytes.size() - 1));  // truncated
+  // num_counters (after hash, utime, process, pid, revision, lag_s, queue_depth) = 2^31 - 1
+  std::vector<std::uint8_t> huge = bytes;
+  const std::size_t at = 16 + 4 + st.process.size() + 1 + 4 + 8 + 8 + 4;
+  huge[at] = 0x7f;
+  huge[at + 1] = huge[at + 2] = huge[at + 3] = 0xff;
+  EXPECT_FALSE(ipc::decode<status_t>(huge.data(), huge.size()));
+  // The fuzzer's input itself (its first byte chose the type).
+  const std::string found = suma::test::readWholeFile(
+      fs::path(SUMA_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_ipc/status_t-2e31-counters");
+  ASSERT_EQ(found.size(), 65u);
+  EXPECT_FALSE(ipc::decode<status_t>(found.data() + 1, found.size() - 1));
+}
+
+// tools/fuzz.sh found it (tests/fuzz/regressions/fuzz_ipc/pose_t-negative-string-length): lcm-gen's
+// decoders take a negative string length and compute length - 1 (signed overflow for INT_MIN).
+TEST(GraphCodec, StringLengthsAreCheckedBeforeTheGeneratedDecoder) {
+  pose_t p;
+  p.frame = "world";
+  p.child_frame = "velodyne";
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(p.getEncodedSize()));
+  p.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  ASSERT_TRUE(ipc::decode<pose_t>(bytes.data(), bytes.size()));
+  EXPECT_EQ(ipc::decode<pose_t>(bytes.data(), bytes.size())->child_frame, "velodyne");
+  for (const std::uint8_t first : {0x80, 0xff, 0x00}) {  // INT_MIN, -1, 0: the frame's length
+    std::vector<std::uint8_t> bad = bytes;
+    bad[24] = first;
+    bad[25] = bad[26] = bad[27] = first == 0x80 ? 0x00 : first;
+    EXPECT_FALSE(ipc::decode<pose_t>(bad.data(), bad.size())) << int(first);
+  }
+  scan_end_t e;
+  e.sensor = "velodyne";
+  std::vector<std::uint8_t> end(static_cast<std::size_t>(e.getEncodedSize()));
+  e.encode(end.data(), 0, static_cast<int>(end.size()));
+  ASSERT_TRUE(ipc::decode<scan_end_t>(end.data(), end.size()));
+  end[16] = 0x80;
+  end[17] = end[18] = end[19] = 0x00;
+  EXPECT_FALSE(ipc::decode<scan_end_t>(end.data(), end.size()));
+  const std::string found = suma::test::readWholeFile(
+      fs::path(SUMA_SOURCE_DIR) / "tests/fuzz/regressions/fuzz_ipc/pose_t-negative-string-length");
+  ASSERT_FALSE(found.empty());
+  EXPECT_FALSE(ipc::decode<pose_t>(found.data() + 1, found.size() - 1));
 }
 
 TEST(GraphNode, AllEdgesArriveAreJournaledAndAcknowledged) {

@@ -1,9 +1,14 @@
-# libFuzzer targets (clang; docs/reliability.md): configured by tools/fuzz.sh with -DSUMA_FUZZ=ON,
-# which builds every library with -fsanitize=fuzzer-no-link,address,undefined.
-add_executable(fuzz_lcm fuzz_lcm.cpp)
-target_link_libraries(fuzz_lcm PRIVATE suma::ipc)
+# libFuzzer targets (tools/fuzz.sh builds them in build-fuzz with clang and runs each for N minutes).
+add_executable(fuzz_ipc fuzz_ipc.cpp)
+target_link_libraries(fuzz_ipc PRIVATE suma::ipc)
+add_executable(fuzz_kitti_text fuzz_kitti_text.cpp)
+# The KITTI text parsers are io's internals (modules/io/src), fuzzed directly.
+target_include_directories(fuzz_kitti_text PRIVATE ${PROJECT_SOURCE_DIR}/modules/io/src)
+target_link_libraries(fuzz_kitti_text PRIVATE suma::io)
+# The readers of user files that take paths (.bin, times, trajectories, gnss.csv, the YAML configs).
 add_executable(fuzz_files fuzz_files.cpp)
 target_link_libraries(fuzz_files PRIVATE suma::io suma::config)
-foreach(t fuzz_lcm fuzz_files)
+foreach(t fuzz_ipc fuzz_kitti_text fuzz_files)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+  suma_set_warnings(${t})
 endforeach()

@@ -1,6 +1,6 @@
-// Every input kept under tests/fuzz/regressions/TARGET/ (crashes the fuzzers found, and the seeds)
-// replayed through the fuzz targets' own input functions in the normal suite: a fixed bug stays
-// fixed without libFuzzer. The inputs are found through SUMA_FUZZ_DIR (tests/fuzz).
+// Every input kept under tests/fuzz/regressions/fuzz_files/ (crashes the file fuzzer found) and its
+// seeds, replayed through the fuzz target's own input function in the normal suite: a fixed bug
+// stays fixed without libFuzzer (the LCM decoders' kept inputs: GraphCodec.* in test_deploy).
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,10 +12,9 @@
 #include <gtest/gtest.h>
 
 #include "fuzz_files_input.hpp"
-#include "fuzz_lcm_input.hpp"
 
 // A decoder that believes a stated length allocates for it before reading: the bug the fuzzer found
-// (status_t with 2^30 counters: 48 GB). An allocation that large is a failure here, as under ASan,
+// (status_t with 2^30 counters: 48 GB; the same guard for the file readers). An allocation that large is a failure here, as under ASan,
 // not a bad_alloc the decoder would quietly turn into "not a message".
 void* operator new(std::size_t size) {
   if (size > (std::size_t{1} << 30)) {
@@ -49,11 +48,6 @@ std::size_t replay(const char* target, const char* seeds_or_regressions, Fn fn) 
 }
 
 }  // namespace
-
-TEST(FuzzRegressions, LcmDecodersSurviveEveryKeptInput) {
-  EXPECT_GE(replay("fuzz_lcm", "regressions", suma::fuzz::fuzzLcmInput), 1u);
-  EXPECT_GE(replay("fuzz_lcm", "seeds", suma::fuzz::fuzzLcmInput), 9u);
-}
 
 TEST(FuzzRegressions, FileReadersSurviveEveryKeptInput) {
   replay("fuzz_files", "regressions", suma::fuzz::fuzzFilesInput);

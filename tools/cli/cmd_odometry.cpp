@@ -12,7 +12,9 @@
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "lcm_process.hpp"
+#include "output_dir.hpp"
 #include "run_outputs.hpp"
+#include "sensor_choice.hpp"
 #include "suma/config/pipeline_yaml.hpp"
 #include "suma/config/sensor_yaml.hpp"
 #include "suma/core/errors.hpp"
@@ -40,11 +42,14 @@ The GNSS fixes of SUMA_GNSS (gnss_t, with the antenna calibration the driver's s
 georeference the run as suma run's input fixes do: georef.json, map.las, map_enu.ply,
 trajectory.geojson / .kml, poses in UTM and ENU (docs/georeferencing.md). --lossless ends only
 with every fix the driver announced (it resends lost ones); live, a lost fix stays lost.
+After a signal report.json says "interrupted": true and which signal; the exit status stays 0 (a
+signal is how a live process is stopped); a second signal ends it at once, without outputs.
 
 Live (default): when it falls behind, it processes the newest scan and drops the older ones
 (counted: status, report.json). --lossless: every scan in order (with `suma driver --lossless`).
 
-  --out DIR          output directory (created; existing files are replaced)
+  --out DIR          output directory (created; an earlier run's outputs there are removed first,
+                     each file written as NAME.tmp and renamed when complete, as suma run)
   --lcm URL          LCM provider (default: LCM's, or $LCM_DEFAULT_URL); 2 MB scans over udpm need
                      recv_buf_size=4194304 in the URL and net.core.rmem_max at least that
   --lossless         process every scan in seq order, acknowledge each (the driver's --lossless)
@@ -87,7 +92,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const auto out_dir = args.value("--out");
   if (!out_dir) throw UsageError("--out DIR is required (see suma odometry --help)");
   pipeline::PipelineConfig config;
-  config.sensor = config::resolveSensor(args.value("--sensor", "kitti_hdl64"));
+  config.sensor = chooseSensor(args, nullptr, "suma odometry");  // no data to ask: --sensor or kitti_hdl64
   if (auto c = args.value("--config")) config::loadPipelineYaml(*c, config);
   if (args.flag("--no-loops")) config.loops.enabled = false;
   const std::string graph_where = args.value("--graph", "lcm");
@@ -95,7 +100,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
   const bool quiet = args.flag("--quiet");
   const GeoExportOptions geo_options = geoExportOptions(args);
-  fs::create_directories(*out_dir);
+  OutputDir out(*out_dir);  // writable, and an earlier run's outputs removed, before any work
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
   installStopHandlers();
@@ -154,8 +159,9 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = *out_dir;
   {
-    StatsCsv stats((fs::path(*out_dir) / "stats.csv").string());
+    StatsCsv stats(out);
     CapacityWarnings capacity(config.map.capacity);
+    SensorFitCheck fit(config.sensor, "LCM SUMA_SCAN seq");
     while (!stopRequested()) {
       const auto in = node.next(0.05);
       node.poll();
@@ -165,6 +171,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         continue;
       }
       pipeline::ScanResult r;
+      fit.before(in->scan, in->seq);  // a sensor that does not fit the scans stops the process
       try {
         r = suma.process(in->scan);
       } catch (const InputError& e) {  // a live process keeps going: the scan is skipped, counted
@@ -173,12 +180,16 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         r = suma.skip(in->scan.timestamp_s);
         ++summary.skipped;
       }
+      fit.after(r, in->seq);
       node.done(*in, r.T_world_sensor, poseStatus(r.status));
       stats.write(r);
       summarize(summary, r);
       capacity.check(summary, r);
     }
+    stats.finish();
   }
+  summary.stop_signal = stopSignal();  // a stop signal is this process's ordinary end: exit status 0
+  summary.scans_in_input = node.stats().scans_received;
   // The end: the graph process has every edge and has answered the last loop.
   if (remote) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(graph_timeout_s);
@@ -208,11 +219,11 @@ int cmdOdometry(const std::vector<std::string>& argv) {
     summary.deployment.emplace_back(st.counter_names[i], st.counter_values[i]);
   if (trajectory.empty()) {  // stopped before any scan came: the report says so, nothing else to write
     warn(summary, "no scan received: no poses, no map");
-    writeReportJson((fs::path(*out_dir) / "report.json").string(), summary);
+    writeReport(out, summary);
   } else {
     // The fixes received on SUMA_GNSS georeference the run as suma run's input fixes do.
-    writeOutputs(*out_dir, trajectory, std::nullopt, {}, suma, ctx, summary, [&](const fs::path& out) {
-      georeferenceRun(out, node.gnssFixes(), node.gnssCalibration(), geo_options, summary);
+    writeOutputs(out, trajectory, std::nullopt, {}, suma, ctx, summary, [&](OutputDir& dir) {
+      georeferenceRun(dir, node.gnssFixes(), node.gnssCalibration(), geo_options, summary);
     });
   }
   node.poll();

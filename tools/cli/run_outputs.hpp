@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "georef_export.hpp"
+#include "output_dir.hpp"
 #include "suma/core/gnss.hpp"
 #include "suma/core/trajectory.hpp"
 #include "suma/eval/timing_plot.hpp"
@@ -22,14 +23,20 @@
 
 namespace suma::cli {
 
-/// stats.csv: one row per input scan.
+/// stats.csv: one row per processed scan, written as stats.csv.tmp over the run (a watcher can follow
+/// it) and renamed to stats.csv by finish().
 class StatsCsv {
  public:
-  explicit StatsCsv(const std::string& path);
+  explicit StatsCsv(OutputDir& out);
   ~StatsCsv();
+  StatsCsv(const StatsCsv&) = delete;
+  StatsCsv& operator=(const StatsCsv&) = delete;
   void write(const pipeline::ScanResult& r);
+  /// Flushes, closes and commits stats.csv; throws suma::Error naming it when a write failed.
+  void finish();
 
  private:
+  OutputDir& out_;
   std::FILE* f_;
   std::string path_;
 };
@@ -55,7 +62,10 @@ struct RunSummary {
   std::string optimiser_message;  ///< of the last optimisation
   /// suma odometry: the LCM side's counters (report.json "deployment"; empty for suma run).
   std::vector<std::pair<std::string, std::int64_t>> deployment;
-  std::string georeference;  ///< one line: the georeferencing's result, or why there is none
+  std::string georeference;          ///< one line: the georeferencing's result, or why there is none
+  std::size_t scans_in_input = 0;    ///< scans the run was to process (suma run: the input's, or --max-scans)
+  int stop_signal = 0;               ///< SIGINT / SIGTERM that cut the run short; 0: it ran to the end
+  std::vector<std::string> outputs;  ///< the files written (report.json's "outputs")
 };
 
 /// Adds scan `r` to the summary: wall and GPU stage times, tracking status counts, host surfels.
@@ -79,23 +89,25 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
 /// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
 /// and report.json; `after_map` (suma run: the georeferenced outputs) runs once map.ply is written,
 /// before report.json.
-void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
+/// Every file is written through `out` (NAME.tmp, renamed when complete), report.json last.
+void writeOutputs(OutputDir& out, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
                   const gpu::Context& ctx, RunSummary& summary,
-                  const std::function<void(const std::filesystem::path&)>& after_map = {});
-/// The georeferenced outputs of a run in `out` (suma run: the input's fixes; suma odometry: those
-/// received as gnss_t) after map.ply is written: gnss_fixes.csv and what suma export writes; stale
-/// ones of an earlier run removed first, so that nothing in the directory claims a CRS it does not
-/// have. No fixes, or fixes that cannot georeference the run: summary.georeference says why (the
-/// latter also as a warning).
-void georeferenceRun(const std::filesystem::path& out, const std::vector<GnssFix>& fixes,
+                  const std::function<void(OutputDir&)>& after_map = {});
+/// The georeferenced outputs of a run (suma run: the input's fixes; suma odometry: those received
+/// as gnss_t), after map.ply is written: gnss_fixes.csv and what suma export writes, staged in
+/// georef.tmp/ and moved in when complete. No fixes, or fixes that cannot georeference the run:
+/// summary.georeference says why (the latter also as a warning), and nothing claims a CRS.
+void georeferenceRun(OutputDir& out, const std::vector<GnssFix>& fixes,
                      const std::optional<Eigen::Isometry3d>& T_sensor_gnss, const GeoExportOptions& options,
                      RunSummary& summary);
 /// "<command>: N scans (...) on DEVICE", the median / p95 and the output directory on stdout.
 void printSummary(const std::string& command, const RunSummary& summary);
 
 void writeReportJson(const std::string& path, const RunSummary& s);
+/// report.json through `out`, listing out's files and itself (summary.outputs); the last file written.
+void writeReport(OutputDir& out, RunSummary& summary);
 
 /// Adds scan `r` to s.timing (wall ms, each stage's GPU ms, 0 where it did not run; surfels).
 void addTiming(RunSummary& s, const pipeline::ScanResult& r);
