@@ -56,6 +56,7 @@ add_subdirectory(modules/loop)
 add_subdirectory(modules/pipeline)
 add_subdirectory(modules/deploy)
 add_subdirectory(modules/config)
+add_subdirectory(modules/viewer)
 
 add_subdirectory(tools)
 

@@ -65,7 +65,7 @@ head -1 ${_run_out}/stats.csv | grep -q ',rss_mib,' && grep -q '\"peak_rss_befor
 grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',gpu_compact_ms,surfels_render_model,surfels_map_update,surfels_compact$' && \
 awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i} NR==4{ok=$c[\"surfels_render_model\"]>0 && $c[\"surfels_map_update\"]>=$c[\"surfels_render_model\"] && $c[\"surfels_map_update\"]<=$c[\"surfels\"]} END{exit !ok}' ${_run_out}/stats.csv && \
-test $(grep -c '<polyline data-series=' ${_run_out}/timing.svg) -eq 9 && echo run-outputs-ok")
+test $(grep -c '<polyline data-series=' ${_run_out}/timing.svg) -eq 3 && test $(grep -c '<polygon data-series=' ${_run_out}/timing.svg) -eq 6 && echo run-outputs-ok")
 set_tests_properties(cli.run_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "run-outputs-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 

@@ -405,6 +405,41 @@ TEST(EvalSvgPlot, TopViewPicksThePlaneOfTheGroundTruth) {
   EXPECT_THROW(parsePlotPlane("top"), ConfigError);
 }
 
+// Stacked: every stage an area whose top is the running sum of the stages before it and its own,
+// the wall time still a line; x values (metres) place the points and label the axis.
+TEST(EvalTimingPlot, StackedAreasAndGivenXValues) {
+  TimingPlotInput in;
+  in.stacked = true;
+  in.ms = {{"wall", {10, 10, 10}}, {"a", {2, 2, 2}}, {"b", {3, 3, 3}}};
+  in.x = {0.0, 1.0, 4.0};
+  in.x_label = "distance (m)";
+  const std::string svg = svgTimingPlot(in);
+  EXPECT_EQ(svg.find("<polyline data-series=\"a\""), std::string::npos);
+  ASSERT_NE(svg.find("<polygon data-series=\"a\""), std::string::npos);
+  ASSERT_NE(svg.find("<polygon data-series=\"b\""), std::string::npos);
+  EXPECT_NE(svg.find("<polyline data-series=\"wall\""), std::string::npos);
+  EXPECT_NE(svg.find("distance (m)"), std::string::npos);
+  auto firstPoint = [&](const std::string& tag) {
+    const std::size_t at = svg.find(tag);
+    const std::size_t p0 = svg.find("points=\"", at) + 8;
+    const std::string pt = svg.substr(p0, svg.find(' ', p0) - p0);
+    return std::make_pair(std::stod(pt.substr(0, pt.find(','))), std::stod(pt.substr(pt.find(',') + 1)));
+  };
+  const auto a = firstPoint("<polygon data-series=\"a\""), b = firstPoint("<polygon data-series=\"b\"");
+  const auto wall = firstPoint("<polyline data-series=\"wall\"");
+  EXPECT_GT(a.second, b.second);     // b (2 + 3 ms) reaches higher than a (2 ms)
+  EXPECT_GT(b.second, wall.second);  // and the wall line (10 ms) above both
+  // x: the second point (1 m of 4) a quarter of the way across
+  const std::size_t p0 = svg.find("points=\"", svg.find("<polyline data-series=\"wall\"")) + 8;
+  std::istringstream pts(svg.substr(p0, svg.find('"', p0) - p0));
+  std::string p1, p2, p3;
+  pts >> p1 >> p2 >> p3;
+  const double x1 = std::stod(p1), x2 = std::stod(p2), x3 = std::stod(p3);
+  EXPECT_NEAR((x2 - x1) / (x3 - x1), 0.25, 1e-3);
+  in.x.pop_back();
+  EXPECT_THROW(svgTimingPlot(in), Error);
+}
+
 // timing.svg: one polyline per series with one point per scan, the points inside the panel, the
 // largest value at the panel's top line region, labels escaped; series of unequal length throw.
 TEST(EvalTimingPlot, OnePolylinePerSeriesWithAPointPerScan) {

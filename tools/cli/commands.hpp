@@ -17,5 +17,7 @@ int cmdDriver(const std::vector<std::string>& args);
 int cmdOdometry(const std::vector<std::string>& args);
 int cmdUp(const std::vector<std::string>& args);
 int cmdExport(const std::vector<std::string>& args);
+/// suma view: runs the suma-view binary (the viewer lives outside this one: decision 69).
+int cmdView(const std::vector<std::string>& args);
 
 }  // namespace suma::cli

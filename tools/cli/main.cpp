@@ -28,6 +28,7 @@ commands:
   graph        the pose-graph optimiser process of a deployment over LCM (journal, acks, corrections)
   up           starts a deployment from a YAML file: prefixed output, restarts with back-off, ordered stop
   export       georeferenced outputs of a finished run: map.las (UTM), GeoJSON, KML, georef.json
+  view         the viewer (suma-view): a finished run in a window, its offscreen picture
 
 Run 'suma <command> --help' for the options of a command.
 
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
     if (command == "odometry") return suma::cli::cmdOdometry(args);
     if (command == "up") return suma::cli::cmdUp(args);
     if (command == "export") return suma::cli::cmdExport(args);
+    if (command == "view") return suma::cli::cmdView(args);
     std::cerr << "suma: unknown command '" << command << "'\n\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

@@ -10,6 +10,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "run_report.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
 #include "suma/eval/statistics.hpp"
@@ -145,6 +146,7 @@ void writeTimingSvg(const std::string& path, const RunSummary& s) {
         << eval::quantile(s.wall_ms, 0.5) << " ms, p95 " << eval::quantile(s.wall_ms, 0.95)
         << " ms per scan (wall; the stages are GPU time)";
   in.title = title.str();
+  in.stacked = true;  // the stages run one after the other: stacked, they show where the time goes
   eval::writeTimingPlot(path, in);
 }
 
@@ -268,6 +270,13 @@ void writeOutputs(const std::string& out_dir, const Trajectory& trajectory,
   }
   writeTimingSvg((out / "timing.svg").string(), summary);
   writeReportJson((out / "report.json").string(), summary);
+  writeGroundTruthPlots(out, trajectory, references);
+  std::vector<std::string> notes;
+  if (const std::string why = renderPerspective(out); !why.empty()) {
+    notes.push_back(why);
+    std::cerr << "note: " << why << "\n";
+  }
+  writeReportHtml(out, summary, notes);
 }
 
 void printSummary(const std::string& command, const RunSummary& summary) {

@@ -1,0 +1,53 @@
+#pragma once
+// A finished run directory as the viewer draws it: the map (map.ply), the trajectory, ground truth
+// (aligned onto the trajectory), loop decisions (report.json) and per-scan status (stats.csv).
+// No MRPT here: this header is cheap to include.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace suma::viewer {
+
+/// The surfels of map.ply, every `stride`-th one when the map is larger than the limit.
+struct MapPoints {
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<Eigen::Vector3f> normal;
+  std::vector<std::uint32_t> created_scan;
+  std::size_t total = 0;  ///< surfels in the file (before decimation)
+};
+
+/// One loop-closure decision of report.json: the scan, the old scan it was matched to.
+struct LoopMark {
+  std::size_t scan = 0, candidate = 0;
+  bool confirmed = false;
+};
+
+/// stats.csv's status per scan (the pipeline's TrackingStatus names).
+enum class ScanStatus { Tracking, Degenerate, FrameToFrame, Lost, Other };
+ScanStatus parseScanStatus(const std::string& name);
+
+struct RunData {
+  std::filesystem::path dir;
+  MapPoints map;
+  std::vector<Eigen::Vector3d> trajectory;    ///< poses_kitti.txt positions (map frame)
+  std::vector<Eigen::Vector3d> ground_truth;  ///< the first ground_truth_*.txt, SE(3)-aligned; may be empty
+  std::string ground_truth_name;
+  std::vector<LoopMark> loops;
+  std::vector<ScanStatus> status;  ///< per scan; empty without stats.csv
+};
+
+/// Reads `dir`. map.ply and poses_kitti.txt are required (InputError naming the file otherwise);
+/// ground truth, report.json and stats.csv are optional. At most `max_points` map points are kept.
+RunData loadRun(const std::filesystem::path& dir, std::size_t max_points = 2'000'000);
+
+/// map.ply as suma writes it (binary little endian, pipeline/map_export.cpp); InputError otherwise.
+MapPoints readSurfelPly(const std::filesystem::path& path, std::size_t max_points);
+
+/// The loop events of a report.json text ("scan", "candidate", "decision" of each event).
+std::vector<LoopMark> parseLoopEvents(const std::string& report_json);
+
+}  // namespace suma::viewer
