@@ -1,10 +1,10 @@
 // The viewer's pieces without a display: the camera's projection, report.json's loop events, the
 // PLY reader's errors, the HTML report's embedding.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/eval/report_html.hpp"

@@ -42,9 +42,13 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
                         resident memory (rss_mib), and the surfel slots each pass ran over
                         (surfels_render_model: in the blocks the model render drew; surfels_map_update;
                         surfels_compact: 0 without a compaction)
-  timing.svg            per-scan wall time and GPU stage times over the drive, surfels below
+  timing.svg            per-scan wall time over the drive, the GPU stage times stacked under it, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
+  map_view.png          perspective view of the map and trajectory, rendered offscreen by suma-view
+                        (when it is beside suma; map_view.json: its camera; docs/viewer.md)
+  trajectory.svg, trajectory_error.svg   with ground truth: top view of both, error over distance
+  report.html           one self-contained page with the numbers and every picture: open it first
 When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, rawlog GPS), also
   gnss_fixes.csv        the fixes with the antenna lever arm (what suma export reads)
   georef.json, map.las, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,

@@ -8,10 +8,11 @@
 #include <sstream>
 #include <thread>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <fcntl.h>
+#include <spawn.h>
 
 #include "suma/eval/ate.hpp"
 #include "suma/eval/report_html.hpp"
@@ -36,7 +37,8 @@ std::string renderPerspective(const fs::path& out, double timeout_s) {
   const fs::path bin = viewerBinary();
   if (access(bin.c_str(), X_OK) != 0) return "no perspective picture: " + bin.string() + " not found";
   const std::string log = (out / "map_view.log").string();
-  std::vector<std::string> argv = {bin.string(), "render", out.string(), "--out", (out / "map_view.png").string()};
+  std::vector<std::string> argv = {bin.string(), "render", out.string(), "--out",
+                                   (out / "map_view.png").string()};
   std::vector<char*> cargv;
   for (auto& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
@@ -121,23 +123,23 @@ void writeReportHtml(const fs::path& out, const RunSummary& s, const std::vector
                {"speed", num(median > 0 ? 1000.0 / median : 0.0, 3) + " Hz (median " + num(median, 3) +
                              " ms, p95 " + num(p95, 3) + " ms per scan)"},
                {"map", std::to_string(s.map_surfels) + " surfels"},
-               {"loop closure", s.loops_enabled ? std::to_string(confirmed) + " confirmed, " +
-                                                      std::to_string(rejected) + " rejected, " +
-                                                      std::to_string(s.optimisations) + " optimisations"
-                                                : "off"},
+               {"loop closure", s.loops_enabled
+                                    ? std::to_string(confirmed) + " confirmed, " + std::to_string(rejected) +
+                                          " rejected, " + std::to_string(s.optimisations) + " optimisations"
+                                    : "off"},
                {"peak memory", num(s.peak_rss_mib, 4) + " MiB"},
                {"georeference", s.georeference.empty() ? "-" : s.georeference},
                {"outputs", s.output_dir}};
   r.notes = s.warnings;
   r.notes.insert(r.notes.end(), notes.begin(), notes.end());
-  r.figures = {
-      {"perspective view", (out / "map_view.png").string(),
-       "map coloured by height, trajectory red, ground truth green, confirmed loops blue, rejected "
-       "candidates orange (suma-view render)"},
-      {"top view", (out / "map_top.png").string(), "map grey by height, trajectory red"},
-      {"time per scan", (out / "timing.svg").string(), "GPU stages stacked under the wall time; surfels below"},
-      {"trajectory against ground truth", (out / "trajectory.svg").string(), ""},
-      {"error over distance", (out / "trajectory_error.svg").string(), ""}};
+  r.figures = {{"perspective view", (out / "map_view.png").string(),
+                "map coloured by height, trajectory red, ground truth green, confirmed loops blue, rejected "
+                "candidates orange (suma-view render)"},
+               {"top view", (out / "map_top.png").string(), "map grey by height, trajectory red"},
+               {"time per scan", (out / "timing.svg").string(),
+                "GPU stages stacked under the wall time; surfels below"},
+               {"trajectory against ground truth", (out / "trajectory.svg").string(), ""},
+               {"error over distance", (out / "trajectory_error.svg").string(), ""}};
   std::vector<eval::HtmlFigure> present;
   for (const auto& f : r.figures) {
     if (fs::exists(f.path) || f.title == "perspective view") present.push_back(f);

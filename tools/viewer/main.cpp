@@ -1,5 +1,8 @@
 // suma-view: the viewer of suma runs, its own binary so that `suma` links no window system
 // (docs/decisions.md 69). `suma view ...` runs it; `suma run` runs `suma-view render` at its end.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -10,10 +13,6 @@
 #include "suma/viewer/picture.hpp"
 #include "suma/viewer/run_data.hpp"
 #include "suma/viewer/window.hpp"
-
-#include <atomic>
-#include <csignal>
-#include <cstdio>
 
 namespace {
 
@@ -36,6 +35,8 @@ commands:
       --replay           grow the trajectory scan by scan (at --replay-hz, default 20)
       --keys KEYS        press these keys, one every 10 frames (scripted demos and tests)
       --close-after S    close after S seconds
+      --max-points N     map points drawn (every k-th surfel; default 600000: llvmpipe draws
+                         about that many at a few frames per second)
       --size WxH         default 1280x800
     keys:
 )";
@@ -56,7 +57,8 @@ void usage() { std::cout << kUsage << suma::viewer::keyHelp(); }
 
 int cmdShow(const std::vector<std::string>& argv) {
   using namespace suma;
-  cli::Args args(argv, {"--keys", "--close-after", "--size", "--replay-hz"}, {"--help", "--replay"});
+  cli::Args args(argv, {"--keys", "--close-after", "--size", "--replay-hz", "--max-points"},
+                 {"--help", "--replay"});
   if (args.flag("--help")) {
     usage();
     return 0;
@@ -68,7 +70,9 @@ int cmdShow(const std::vector<std::string>& argv) {
   o.close_after_s = args.doubleValue("--close-after", 0.0);
   o.replay = args.flag("--replay");
   o.replay_hz = args.doubleValue("--replay-hz", 20.0);
-  const viewer::RunData run = viewer::loadRun(args.positionals()[0]);
+  const int max_points = args.intValue("--max-points", 600000);
+  if (max_points < 1000) throw cli::UsageError("option --max-points expects at least 1000");
+  const viewer::RunData run = viewer::loadRun(args.positionals()[0], static_cast<std::size_t>(max_points));
   std::signal(SIGTERM, onSignal);
   std::signal(SIGINT, onSignal);
   const viewer::WindowResult r = viewer::runWindow(run, o, g_stop, logLine);
@@ -95,13 +99,16 @@ int cmdRender(const std::vector<std::string>& argv) {
   viewer::PictureOptions o;
   parseSize(args.value("--size", "1280x720"), o.width, o.height);
   const std::string colour = args.value("--colour", "height");
-  if (colour == "normal") o.scene.colouring = viewer::MapColouring::Normal;
-  else if (colour == "age") o.scene.colouring = viewer::MapColouring::Age;
-  else if (colour != "height") throw cli::UsageError("option --colour expects height, normal or age");
+  if (colour == "normal")
+    o.scene.colouring = viewer::MapColouring::Normal;
+  else if (colour == "age")
+    o.scene.colouring = viewer::MapColouring::Age;
+  else if (colour != "height")
+    throw cli::UsageError("option --colour expects height, normal or age");
   const viewer::RunData run = viewer::loadRun(dir);
-  viewer::ViewCamera cam = viewer::fitCamera(run.trajectory, static_cast<double>(o.width) / o.height, 15.0,
-                                             args.doubleValue("--azimuth", -60.0),
-                                             args.doubleValue("--elevation", 35.0));
+  viewer::ViewCamera cam =
+      viewer::fitCamera(run.trajectory, static_cast<double>(o.width) / o.height, 15.0,
+                        args.doubleValue("--azimuth", -60.0), args.doubleValue("--elevation", 35.0));
   o.camera = cam;
   const std::filesystem::path png = args.value("--out", (dir / "map_view.png").string());
   std::filesystem::path json = png;

@@ -38,7 +38,8 @@ std::string base64(const std::string& bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 | static_cast<unsigned char>(bytes[i + 1]) << 8 |
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 |
+                       static_cast<unsigned char>(bytes[i + 1]) << 8 |
                        static_cast<unsigned char>(bytes[i + 2]);
     out += k[v >> 18 & 63];
     out += k[v >> 12 & 63];
@@ -61,7 +62,8 @@ std::string htmlReport(const HtmlReport& r) {
   using svg::xmlEscape;
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << xmlEscape(r.title)
-    << "</title><style>" << kStyle << "</style></head><body>\n<h1>" << xmlEscape(r.title) << "</h1>\n<table>\n";
+    << "</title><style>" << kStyle << "</style></head><body>\n<h1>" << xmlEscape(r.title)
+    << "</h1>\n<table>\n";
   for (const auto& [label, value] : r.numbers)
     o << "<tr><td>" << xmlEscape(label) << "</td><td>" << xmlEscape(value) << "</td></tr>\n";
   o << "</table>\n";
@@ -73,8 +75,9 @@ std::string htmlReport(const HtmlReport& r) {
       o << "<p class=\"note\">" << xmlEscape(f.title) << ": not made (" << xmlEscape(f.path) << ")</p>\n";
       continue;
     }
-    o << "<figure><h2>" << xmlEscape(f.title) << "</h2><img alt=\"" << xmlEscape(f.title) << "\" src=\"data:"
-      << (svg_file ? "image/svg+xml" : "image/png") << ";base64," << base64(bytes) << "\">";
+    o << "<figure><h2>" << xmlEscape(f.title) << "</h2><img alt=\"" << xmlEscape(f.title)
+      << "\" src=\"data:" << (svg_file ? "image/svg+xml" : "image/png") << ";base64," << base64(bytes)
+      << "\">";
     if (!f.caption.empty()) o << "<figcaption>" << xmlEscape(f.caption) << "</figcaption>";
     o << "</figure>\n";
   }

@@ -16,8 +16,9 @@ Picture renderPicture(const RunData& run, const PictureOptions& options, const s
   Picture pic;
   pic.width = options.width;
   pic.height = options.height;
-  pic.camera = options.camera ? *options.camera
-                              : fitCamera(run.trajectory, static_cast<double>(options.width) / options.height);
+  pic.camera = options.camera
+                   ? *options.camera
+                   : fitCamera(run.trajectory, static_cast<double>(options.width) / options.height);
   auto scene = mrpt::opengl::COpenGLScene::Create();
   auto vp = scene->getViewport("main");
   vp->setCustomBackgroundColor(
@@ -27,7 +28,8 @@ Picture renderPicture(const RunData& run, const PictureOptions& options, const s
   vp->insert(detail::overlays(run, options.scene));
   mrpt::img::CImage image;
   try {
-    mrpt::opengl::CFBORender render(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
+    mrpt::opengl::CFBORender render(static_cast<unsigned>(options.width),
+                                    static_cast<unsigned>(options.height));
     detail::applyCamera(render.getCamera(*scene), pic.camera);
     render.render_RGB(*scene, image);
   } catch (const std::exception& e) {
@@ -44,11 +46,13 @@ void writeCameraJson(const std::filesystem::path& path, const Picture& p) {
     return "[" + jsonNumber(v.x(), 9) + ", " + jsonNumber(v.y(), 9) + ", " + jsonNumber(v.z(), 9) + "]";
   };
   std::ofstream out(path);
-  out << "{\n  \"width\": " << p.width << ",\n  \"height\": " << p.height << ",\n  \"target\": " << vec(c.target)
-      << ",\n  \"distance_m\": " << jsonNumber(c.distance_m, 9) << ",\n  \"azimuth_deg\": "
-      << jsonNumber(c.azimuth_deg, 9) << ",\n  \"elevation_deg\": " << jsonNumber(c.elevation_deg, 9)
+  out << "{\n  \"width\": " << p.width << ",\n  \"height\": " << p.height
+      << ",\n  \"target\": " << vec(c.target) << ",\n  \"distance_m\": " << jsonNumber(c.distance_m, 9)
+      << ",\n  \"azimuth_deg\": " << jsonNumber(c.azimuth_deg, 9)
+      << ",\n  \"elevation_deg\": " << jsonNumber(c.elevation_deg, 9)
       << ",\n  \"fov_deg\": " << jsonNumber(c.fov_deg, 9) << ",\n  \"eye\": " << vec(e)
-      << ",\n  \"up\": [0, 0, 1],\n  \"convention\": \"gluLookAt(eye, target, up) then gluPerspective(fov_deg "
+      << ",\n  \"up\": [0, 0, 1],\n  \"convention\": \"gluLookAt(eye, target, up) then "
+         "gluPerspective(fov_deg "
          "vertical, width / height); pixel row 0 at the top\"\n}\n";
   if (!out) throw Error("cannot write '" + path.string() + "'");
 }

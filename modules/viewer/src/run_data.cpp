@@ -62,8 +62,9 @@ std::vector<ScanStatus> readStatus(const fs::path& path) {
     const std::size_t a = line.find(',');
     const std::size_t b = a == std::string::npos ? a : line.find(',', a + 1);
     const std::size_t c = b == std::string::npos ? b : line.find(',', b + 1);
-    if (c == std::string::npos) throw InputError(path.string(), static_cast<std::int64_t>(status.size()),
-                                                 "expected scan,timestamp_s,status,...");
+    if (c == std::string::npos)
+      throw InputError(path.string(), static_cast<std::int64_t>(status.size()),
+                       "expected scan,timestamp_s,status,...");
     status.push_back(parseScanStatus(line.substr(b + 1, c - b - 1)));
   }
   return status;
@@ -97,7 +98,8 @@ MapPoints readSurfelPly(const fs::path& path, std::size_t max_points) {
   if (!binary || header != kLayout || !in)
     throw InputError(path.string(), InputError::kNoFrame, "not a suma surfel PLY (pipeline/map_export)");
   constexpr std::size_t kRecord = 40;
-  const std::size_t stride = max_points == 0 ? 1 : std::max<std::size_t>(1, (count + max_points - 1) / max_points);
+  const std::size_t stride =
+      max_points == 0 ? 1 : std::max<std::size_t>(1, (count + max_points - 1) / max_points);
   MapPoints m;
   m.total = count;
   m.xyz.reserve(count / stride + 1);

@@ -13,8 +13,8 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 Eigen::Vector3d ViewCamera::eye() const {
   const double az = azimuth_deg * kDegToRad, el = elevation_deg * kDegToRad;
-  return target + distance_m * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                               std::sin(el));
+  return target +
+         distance_m * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
 bool ViewCamera::project(const Eigen::Vector3d& p, int width, int height, Eigen::Vector2d& pixel) const {

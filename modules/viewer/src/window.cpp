@@ -42,7 +42,8 @@ std::string overlayText(const RunData& run, const ViewState& s, std::size_t show
   std::size_t ok = 0, bad = 0;
   for (const auto& l : run.loops) (l.confirmed ? ok : bad) += (l.scan < shown);
   std::size_t lost = 0;
-  for (std::size_t i = 0; i < std::min(shown, run.status.size()); ++i) lost += run.status[i] == ScanStatus::Lost;
+  for (std::size_t i = 0; i < std::min(shown, run.status.size()); ++i)
+    lost += run.status[i] == ScanStatus::Lost;
   std::ostringstream o;
   o << "scan " << (shown ? shown - 1 : 0) << "/" << run.trajectory.size() << "  loops " << ok << " (" << bad
     << " rejected)  lost " << lost << "  map " << run.map.xyz.size() << " of " << run.map.total
@@ -54,7 +55,7 @@ std::string overlayText(const RunData& run, const ViewState& s, std::size_t show
 
 const char* keyHelp() {
   return "c  map colour: height / normal / age\n"
-         "f  camera: follow the vehicle / orbit freely (mouse: drag to orbit, wheel to zoom)\n"
+         "f  camera: follow the vehicle / orbit freely (mouse: drag, wheel)\n"
          "g  ground truth on / off\n"
          "l  loop edges on / off\n"
          "r  replay the drive from its first scan\n"
@@ -89,7 +90,7 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     s.scene.last_scan = static_cast<long>(std::max(1.0, s.replay_pos)) - 1;
     auto& scene = win.get3DSceneAndLock();
     auto vp = scene->getViewport("main");
-    vp->setCustomBackgroundColor({0.08f, 0.08f, 0.1f, 1.0f});
+    vp->setCustomBackgroundColor({0.16f, 0.16f, 0.19f, 1.0f});
     if (map_too || !map) {
       if (map) vp->removeObject(map);
       map = detail::mapCloud(run.map, s.scene);
@@ -104,15 +105,15 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     }
     const std::size_t shown = static_cast<std::size_t>(s.scene.last_scan) + 1;
     mrpt::opengl::TFontParams fp;
-    fp.vfont_scale = 14;
+    fp.vfont_scale = 11;
     fp.color = {0.95f, 0.95f, 0.95f, 1.0f};
-    win.addTextMessage(8, -22, overlayText(run, s, shown), 0, fp);
+    win.addTextMessage(8, -16, overlayText(run, s, shown), 0, fp);
     std::istringstream keys(keyHelp());
     std::string line;
     std::size_t id = 1;
-    fp.vfont_scale = 12;
+    fp.vfont_scale = 9;
     while (std::getline(keys, line)) {
-      win.addTextMessage(8, -44 - 16.0 * static_cast<double>(id), s.help ? line : std::string(), id, fp);
+      win.addTextMessage(8, -30 - 12.0 * static_cast<double>(id), s.help ? line : std::string(), id, fp);
       ++id;
     }
     win.unlockAccess3DScene();
@@ -123,25 +124,56 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
       win.setCameraZoom(40.0f);
     }
   };
-  auto handle = [&](int key) -> bool {  // false: quit
+  auto handle = [&](int key) -> bool {               // false: quit
     if (key >= 'A' && key <= 'Z') key += 'a' - 'A';  // wx reports letters in upper case
     bool map_too = false;
     std::string what;
     switch (key) {
-      case 'c': s.scene.colouring = next(s.scene.colouring); map_too = true;
-        what = std::string("colour ") + toString(s.scene.colouring); break;
-      case 'f': s.follow = !s.follow; what = s.follow ? "camera follow" : "camera orbit"; break;
-      case 'g': s.scene.show_ground_truth = !s.scene.show_ground_truth; what = "ground truth"; break;
-      case 'l': s.scene.show_loops = !s.scene.show_loops; what = "loops"; break;
-      case 'r': s.replay_pos = 1.0; s.paused = false; what = "replay"; break;
-      case ' ': s.paused = !s.paused; what = s.paused ? "paused" : "resumed"; break;
-      case '+': s.scene.map_point_size = std::min(8.0f, s.scene.map_point_size + 1); map_too = true;
-        what = "point size +"; break;
-      case '-': s.scene.map_point_size = std::max(1.0f, s.scene.map_point_size - 1); map_too = true;
-        what = "point size -"; break;
-      case 'h': s.help = !s.help; what = "help"; break;
-      case 'q': case 27: return false;
-      default: return true;
+      case 'c':
+        s.scene.colouring = next(s.scene.colouring);
+        map_too = true;
+        what = std::string("colour ") + toString(s.scene.colouring);
+        break;
+      case 'f':
+        s.follow = !s.follow;
+        what = s.follow ? "camera follow" : "camera orbit";
+        break;
+      case 'g':
+        s.scene.show_ground_truth = !s.scene.show_ground_truth;
+        what = "ground truth";
+        break;
+      case 'l':
+        s.scene.show_loops = !s.scene.show_loops;
+        what = "loops";
+        break;
+      case 'r':
+        s.replay_pos = 1.0;
+        s.paused = false;
+        what = "replay";
+        break;
+      case ' ':
+        s.paused = !s.paused;
+        what = s.paused ? "paused" : "resumed";
+        break;
+      case '+':
+        s.scene.map_point_size = std::min(8.0f, s.scene.map_point_size + 1);
+        map_too = true;
+        what = "point size +";
+        break;
+      case '-':
+        s.scene.map_point_size = std::max(1.0f, s.scene.map_point_size - 1);
+        map_too = true;
+        what = "point size -";
+        break;
+      case 'h':
+        s.help = !s.help;
+        what = "help";
+        break;
+      case 'q':
+      case 27:
+        return false;
+      default:
+        return true;
     }
     ++result.keys;
     if (log) log("key " + std::string(1, static_cast<char>(key)) + ": " + what);
@@ -155,8 +187,14 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
   std::size_t tick = 0, next_key = 0;
   result.reason = "closed";
   while (true) {
-    if (stop.load()) { result.reason = "signal"; break; }
-    if (!win.isOpen()) { result.reason = "closed"; break; }
+    if (stop.load()) {
+      result.reason = "signal";
+      break;
+    }
+    if (!win.isOpen()) {
+      result.reason = "closed";
+      break;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (o.close_after_s > 0 && std::chrono::duration<double>(now - t0).count() > o.close_after_s) {
       result.reason = "time";
@@ -164,10 +202,13 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     }
     bool go_on = true;
     if (win.keyHit()) go_on = handle(win.getPushedKey());
-    if (go_on && next_key < o.keys.size() && frames.load() > 0 && tick % static_cast<std::size_t>(
-                                                                   std::max(1, o.key_interval_frames)) == 0)
+    if (go_on && next_key < o.keys.size() && frames.load() > 0 &&
+        tick % static_cast<std::size_t>(std::max(1, o.key_interval_frames)) == 0)
       go_on = handle(o.keys[next_key++]);
-    if (!go_on) { result.reason = "quit key"; break; }
+    if (!go_on) {
+      result.reason = "quit key";
+      break;
+    }
     const double dt = std::chrono::duration<double>(now - last).count();
     last = now;
     if (!s.paused && s.replay_pos < static_cast<double>(run.trajectory.size())) {

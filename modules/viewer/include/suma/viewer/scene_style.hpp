@@ -15,10 +15,10 @@ enum class MapColouring { Height, Normal, Age };
 const char* toString(MapColouring c);
 MapColouring next(MapColouring c);
 
-inline constexpr Rgb kTrajectoryColour = {230, 20, 20};     ///< the estimate: red, nowhere in the map ramp
-inline constexpr Rgb kGroundTruthColour = {40, 200, 60};    ///< green
-inline constexpr Rgb kLoopConfirmedColour = {20, 110, 255}; ///< confirmed loop edges: blue
-inline constexpr Rgb kLoopRejectedColour = {255, 150, 0};   ///< rejected candidates: orange
+inline constexpr Rgb kTrajectoryColour = {230, 20, 20};      ///< the estimate: red, nowhere in the map ramp
+inline constexpr Rgb kGroundTruthColour = {40, 200, 60};     ///< green
+inline constexpr Rgb kLoopConfirmedColour = {20, 110, 255};  ///< confirmed loop edges: blue
+inline constexpr Rgb kLoopRejectedColour = {255, 150, 0};    ///< rejected candidates: orange
 inline constexpr Rgb kBackground = {250, 250, 250};
 
 /// Per-scan status marks on the trajectory (tracking scans get none).

@@ -14,7 +14,7 @@ const char* keyHelp();
 
 struct WindowOptions {
   int width = 1280, height = 800;
-  std::string keys;       ///< keys to press, one every `key_interval_frames` frames (tests, demos)
+  std::string keys;  ///< keys to press, one every `key_interval_frames` frames (tests, demos)
   int key_interval_frames = 10;
   double close_after_s = 0.0;  ///< close after this long (0: when the window is closed or on q)
   bool replay = false;         ///< grow the trajectory from the first scan at replay_hz
