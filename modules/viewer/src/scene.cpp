@@ -73,16 +73,7 @@ mrpt::opengl::CRenderizable::Ptr mapCloud(const MapPoints& map, const SceneOptio
 mrpt::opengl::CSetOfObjects::Ptr overlays(const RunData& run, const SceneOptions& options) {
   auto set = mrpt::opengl::CSetOfObjects::Create();
   const std::size_t n = scansShown(run, options);
-  if (options.show_ground_truth && run.ground_truth.size() > 1) {
-    auto gt = lines(kGroundTruthColour, 2.0f);
-    const std::size_t m = std::min(n, run.ground_truth.size());
-    for (std::size_t i = 1; i < m; ++i) {
-      const auto& a = run.ground_truth[i - 1];
-      const auto& b = run.ground_truth[i];
-      gt->appendLine(a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
-    }
-    if (!gt->empty()) set->insert(gt);
-  }
+  // Ground truth goes in after the estimate: where two lines coincide, MRPT shows the one inserted first.
   if (options.show_loops) {
     auto ok = lines(kLoopConfirmedColour, 2.0f), bad = lines(kLoopRejectedColour, 1.0f);
     for (const LoopMark& m : run.loops) {
@@ -109,6 +100,24 @@ mrpt::opengl::CSetOfObjects::Ptr overlays(const RunData& run, const SceneOptions
   }
   if (!traj->empty()) set->insert(traj);
   if (!marks->empty()) set->insert(marks);
+  if (options.show_ground_truth && run.ground_truth.size() > 1) {
+    auto gt = lines(kGroundTruthColour, 2.0f);
+    const std::size_t m = std::min(n, run.ground_truth.size());
+    for (std::size_t i = 1; i < m; ++i) {
+      const auto& a = run.ground_truth[i - 1];
+      const auto& b = run.ground_truth[i];
+      // 0.2 m below: where estimate and ground truth agree, the estimate stays visible
+      gt->appendLine(a.x(), a.y(), a.z() - 0.2, b.x(), b.y(), b.z() - 0.2);
+    }
+    if (!gt->empty()) set->insert(gt);
+  }
+  if (options.last_scan >= 0 && n > 0) {  // the newest scan shown (replay, follow): a large white dot
+    auto now = mrpt::opengl::CPointCloudColoured::Create();
+    now->setPointSize(3.0f * options.trajectory_point_size);
+    const auto& p = run.trajectory[n - 1];
+    now->push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1, 1, 1);
+    set->insert(now);
+  }
   return set;
 }
 

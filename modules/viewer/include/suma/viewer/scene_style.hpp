@@ -37,7 +37,8 @@ struct SceneOptions {
   bool show_loops = true;
   float map_point_size = 2.0f;
   float trajectory_point_size = 5.0f;
-  /// Draw the trajectory and the scans up to this one (live view, replay); all when negative.
+  /// Draw the trajectory and the scans up to this one, that one marked by a white dot (the window;
+  /// replay); all, unmarked, when negative (the picture).
   long last_scan = -1;
 };
 
