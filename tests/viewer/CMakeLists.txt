@@ -57,3 +57,10 @@ add_test(NAME viewer.bad_size COMMAND sh -c "${VIEW_BIN} render ${_vdir}/run --s
 set_tests_properties(viewer.bad_size PROPERTIES PASS_REGULAR_EXPRESSION "option --size expects WxH")
 add_test(NAME viewer.help_lists_keys COMMAND sh -c "${SUMA_BIN} view --help")
 set_tests_properties(viewer.help_lists_keys PROPERTIES PASS_REGULAR_EXPRESSION "f  camera: follow")
+
+# `suma view ...` hands over to suma-view (found beside suma).
+add_test(NAME viewer.suma_view_runs_suma_view
+         COMMAND sh -c "rm -f ${_vdir}/via_suma.png && ${SUMA_BIN} view render ${_vdir}/run --out ${_vdir}/via_suma.png \
+--size 320x200 --colour age && test -s ${_vdir}/via_suma.png && test -s ${_vdir}/via_suma.json && echo exec-ok")
+set_tests_properties(viewer.suma_view_runs_suma_view PROPERTIES FIXTURES_REQUIRED viewer_run
+  PASS_REGULAR_EXPRESSION "suma-view render: .*320x200.*exec-ok")
