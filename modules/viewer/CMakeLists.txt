@@ -3,6 +3,6 @@
 # (docs/decisions.md 69).
 find_package(MRPT 2.5 REQUIRED COMPONENTS opengl gui)
 suma_add_module(viewer
-  SOURCES src/run_data.cpp src/view_camera.cpp src/scene_style.cpp src/scene.cpp src/picture.cpp src/window.cpp
+  SOURCES src/run_data.cpp src/view_camera.cpp src/scene_style.cpp src/scene.cpp src/picture.cpp src/window.cpp src/live_feed.cpp
   PUBLIC_DEPS suma::core
-  PRIVATE_DEPS suma::io suma::eval mrpt::opengl mrpt::gui)
+  PRIVATE_DEPS suma::io suma::eval suma::ipc mrpt::opengl mrpt::gui)

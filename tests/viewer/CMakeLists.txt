@@ -64,3 +64,15 @@ add_test(NAME viewer.suma_view_runs_suma_view
 --size 320x200 --colour age && test -s ${_vdir}/via_suma.png && test -s ${_vdir}/via_suma.json && echo exec-ok")
 set_tests_properties(viewer.suma_view_runs_suma_view PROPERTIES FIXTURES_REQUIRED viewer_run
   PASS_REGULAR_EXPRESSION "suma-view render: .*320x200.*exec-ok")
+
+# Live: a recorded stream (an LCM log of poses, status and a correction, written from the drive's
+# poses) replayed into `suma-view live` under Xvfb: every pose received, frames drawn, a real key.
+add_executable(write_pose_log write_pose_log.cpp)
+target_link_libraries(write_pose_log PRIVATE suma::ipc suma::io)
+suma_set_warnings(write_pose_log)
+add_test(NAME viewer.live_from_lcm_log
+         COMMAND sh -c "$<TARGET_FILE:write_pose_log> ${_vdir}/run ${_vdir}/stream.lcmlog && \
+xvfb-run -a ${VIEW_BIN} live --lcm 'file://${_vdir}/stream.lcmlog?speed=0' --run ${_vdir}/run --keys cq 2>&1")
+set_tests_properties(viewer.live_from_lcm_log PROPERTIES FIXTURES_REQUIRED viewer_run TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
+  FAIL_REGULAR_EXPRESSION "[Ee]xception|error")

@@ -16,8 +16,8 @@ namespace suma::cli {
 int cmdView(const std::vector<std::string>& args) {
   const std::string bin = viewerBinary().string();
   std::vector<std::string> argv = {bin};
-  const bool subcommand = !args.empty() && (args[0] == "show" || args[0] == "render" || args[0] == "--help" ||
-                                            args[0] == "-h" || args[0] == "help");
+  const bool subcommand = !args.empty() && (args[0] == "show" || args[0] == "render" || args[0] == "live" ||
+                                            args[0] == "--help" || args[0] == "-h" || args[0] == "help");
   if (!subcommand) argv.emplace_back("show");
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;

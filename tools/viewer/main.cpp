@@ -10,6 +10,7 @@
 
 #include "../cli/args.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/viewer/live_feed.hpp"
 #include "suma/viewer/picture.hpp"
 #include "suma/viewer/run_data.hpp"
 #include "suma/viewer/window.hpp"
@@ -38,6 +39,13 @@ commands:
       --max-points N     map points drawn (every k-th surfel; default 600000: llvmpipe draws
                          about that many at a few frames per second)
       --size WxH         default 1280x800
+
+  live             a deployment over LCM, as it runs (docs/deployment.md): the odometry's poses,
+                   the optimiser's corrections, the odometry's status; it only listens
+      --lcm URL          default LCM's (udpm://239.255.76.67:7667?ttl=0); a recorded log:
+                         file:///path/log?speed=0 (replayed as fast as it reads)
+      --run RUN_DIR      a finished run's map under the live trajectory (optional)
+      --keys, --close-after, --size   as for show
     keys:
 )";
 
@@ -124,6 +132,38 @@ int cmdRender(const std::vector<std::string>& argv) {
 
 }  // namespace
 
+int cmdLive(const std::vector<std::string>& argv) {
+  using namespace suma;
+  cli::Args args(argv, {"--lcm", "--run", "--keys", "--close-after", "--size"}, {"--help"});
+  if (args.flag("--help")) {
+    usage();
+    return 0;
+  }
+  if (!args.positionals().empty()) throw cli::UsageError("live takes no positional arguments");
+  viewer::WindowOptions o;
+  parseSize(args.value("--size", "1280x800"), o.width, o.height);
+  o.keys = args.value("--keys", "");
+  o.close_after_s = args.doubleValue("--close-after", 0.0);
+  viewer::RunData run;
+  if (const auto dir = args.value("--run")) {
+    run = viewer::loadRun(*dir, 600000);
+  } else {
+    run.dir = "live";
+  }
+  viewer::LiveFeed feed(args.value("--lcm", ""));
+  o.live = &feed;
+  std::signal(SIGTERM, onSignal);
+  std::signal(SIGINT, onSignal);
+  const viewer::WindowResult r = viewer::runWindow(run, o, g_stop, logLine);
+  const viewer::LiveState st = feed.state();
+  std::cout << "suma-view live: " << r.frames << " frames drawn, " << st.poses << " poses, " << st.corrections
+            << " corrections (revision " << st.revision << "), " << st.statuses << " status messages, "
+            << st.bad_messages << " bad messages, " << r.keys << " keys, closed (" << r.reason << ")\n";
+  std::cout.flush();
+  std::fflush(nullptr);
+  std::_Exit(0);  // as in show (decision 71)
+}
+
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
@@ -135,6 +175,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "render") return cmdRender(args);
     if (command == "show") return cmdShow(args);
+    if (command == "live") return cmdLive(args);
     std::cerr << "suma-view: unknown command '" << command << "'\n" << kUsage;
     return 2;
   } catch (const suma::cli::UsageError& e) {

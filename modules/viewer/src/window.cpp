@@ -65,12 +65,43 @@ const char* keyHelp() {
          "q  quit (also Esc, closing the window, SIGTERM)\n";
 }
 
-WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::atomic<bool>& stop,
+namespace {
+
+/// pose_t.status (0 tracking, 1 degenerate, 2 lost, 3 frame-to-frame) as the run's status.
+ScanStatus liveStatus(int s) {
+  switch (s) {
+    case 1:
+      return ScanStatus::Degenerate;
+    case 2:
+      return ScanStatus::Lost;
+    case 3:
+      return ScanStatus::FrameToFrame;
+    default:
+      return ScanStatus::Tracking;
+  }
+}
+
+/// The live state as the run the window draws (positions in scan-id order).
+void takeLive(const LiveState& live, RunData& run) {
+  run.trajectory.clear();
+  run.status.clear();
+  for (const auto& [id, p] : live.positions) {
+    run.trajectory.push_back(p);
+    const auto it = live.status.find(id);
+    run.status.push_back(liveStatus(it == live.status.end() ? 0 : it->second));
+  }
+}
+
+}  // namespace
+
+WindowResult runWindow(RunData run, const WindowOptions& o, const std::atomic<bool>& stop,
                        void (*log)(const std::string&)) {
   std::atomic<std::size_t> frames{0};
   WindowResult result;
   ViewState s;
+  s.follow = o.live != nullptr;
   s.replay_pos = o.replay ? 1.0 : static_cast<double>(run.trajectory.size());
+  std::string live_line;
   mrpt::gui::CDisplayWindow3D win("suma-view: " + run.dir.string(), static_cast<unsigned>(o.width),
                                   static_cast<unsigned>(o.height));
   const ViewCamera cam = fitCamera(run.trajectory, static_cast<double>(o.width) / o.height);
@@ -91,7 +122,7 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     auto& scene = win.get3DSceneAndLock();
     auto vp = scene->getViewport("main");
     vp->setCustomBackgroundColor({0.16f, 0.16f, 0.19f, 1.0f});
-    if (map_too || !map) {
+    if ((map_too || !map) && !run.map.xyz.empty()) {  // (an empty cloud has no bounding box)
       if (map) vp->removeObject(map);
       map = detail::mapCloud(run.map, s.scene);
       vp->insert(map);
@@ -107,7 +138,7 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     mrpt::opengl::TFontParams fp;
     fp.vfont_scale = 11;
     fp.color = {0.95f, 0.95f, 0.95f, 1.0f};
-    win.addTextMessage(8, -16, overlayText(run, s, shown), 0, fp);
+    win.addTextMessage(8, -16, overlayText(run, s, shown) + live_line, 0, fp);
     std::istringstream keys(keyHelp());
     std::string line;
     std::size_t id = 1;
@@ -117,7 +148,7 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
       ++id;
     }
     win.unlockAccess3DScene();
-    if (s.follow && shown > 0) {
+    if (s.follow && shown > 0 && shown <= run.trajectory.size()) {
       const auto& p = run.trajectory[shown - 1];
       win.setCameraPointingToPoint(static_cast<float>(p.x()), static_cast<float>(p.y()),
                                    static_cast<float>(p.z()));
@@ -211,6 +242,23 @@ WindowResult runWindow(const RunData& run, const WindowOptions& o, const std::at
     }
     const double dt = std::chrono::duration<double>(now - last).count();
     last = now;
+    if (o.live) {
+      bool got = false;
+      for (int k = 0; k < 50 && o.live->poll(k ? 0 : 20); ++k) got = true;
+      if (got) {
+        const LiveState live = o.live->state();
+        takeLive(live, run);
+        result.live_poses = live.poses;
+        std::ostringstream line;
+        line.precision(3);
+        line << "\nlive: " << live.poses << " poses, " << live.hz << " Hz, revision " << live.revision
+             << (live.bad_messages ? ", bad messages " + std::to_string(live.bad_messages) : std::string())
+             << (o.live->ended() ? " (log ended)" : "") << "  " << live.odometry_status;
+        live_line = line.str();
+        s.replay_pos = static_cast<double>(run.trajectory.size());
+        rebuild(false);
+      }
+    }
     if (!s.paused && s.replay_pos < static_cast<double>(run.trajectory.size())) {
       s.replay_pos = std::min(static_cast<double>(run.trajectory.size()), s.replay_pos + dt * o.replay_hz);
       rebuild(false);

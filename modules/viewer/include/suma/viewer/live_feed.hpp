@@ -1,0 +1,48 @@
+#pragma once
+// The live side of the viewer: a deployment's LCM messages (docs/deployment.md) gathered into what
+// the window draws. Subscribes the odometry's poses (SUMA_ODOMETRY_POSE), every process's status
+// (SUMA_STATUS) and the optimiser's corrections (SUMA_GRAPH_POSES); it only listens, it never
+// publishes, so it cannot change the deployment. Works on any LCM URL, a `file://` log included
+// (a recorded stream, replayed). No MRPT here.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace suma::viewer {
+
+struct LiveState {
+  std::map<std::int64_t, Eigen::Vector3d> positions;  ///< by scan id (the odometry's, or corrected)
+  std::map<std::int64_t, int> status;                 ///< pose_t.status by scan id
+  std::size_t poses = 0, statuses = 0, corrections = 0, bad_messages = 0;
+  std::int64_t revision = 0;  ///< the newest corrected_poses_t applied
+  double hz = 0.0;            ///< from the poses' utime over the last 20 poses
+  std::string odometry_status;  ///< the odometry's last status_t, one line
+};
+
+class LiveFeed {
+ public:
+  /// Opens `lcm_url` ("" = LCM's default); throws suma::Error naming it when LCM cannot.
+  explicit LiveFeed(const std::string& lcm_url);
+  ~LiveFeed();
+  LiveFeed(const LiveFeed&) = delete;
+  LiveFeed& operator=(const LiveFeed&) = delete;
+
+  /// Handles the messages that arrive within `timeout_ms`; true when at least one came.
+  /// False at the end of a log file (see ended()).
+  bool poll(int timeout_ms);
+  bool ended() const { return ended_; }
+  /// A copy of what has arrived so far.
+  LiveState state() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  bool ended_ = false;
+};
+
+}  // namespace suma::viewer

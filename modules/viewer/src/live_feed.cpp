@@ -1,0 +1,93 @@
+#include "suma/viewer/live_feed.hpp"
+
+#include <deque>
+#include <sstream>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "suma/core/errors.hpp"
+#include "suma/ipc/graph_codec.hpp"
+
+namespace suma::viewer {
+
+struct LiveFeed::Impl {
+  explicit Impl(const std::string& url) : lcm(url) {}
+  lcm::LCM lcm;
+  mutable std::mutex mutex;
+  LiveState state;
+  std::deque<std::int64_t> utimes;
+
+  void onPose(const lcm::ReceiveBuffer* buf, const std::string& channel) {
+    const auto msg = ipc::decode<pose_t>(buf->data, buf->data_size);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!msg) {
+      ++state.bad_messages;
+      return;
+    }
+    (void)channel;
+    ++state.poses;
+    state.positions[msg->scan_id] = Eigen::Vector3d(msg->position[0], msg->position[1], msg->position[2]);
+    state.status[msg->scan_id] = msg->status;
+    utimes.push_back(msg->utime);
+    if (utimes.size() > 20) utimes.pop_front();
+    if (utimes.size() > 1 && utimes.back() > utimes.front())
+      state.hz = 1e6 * static_cast<double>(utimes.size() - 1) / static_cast<double>(utimes.back() - utimes.front());
+  }
+
+  void onStatus(const lcm::ReceiveBuffer* buf, const std::string&) {
+    const auto msg = ipc::decode<status_t>(buf->data, buf->data_size);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!msg) {
+      ++state.bad_messages;
+      return;
+    }
+    ++state.statuses;
+    if (msg->process != "odometry") return;
+    std::ostringstream o;
+    o << "odometry: lag " << msg->lag_s << " s, queue " << msg->queue_depth;
+    for (int i = 0; i < msg->num_counters && i < 6; ++i)
+      o << ", " << msg->counter_names[static_cast<std::size_t>(i)] << " "
+        << msg->counter_values[static_cast<std::size_t>(i)];
+    if (!msg->last_error.empty()) o << "; " << msg->last_error;
+    state.odometry_status = o.str();
+  }
+
+  void onCorrections(const lcm::ReceiveBuffer* buf, const std::string&) {
+    const auto msg = ipc::decode<corrected_poses_t>(buf->data, buf->data_size);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!msg || msg->num_values != 7 * msg->num_poses) {
+      ++state.bad_messages;
+      return;
+    }
+    if (msg->graph_revision <= state.revision) return;  // stale: the deployment's own rule
+    state.revision = msg->graph_revision;
+    ++state.corrections;
+    for (int i = 0; i < msg->num_poses; ++i) {
+      const double* p = &msg->poses[static_cast<std::size_t>(7 * i)];
+      state.positions[msg->scan_id[static_cast<std::size_t>(i)]] = Eigen::Vector3d(p[0], p[1], p[2]);
+    }
+  }
+};
+
+LiveFeed::LiveFeed(const std::string& url) : impl_(std::make_unique<Impl>(url)) {
+  if (!impl_->lcm.good()) throw Error("cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
+  impl_->lcm.subscribe(ipc::kPoseChannel, &Impl::onPose, impl_.get());
+  impl_->lcm.subscribe(ipc::kStatusChannel, &Impl::onStatus, impl_.get());
+  impl_->lcm.subscribe(ipc::kCorrectionsChannel, &Impl::onCorrections, impl_.get());
+}
+
+LiveFeed::~LiveFeed() = default;
+
+bool LiveFeed::poll(int timeout_ms) {
+  if (ended_) return false;
+  const int r = impl_->lcm.handleTimeout(timeout_ms);
+  if (r < 0) ended_ = true;  // the end of a log file (or a broken provider)
+  return r > 0;
+}
+
+LiveState LiveFeed::state() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->state;
+}
+
+}  // namespace suma::viewer

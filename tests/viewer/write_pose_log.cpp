@@ -1,0 +1,80 @@
+// Writes an LCM log (lcm::LogFile, what lcm-logger writes) of a deployment's viewer-facing stream
+// from a finished run: a pose_t per pose of poses_kitti.txt at 10 Hz, an odometry status_t every
+// 10 scans, and one corrected_poses_t (revision 1) at the end. The viewer's live test replays it.
+// Usage: write_pose_log RUN_DIR LOG
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "suma/io/trajectory_io.hpp"
+#include "suma/ipc/graph_codec.hpp"
+
+namespace {
+
+template <class T>
+void write(lcm::LogFile& log, const char* channel, std::int64_t utime, const T& msg) {
+  std::vector<char> buf(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  lcm::LogEvent ev{};
+  ev.timestamp = utime;
+  ev.channel = channel;
+  ev.datalen = static_cast<std::int32_t>(buf.size());
+  ev.data = buf.data();
+  if (log.writeEvent(&ev) != 0) throw std::runtime_error("cannot write the log");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: write_pose_log RUN_DIR LOG\n");
+    return 2;
+  }
+  try {
+    const suma::Trajectory t = suma::io::readKittiPoses(std::string(argv[1]) + "/poses_kitti.txt");
+    lcm::LogFile log(argv[2], "w");
+    if (!log.good()) throw std::runtime_error(std::string("cannot open ") + argv[2]);
+    const std::int64_t t0 = 1'700'000'000'000'000;
+    suma::corrected_poses_t c{};
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::int64_t utime = t0 + static_cast<std::int64_t>(i) * 100'000;
+      suma::pose_t p{};
+      p.utime = utime;
+      p.scan_id = static_cast<std::int64_t>(i);
+      p.frame = "world";
+      p.child_frame = "velodyne";
+      double a[7];
+      suma::ipc::poseToArray(t[i].T_world_sensor, a);
+      for (int k = 0; k < 3; ++k) p.position[k] = a[k];
+      for (int k = 0; k < 4; ++k) p.orientation[k] = a[3 + k];
+      p.status = static_cast<std::int8_t>(i == 5 ? 3 : 0);  // one frame-to-frame scan, for the colour
+      write(log, suma::ipc::kPoseChannel, utime, p);
+      c.scan_id.push_back(p.scan_id);
+      c.poses.insert(c.poses.end(), a, a + 7);
+      if (i % 10 == 9) {
+        suma::status_t s{};
+        s.utime = utime;
+        s.process = "odometry";
+        s.pid = 1;
+        s.lag_s = 0.01;
+        s.num_counters = 1;
+        s.counter_names = {"scans_processed"};
+        s.counter_values = {static_cast<std::int64_t>(i + 1)};
+        write(log, suma::ipc::kStatusChannel, utime, s);
+      }
+    }
+    c.utime = t0 + static_cast<std::int64_t>(t.size()) * 100'000;
+    c.graph_revision = 1;
+    c.edge_seq = static_cast<std::int64_t>(t.size());
+    c.num_poses = static_cast<std::int32_t>(c.scan_id.size());
+    c.num_values = 7 * c.num_poses;
+    write(log, suma::ipc::kCorrectionsChannel, c.utime, c);
+    std::printf("write_pose_log: %zu poses into %s\n", t.size(), argv[2]);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "write_pose_log: %s\n", e.what());
+    return 1;
+  }
+}
