@@ -244,3 +244,61 @@ TEST(DeployNodes, LiveTakesARestartedDriversStreamAndSaysWhenItWaits) {
 }
 
 }  // namespace suma::deploy
+
+namespace suma::deploy {
+namespace {
+
+// The map stream for viewers: after a scan's pose, at most one map_points_t per period (scan time),
+// at most max points, in the map frame at the scan's pose; off with 0 points.
+TEST(DeployNodes, MapStreamIsDecimatedRateLimitedAndInTheMapFrame) {
+  lcm::LCM bus("memq://");
+  std::vector<map_points_t> got;
+  struct Sink {
+    std::vector<map_points_t>* out;
+    void on(const lcm::ReceiveBuffer* b, const std::string&) {
+      if (auto m = ipc::decode<map_points_t>(b->data, b->data_size)) out->push_back(*m);
+    }
+  } sink{&got};
+  bus.subscribe(ipc::kMapPointsChannel, &Sink::on, &sink);
+  OdometryNodeOptions oo;
+  oo.map_stream_period_s = 0.25;
+  oo.map_stream_max_points = 1000;
+  OdometryNode node(bus, oo);
+  IncomingScan in;
+  for (int i = 0; i < 10000; ++i)
+    in.scan.points.push_back({static_cast<float>(i) * 0.001f, 1.0f, 0.0f, 0.0f});
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(10, 20, 30);
+  T.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int k = 0; k < 10; ++k) {  // 10 scans at 10 Hz: 0.0 .. 0.9 s -> at 0.0, 0.3, 0.6, 0.9 s
+    in.seq = k;
+    in.utime = 1'000'000 + k * 100'000;
+    node.done(in, T, 0);
+    while (bus.handleTimeout(0) > 0) {
+    }
+  }
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_EQ(node.stats().map_messages, 4u);
+  EXPECT_EQ(got[1].scan_id, 3);
+  for (const auto& m : got) {
+    EXPECT_EQ(m.total_points, 10000);
+    EXPECT_EQ(m.num_values % 3, 0);
+    EXPECT_LE(m.num_values / 3, 1000);
+    EXPECT_GE(m.num_values / 3, 900);
+  }
+  // point i = (0.001 i, 1, 0) rotated 90 deg about z and moved: (10 - 1, 20 + 0.001 i, 30)
+  EXPECT_NEAR(got[0].xyz[0], 9.0f, 1e-4);
+  EXPECT_NEAR(got[0].xyz[1], 20.0f, 1e-4);
+  EXPECT_NEAR(got[0].xyz[2], 30.0f, 1e-4);
+  EXPECT_NEAR(got[0].xyz[4], 20.0f + 0.01f, 1e-4);  // the second point sent is point 10
+  oo.map_stream_max_points = 0;
+  OdometryNode quiet(bus, oo);
+  got.clear();
+  quiet.done(in, T, 0);
+  while (bus.handleTimeout(0) > 0) {
+  }
+  EXPECT_TRUE(got.empty());
+}
+
+}  // namespace
+}  // namespace suma::deploy

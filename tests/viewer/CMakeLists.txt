@@ -74,5 +74,5 @@ add_test(NAME viewer.live_from_lcm_log
          COMMAND sh -c "$<TARGET_FILE:write_pose_log> ${_vdir}/run ${_vdir}/stream.lcmlog && \
 xvfb-run -a ${VIEW_BIN} live --lcm 'file://${_vdir}/stream.lcmlog?speed=0' --run ${_vdir}/run --keys cq 2>&1")
 set_tests_properties(viewer.live_from_lcm_log PROPERTIES FIXTURES_REQUIRED viewer_run TIMEOUT 120
-  PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
+  PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 7 map messages \\(1400 points\\), 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
   FAIL_REGULAR_EXPRESSION "[Ee]xception|error")

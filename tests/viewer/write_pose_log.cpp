@@ -1,7 +1,8 @@
 // Writes an LCM log (lcm::LogFile, what lcm-logger writes) of a deployment's viewer-facing stream
 // from a finished run: a pose_t per pose of poses_kitti.txt at 10 Hz, an odometry status_t every
-// 10 scans, and one corrected_poses_t (revision 1) at the end. The viewer's live test replays it.
-// Usage: write_pose_log RUN_DIR LOG
+// 10 scans, a map_points_t every 3 scans, and one corrected_poses_t (revision 1) at the end. The viewer's
+// live test replays it. Usage: write_pose_log RUN_DIR LOG
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -53,6 +54,20 @@ int main(int argc, char** argv) {
       write(log, suma::ipc::kPoseChannel, utime, p);
       c.scan_id.push_back(p.scan_id);
       c.poses.insert(c.poses.end(), a, a + 7);
+      if (i % 3 == 0) {  // the map stream: a ring of 200 points around the pose, 2 m below it
+        suma::map_points_t m{};
+        m.utime = utime;
+        m.scan_id = p.scan_id;
+        m.total_points = 200;
+        for (int k = 0; k < 200; ++k) {
+          const double a_k = 2 * 3.14159265358979 * k / 200;
+          m.xyz.insert(m.xyz.end(),
+                       {static_cast<float>(a[0] + 6 * std::cos(a_k)),
+                        static_cast<float>(a[1] + 6 * std::sin(a_k)), static_cast<float>(a[2] - 2)});
+        }
+        m.num_values = static_cast<std::int32_t>(m.xyz.size());
+        write(log, suma::ipc::kMapPointsChannel, utime, m);
+      }
       if (i % 10 == 9) {
         suma::status_t s{};
         s.utime = utime;

@@ -41,7 +41,8 @@ commands:
       --size WxH         default 1280x800
 
   live             a deployment over LCM, as it runs (docs/deployment.md): the odometry's poses,
-                   the optimiser's corrections, the odometry's status; it only listens
+                   the optimiser's corrections, the odometry's status and its decimated map stream
+                   (SUMA_MAP_POINTS: the newest 600,000 points drawn); it only listens
       --lcm URL          default LCM's (udpm://239.255.76.67:7667?ttl=0); a recorded log:
                          file:///path/log?speed=0 (replayed as fast as it reads)
       --run RUN_DIR      a finished run's map under the live trajectory (optional)
@@ -157,8 +158,9 @@ int cmdLive(const std::vector<std::string>& argv) {
   const viewer::WindowResult r = viewer::runWindow(run, o, g_stop, logLine);
   const viewer::LiveState st = feed.state();
   std::cout << "suma-view live: " << r.frames << " frames drawn, " << st.poses << " poses, " << st.corrections
-            << " corrections (revision " << st.revision << "), " << st.statuses << " status messages, "
-            << st.bad_messages << " bad messages, " << r.keys << " keys, closed (" << r.reason << ")\n";
+            << " corrections (revision " << st.revision << "), " << st.map_messages << " map messages ("
+            << st.map_points.size() << " points), " << st.statuses << " status messages, " << st.bad_messages
+            << " bad messages, " << r.keys << " keys, closed (" << r.reason << ")\n";
   std::cout.flush();
   std::fflush(nullptr);
   std::_Exit(0);  // as in show (decision 71)

@@ -174,6 +174,7 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
   for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
   p.status = static_cast<std::int8_t>(status);
   lcm_.publish(ipc::kPoseChannel, &p);
+  publishMapPoints(in, T);
   std::lock_guard<std::mutex> lock(mutex_);
   busy_ = false;
   ++stats_.scans_processed;
@@ -181,6 +182,33 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
   stats_.acked_seq = options_.lossless ? next_expected_ - 1 : std::max(stats_.acked_seq, in.seq);
   publishAckLocked();
   cv_.notify_all();
+}
+
+void OdometryNode::publishMapPoints(const IncomingScan& in, const Eigen::Isometry3d& T) {
+  const std::size_t max_points = options_.map_stream_max_points;
+  const std::size_t n = in.scan.points.size();
+  if (max_points == 0 || n == 0) return;
+  const auto period_us = static_cast<std::int64_t>(options_.map_stream_period_s * 1e6);
+  if (last_map_utime_ && in.utime - *last_map_utime_ < period_us && in.utime >= *last_map_utime_) return;
+  last_map_utime_ = in.utime;
+  // every k-th point: a few thousand transforms and a 36 kB message, after the pose went out
+  const std::size_t stride = (n + max_points - 1) / max_points;
+  map_points_t m;
+  m.utime = in.utime;
+  m.scan_id = in.seq;
+  m.total_points = static_cast<std::int32_t>(n);
+  m.xyz.reserve(3 * (n / stride + 1));
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  for (std::size_t i = 0; i < n; i += stride) {
+    const Point& q = in.scan.points[i];
+    const Eigen::Vector3f w = R * Eigen::Vector3f(q.x, q.y, q.z) + t;
+    m.xyz.insert(m.xyz.end(), {w.x(), w.y(), w.z()});
+  }
+  m.num_values = static_cast<std::int32_t>(m.xyz.size());
+  lcm_.publish(ipc::kMapPointsChannel, &m);
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.map_messages;
 }
 
 bool OdometryNode::endedLocked() const {

@@ -209,5 +209,6 @@ template std::optional<gnss_t> decode<gnss_t>(const void*, std::size_t);
 template std::optional<scan_t> decode<scan_t>(const void*, std::size_t);
 template std::optional<scan_ack_t> decode<scan_ack_t>(const void*, std::size_t);
 template std::optional<scan_end_t> decode<scan_end_t>(const void*, std::size_t);
+template std::optional<map_points_t> decode<map_points_t>(const void*, std::size_t);
 
 }  // namespace suma::ipc

@@ -11,8 +11,9 @@
 namespace suma::viewer {
 
 struct LiveFeed::Impl {
-  explicit Impl(const std::string& url) : lcm(url) {}
+  Impl(const std::string& url, std::size_t max_points) : lcm(url), max_map_points(max_points) {}
   lcm::LCM lcm;
+  std::size_t max_map_points;
   mutable std::mutex mutex;
   LiveState state;
   std::deque<std::int64_t> utimes;
@@ -31,7 +32,8 @@ struct LiveFeed::Impl {
     utimes.push_back(msg->utime);
     if (utimes.size() > 20) utimes.pop_front();
     if (utimes.size() > 1 && utimes.back() > utimes.front())
-      state.hz = 1e6 * static_cast<double>(utimes.size() - 1) / static_cast<double>(utimes.back() - utimes.front());
+      state.hz =
+          1e6 * static_cast<double>(utimes.size() - 1) / static_cast<double>(utimes.back() - utimes.front());
   }
 
   void onStatus(const lcm::ReceiveBuffer* buf, const std::string&) {
@@ -52,6 +54,25 @@ struct LiveFeed::Impl {
     state.odometry_status = o.str();
   }
 
+  void onMapPoints(const lcm::ReceiveBuffer* buf, const std::string&) {
+    const auto msg = ipc::decode<map_points_t>(buf->data, buf->data_size);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!msg || msg->num_values % 3 != 0) {
+      ++state.bad_messages;
+      return;
+    }
+    ++state.map_messages;
+    for (std::size_t i = 0; i + 2 < msg->xyz.size(); i += 3) {
+      state.map_points.emplace_back(msg->xyz[i], msg->xyz[i + 1], msg->xyz[i + 2]);
+      state.map_scans.push_back(static_cast<std::uint32_t>(msg->scan_id));
+    }
+    if (state.map_points.size() > max_map_points) {  // drop the oldest
+      const auto drop = static_cast<std::ptrdiff_t>(state.map_points.size() - max_map_points);
+      state.map_points.erase(state.map_points.begin(), state.map_points.begin() + drop);
+      state.map_scans.erase(state.map_scans.begin(), state.map_scans.begin() + drop);
+    }
+  }
+
   void onCorrections(const lcm::ReceiveBuffer* buf, const std::string&) {
     const auto msg = ipc::decode<corrected_poses_t>(buf->data, buf->data_size);
     std::lock_guard<std::mutex> lock(mutex);
@@ -69,11 +90,14 @@ struct LiveFeed::Impl {
   }
 };
 
-LiveFeed::LiveFeed(const std::string& url) : impl_(std::make_unique<Impl>(url)) {
-  if (!impl_->lcm.good()) throw Error("cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
+LiveFeed::LiveFeed(const std::string& url, std::size_t max_map_points)
+    : impl_(std::make_unique<Impl>(url, max_map_points)) {
+  if (!impl_->lcm.good())
+    throw Error("cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
   impl_->lcm.subscribe(ipc::kPoseChannel, &Impl::onPose, impl_.get());
   impl_->lcm.subscribe(ipc::kStatusChannel, &Impl::onStatus, impl_.get());
   impl_->lcm.subscribe(ipc::kCorrectionsChannel, &Impl::onCorrections, impl_.get());
+  impl_->lcm.subscribe(ipc::kMapPointsChannel, &Impl::onMapPoints, impl_.get());
 }
 
 LiveFeed::~LiveFeed() = default;

@@ -102,6 +102,8 @@ WindowResult runWindow(RunData run, const WindowOptions& o, const std::atomic<bo
   s.follow = o.live != nullptr;
   s.replay_pos = o.replay ? 1.0 : static_cast<double>(run.trajectory.size());
   std::string live_line;
+  std::size_t live_map_messages = 0;
+  auto live_map_at = std::chrono::steady_clock::now() - std::chrono::seconds(10);
   mrpt::gui::CDisplayWindow3D win("suma-view: " + run.dir.string(), static_cast<unsigned>(o.width),
                                   static_cast<unsigned>(o.height));
   const ViewCamera cam = fitCamera(run.trajectory, static_cast<double>(o.width) / o.height);
@@ -251,12 +253,24 @@ WindowResult runWindow(RunData run, const WindowOptions& o, const std::atomic<bo
         result.live_poses = live.poses;
         std::ostringstream line;
         line.precision(3);
-        line << "\nlive: " << live.poses << " poses, " << live.hz << " Hz, revision " << live.revision
+        line << "\nlive: " << live.poses << " poses, " << live.hz << " Hz, revision " << live.revision << ", "
+             << live.map_points.size() << " map points"
              << (live.bad_messages ? ", bad messages " + std::to_string(live.bad_messages) : std::string())
              << (o.live->ended() ? " (log ended)" : "") << "  " << live.odometry_status;
         live_line = line.str();
         s.replay_pos = static_cast<double>(run.trajectory.size());
-        rebuild(false);
+        // the streamed map replaces the map drawn, at most once a second (rebuilding the cloud costs)
+        const bool map_due = live.map_messages != live_map_messages &&
+                             std::chrono::duration<double>(now - live_map_at).count() >= 1.0;
+        if (map_due && !live.map_points.empty()) {
+          live_map_messages = live.map_messages;
+          live_map_at = now;
+          run.map.xyz = live.map_points;
+          run.map.normal.assign(live.map_points.size(), Eigen::Vector3f::UnitZ());
+          run.map.created_scan = live.map_scans;
+          run.map.total = live.map_points.size();
+        }
+        rebuild(map_due);
       }
     }
     if (!s.paused && s.replay_pos < static_cast<double>(run.trajectory.size())) {

@@ -54,6 +54,10 @@ struct OdometryNodeOptions {
   double silence_warning_s = 2.0;
   std::string frame = "world";
   std::string child_frame = "velodyne";
+  /// The map stream for viewers (map_points_t on SUMA_MAP_POINTS): at most one message per period
+  /// (scan time), each at most max_points points of the scan in the map frame; 0 points: none.
+  double map_stream_period_s = 0.25;
+  std::size_t map_stream_max_points = 3000;
   /// Called once per kind of bad message (and for other first-time warnings), from the handler thread.
   std::function<void(const std::string&)> on_warning;
   /// Test hook: called for every valid scan received; true drops it (as a lost packet).
@@ -63,6 +67,7 @@ struct OdometryNodeOptions {
 struct OdometryNodeStats {
   std::uint64_t scans_received = 0;    ///< scan_t decoded and valid (duplicates included)
   std::uint64_t scans_processed = 0;   ///< done() calls
+  std::uint64_t map_messages = 0;      ///< map_points_t published
   std::uint64_t scans_dropped = 0;     ///< live: superseded by a newer scan before processing
   std::uint64_t scans_lost = 0;        ///< live: seqs that never arrived (gaps, and those before the first)
   std::uint64_t scans_duplicate = 0;   ///< seq already done or waiting (a resend)
@@ -120,6 +125,8 @@ class OdometryNode {
   void onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void warnLocked(const std::string& kind, const std::string& what);
   void publishAckLocked();
+  /// map_points_t of `in` at T when the period has passed (the caller's thread, after the pose).
+  void publishMapPoints(const IncomingScan& in, const Eigen::Isometry3d& T);
   bool endedLocked() const;
   status_t statusLocked() const;
 
@@ -132,6 +139,7 @@ class OdometryNode {
   std::int64_t next_expected_ = 0;                // lossless: the seq to process next
   bool busy_ = false;                             // a scan was taken and is not done yet
   std::int64_t last_done_utime_ = 0;
+  std::optional<std::int64_t> last_map_utime_;  ///< of the last map_points_t (done() only)
   std::int64_t newest_utime_ = 0;
   std::set<std::string> warned_;
   OdometryNodeStats stats_;

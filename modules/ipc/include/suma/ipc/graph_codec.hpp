@@ -15,6 +15,7 @@
 #include "suma/corrected_poses_t.hpp"
 #include "suma/edge_ack_t.hpp"
 #include "suma/gnss_t.hpp"
+#include "suma/map_points_t.hpp"
 #include "suma/pose_graph_edge_t.hpp"
 #include "suma/pose_t.hpp"
 #include "suma/scan_ack_t.hpp"
@@ -30,6 +31,7 @@ inline constexpr const char* kAckChannel = "SUMA_GRAPH_ACK";
 inline constexpr const char* kCorrectionsChannel = "SUMA_GRAPH_POSES";
 inline constexpr const char* kStatusChannel = "SUMA_STATUS";
 inline constexpr const char* kGnssChannel = "SUMA_GNSS";
+inline constexpr const char* kMapPointsChannel = "SUMA_MAP_POINTS";
 
 /// An edge as it travels: the edge, its place in the stream, and the sender's estimate of its
 /// `from` pose (the optimiser's anchor for the first pose of its graph).

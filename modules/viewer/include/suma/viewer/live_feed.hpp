@@ -1,7 +1,8 @@
 #pragma once
 // The live side of the viewer: a deployment's LCM messages (docs/deployment.md) gathered into what
 // the window draws. Subscribes the odometry's poses (SUMA_ODOMETRY_POSE), every process's status
-// (SUMA_STATUS) and the optimiser's corrections (SUMA_GRAPH_POSES); it only listens, it never
+// (SUMA_STATUS), the optimiser's corrections (SUMA_GRAPH_POSES) and the odometry's decimated map
+// stream (SUMA_MAP_POINTS); it only listens, it never
 // publishes, so it cannot change the deployment. Works on any LCM URL, a `file://` log included
 // (a recorded stream, replayed). No MRPT here.
 #include <cstdint>
@@ -19,15 +20,19 @@ struct LiveState {
   std::map<std::int64_t, Eigen::Vector3d> positions;  ///< by scan id (the odometry's, or corrected)
   std::map<std::int64_t, int> status;                 ///< pose_t.status by scan id
   std::size_t poses = 0, statuses = 0, corrections = 0, bad_messages = 0;
-  std::int64_t revision = 0;  ///< the newest corrected_poses_t applied
-  double hz = 0.0;            ///< from the poses' utime over the last 20 poses
-  std::string odometry_status;  ///< the odometry's last status_t, one line
+  std::int64_t revision = 0;                ///< the newest corrected_poses_t applied
+  double hz = 0.0;                          ///< from the poses' utime over the last 20 poses
+  std::string odometry_status;              ///< the odometry's last status_t, one line
+  std::vector<Eigen::Vector3f> map_points;  ///< the map stream (SUMA_MAP_POINTS), the newest kept
+  std::vector<std::uint32_t> map_scans;     ///< the scan id of each map point
+  std::size_t map_messages = 0;
 };
 
 class LiveFeed {
  public:
-  /// Opens `lcm_url` ("" = LCM's default); throws suma::Error naming it when LCM cannot.
-  explicit LiveFeed(const std::string& lcm_url);
+  /// Opens `lcm_url` ("" = LCM's default); throws suma::Error naming it when LCM cannot. Keeps at
+  /// most `max_map_points` of the map stream (the oldest go first).
+  explicit LiveFeed(const std::string& lcm_url, std::size_t max_map_points = 600000);
   ~LiveFeed();
   LiveFeed(const LiveFeed&) = delete;
   LiveFeed& operator=(const LiveFeed&) = delete;
