@@ -76,3 +76,10 @@ xvfb-run -a ${VIEW_BIN} live --lcm 'file://${_vdir}/stream.lcmlog?speed=0' --run
 set_tests_properties(viewer.live_from_lcm_log PROPERTIES FIXTURES_REQUIRED viewer_run TIMEOUT 120
   PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 7 map messages \\(1400 points\\), 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
   FAIL_REGULAR_EXPRESSION "[Ee]xception|error")
+
+# suma run --view: the viewer fed over udpm (in a private network namespace) under Xvfb; the poses
+# byte-identical to the run without --view.
+add_test(NAME viewer.run_view_same_poses
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_view.sh ${SUMA_BIN} ${_vdir}/sequences/00 ${_vdir}/run_view)
+set_tests_properties(viewer.run_view_same_poses PROPERTIES FIXTURES_REQUIRED viewer_run TIMEOUT 180
+  PASS_REGULAR_EXPRESSION "run-view-ok" SKIP_RETURN_CODE 77)

@@ -21,6 +21,7 @@
 #include "suma/pipeline/map_export.hpp"
 #include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
+#include "view_stream.hpp"
 
 namespace suma::cli {
 
@@ -71,6 +72,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --sensor-label L             MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
+  --view                       watch the run: starts suma-view live and feeds it over LCM (poses, the
+                               map stream; docs/viewer.md); the poses are the same as without
+  --view-lcm URL               the LCM URL for --view (default LCM's udpm; needs the multicast route)
   --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
   --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
   --gnss-factors auto|on|off   GNSS factors in a pose graph bend the trajectory and map onto the
@@ -109,7 +113,7 @@ RunOptions parseOptions(const Args& args) {
 /// The per-scan loop: every input scan through the pipeline (or skipped, on request), a line of
 /// stats.csv each, and the capacity warnings once.
 void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
-              RunSummary& summary) {
+              RunSummary& summary, ViewStream* view) {
   StatsCsv stats((fs::path(o.out_dir) / "stats.csv").string());
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
@@ -120,6 +124,7 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
       auto item = prefetch.next();
       if (!item) break;
       r = suma.process(item->scan);
+      if (view) view->publish(item->scan, r);  // reads the result only: the poses cannot change
     } catch (const InputError& e) {
       if (!o.skip_bad_scans) throw;
       warn(summary, std::string("skipped: ") + e.what());
@@ -160,9 +165,9 @@ void georeference(const fs::path& out, const io::ScanSource& source, const GeoEx
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
-             "--lever-arm", "--gnss-factors"},
+             "--lever-arm", "--gnss-factors", "--view-lcm"},
             {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
-             "--no-gnss-factors", "--help"});
+             "--no-gnss-factors", "--view", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -186,7 +191,10 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.device = ctx.info().name;
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = o.out_dir;
-  runScans(suma, *source, n, o, summary);
+  std::unique_ptr<ViewStream> view;  // --view: suma-view live, fed over LCM (decision 69)
+  if (args.flag("--view") || args.value("--view-lcm"))
+    view = std::make_unique<ViewStream>(args.value("--view-lcm", ""), o.out_dir);
+  runScans(suma, *source, n, o, summary, view.get());
   // The last optimisation's result moves the map and the poses written.
   const Trajectory trajectory = suma.finish(graph.get());
   summary.frames = trajectory.size();

@@ -192,20 +192,7 @@ void OdometryNode::publishMapPoints(const IncomingScan& in, const Eigen::Isometr
   if (last_map_utime_ && in.utime - *last_map_utime_ < period_us && in.utime >= *last_map_utime_) return;
   last_map_utime_ = in.utime;
   // every k-th point: a few thousand transforms and a 36 kB message, after the pose went out
-  const std::size_t stride = (n + max_points - 1) / max_points;
-  map_points_t m;
-  m.utime = in.utime;
-  m.scan_id = in.seq;
-  m.total_points = static_cast<std::int32_t>(n);
-  m.xyz.reserve(3 * (n / stride + 1));
-  const Eigen::Matrix3f R = T.linear().cast<float>();
-  const Eigen::Vector3f t = T.translation().cast<float>();
-  for (std::size_t i = 0; i < n; i += stride) {
-    const Point& q = in.scan.points[i];
-    const Eigen::Vector3f w = R * Eigen::Vector3f(q.x, q.y, q.z) + t;
-    m.xyz.insert(m.xyz.end(), {w.x(), w.y(), w.z()});
-  }
-  m.num_values = static_cast<std::int32_t>(m.xyz.size());
+  const map_points_t m = ipc::mapPointsMessage(in.scan, T, in.seq, in.utime, max_points);
   lcm_.publish(ipc::kMapPointsChannel, &m);
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.map_messages;

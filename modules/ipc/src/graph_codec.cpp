@@ -1,5 +1,6 @@
 #include "suma/ipc/graph_codec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -198,6 +199,27 @@ std::optional<T> decode(const void* data, std::size_t size) {
     return std::nullopt;
   }
   return msg;
+}
+
+map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T, std::int64_t scan_id,
+                              std::int64_t utime, std::size_t max_points) {
+  map_points_t m;
+  m.utime = utime;
+  m.scan_id = scan_id;
+  const std::vector<Point>& pts = scan.points;
+  m.total_points = static_cast<std::int32_t>(pts.size());
+  const std::size_t n = pts.size();
+  const std::size_t stride =
+      max_points == 0 ? n + 1 : std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+  m.xyz.reserve(3 * (n / stride + 1));
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  for (std::size_t i = 0; i < n && max_points > 0; i += stride) {
+    const Eigen::Vector3f w = R * Eigen::Vector3f(pts[i].x, pts[i].y, pts[i].z) + t;
+    m.xyz.insert(m.xyz.end(), {w.x(), w.y(), w.z()});
+  }
+  m.num_values = static_cast<std::int32_t>(m.xyz.size());
+  return m;
 }
 
 template std::optional<pose_graph_edge_t> decode<pose_graph_edge_t>(const void*, std::size_t);

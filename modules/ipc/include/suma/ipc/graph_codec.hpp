@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "suma/core/pose_graph_edge.hpp"
+#include "suma/core/scan.hpp"
 #include "suma/corrected_poses_t.hpp"
 #include "suma/edge_ack_t.hpp"
 #include "suma/gnss_t.hpp"
@@ -62,6 +63,10 @@ Corrections fromMessage(const corrected_poses_t& msg, const std::string& channel
 
 /// T as x y z qw qx qy qz, and back (the quaternion normalised; the caller checks it first).
 void poseToArray(const Eigen::Isometry3d& T, double* out7);
+/// map_points_t of a scan's points moved to the map frame by T_world_sensor, every k-th point so
+/// that at most max_points travel (lcmtypes/map_points_t.lcm; the odometry's map stream).
+map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T_world_sensor, std::int64_t scan_id,
+                              std::int64_t utime, std::size_t max_points);
 Eigen::Isometry3d poseFromArray(const double* in7);
 
 /// Decodes `size` bytes as an LCM message of type T: nullopt when the bytes are not exactly one

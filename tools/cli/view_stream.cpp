@@ -1,0 +1,82 @@
+#include "view_stream.hpp"
+
+#include <iostream>
+#include <vector>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <unistd.h>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "run_report.hpp"
+#include "suma/core/errors.hpp"
+#include "suma/ipc/graph_codec.hpp"
+
+extern char** environ;
+
+namespace suma::cli {
+
+namespace {
+
+std::int8_t poseStatusCode(pipeline::TrackingStatus s) {  // pose_t.status
+  switch (s) {
+    case pipeline::TrackingStatus::Degenerate:
+      return 1;
+    case pipeline::TrackingStatus::Lost:
+    case pipeline::TrackingStatus::Skipped:
+      return 2;
+    case pipeline::TrackingStatus::RecoveredFrameToFrame:
+      return 3;
+    default:
+      return 0;
+  }
+}
+
+}  // namespace
+
+ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_dir)
+    : lcm_(std::make_unique<lcm::LCM>(url)) {
+  if (!lcm_->good()) throw Error("--view: cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
+  const std::string bin = viewerBinary().string();
+  const std::string log = (out_dir / "view_live.log").string();
+  std::vector<std::string> argv = {bin, "live", "--lcm", url};
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  const int rc = posix_spawn(&pid_, bin.c_str(), &actions, nullptr, cargv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    pid_ = -1;
+    std::cerr << "suma run --view: cannot start " << bin << " (the run goes on, publishing on " << url << ")\n";
+  } else {
+    std::cerr << "suma run --view: viewer pid " << pid_ << " on " << url << " (its output: " << log << ")\n";
+  }
+}
+
+ViewStream::~ViewStream() = default;
+
+void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r) {
+  const auto utime = static_cast<std::int64_t>(r.timestamp_s * 1e6);
+  pose_t p;
+  p.utime = utime;
+  p.scan_id = r.index;
+  p.frame = "world";
+  p.child_frame = "velodyne";
+  double a[7];
+  ipc::poseToArray(r.T_world_sensor, a);
+  for (int i = 0; i < 3; ++i) p.position[i] = a[i];
+  for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
+  p.status = poseStatusCode(r.status);
+  lcm_->publish(ipc::kPoseChannel, &p);
+  if (last_map_s_ && r.timestamp_s - *last_map_s_ < 0.25 && r.timestamp_s >= *last_map_s_) return;
+  last_map_s_ = r.timestamp_s;
+  const map_points_t m = ipc::mapPointsMessage(scan, r.T_world_sensor, r.index, utime, 3000);
+  lcm_->publish(ipc::kMapPointsChannel, &m);
+}
+
+}  // namespace suma::cli
