@@ -3,11 +3,11 @@
 #include <iostream>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <unistd.h>
 
+#include <fcntl.h>
 #include <lcm/lcm-cpp.hpp>
+#include <spawn.h>
 
 #include "run_report.hpp"
 #include "suma/core/errors.hpp"
@@ -37,7 +37,8 @@ std::int8_t poseStatusCode(pipeline::TrackingStatus s) {  // pose_t.status
 
 ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_dir)
     : lcm_(std::make_unique<lcm::LCM>(url)) {
-  if (!lcm_->good()) throw Error("--view: cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
+  if (!lcm_->good())
+    throw Error("--view: cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
   const std::string bin = viewerBinary().string();
   const std::string log = (out_dir / "view_live.log").string();
   std::vector<std::string> argv = {bin, "live", "--lcm", url};
@@ -52,7 +53,8 @@ ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
     pid_ = -1;
-    std::cerr << "suma run --view: cannot start " << bin << " (the run goes on, publishing on " << url << ")\n";
+    std::cerr << "suma run --view: cannot start " << bin << " (the run goes on, publishing on " << url
+              << ")\n";
   } else {
     std::cerr << "suma run --view: viewer pid " << pid_ << " on " << url << " (its output: " << log << ")\n";
   }
