@@ -28,7 +28,7 @@ struct LiveFeed::Impl {
     (void)channel;
     ++state.poses;
     state.positions[msg->scan_id] = Eigen::Vector3d(msg->position[0], msg->position[1], msg->position[2]);
-    state.status[msg->scan_id] = msg->status;
+    state.status[msg->scan_id] = static_cast<unsigned char>(msg->status);  // 0..3; anything else: tracking
     utimes.push_back(msg->utime);
     if (utimes.size() > 20) utimes.pop_front();
     if (utimes.size() > 1 && utimes.back() > utimes.front())
@@ -84,7 +84,7 @@ struct LiveFeed::Impl {
     state.revision = msg->graph_revision;
     ++state.corrections;
     for (int i = 0; i < msg->num_poses; ++i) {
-      const double* p = &msg->poses[static_cast<std::size_t>(7 * i)];
+      const double* p = &msg->poses[7 * static_cast<std::size_t>(i)];
       state.positions[msg->scan_id[static_cast<std::size_t>(i)]] = Eigen::Vector3d(p[0], p[1], p[2]);
     }
   }
