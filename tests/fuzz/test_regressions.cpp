@@ -13,9 +13,9 @@
 
 #include "fuzz_files_input.hpp"
 
-// A decoder that believes a stated length allocates for it before reading: the bug the fuzzer found
-// (status_t with 2^30 counters: 48 GB; the same guard for the file readers). An allocation that large is a failure here, as under ASan,
-// not a bad_alloc the decoder would quietly turn into "not a message".
+// A reader that believes a stated length allocates for it before reading (the LCM decoders' bug the
+// fuzzer found: status_t with 2^30 counters, 48 GB). An allocation that large is a failure here, as
+// under ASan, not a bad_alloc that a catch would quietly turn into "not valid".
 void* operator new(std::size_t size) {
   if (size > (std::size_t{1} << 30)) {
     std::fprintf(stderr, "FAILED: an allocation of %zu bytes for one input\n", size);

@@ -24,6 +24,7 @@
 #include "suma/pipeline/map_export.hpp"
 #include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
+#include "view_stream.hpp"
 
 namespace suma::cli {
 
@@ -45,9 +46,13 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
                         resident memory (rss_mib), and the surfel slots each pass ran over
                         (surfels_render_model: in the blocks the model render drew; surfels_map_update;
                         surfels_compact: 0 without a compaction)
-  timing.svg            per-scan wall time and GPU stage times over the drive, surfels below
+  timing.svg            per-scan wall time over the drive, the GPU stage times stacked under it, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
                         every loop-closure decision (scan pair, transform, scores, accepted or why not)
+  map_view.png          perspective view of the map and trajectory, rendered offscreen by suma-view
+                        (when it is beside suma; map_view.json: its camera; docs/viewer.md)
+  trajectory.svg, trajectory_error.svg   with ground truth: top view of both, error over distance
+  report.html           one self-contained page with the numbers and every picture: open it first
 When the input has GNSS fixes (KITTI raw OXTS, a simulated drive's gnss.csv, rawlog GPS), also
   gnss_fixes.csv        the fixes with the antenna lever arm (what suma export reads)
   georef.json, map.las, map_enu.ply, trajectory.geojson, trajectory.kml, poses_utm_tum.txt, poses_enu_tum.txt,
@@ -80,6 +85,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --sensor-label L             MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
+  --view                       watch the run: starts suma-view live and feeds it over LCM (poses, the
+                               map stream; docs/viewer.md); the poses are the same as without
+  --view-lcm URL               the LCM URL for --view (default LCM's udpm; needs the multicast route)
   --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
   --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
   --gnss-factors auto|on|off   GNSS factors in a pose graph bend the trajectory and map onto the
@@ -125,7 +133,7 @@ void configure(const Args& args, const io::ScanSource& source, RunOptions& o) {
 /// A stop signal (SIGINT, SIGTERM) ends the loop after the scan in progress: the outputs then cover
 /// the scans processed.
 void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
-              OutputDir& out, RunSummary& summary) {
+              OutputDir& out, RunSummary& summary, ViewStream* view) {
   StatsCsv stats(out);
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
@@ -146,6 +154,7 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
       fit.before(item->scan, frame);  // a sensor that does not fit stops the run, --skip-bad-scans or not
       try {
         r = suma.process(item->scan);
+        if (view) view->publish(item->scan, r);  // reads the result only: the poses cannot change
       } catch (const InputError& e) {
         if (!o.skip_bad_scans) throw;
         warn(summary, std::string("skipped: ") + e.what());
@@ -172,9 +181,9 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
-             "--lever-arm", "--gnss-factors"},
+             "--lever-arm", "--gnss-factors", "--view-lcm"},
             {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
-             "--no-gnss-factors", "--help"});
+             "--no-gnss-factors", "--view", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -201,15 +210,19 @@ int cmdRun(const std::vector<std::string>& argv) {
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = o.out_dir;
   summary.scans_in_input = n;
-  runScans(suma, *source, n, o, out, summary);
+  std::unique_ptr<ViewStream> view;  // --view: suma-view live, fed over LCM (decision 69)
+  if (args.flag("--view") || args.value("--view-lcm"))
+    view = std::make_unique<ViewStream>(args.value("--view-lcm", ""), o.out_dir);
+  runScans(suma, *source, n, o, out, summary, view.get());
   // The last optimisation's result moves the map and the poses written.
   const Trajectory trajectory = suma.finish(graph.get());
   summary.frames = trajectory.size();
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (graph) summarizeOptimiser(summary, *graph);
-  writeOutputs(out, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
-               [&](OutputDir& dir) { georeferenceRun(dir, source->gnss(), source->T_sensor_gnss(), o.geo, summary); });
+  writeOutputs(
+      out, trajectory, source->T_cam0_velo(), source->groundTruth(), suma, ctx, summary,
+      [&](OutputDir& dir) { georeferenceRun(dir, source->gnss(), source->T_sensor_gnss(), o.geo, summary); });
   printSummary("suma run", summary);
   if (summary.stop_signal) return exitCodeForSignal(summary.stop_signal);
   return ctx.validationMessageCount() == 0 ? 0 : 1;

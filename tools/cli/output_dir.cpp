@@ -17,15 +17,30 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kOwned[] = {"poses_kitti.txt",   "poses_kitti_cam0.txt",
-                                  "poses_tum.txt",     "map.ply",
-                                  "map_top.png",       "stats.csv",
-                                  "timing.svg",        "report.json",
-                                  "gnss_fixes.csv",    "georef.json",
-                                  "map.las",           "map_enu.ply",           "trajectory.geojson",
-                                  "trajectory.kml",    "poses_utm_tum.txt",
-                                  "poses_enu_tum.txt", "gnss_residuals.csv",
-                                  "poses_gnss_tum.txt"};
+constexpr const char* kOwned[] = {"poses_kitti.txt",
+                                  "poses_kitti_cam0.txt",
+                                  "poses_tum.txt",
+                                  "map.ply",
+                                  "map_top.png",
+                                  "stats.csv",
+                                  "timing.svg",
+                                  "report.json",
+                                  "gnss_fixes.csv",
+                                  "georef.json",
+                                  "map.las",
+                                  "map_enu.ply",
+                                  "trajectory.geojson",
+                                  "trajectory.kml",
+                                  "poses_utm_tum.txt",
+                                  "poses_enu_tum.txt",
+                                  "gnss_residuals.csv",
+                                  "poses_gnss_tum.txt",
+                                  "map_view.png",
+                                  "map_view.json",
+                                  "map_view.log",
+                                  "trajectory.svg",
+                                  "trajectory_error.svg",
+                                  "report.html"};
 constexpr const char* kTmp = ".tmp";
 
 bool endsWith(const std::string& s, const std::string& tail) {

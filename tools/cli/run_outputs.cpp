@@ -12,6 +12,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "run_report.hpp"
 #include "stop_signal.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/core/json.hpp"
@@ -170,6 +171,7 @@ void writeTimingSvg(const std::string& path, const RunSummary& s) {
         << eval::quantile(s.wall_ms, 0.5) << " ms, p95 " << eval::quantile(s.wall_ms, 0.95)
         << " ms per scan (wall; the stages are GPU time)";
   in.title = title.str();
+  in.stacked = true;  // the stages run one after the other: stacked, they show where the time goes
   eval::writeTimingPlot(path, in);
 }
 
@@ -294,7 +296,15 @@ void writeOutputs(OutputDir& out, const Trajectory& trajectory,
   }
   if (!summary.timing.ms.empty() && !summary.timing.ms[0].values.empty())
     out.write("timing.svg", [&](const std::string& p) { writeTimingSvg(p, summary); });
+  writeGroundTruthPlots(out.path(), trajectory, references);
+  std::vector<std::string> notes;  // suma-view's perspective picture (a child process: decision 69)
+  if (const std::string why = renderPerspective(out.path()); !why.empty()) {
+    notes.push_back(why);
+    std::cerr << "note: " << why << "\n";
+  }
   writeReport(out, summary);
+  // The page a user opens first: built from report.json (written just before), so it comes last.
+  writeReportHtml(out.path(), summary, notes);
 }
 
 void writeReport(OutputDir& out, RunSummary& summary) {

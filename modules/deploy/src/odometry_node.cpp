@@ -202,6 +202,7 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
   for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
   p.status = static_cast<std::int8_t>(status);
   lcm_.publish(ipc::kPoseChannel, &p);
+  publishMapPoints(in, T);
   std::lock_guard<std::mutex> lock(mutex_);
   busy_ = false;
   ++stats_.scans_processed;
@@ -209,6 +210,20 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
   stats_.acked_seq = options_.lossless ? next_expected_ - 1 : std::max(stats_.acked_seq, in.seq);
   publishAckLocked();
   cv_.notify_all();
+}
+
+void OdometryNode::publishMapPoints(const IncomingScan& in, const Eigen::Isometry3d& T) {
+  const std::size_t max_points = options_.map_stream_max_points;
+  const std::size_t n = in.scan.points.size();
+  if (max_points == 0 || n == 0) return;
+  const auto period_us = static_cast<std::int64_t>(options_.map_stream_period_s * 1e6);
+  if (last_map_utime_ && in.utime - *last_map_utime_ < period_us && in.utime >= *last_map_utime_) return;
+  last_map_utime_ = in.utime;
+  // every k-th point: a few thousand transforms and a 36 kB message, after the pose went out
+  const map_points_t m = ipc::mapPointsMessage(in.scan, T, in.seq, in.utime, max_points);
+  lcm_.publish(ipc::kMapPointsChannel, &m);
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.map_messages;
 }
 
 bool OdometryNode::endedLocked() const {

@@ -12,9 +12,11 @@
 #include <Eigen/Geometry>
 
 #include "suma/core/pose_graph_edge.hpp"
+#include "suma/core/scan.hpp"
 #include "suma/corrected_poses_t.hpp"
 #include "suma/edge_ack_t.hpp"
 #include "suma/gnss_t.hpp"
+#include "suma/map_points_t.hpp"
 #include "suma/pose_graph_edge_t.hpp"
 #include "suma/pose_t.hpp"
 #include "suma/scan_ack_t.hpp"
@@ -30,6 +32,7 @@ inline constexpr const char* kAckChannel = "SUMA_GRAPH_ACK";
 inline constexpr const char* kCorrectionsChannel = "SUMA_GRAPH_POSES";
 inline constexpr const char* kStatusChannel = "SUMA_STATUS";
 inline constexpr const char* kGnssChannel = "SUMA_GNSS";
+inline constexpr const char* kMapPointsChannel = "SUMA_MAP_POINTS";
 
 /// An edge as it travels: the edge, its place in the stream, and the sender's estimate of its
 /// `from` pose (the optimiser's anchor for the first pose of its graph).
@@ -60,6 +63,10 @@ Corrections fromMessage(const corrected_poses_t& msg, const std::string& channel
 
 /// T as x y z qw qx qy qz, and back (the quaternion normalised; the caller checks it first).
 void poseToArray(const Eigen::Isometry3d& T, double* out7);
+/// map_points_t of a scan's points moved to the map frame by T_world_sensor, every k-th point so
+/// that at most max_points travel (lcmtypes/map_points_t.lcm; the odometry's map stream).
+map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T_world_sensor, std::int64_t scan_id,
+                              std::int64_t utime, std::size_t max_points);
 Eigen::Isometry3d poseFromArray(const double* in7);
 
 /// Decodes `size` bytes as an LCM message of type T: nullopt when the bytes are not exactly one
