@@ -68,7 +68,8 @@ GnssFix fromMessage(const suma::gnss_t& m, const std::string& channel) {
   f.latitude_deg = m.latitude_deg;
   f.longitude_deg = m.longitude_deg;
   f.altitude_m = m.altitude_m;
-  f.quality = m.fix_quality;
+  // -1 (unknown) .. 8, checked above; a signed byte on the wire.
+  f.quality = m.fix_quality < 0 ? gnss_quality::kUnknown : static_cast<unsigned char>(m.fix_quality);
   f.fix_mode = m.fix_mode;
   f.num_satellites = m.num_satellites;
   f.hdop = m.hdop;
