@@ -46,34 +46,8 @@ namespace fs = std::filesystem;
 
 const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const std::string l = log.string();
-    if (std::freopen(l.c_str(), "w", stderr) == nullptr || std::freopen(l.c_str(), "a", stdout) == nullptr) {
-      ::_exit(126);
-    }
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(SUMA_BIN, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-/// Waits for `pid` at most `seconds`; kills it past that. Returns the exit status (-1: killed).
-int waitExit(pid_t pid, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
-}
+using suma::test::spawn;
+using suma::test::waitExit;
 
 struct Tum {
   std::vector<double> t;

@@ -63,20 +63,6 @@ Live (default): when it falls behind, it processes the newest scan and drops the
   --quiet            no start and stop lines on stderr
 )";
 
-int poseStatus(pipeline::TrackingStatus s) {
-  switch (s) {
-    case pipeline::TrackingStatus::Degenerate:
-      return 1;
-    case pipeline::TrackingStatus::Lost:
-    case pipeline::TrackingStatus::Skipped:
-      return 2;
-    case pipeline::TrackingStatus::RecoveredFrameToFrame:
-      return 3;
-    default:
-      return 0;
-  }
-}
-
 }  // namespace
 
 int cmdOdometry(const std::vector<std::string>& argv) {
@@ -181,7 +167,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
-      node.done(*in, r.T_world_sensor, poseStatus(r.status));
+      node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
       stats.write(r);
       summarize(summary, r);
       capacity.check(summary, r);

@@ -11,29 +11,12 @@
 
 #include "run_report.hpp"
 #include "suma/core/errors.hpp"
+#include "suma/deploy/odometry_node.hpp"
 #include "suma/ipc/graph_codec.hpp"
 
 extern char** environ;
 
 namespace suma::cli {
-
-namespace {
-
-std::int8_t poseStatusCode(pipeline::TrackingStatus s) {  // pose_t.status
-  switch (s) {
-    case pipeline::TrackingStatus::Degenerate:
-      return 1;
-    case pipeline::TrackingStatus::Lost:
-    case pipeline::TrackingStatus::Skipped:
-      return 2;
-    case pipeline::TrackingStatus::RecoveredFrameToFrame:
-      return 3;
-    default:
-      return 0;
-  }
-}
-
-}  // namespace
 
 ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_dir)
     : lcm_(std::make_unique<lcm::LCM>(url)) {
@@ -73,7 +56,7 @@ void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r) {
   ipc::poseToArray(r.T_world_sensor, a);
   for (int i = 0; i < 3; ++i) p.position[i] = a[i];
   for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
-  p.status = poseStatusCode(r.status);
+  p.status = deploy::poseStatusCode(r.status);
   lcm_->publish(ipc::kPoseChannel, &p);
   if (last_map_s_ && r.timestamp_s - *last_map_s_ < 0.25 && r.timestamp_s >= *last_map_s_) return;
   last_map_s_ = r.timestamp_s;

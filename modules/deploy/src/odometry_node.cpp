@@ -12,6 +12,20 @@
 
 namespace suma::deploy {
 
+std::int8_t poseStatusCode(pipeline::TrackingStatus s) {
+  switch (s) {
+    case pipeline::TrackingStatus::Degenerate:
+      return 1;
+    case pipeline::TrackingStatus::Lost:
+    case pipeline::TrackingStatus::Skipped:
+      return 2;
+    case pipeline::TrackingStatus::RecoveredFrameToFrame:
+      return 3;
+    default:
+      return 0;
+  }
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

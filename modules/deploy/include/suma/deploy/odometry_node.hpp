@@ -43,6 +43,7 @@
 
 #include "suma/core/gnss.hpp"
 #include "suma/core/scan.hpp"
+#include "suma/pipeline/suma_pipeline.hpp"
 #include "suma/status_t.hpp"
 
 namespace suma::deploy {
@@ -86,6 +87,10 @@ struct OdometryNodeStats {
   std::int64_t end_last_seq = -1;
   double lag_s = 0.0;  ///< newest received scan time - last processed scan time
 };
+
+/// pose_t.status of a scan's tracking result: 0 tracking (initialised too), 1 degenerate, 2 lost
+/// or skipped, 3 recovered by the frame-to-frame fallback.
+std::int8_t poseStatusCode(pipeline::TrackingStatus s);
 
 /// A scan to process, as it arrived.
 struct IncomingScan {
