@@ -33,23 +33,28 @@ fs::path viewerBinary() {
   return ec ? fs::path("suma-view") : self.parent_path() / "suma-view";
 }
 
-std::string renderPerspective(const fs::path& out, double timeout_s) {
-  const fs::path bin = viewerBinary();
-  if (access(bin.c_str(), X_OK) != 0) return "no perspective picture: " + bin.string() + " not found";
-  const std::string log = (out / "map_view.log").string();
-  std::vector<std::string> argv = {bin.string(), "render", out.string(), "--out",
-                                   (out / "map_view.png").string()};
+pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log) {
+  std::vector<std::string> args = argv;
   std::vector<char*> cargv;
-  for (auto& a : argv) cargv.push_back(a.data());
+  for (auto& a : args) cargv.push_back(a.data());
   cargv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, bin.c_str(), &actions, nullptr, cargv.data(), environ);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return "no perspective picture: cannot start " + bin.string();
+  return rc == 0 ? pid : -1;
+}
+
+std::string renderPerspective(const fs::path& out, double timeout_s) {
+  const fs::path bin = viewerBinary();
+  if (access(bin.c_str(), X_OK) != 0) return "no perspective picture: " + bin.string() + " not found";
+  const std::string log = (out / "map_view.log").string();
+  const pid_t pid =
+      spawnLogged({bin.string(), "render", out.string(), "--out", (out / "map_view.png").string()}, log);
+  if (pid < 0) return "no perspective picture: cannot start " + bin.string();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
   while (waitpid(pid, &status, WNOHANG) == 0) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/types.h>
+
 #include "run_outputs.hpp"
 #include "suma/core/trajectory.hpp"
 
@@ -13,6 +15,9 @@ namespace suma::cli {
 
 /// The suma-view binary: $SUMA_VIEW_BIN, else `suma-view` beside this executable (may not exist).
 std::filesystem::path viewerBinary();
+/// Starts argv[0] with `argv`, its stdout and stderr into the file `log` (posix_spawn, this
+/// process's environment); the child's pid, or -1 when it could not start.
+pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log);
 
 /// Runs `suma-view render OUT` (map_view.png, map_view.json; its output in map_view.log), at
 /// most `timeout_s`. Returns "" when the picture was made, otherwise why not (the run goes on).

@@ -5,16 +5,12 @@
 
 #include <unistd.h>
 
-#include <fcntl.h>
 #include <lcm/lcm-cpp.hpp>
-#include <spawn.h>
 
 #include "run_report.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/odometry_node.hpp"
 #include "suma/ipc/graph_codec.hpp"
-
-extern char** environ;
 
 namespace suma::cli {
 
@@ -24,18 +20,8 @@ ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_
     throw Error("--view: cannot open LCM '" + url + "' (docs/deployment.md: the multicast route)");
   const std::string bin = viewerBinary().string();
   const std::string log = (out_dir / "view_live.log").string();
-  std::vector<std::string> argv = {bin, "live", "--lcm", url};
-  std::vector<char*> cargv;
-  for (auto& a : argv) cargv.push_back(a.data());
-  cargv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  const int rc = posix_spawn(&pid_, bin.c_str(), &actions, nullptr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    pid_ = -1;
+  pid_ = spawnLogged({bin, "live", "--lcm", url}, log);
+  if (pid_ < 0) {
     std::cerr << "suma run --view: cannot start " << bin << " (the run goes on, publishing on " << url
               << ")\n";
   } else {
