@@ -50,6 +50,6 @@ std::size_t replay(const char* target, const char* seeds_or_regressions, Fn fn) 
 }  // namespace
 
 TEST(FuzzRegressions, FileReadersSurviveEveryKeptInput) {
-  replay("fuzz_files", "regressions", suma::fuzz::fuzzFilesInput);
+  EXPECT_GE(replay("fuzz_files", "regressions", suma::fuzz::fuzzFilesInput), 1u);  // the YAML one
   EXPECT_GE(replay("fuzz_files", "seeds", suma::fuzz::fuzzFilesInput), 10u);
 }

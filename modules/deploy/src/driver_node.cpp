@@ -98,6 +98,11 @@ void DriverNode::run(const io::ScanSource& source) {
   std::sort(fixes.begin(), fixes.end(),
             [](const GnssFix& a, const GnssFix& b) { return a.timestamp_s < b.timestamp_s; });
   std::size_t next_fix = 0;
+  std::vector<gnss_t> sent;  // lossless: the fixes published, for the end's resends
+  const auto publishNextFix = [&] {
+    const gnss_t g = publishFix(fixes[next_fix], T_sensor_gnss);
+    if (options_.lossless) sent.push_back(g);
+  };
   io::Prefetcher prefetch(source, 4, 0, n);
   const auto start = Clock::now();
   const double t0 = n > 0 ? source.timestamp(0) : 0.0;
@@ -133,26 +138,16 @@ void DriverNode::run(const io::ScanSource& source) {
       if (late > 0.1) ++stats_.late_scans;
     }
     if (stop_) break;
-    for (; next_fix < fixes.size() && fixes[next_fix].timestamp_s <= scan.timestamp_s; ++next_fix) {
-      const gnss_t g = ipc::toMessage(fixes[next_fix], "gps", T_sensor_gnss);
-      lcm_.publish(ipc::kGnssChannel, &g);
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++stats_.gnss_published;
-    }
+    for (; next_fix < fixes.size() && fixes[next_fix].timestamp_s <= scan.timestamp_s; ++next_fix)
+      publishNextFix();
     last_seq = publishScan(scan);
     publishStatusIfDue();
   }
   // The fixes after the last scan's time (a fix is small: no pacing for them).
-  for (; !stop_ && next_fix < fixes.size() && (options_.max_scans == 0 || n == source.size()); ++next_fix) {
-    const gnss_t g = ipc::toMessage(fixes[next_fix], "gps", T_sensor_gnss);
-    lcm_.publish(ipc::kGnssChannel, &g);
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.gnss_published;
-  }
+  for (; !stop_ && next_fix < fixes.size() && (options_.max_scans == 0 || n == source.size()); ++next_fix)
+    publishNextFix();
   // Lossless: everything acknowledged before the end is announced (the resends go on meanwhile).
   if (options_.lossless) waitForWindow(0);
-  std::vector<gnss_t> sent;  // what went out, for the end's resends
-  for (std::size_t k = 0; k < next_fix; ++k) sent.push_back(ipc::toMessage(fixes[k], "gps", T_sensor_gnss));
   announceEnd(last_seq, sent);
   publishStatusIfDue(true);
 }
@@ -182,8 +177,8 @@ std::int64_t DriverNode::publishScan(const Scan& scan) {
   return seq;
 }
 
-gnss_t DriverNode::publishFix(const GnssFix& fix) {
-  const gnss_t g = ipc::toMessage(fix, "gps");
+gnss_t DriverNode::publishFix(const GnssFix& fix, const std::optional<Eigen::Isometry3d>& T_sensor_gnss) {
+  const gnss_t g = ipc::toMessage(fix, "gps", T_sensor_gnss);
   lcm_.publish(ipc::kGnssChannel, &g);
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.gnss_published;

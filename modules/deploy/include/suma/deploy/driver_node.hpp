@@ -31,6 +31,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -118,7 +119,7 @@ class DriverNode {
   /// Encodes and publishes one scan with the next seq (kept for resending when lossless).
   std::int64_t publishScan(const Scan& scan);
   /// Publishes one fix; returns the message (lossless: kept for the end's resends).
-  gnss_t publishFix(const GnssFix& fix);
+  gnss_t publishFix(const GnssFix& fix, const std::optional<Eigen::Isometry3d>& T_sensor_gnss = std::nullopt);
 
   lcm::LCM& lcm_;
   DriverNodeOptions options_;
