@@ -7,6 +7,9 @@ if(NOT SUMA_DATA_DIR)
   get_filename_component(SUMA_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 endif()
 set(SUMA_TEST_DATA_DIR ${CMAKE_BINARY_DIR}/testdata)
+# Prefix of a command-line test's COMMAND that needs unpacked data: `${SUMA_NEEDS_DATA} PATH CMD...`
+# runs CMD when PATH exists, else exits 77 (give the test SKIP_RETURN_CODE 77), or 1 when CI=true.
+set(SUMA_NEEDS_DATA bash ${PROJECT_SOURCE_DIR}/tests/support/require-data.sh)
 
 # The archives are read-only and outside the project: unpack them into the build tree once.
 add_test(NAME unpack_kitti_data

@@ -56,7 +56,7 @@ set_tests_properties(cli.bench_preprocess_synthetic PROPERTIES
 set(_drive ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0048_sync)
 set(_run_out ${CMAKE_CURRENT_BINARY_DIR}/run0048)
 add_test(NAME cli.run_kitti_raw
-         COMMAND sh -c "rm -rf ${_run_out} && ${SUMA_BIN} run ${_drive} --out ${_run_out} --max-scans 6 --validation && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "rm -rf ${_run_out} && ${SUMA_BIN} run ${_drive} --out ${_run_out} --max-scans 6 --validation && \
 for f in poses_kitti.txt poses_kitti_cam0.txt poses_tum.txt map.ply stats.csv report.json ground_truth_oxts_gps.txt ground_truth_oxts_ins.txt; do test -s ${_run_out}/$f || { echo missing $f; exit 1; }; done && \
 test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/stats.csv) -eq 7 && \
 grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
@@ -66,31 +66,31 @@ grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',gpu_compact_ms,surfels_render_model,surfels_map_update,surfels_compact$' && \
 awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i} NR==4{ok=$c[\"surfels_render_model\"]>0 && $c[\"surfels_map_update\"]>=$c[\"surfels_render_model\"] && $c[\"surfels_map_update\"]<=$c[\"surfels\"]} END{exit !ok}' ${_run_out}/stats.csv && \
 test $(grep -c '<polyline data-series=' ${_run_out}/timing.svg) -eq 3 && test $(grep -c '<polygon data-series=' ${_run_out}/timing.svg) -eq 6 && echo run-outputs-ok")
-set_tests_properties(cli.run_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
+set_tests_properties(cli.run_kitti_raw PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "run-outputs-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 
 # A copy of the drive's first 6 scans with scan 3 truncated.
 set(_bad ${CMAKE_CURRENT_BINARY_DIR}/bad_drive/2011_09_26)
 add_test(NAME cli.run_make_bad_drive
-         COMMAND sh -c "rm -rf ${_bad} && mkdir -p ${_bad}/d_sync/velodyne_points/data ${_bad}/d_sync/oxts && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "rm -rf ${_bad} && mkdir -p ${_bad}/d_sync/velodyne_points/data ${_bad}/d_sync/oxts && \
 cp ${SUMA_TEST_DATA_DIR}/2011_09_26/calib_*.txt ${_bad}/ && \
 for i in 0 1 2 3 4 5; do cp ${_drive}/velodyne_points/data/000000000$i.bin ${_bad}/d_sync/velodyne_points/data/; done && \
 head -6 ${_drive}/velodyne_points/timestamps.txt > ${_bad}/d_sync/velodyne_points/timestamps.txt && \
 truncate -s 1000 ${_bad}/d_sync/velodyne_points/data/0000000003.bin")
-set_tests_properties(cli.run_make_bad_drive PROPERTIES FIXTURES_REQUIRED kitti_data FIXTURES_SETUP bad_drive)
+set_tests_properties(cli.run_make_bad_drive PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data FIXTURES_SETUP bad_drive)
 add_test(NAME cli.run_bad_scan_stops
-         COMMAND sh -c "${SUMA_BIN} run ${_bad}/d_sync --out ${CMAKE_CURRENT_BINARY_DIR}/run_bad 2>&1; test $? -eq 1")
-set_tests_properties(cli.run_bad_scan_stops PROPERTIES FIXTURES_REQUIRED bad_drive
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_bad}/d_sync --out ${CMAKE_CURRENT_BINARY_DIR}/run_bad 2>&1; test $? -eq 1")
+set_tests_properties(cli.run_bad_scan_stops PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED bad_drive
   PASS_REGULAR_EXPRESSION "0000000003.bin \\(frame 3\\): size 1000 bytes is not a multiple of 16")
 add_test(NAME cli.run_bad_scan_skipped
-         COMMAND sh -c "${SUMA_BIN} run ${_bad}/d_sync --out ${CMAKE_CURRENT_BINARY_DIR}/run_skip --skip-bad-scans 2>&1 && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_bad}/d_sync --out ${CMAKE_CURRENT_BINARY_DIR}/run_skip --skip-bad-scans 2>&1 && \
 test $(wc -l < ${CMAKE_CURRENT_BINARY_DIR}/run_skip/poses_kitti.txt) -eq 6 && grep -q ',skipped,' ${CMAKE_CURRENT_BINARY_DIR}/run_skip/stats.csv && echo skip-ok")
-set_tests_properties(cli.run_bad_scan_skipped PROPERTIES FIXTURES_REQUIRED bad_drive
+set_tests_properties(cli.run_bad_scan_skipped PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED bad_drive
   PASS_REGULAR_EXPRESSION "6 scans \\(1 skipped.*skip-ok")
 add_test(NAME cli.run_no_loops
-         COMMAND sh -c "${SUMA_BIN} run ${_drive} --out ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops --max-scans 3 --no-loops && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_drive} --out ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops --max-scans 3 --no-loops && \
 grep -q '\"loop_closure\": {\"enabled\": false' ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops/report.json && echo no-loops-ok")
-set_tests_properties(cli.run_no_loops PROPERTIES FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION "no-loops-ok")
+set_tests_properties(cli.run_no_loops PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION "no-loops-ok")
 add_test(NAME cli.run_needs_out COMMAND ${SUMA_BIN} run ${_drive})
 set_tests_properties(cli.run_needs_out PROPERTIES WILL_FAIL TRUE)
 
@@ -126,8 +126,8 @@ add_test(NAME cli.graph_needs_journal COMMAND ${SUMA_BIN} graph --lcm memq://)
 set_tests_properties(cli.graph_needs_journal PROPERTIES WILL_FAIL TRUE)
 
 # suma bench lcm: the scan messages' encode / decode cost, after a bit-identity check.
-add_test(NAME cli.bench_lcm_kitti_raw COMMAND ${SUMA_BIN} bench lcm ${_drive} --max-scans 2 --repeat 1)
-set_tests_properties(cli.bench_lcm_kitti_raw PROPERTIES FIXTURES_REQUIRED kitti_data
+add_test(NAME cli.bench_lcm_kitti_raw COMMAND ${SUMA_NEEDS_DATA} ${_drive} ${SUMA_BIN} bench lcm ${_drive} --max-scans 2 --repeat 1)
+set_tests_properties(cli.bench_lcm_kitti_raw PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data
   PASS_REGULAR_EXPRESSION "round-trips bit-identical.*encode +median.*decode +median.*message +median 1\\.[0-9]+ MiB")
 include(${CMAKE_CURRENT_SOURCE_DIR}/georef.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)

@@ -5,14 +5,14 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_geo_run ${CMAKE_CURRENT_BINARY_DIR}/georef0048)
 set(_geo_drive ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0048_sync)
 add_test(NAME georef.run_kitti_0048
-         COMMAND sh -c "rm -rf ${_geo_run} ${_geo_run}_export && ${SUMA_BIN} run ${_geo_drive} --out ${_geo_run} && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "rm -rf ${_geo_run} ${_geo_run}_export && ${SUMA_BIN} run ${_geo_drive} --out ${_geo_run} && \
 for f in gnss_fixes.csv georef.json map.las map_enu.ply trajectory.geojson trajectory.kml poses_utm_tum.txt poses_enu_tum.txt gnss_residuals.csv; do test -s ${_geo_run}/$f || { echo missing $f; exit 1; }; done && \
 grep -q '\"epsg\": 32632' ${_geo_run}/georef.json && grep -q '\"georeference\": \"georeferenced: EPSG:32632' ${_geo_run}/report.json && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_export && cmp -i 94 ${_geo_run}/map.las ${_geo_run}_export/map.las && \
 for f in map_enu.ply trajectory.geojson poses_utm_tum.txt gnss_residuals.csv; do cmp ${_geo_run}/$f ${_geo_run}_export/$f || exit 1; done && \
 grep -v '\"map_las_points\"' ${_geo_run}/georef.json > ${_geo_run}/a.json && grep -v '\"map_las_points\"' ${_geo_run}_export/georef.json > ${_geo_run}/b.json && \
 cmp ${_geo_run}/a.json ${_geo_run}/b.json && echo georef-run-ok")
-set_tests_properties(georef.run_kitti_0048 PROPERTIES FIXTURES_REQUIRED kitti_data FIXTURES_SETUP georef0048
+set_tests_properties(georef.run_kitti_0048 PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data FIXTURES_SETUP georef0048
   ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "georeferenced: EPSG:32632 \\(UTM 32N\\), 21 of 22 fixes used.*no GNSS factors \\(the rigid transform explains the fixes\\).*georef-run-ok"
   FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
@@ -20,45 +20,45 @@ set_tests_properties(georef.run_kitti_0048 PROPERTIES FIXTURES_REQUIRED kitti_da
 # map.las, trajectory.geojson / .kml read by independent libraries; accuracy against the OXTS fixes in
 # geodetic coordinates (GeographicLib geodesics): horizontal RMS under 0.5 m.
 add_test(NAME georef.independent_readers_0048
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/check_georef_outputs.py ${_geo_run}
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/check_georef_outputs.py ${_geo_run}
                  ${CMAKE_BINARY_DIR}/venv-geo --expect-epsg 32632 --max-fix-rms 0.5 --max-fix-max 1.0
                  --report ${_geo_run}/accuracy.json)
-set_tests_properties(georef.independent_readers_0048 PROPERTIES FIXTURES_REQUIRED georef0048
+set_tests_properties(georef.independent_readers_0048 PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "georef-outputs-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 
 # GNSS factors forced on: the map moves with each scan's correction; the independent check applies
 # the same corrections (poses_gnss_tum.txt against poses_tum.txt) to map.ply and must find map.las.
 add_test(NAME georef.export_gnss_factors_on_0048
-         COMMAND sh -c "rm -rf ${_geo_run}_factors && mkdir -p ${_geo_run}_factors && cp ${_geo_run}/poses_tum.txt ${_geo_run}/map.ply ${_geo_run}/stats.csv ${_geo_run}/gnss_fixes.csv ${_geo_run}_factors/ && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "rm -rf ${_geo_run}_factors && mkdir -p ${_geo_run}_factors && cp ${_geo_run}/poses_tum.txt ${_geo_run}/map.ply ${_geo_run}/stats.csv ${_geo_run}/gnss_fixes.csv ${_geo_run}_factors/ && \
 ${SUMA_BIN} export ${_geo_run}_factors --gnss-factors on && test -s ${_geo_run}_factors/poses_gnss_tum.txt && \
 grep -q 'gnss_factors.: .*enabled.: true' ${_geo_run}_factors/georef.json && \
 ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/check_georef_outputs.py ${_geo_run}_factors ${CMAKE_BINARY_DIR}/venv-geo --expect-epsg 32632 --max-fix-rms 0.5")
-set_tests_properties(georef.export_gnss_factors_on_0048 PROPERTIES FIXTURES_REQUIRED georef0048
+set_tests_properties(georef.export_gnss_factors_on_0048 PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "GNSS factors: 21 .*georef-outputs-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: ")
-add_test(NAME georef.export_bad_gnss_factors_value COMMAND sh -c "${SUMA_BIN} export ${_geo_run} --gnss-factors maybe 2>&1; test $? -eq 2")
-set_tests_properties(georef.export_bad_gnss_factors_value PROPERTIES FIXTURES_REQUIRED georef0048
+add_test(NAME georef.export_bad_gnss_factors_value COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "${SUMA_BIN} export ${_geo_run} --gnss-factors maybe 2>&1; test $? -eq 2")
+set_tests_properties(georef.export_bad_gnss_factors_value PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "--gnss-factors expects auto, on or off, got 'maybe'")
 
 # Refusals: a clear message, exit 1, nothing written that claims a CRS.
 add_test(NAME georef.export_origin_out_of_range
-         COMMAND sh -c "${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_bad_origin --geo-origin 95,8.4,110 2>&1; test $? -eq 1 && test ! -e ${_geo_run}_bad_origin/georef.json")
-set_tests_properties(georef.export_origin_out_of_range PROPERTIES FIXTURES_REQUIRED georef0048
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_bad_origin --geo-origin 95,8.4,110 2>&1; test $? -eq 1 && test ! -e ${_geo_run}_bad_origin/georef.json")
+set_tests_properties(georef.export_origin_out_of_range PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "geo origin: latitude 95.0+ is outside \\[-90, 90\\] degrees")
 add_test(NAME georef.export_all_invalid
-         COMMAND sh -c "awk -F, 'BEGIN{OFS=\",\"} /^time_s/{print; next} /^#/{print; next} {$7=0; print}' ${_geo_run}/gnss_fixes.csv > ${_geo_run}/invalid.csv && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "awk -F, 'BEGIN{OFS=\",\"} /^time_s/{print; next} /^#/{print; next} {$7=0; print}' ${_geo_run}/gnss_fixes.csv > ${_geo_run}/invalid.csv && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_invalid --fixes ${_geo_run}/invalid.csv 2>&1; test $? -eq 1 && test ! -e ${_geo_run}_invalid/map.las")
-set_tests_properties(georef.export_all_invalid PROPERTIES FIXTURES_REQUIRED georef0048
+set_tests_properties(georef.export_all_invalid PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "none of the 22 GNSS fixes is usable \\(rejected: 22 quality 0 \\(no fix\\)\\)")
 # Without roll and pitch the 17 m straight drive cannot fix the rotation about its line.
 add_test(NAME georef.export_collinear_without_attitude
-         COMMAND sh -c "cut -d, -f1-10 ${_geo_run}/gnss_fixes.csv > ${_geo_run}/no_attitude.csv && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "cut -d, -f1-10 ${_geo_run}/gnss_fixes.csv > ${_geo_run}/no_attitude.csv && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_line --fixes ${_geo_run}/no_attitude.csv 2>&1; test $? -eq 1 && test ! -e ${_geo_run}_line/map.las")
-set_tests_properties(georef.export_collinear_without_attitude PROPERTIES FIXTURES_REQUIRED georef0048
+set_tests_properties(georef.export_collinear_without_attitude PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "lie on a line.*rotation about the line is unobservable")
 add_test(NAME georef.export_too_few
-         COMMAND sh -c "head -5 ${_geo_run}/gnss_fixes.csv > ${_geo_run}/few.csv && \
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "head -5 ${_geo_run}/gnss_fixes.csv > ${_geo_run}/few.csv && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_few --fixes ${_geo_run}/few.csv 2>&1; test $? -eq 1")
-set_tests_properties(georef.export_too_few PROPERTIES FIXTURES_REQUIRED georef0048
+set_tests_properties(georef.export_too_few PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
   PASS_REGULAR_EXPRESSION "3 usable GNSS fixes within the trajectory, at least 4 needed")
 add_test(NAME georef.export_needs_a_run COMMAND sh -c "${SUMA_BIN} export /nonexistent 2>&1; test $? -eq 1")
 set_tests_properties(georef.export_needs_a_run PROPERTIES PASS_REGULAR_EXPRESSION "poses_tum.txt.*is this the output directory of suma run")
@@ -66,9 +66,9 @@ set_tests_properties(georef.export_needs_a_run PROPERTIES PASS_REGULAR_EXPRESSIO
 # An input without fixes: the run completes, says so once, and writes no georeferenced file.
 set(_geo_none ${CMAKE_CURRENT_BINARY_DIR}/georef0052)
 add_test(NAME georef.run_without_fixes
-         COMMAND sh -c "rm -rf ${_geo_none} && ${SUMA_BIN} run ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0052_sync --out ${_geo_none} --max-scans 3 && \
+         COMMAND ${SUMA_NEEDS_DATA} ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0052_sync sh -c "rm -rf ${_geo_none} && ${SUMA_BIN} run ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0052_sync --out ${_geo_none} --max-scans 3 && \
 test ! -e ${_geo_none}/map.las && test ! -e ${_geo_none}/georef.json && test $(grep -c 'not georeferenced' ${_geo_none}/report.json) -eq 1 && echo no-fixes-ok")
-set_tests_properties(georef.run_without_fixes PROPERTIES FIXTURES_REQUIRED kitti_data
+set_tests_properties(georef.run_without_fixes PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data
   PASS_REGULAR_EXPRESSION "not georeferenced: the input has no GNSS fixes.*no-fixes-ok")
 
 # A simulated drive (exact truth) with 1.5 m GNSS noise and 5 % multipath jumps of 10-30 m: every

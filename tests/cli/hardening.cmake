@@ -5,8 +5,8 @@ set(_drive52 ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0052_sync)
 # SIGINT / SIGTERM in the middle of 0052 (78 scans): exit 130 / 143, the outputs of the scans
 # processed, consistent with each other; two signals end it at once; a second run mixes nothing.
 add_test(NAME cli.run_interrupted
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_run.sh ${SUMA_BIN} ${_drive52} ${_hard}/interrupted)
-set_tests_properties(cli.run_interrupted PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive52} bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_run.sh ${SUMA_BIN} ${_drive52} ${_hard}/interrupted)
+set_tests_properties(cli.run_interrupted PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "interrupted-run-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
   TIMEOUT 300)
 
@@ -30,8 +30,8 @@ endif()
 # A KITTI drive forced onto a sensor whose field of view misses the beams (a YAML sensor looking up).
 file(WRITE ${_hard}/looking_up.yaml "sensor:\n  name: looking_up\n  width: 900\n  height: 64\n  fov_up_deg: 45.0\n  fov_down_deg: 25.0\n  min_range_m: 2.0\n  max_range_m: 75.0\n")
 add_test(NAME cli.run_kitti_wrong_sensor
-         COMMAND sh -c "${SUMA_BIN} run ${_drive} --out ${_hard}/kitti_wrong --sensor ${_hard}/looking_up.yaml --max-scans 3 2>&1; test $? -eq 1 && echo refused")
-set_tests_properties(cli.run_kitti_wrong_sensor PROPERTIES FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_drive} --out ${_hard}/kitti_wrong --sensor ${_hard}/looking_up.yaml --max-scans 3 2>&1; test $? -eq 1 && echo refused")
+set_tests_properties(cli.run_kitti_wrong_sensor PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data PASS_REGULAR_EXPRESSION
   "2011_09_26_drive_0048_sync \\(frame 0\\): [0-9]+ of [0-9]+ points in range lie outside the vertical field of view of sensor 'looking_up'.*--sensor.*refused")
 
 # A simulated VLP-16 drive is a KITTI layout, whose preset (HDL-64E) it does not fit: without --sensor
@@ -46,7 +46,7 @@ set_tests_properties(cli.run_sim_vlp16_needs_sensor PROPERTIES PASS_REGULAR_EXPR
 # refused): read-only, not writable for the user, full disk (map, stats), spill directory gone,
 # removed while open, full spill disk.
 add_test(NAME cli.run_hostile_outputs
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_outputs.sh ${SUMA_BIN} ${_drive52} ${_hard}/hostile)
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive52} bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_outputs.sh ${SUMA_BIN} ${_drive52} ${_hard}/hostile)
 set_tests_properties(cli.run_hostile_outputs PROPERTIES FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
   PASS_REGULAR_EXPRESSION "hostile-outputs-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
   SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -21,11 +21,15 @@ file(WRITE ${_eval_dir}/nan.txt "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 nan 0 1 0 0 0 0 
 file(WRITE ${_eval_dir}/rot.txt "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1 0 1 0 0 0 0 1 0\n2 0 0 2 0 1 0 0 0 0 1 0\n")
 
 function(suma_eval_test name)
-  cmake_parse_arguments(ARG "" "EXIT;PASS" "ARGS" ${ARGN})
+  cmake_parse_arguments(ARG "" "EXIT;PASS;NEEDS" "ARGS" ${ARGN})
+  set(needs "")
+  if(ARG_NEEDS)  # a file of the unpacked data: skipped without it (failed with CI=true)
+    set(needs ${SUMA_NEEDS_DATA} ${ARG_NEEDS})
+  endif()
   add_test(NAME eval.cli_${name}
-           COMMAND sh -c "\"$0\" eval \"$@\" 2>&1; rc=$?; echo \"exit code $rc\"; test $rc -eq ${ARG_EXIT}"
+           COMMAND ${needs} sh -c "\"$0\" eval \"$@\" 2>&1; rc=$?; echo \"exit code $rc\"; test $rc -eq ${ARG_EXIT}"
                    ${_eval_bin} ${ARG_ARGS})
-  set_tests_properties(eval.cli_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${ARG_PASS}")
+  set_tests_properties(eval.cli_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${ARG_PASS}" SKIP_RETURN_CODE 77)
 endfunction()
 
 suma_eval_test(help EXIT 0 ARGS --help PASS "usage: suma eval EST GT")
@@ -55,6 +59,6 @@ suma_eval_test(short_mode EXIT 0 ARGS ${_eval_dir}/line.txt ${_eval_dir}/line.tx
 suma_eval_test(tum EXIT 0 ARGS ${_eval_dir}/line.tum ${_eval_dir}/line.tum --lengths 20 --step 5 --align sim3
                PASS "paired: +61 poses by timestamp.* 20 +8 +0.0000")
 # The real sequence 00 against itself, with JSON and plot (data from the kitti_data fixture).
-suma_eval_test(kitti00_self EXIT 0 ARGS ${_kitti00} ${_kitti00} --json ${_eval_dir}/00.json --plot ${_eval_dir}/00.svg
+suma_eval_test(kitti00_self EXIT 0 NEEDS ${_kitti00} ARGS ${_kitti00} ${_kitti00} --json ${_eval_dir}/00.json --plot ${_eval_dir}/00.svg
                PASS "all +[0-9]+ +0.0000 +0.0000.*rmse 0.0000 m.*wrote JSON report.*wrote plot")
 set_tests_properties(eval.cli_kitti00_self PROPERTIES FIXTURES_REQUIRED kitti_data)
