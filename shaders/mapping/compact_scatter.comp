@@ -19,6 +19,7 @@ layout(binding = 1) uniform usamplerBuffer offsets;
 // Surfel[], three uvec4 each (texels.glsl)
 layout(std430, binding = 2) writeonly buffer Dst { uvec4 dst[]; };
 layout(std430, binding = 3) buffer BlockBounds { uint block_bounds[]; };  // of dst, cleared to 0
+layout(std430, binding = 4) buffer BlockOldest { uint block_oldest[]; };  // of dst, cleared to EMPTY
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
@@ -39,4 +40,5 @@ void main() {
     dst[3u * slot + 2u] = t2;
   }
   SUMA_RAISE_BLOCK_BOUND(block_bounds, alive, slot, t2.SUMA_META_UPDATED)
+  SUMA_LOWER_BLOCK_BOUND(block_oldest, alive, slot, t2.SUMA_META_CREATED)
 }

@@ -22,6 +22,7 @@ layout(binding = 3) uniform usamplerBuffer data_normals;
 layout(std430, binding = 4) writeonly buffer Surfels { uvec4 surfels[]; };  // Surfel[], three uvec4 each
 layout(binding = 5) uniform usamplerBuffer constants;  // MapConstants
 layout(std430, binding = 6) buffer BlockBounds { uint block_bounds[]; };
+layout(std430, binding = 7) buffer BlockOldest { uint block_oldest[]; };
 
 void main() {
   uint pix = gl_GlobalInvocationID.x;
@@ -29,6 +30,7 @@ void main() {
   uint slot = sumaTexelUint(offsets, gl_WorkGroupID.x) + sumaExclusivePrefix(create ? 1u : 0u);
   bool write = create && slot < pc.p.capacity;
   SUMA_RAISE_BLOCK_BOUND(block_bounds, write, slot, pc.p.scan)
+  SUMA_LOWER_BLOCK_BOUND(block_oldest, write, slot, pc.p.scan)
   if (!write) return;
   MapConstants k = sumaMapConstants(constants);
   vec3 v = sumaTexelVec4(data_vertices, pix).xyz;

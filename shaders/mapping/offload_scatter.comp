@@ -23,6 +23,8 @@ layout(binding = 3) uniform usamplerBuffer far_offsets;
 // Surfel[], three uvec4 each (texels.glsl)
 layout(std430, binding = 4) writeonly buffer Dst { uvec4 dst[]; };
 layout(std430, binding = 5) buffer BlockBounds { uint block_bounds[]; };  // of the kept range, cleared to 0
+// of the kept range, cleared to SUMA_BLOCK_EMPTY
+layout(std430, binding = 6) buffer BlockOldest { uint block_oldest[]; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
@@ -42,6 +44,7 @@ void main() {
   uint g = gl_WorkGroupID.x;
   uint keep_slot = sumaTexelUint(keep_offsets, g) + (before & 0xFFFFu);
   SUMA_RAISE_BLOCK_BOUND(block_bounds, c == SUMA_OFFLOAD_KEEP, keep_slot, t2.SUMA_META_UPDATED)
+  SUMA_LOWER_BLOCK_BOUND(block_oldest, c == SUMA_OFFLOAD_KEEP, keep_slot, t2.SUMA_META_CREATED)
   if (c == SUMA_OFFLOAD_KEEP) {
     uint slot = keep_slot;
     dst[3u * slot] = t0;

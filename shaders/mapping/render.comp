@@ -19,13 +19,14 @@ layout(binding = 0) uniform usamplerBuffer surfels;     // Surfel[] as texels (t
 layout(binding = 1) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[] as texels
 layout(std430, binding = 2) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
 layout(binding = 3) uniform usamplerBuffer rays;        // unit ray per pixel (vec4[])
-layout(binding = 4) uniform usamplerBuffer block_list;    // uint[] as texels: the blocks drawn (use_list)
+layout(binding = 4) uniform usamplerBuffer block_list;    // uint[] as texels: the blocks drawn
 layout(binding = 5) uniform usamplerBuffer key_texels;    // binding 2 again, read as texels
 
 // Reads only the fields it tests: most surfels of a long drive are not drawn (inactive ones in the
 // tracking view, active ones in the loop view), and on lavapipe every loaded word costs.
 bool drawn(uvec4 meta, float stability) {
   if ((meta.SUMA_META_FLAGS & SUMA_SURFEL_ALIVE) == 0u) return false;
+  if (meta.SUMA_META_UPDATED < pc.p.window_lo || meta.SUMA_META_CREATED > pc.p.window_hi) return false;
   if (pc.p.mode != SUMA_RENDER_ALL) {
     bool recent = meta.SUMA_META_UPDATED >= pc.p.active_since;
     if ((pc.p.mode == SUMA_RENDER_ACTIVE) != recent) return false;
@@ -43,9 +44,10 @@ void drawKey(uint pix, uint64_t key, uvec2 held) {
 }
 
 void main() {
-  // An active view dispatches only the blocks whose bound shows a surfel updated since active_since
-  // (the host's list, BlockList): most of a long drive's map is old.
-  uint block = pc.p.use_list != 0u ? sumaTexelUint(block_list, gl_WorkGroupID.x) : gl_WorkGroupID.x;
+  // Only the blocks whose bounds show a surfel this view may draw (the host's list, BlockList): an
+  // active view skips the old blocks of a long drive's map, the loop closer's old view the recent
+  // ones and those outside its window.
+  uint block = sumaTexelUint(block_list, gl_WorkGroupID.x);
   uint i = block * SUMA_WG_1D + gl_LocalInvocationID.x;
   if (i >= pc.p.num_surfels) return;
   uvec4 meta = sumaSurfelMeta(surfels, i);

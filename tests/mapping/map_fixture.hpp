@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 
 #include "suma/gpu/commands.hpp"
 #include "suma/mapping/map_updater.hpp"
@@ -29,6 +30,21 @@ inline std::vector<std::string> asSet(const std::vector<GpuSurfel>& v) {
   for (const GpuSurfel& s : v) out.emplace_back(reinterpret_cast<const char*>(&s), sizeof(s));
   std::sort(out.begin(), out.end());
   return out;
+}
+
+/// Both block bounds of `map` hold for its slots in use (`slots`, as downloaded): every live
+/// surfel's `updated` is at most its block's upper bound, its `created` at least its block's oldest.
+inline void expectBlockBoundsHold(const SurfelMap& map, const std::vector<GpuSurfel>& slots) {
+  const std::vector<std::uint32_t> upper = map.blockBoundsInUse();
+  const std::vector<std::uint32_t> oldest = map.blockOldestInUse();
+  ASSERT_EQ(upper.size(), (slots.size() + SUMA_WG_1D - 1) / SUMA_WG_1D);
+  ASSERT_EQ(oldest.size(), upper.size());
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    if (!(slots[i].flags & SUMA_SURFEL_ALIVE)) continue;
+    ASSERT_LE(slots[i].updated, upper[i / SUMA_WG_1D]) << "slot " << i << ": the upper bound is not a bound";
+    ASSERT_GE(slots[i].created, oldest[i / SUMA_WG_1D])
+        << "slot " << i << ": the oldest bound is not a bound";
+  }
 }
 
 struct MapFixture {

@@ -1,5 +1,7 @@
 // Paper steps 3 and 5 on the GPU: rendering against its CPU reference, and the map update's
 // behaviour on scans of known geometry (confirmation, stability, creation, removal, compaction).
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include <gtest/gtest.h>
@@ -63,6 +65,68 @@ TEST_F(GpuTest, RenderMatchesCpuReference) {
     EXPECT_GE(static_cast<double>(close), 0.998 * static_cast<double>(both));
     EXPECT_GT(gpu.validVertices(), gpu.vertices.size() * 8 / 10);
   }
+}
+
+// The loop closer's old view (decision 84): an inactive render restricted to the surfels alive
+// within a window of scans. With an active window of 2 scans, a drive through the courtyard leaves
+// a layer of surfels per few scans, each inactive soon after. The windowed render matches renderCpu
+// with the same request, draws only surfels of the window, skips the blocks that hold none (by the
+// block bounds, which must hold), and draws less than the whole inactive map.
+TEST_F(GpuTest, WindowedInactiveRenderMatchesCpuAndSkipsBlocks) {
+  MapConfig config;
+  config.active_window_scans = 2;
+  config.compact_every = 3;
+  MapFixture f(ctx(), config);
+  const auto scene = sim::AnalyticScene::courtyard();
+  for (int i = 0; i < 14; ++i) f.integrate(scene, at(-6.0 + 1.0 * i, 0.3 * std::sin(i), 0.05 * i));
+  const auto all = f.map.surfels().downloadVector<GpuSurfel>(f.map.size());
+  test_support::expectBlockBoundsHold(f.map, all);
+  const std::uint32_t blocks_in_use = (f.map.size() + SUMA_WG_1D - 1) / SUMA_WG_1D;
+  RenderRequest req;
+  req.T_world_view = at(-3.5, 0.2, 0.1);
+  req.mode = RenderMode::Inactive;
+  req.active_since = f.updater.activeSince(f.next);
+  const ModelRenderer renderer(ctx());
+  ModelView view(ctx(), modelGeometry(f.geometry, 100.0), "window test");
+  const auto render = [&](const RenderRequest& r) {
+    f.cmd.begin();
+    renderer.record(f.cmd, f.map, r, view);
+    f.cmd.barrier();
+    f.cmd.end();
+    f.cmd.submitAndWait();
+    return view.download();
+  };
+  const RangeImage whole = render(req);
+  const std::uint32_t blocks_whole = view.blockList().size();
+  req.window_lo = 2;
+  req.window_hi = 4;
+  const RangeImage windowed = render(req);
+  const std::uint32_t blocks_windowed = view.blockList().size();
+  const RangeImage cpu =
+      renderCpu(all, f.poses(), req, modelGeometry(f.geometry, 100.0), f.map.config().max_splat_px);
+  const auto a = preprocess::compareImages(windowed, cpu);
+  SCOPED_TRACE(a.summary());
+  EXPECT_GE(a.indexAgreement(), 0.97);
+  EXPECT_LT(a.max_vertex_error_m, 1e-3f);
+  std::size_t drawn = 0;
+  for (std::size_t pix = 0; pix < windowed.indices.size(); ++pix) {
+    const std::uint32_t i = windowed.indices[pix];
+    if (i == SUMA_INVALID_INDEX) continue;
+    ++drawn;
+    ASSERT_LT(i, all.size());
+    ASSERT_TRUE(all[i].updated >= req.window_lo && all[i].created <= req.window_hi &&
+                all[i].updated < req.active_since)
+        << "pixel " << pix << " drew surfel " << i << " (created " << all[i].created << ", updated "
+        << all[i].updated << ")";
+  }
+  EXPECT_GT(drawn, windowed.indices.size() / 20) << "the window's layer is drawn";
+  EXPECT_LT(windowed.validVertices(), whole.validVertices())
+      << "the window draws less than the whole old map";
+  EXPECT_LT(blocks_windowed, blocks_whole) << "blocks outside the window are not dispatched";
+  EXPECT_LT(blocks_whole, blocks_in_use)
+      << "the recent (active) blocks are not dispatched by an inactive view";
+  std::printf("blocks in use %u, inactive view %u, windowed %u; pixels drawn %zu of %zu\n", blocks_in_use,
+              blocks_whole, blocks_windowed, drawn, windowed.indices.size());
 }
 
 TEST_F(GpuTest, StaticSceneIsConfirmedNotDuplicated) {

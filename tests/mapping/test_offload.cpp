@@ -216,7 +216,7 @@ TEST_F(GpuTest, OffloadPassMatchesCpu) {
       SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since));
       cmd.begin();
       pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(),
-                  map.blockBounds(), work);
+                  map.blockBounds(), map.blockOldest(), work);
       cmd.end();
       cmd.submitAndWait();
       const OffloadPass::Counts c = pass.counts(work, count);
@@ -289,6 +289,7 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
     offloaded += c.offloaded;
     returned += c.returned;
     peak_host = std::max(peak_host, d.map.offloaded());
+    test_support::expectBlockBoundsHold(d.map, d.slots());  // rebuilt by the offload, raised by the return
     // Scan 0's surfels (x = -20) leave when the sensor is more than 15 m away.
     const HostSurfelStore& store = d.map.hostStore();
     if (store.groupSize(0) > 0 && pose0_on_host.empty()) {

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
+#include "map_fixture.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/gpu/layouts.hpp"
@@ -402,7 +403,8 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
 
     // create
     m.submit([&](gpu::CommandBuffer& cmd) {
-      create.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.blockBounds(), work);
+      create.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.map.surfels(), m.map.blockBounds(),
+                    m.map.blockOldest(), work);
     });
     const std::uint32_t wanted = SurfelCreatePass::newCount(work, pixels);
     SurfelMapTestAccess::setSize(m.map, std::min(wanted, m.map.capacity()));
@@ -499,10 +501,7 @@ TEST_F(GpuTest, KittiBlockSkippingChangesNothing) {
         << "the GPU index map (with skipped blocks) against renderCpu (without)";
     const auto bounds = m.map.blockBounds().downloadVector<std::uint32_t>(m.map.numBlocks());
     const std::vector<GpuSurfel> slots = m.slots();
-    for (std::size_t i = 0; i < slots.size(); ++i) {
-      if (!(slots[i].flags & SUMA_SURFEL_ALIVE)) continue;
-      ASSERT_LE(slots[i].updated, bounds[i / SUMA_WG_1D]) << "slot " << i << ": the bound is not a bound";
-    }
+    test_support::expectBlockBoundsHold(m.map, slots);
     const std::uint32_t next_active = m.updater.activeSince(scan + 1);
     for (std::size_t b = 0; b * SUMA_WG_1D < slots.size(); ++b) {
       ++blocks_in_use;
@@ -545,7 +544,8 @@ TEST_F(GpuTest, CompactPassMatchesCpu) {
     SCOPED_TRACE("count " + std::to_string(count));
     const std::vector<GpuSurfel> src(slots.begin(), slots.begin() + count);
     m.submit([&](gpu::CommandBuffer& cmd) {
-      compact.record(cmd, m.map.surfels(), count, m.map.spareSurfels(), m.map.blockBounds(), work);
+      compact.record(cmd, m.map.surfels(), count, m.map.spareSurfels(), m.map.blockBounds(),
+                     m.map.blockOldest(), work);
     });
     const std::uint32_t n = CompactPass::compactedCount(work, count);
     const std::vector<GpuSurfel> cpu = compactCpu(src);

@@ -117,6 +117,7 @@ static void loadPipelineYamlUnchecked(const std::string& path, pipeline::Pipelin
                     {"min_age_scans", field(l.min_age_scans)},
                     {"min_travel_m", field(l.min_travel_m)},
                     {"search_every_scans", field(l.search_every_scans)},
+                    {"old_view_window_scans", field(l.old_view_window_scans)},
                     {"max_icp_iterations", field(l.max_icp_iterations)},
                     {"min_inlier_ratio", field(l.min_inlier_ratio)},
                     {"max_rms_m", field(l.max_rms_m)},

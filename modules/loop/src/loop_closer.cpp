@@ -114,11 +114,15 @@ void LoopCloser::skip(std::uint32_t scan, double step_m) {
 }
 
 void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
-                           std::uint32_t active_since, LoopOutput& out) {
+                           std::uint32_t candidate, std::uint32_t active_since, LoopOutput& out) {
   mapping::RenderRequest req;
   req.T_world_view = T_world_view;
   req.mode = mapping::RenderMode::Inactive;
   req.active_since = active_since;
+  if (const std::uint32_t w = config_.old_view_window_scans; w > 0) {
+    req.window_lo = candidate > w ? candidate - w : 0u;
+    req.window_hi = candidate + w;  // cannot wrap: scan indices stay far below 2^32 - w
+  }
   out.gpu_ms +=
       gpu::submitTimed(cmd_, timer_, "render_old", [&] { renderer_.record(cmd_, map, req, old_view_); });
 }
@@ -165,7 +169,7 @@ std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput&
   // The old map rendered at the active view's pose under the loop hypothesis, so that both views
   // share one frame: T_world_view = T_world_candidate T_candidate_scan T_scan_view.
   const Eigen::Isometry3d T_world_view = map.pose(candidate) * a.icp.T_model_data * in.T_view_scan.inverse();
-  renderOld(map, T_world_view, in.active_since, out);
+  renderOld(map, T_world_view, candidate, in.active_since, out);
   cmd_.begin();
   compose_.record(cmd_, in.active_view->vertices, in.active_view->normals, old_view_.vertices,
                   old_view_.normals, composed_vertices_, composed_normals_, pixels_);
@@ -206,7 +210,7 @@ void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, Loop
   out.searched = true;
   next_search_ = in.scan + config_.search_every_scans;
   const std::uint32_t c = *candidate;
-  renderOld(map, map.pose(c), in.active_since, out);
+  renderOld(map, map.pose(c), c, in.active_since, out);
 
   // Initial guesses: the odometry offset, its rotation only, and half its translation.
   const Eigen::Isometry3d offset = map.pose(c).inverse() * T_world_scan;
@@ -263,7 +267,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
                    [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); })
           .value_or(p.candidate);
   const Eigen::Isometry3d prediction = map.pose(c).inverse() * T_world_loop;
-  renderOld(map, map.pose(c), in.active_since, out);
+  renderOld(map, map.pose(c), c, in.active_since, out);
   Alignment a = align(in, prediction, Guess::Prediction, out);
   setCorrection(map, c, in.scan, a);
   std::string failure = gateFailure(a);

@@ -107,7 +107,7 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
       far_flags_->upload(far_.data(), far_.size() * 4);
       const std::uint32_t active_since = offloadActiveSince(scan);
       offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far_.size()),
-                      active_since, map.spareSurfels(), map.blockBounds(), work_);
+                      active_since, map.spareSurfels(), map.blockBounds(), map.blockOldest(), work_);
       offload_pending_ = true;
       resetFirstDead(cmd);
       return;
@@ -122,7 +122,8 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
   }
   compaction_first_ = first;
   compact_pending_ = true;
-  compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), work_, first);
+  compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), map.blockOldest(),
+                  work_, first);
   cmd.barrier();
   if (first > 0) {  // the compacted tail back behind the slots that stayed
     const VkDeviceSize from = VkDeviceSize(first) * sizeof(GpuSurfel);
@@ -232,7 +233,8 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   maintain_.record(cmd, p, map.surfels(), bounds, work_);
   done();
   scope(UpdatePass::Create);
-  create_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.blockBounds(), work_);
+  create_.record(cmd, p, data_vertices, data_normals, map.surfels(), map.blockBounds(), map.blockOldest(),
+                 work_);
   done();
   pending_ = UpdateStats{};
   pending_.surfels_before = map.size();

@@ -29,6 +29,7 @@ std::uint32_t bits(float f) {
 
 bool drawn(const GpuSurfel& s, const RenderRequest& req) {
   if (!(s.flags & SUMA_SURFEL_ALIVE) || s.normal.w < req.min_stability) return false;
+  if (s.updated < req.window_lo || s.created > req.window_hi) return false;
   if (req.mode == RenderMode::All) return true;
   const bool recent = s.updated >= req.active_since;
   return (req.mode == RenderMode::Active) == recent;

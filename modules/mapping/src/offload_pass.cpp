@@ -8,7 +8,7 @@ using shaders::glsl::OffloadParams;
 OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
     : count_(ctx, "mapping/offload_count", 5, sizeof(OffloadParams), gpu::texelBindings(0, 1)),
       scan_(ctx),
-      scatter_(ctx, "mapping/offload_scatter", 6, sizeof(OffloadParams), gpu::texelBindings(0, 1, 2, 3)),
+      scatter_(ctx, "mapping/offload_scatter", 7, sizeof(OffloadParams), gpu::texelBindings(0, 1, 2, 3)),
       far_counts_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::DeviceLocal,
                   "offload counts"),
       far_offsets_(ctx, (VkDeviceSize(capacity) / SUMA_WG_1D + 2) * 4, gpu::MemoryUsage::HostReadback,
@@ -17,9 +17,12 @@ OffloadPass::OffloadPass(const gpu::Context& ctx, std::uint32_t capacity)
 
 void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
                          const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
-                         gpu::Buffer& dst, gpu::Buffer& block_bounds, UpdateBuffers& work) const {
+                         gpu::Buffer& dst, gpu::Buffer& block_bounds, gpu::Buffer& block_oldest,
+                         UpdateBuffers& work) const {
   const std::uint32_t groups = gpu::ComputePipeline::groups(count, SUMA_WG_1D);
-  cmd.fill(block_bounds, 0u);  // the scatter raises each kept block to its surfels' latest update
+  // The scatter raises each kept block to its surfels' latest update, lowers it to their oldest creation.
+  cmd.fill(block_bounds, 0u);
+  cmd.fill(block_oldest, SUMA_BLOCK_EMPTY);
   if (groups == 0) {
     cmd.fill(work.offsets, 0u, 0, 4);
     cmd.fill(far_offsets_, 0u, 0, 4);
@@ -34,7 +37,8 @@ void OffloadPass::record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::u
   scan_.record(cmd, work.group_counts, work.offsets, count, groups, 0);
   scan_.record(cmd, far_counts_, far_offsets_, count, groups, 0);
   cmd.barrier();
-  scatter_.dispatch(cmd, {&src, &far_flags, &work.offsets, &far_offsets_, &dst, &block_bounds}, p, groups);
+  scatter_.dispatch(cmd, {&src, &far_flags, &work.offsets, &far_offsets_, &dst, &block_bounds, &block_oldest},
+                    p, groups);
 }
 
 OffloadPass::Counts OffloadPass::counts(const UpdateBuffers& work, std::uint32_t count) const {

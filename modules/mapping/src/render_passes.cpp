@@ -1,5 +1,6 @@
 #include "suma/mapping/render_passes.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "suma/gpu/commands.hpp"
@@ -23,7 +24,8 @@ RenderParams params(const SurfelMap& map, const RenderRequest& req, const Sensor
   p.max_splat_px = map.config().max_splat_px;
   p.min_stability = req.min_stability;
   p.points_only = req.points_only ? 1u : 0u;
-  p.use_list = req.mode == RenderMode::Active ? 1u : 0u;
+  p.window_lo = req.window_lo;
+  p.window_hi = req.window_hi;
   return p;
 }
 
@@ -91,6 +93,28 @@ RangeImage ModelView::download() const {
   return img;
 }
 
+std::vector<std::uint32_t> drawableBlocks(const SurfelMap& map, const RenderRequest& req) {
+  std::vector<std::uint32_t> read;
+  if (!req.block_bounds) read = map.blockBoundsInUse();
+  const std::vector<std::uint32_t>& updated = req.block_bounds ? *req.block_bounds : read;  // upper bounds
+  // A drawn surfel's lifetime [created, updated] meets [lo, hi]. An active view draws only surfels
+  // updated since active_since; an inactive one only those updated (so created) before it.
+  std::uint32_t lo = req.window_lo, hi = req.window_hi;
+  if (req.mode == RenderMode::Active) lo = std::max(lo, req.active_since);
+  if (req.mode == RenderMode::Inactive) {
+    if (req.active_since == 0) return {};
+    hi = std::min(hi, req.active_since - 1);
+  }
+  if (hi == 0xFFFFFFFFu) return selectBlocks(updated, [lo](std::uint32_t b) { return b >= lo; });
+  const std::vector<std::uint32_t> oldest = map.blockOldestInUse();  // lower bounds of `created`
+  std::vector<std::uint32_t> out;
+  out.reserve(updated.size());
+  for (std::uint32_t b = 0; b < updated.size() && b < oldest.size(); ++b) {
+    if (updated[b] >= lo && oldest[b] <= hi) out.push_back(b);
+  }
+  return out;
+}
+
 SurfelRenderPass::SurfelRenderPass(const gpu::Context& ctx)
     : pipeline_(ctx, "mapping/render", 6, sizeof(RenderParams), gpu::texelBindings(0, 1, 3, 4, 5)) {}
 
@@ -100,14 +124,8 @@ void SurfelRenderPass::record(gpu::CommandBuffer& cmd, const SurfelMap& map, con
   cmd.fill(view.keys, 0xFFFFFFFFu);
   cmd.barrier();
   const RenderParams p = params(map, req, view.geometry());
-  std::uint32_t groups = gpu::ComputePipeline::groups(map.size(), SUMA_WG_1D);
-  if (p.use_list != 0u) {  // a block whose surfels were all updated before the window draws nothing
-    const std::uint32_t since = req.active_since;
-    const auto keep = [since](std::uint32_t b) { return b >= since; };
-    view.blockList().set(req.block_bounds ? selectBlocks(*req.block_bounds, keep)
-                                          : selectBlocks(map.blockBoundsInUse(), keep));
-    groups = view.blockList().size();
-  }
+  view.blockList().set(drawableBlocks(map, req));
+  const std::uint32_t groups = view.blockList().size();
   if (groups == 0) return;
   pipeline_.dispatch(
       cmd,

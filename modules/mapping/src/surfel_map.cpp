@@ -29,7 +29,12 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config)
   }
   block_bounds_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4,
                                                 gpu::MemoryUsage::DeviceLocal, "surfel block bounds");
+  block_oldest_ = std::make_unique<gpu::Buffer>(ctx, VkDeviceSize(numBlocks()) * 4,
+                                                gpu::MemoryUsage::DeviceLocal, "surfel block oldest");
   invalidateBlockBounds();
+  // An empty map: no block holds a surfel, so creation's lowering makes each block's bound exact.
+  const std::vector<std::uint32_t> empty(numBlocks(), SUMA_BLOCK_EMPTY);
+  block_oldest_->upload(empty.data(), empty.size() * 4);
 }
 
 void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {
@@ -52,6 +57,8 @@ void SurfelMap::append(const std::vector<GpuSurfel>& surfels) {
 void SurfelMap::invalidateBlockBounds() {
   const std::vector<std::uint32_t> unknown(numBlocks(), SUMA_BLOCK_UNKNOWN);
   block_bounds_->upload(unknown.data(), unknown.size() * 4);
+  const std::vector<std::uint32_t> oldest_unknown(numBlocks(), 0u);
+  block_oldest_->upload(oldest_unknown.data(), oldest_unknown.size() * 4);
 }
 
 std::vector<std::uint32_t> SurfelMap::blockBoundsInUse() const {
@@ -60,17 +67,28 @@ std::vector<std::uint32_t> SurfelMap::blockBoundsInUse() const {
   return bounds;
 }
 
+std::vector<std::uint32_t> SurfelMap::blockOldestInUse() const {
+  std::vector<std::uint32_t> oldest((count_ + SUMA_WG_1D - 1) / SUMA_WG_1D);
+  if (!oldest.empty()) block_oldest_->download(oldest.data(), oldest.size() * 4);
+  return oldest;
+}
+
 void SurfelMap::boundAppended(std::uint32_t first, const std::vector<GpuSurfel>& appended) {
   if (appended.empty()) return;
   const std::uint32_t b0 = first / SUMA_WG_1D;
   const std::uint32_t b1 = (first + static_cast<std::uint32_t>(appended.size()) - 1) / SUMA_WG_1D;
-  std::vector<std::uint32_t> bounds(b1 - b0 + 1, 0u);
+  std::vector<std::uint32_t> bounds(b1 - b0 + 1, 0u), oldest(b1 - b0 + 1, SUMA_BLOCK_EMPTY);
   for (std::size_t k = 0; k < appended.size(); ++k) {
-    std::uint32_t& b = bounds[(first + k) / SUMA_WG_1D - b0];
-    b = std::max(b, appended[k].updated);
+    const std::size_t b = (first + k) / SUMA_WG_1D - b0;
+    bounds[b] = std::max(bounds[b], appended[k].updated);
+    oldest[b] = std::min(oldest[b], appended[k].created);
   }
-  if (first % SUMA_WG_1D != 0) bounds[0] = SUMA_BLOCK_UNKNOWN;  // older surfels share it
+  if (first % SUMA_WG_1D != 0) {  // older surfels share it
+    bounds[0] = SUMA_BLOCK_UNKNOWN;
+    oldest[0] = 0u;
+  }
   block_bounds_->upload(bounds.data(), bounds.size() * 4, VkDeviceSize(b0) * 4);
+  block_oldest_->upload(oldest.data(), oldest.size() * 4, VkDeviceSize(b0) * 4);
 }
 
 void SurfelMap::swapAfterCompaction(std::uint32_t count) {

@@ -75,21 +75,22 @@ void SurfelUpdatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
 SurfelCreatePass::SurfelCreatePass(const gpu::Context& ctx)
     : count_(ctx, "mapping/create_count", 2, sizeof(ScanParams), gpu::texelBindings(0)),
       scan_(ctx),
-      write_(ctx, "mapping/create_write", 7, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5)) {}
+      write_(ctx, "mapping/create_write", 8, sizeof(UpdateParams), gpu::texelBindings(0, 1, 2, 3, 5)) {}
 
 void SurfelCreatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p,
                               const gpu::Buffer& data_vertices, const gpu::Buffer& data_normals,
-                              gpu::Buffer& surfels, gpu::Buffer& block_bounds, UpdateBuffers& work) const {
+                              gpu::Buffer& surfels, gpu::Buffer& block_bounds, gpu::Buffer& block_oldest,
+                              UpdateBuffers& work) const {
   const std::uint32_t groups = pixelGroups(p);
   const ScanParams sp{pixelCount(p), groups, p.num_surfels, 0};
   count_.dispatch(cmd, {&work.assoc, &work.group_counts}, sp, groups);
   cmd.barrier();
   scan_.record(cmd, work.group_counts, work.offsets, sp.num_items, groups, p.num_surfels);
   cmd.barrier();
-  write_.dispatch(
-      cmd,
-      {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants, &block_bounds},
-      p, groups);
+  write_.dispatch(cmd,
+                  {&work.assoc, &work.offsets, &data_vertices, &data_normals, &surfels, &work.constants,
+                   &block_bounds, &block_oldest},
+                  p, groups);
 }
 
 std::uint32_t SurfelCreatePass::newCount(const UpdateBuffers& work, std::uint32_t pixels) {

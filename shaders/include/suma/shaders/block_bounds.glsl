@@ -19,4 +19,18 @@
     }                                                                                \
   }
 
+// The same for the oldest-creation bounds (layouts.h): one atomicMin per subgroup where it can.
+#define SUMA_LOWER_BLOCK_BOUND(bounds, active, slot, value)                          \
+  {                                                                                  \
+    uint suma_block = (active) ? (slot) / SUMA_WG_1D : 0xFFFFFFFFu;                  \
+    uint suma_lo = subgroupMin(suma_block);                                          \
+    uint suma_hi = subgroupMax((active) ? suma_block : 0u);                          \
+    uint suma_min = subgroupMin((active) ? (value) : 0xFFFFFFFFu);                   \
+    if (suma_lo == suma_hi) {                                                        \
+      if (subgroupElect()) atomicMin(bounds[suma_lo], suma_min);                     \
+    } else if (active) {                                                             \
+      atomicMin(bounds[suma_block], (value));                                        \
+    }                                                                                \
+  }
+
 #endif

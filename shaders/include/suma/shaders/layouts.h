@@ -84,6 +84,11 @@ struct Surfel {
  * upper bound of `updated` over the block's live surfels; SUMA_BLOCK_UNKNOWN never skips. The
  * passes that set `updated` raise it; compaction and offload rebuild it (docs/decisions.md 33). */
 #define SUMA_BLOCK_UNKNOWN 0xFFFFFFFFu
+/* Oldest-creation bounds: per block a lower bound of `created` over its live surfels, lowered by
+ * creation, rebuilt by compaction and offload; SUMA_BLOCK_EMPTY where no surfel was written since,
+ * 0 (unknown) never skips. With the bounds of `updated` they bound each block's lifetimes, which
+ * the old map's view of the loop closer culls by (decision 84). */
+#define SUMA_BLOCK_EMPTY 0xFFFFFFFFu
 
 /* Per-pixel association result of mapping/associate.comp: a surfel index, or one of these. */
 #define SUMA_ASSOC_NONE 0xFFFFFFFFu   /* no valid measurement */
@@ -107,8 +112,11 @@ struct RenderParams {
   uint max_splat_px;   /* half-size cap of a splat window, pixels */
   float min_stability; /* draw only surfels at least this stable (log-odds) */
   uint points_only;    /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
-  uint use_list;       /* 1 (active views): workgroup w draws block block_list[w] (BlockList), else block w */
-  uint pad2;
+  /* Draw only surfels whose lifetime [created, updated] meets [window_lo, window_hi] (the loop
+   * closer's old view: the map as it was around the candidate; decision 84). 0, ~0: no window.
+   * Workgroup w draws block block_list[w] (BlockList), chosen on the host from the block bounds. */
+  uint window_lo;
+  uint window_hi;
 };
 
 /* Push constants of odometry/icp.comp (one Gauss-Newton linearisation, paper step 3). */

@@ -105,8 +105,10 @@ class LoopCloser {
 
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
+  /// The old (inactive) map at T_world_view, as it was around scan `candidate`: the surfels alive
+  /// within old_view_window_scans of it (docs/decisions.md 84).
   void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
-                 std::uint32_t active_since, LoopOutput& out);
+                 std::uint32_t candidate, std::uint32_t active_since, LoopOutput& out);
   Alignment align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess, LoopOutput& out);
   /// Why an alignment fails the per-alignment gates ("" when it passes).
   std::string gateFailure(const Alignment& a) const;

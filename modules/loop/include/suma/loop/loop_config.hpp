@@ -14,7 +14,11 @@ struct LoopConfig {
   double min_travel_m = 50.0;
   std::uint32_t search_every_scans = 5;  ///< without a pending loop, one search per this many scans
 
-  // One alignment of the current scan against the inactive map's view.
+  // One alignment of the current scan against the inactive map's view, which draws the surfels
+  // alive within old_view_window_scans of the candidate (0: the whole inactive map): the map as it
+  // was there, not every later pass's layer, at a cost bounded by what was seen around the
+  // candidate instead of by the map (docs/decisions.md 84).
+  std::uint32_t old_view_window_scans = 100;
   std::uint32_t max_icp_iterations = 20;
   double min_inlier_ratio = 0.3;  ///< ICP inliers / valid data pixels
   double max_rms_m = 0.2;         ///< RMS point-to-plane residual over the inliers

@@ -31,10 +31,19 @@ struct RenderRequest {
   std::uint32_t active_since = 0;  ///< surfels with updated >= this are active
   float min_stability = -1e30f;    ///< draw only surfels at least this stable (log-odds)
   bool points_only = false;        ///< surfel centres only, one pixel each (the update's index map)
+  /// Draw only surfels whose lifetime [created, updated] meets [window_lo, window_hi]: the loop
+  /// closer's old view, the map as it was around its candidate (docs/decisions.md 84). Blocks whose
+  /// bounds (SurfelMap::blockBounds, blockOldest) show no such surfel are not dispatched.
+  std::uint32_t window_lo = 0;
+  std::uint32_t window_hi = 0xFFFFFFFFu;
   /// The map's block bounds (SurfelMap::blockBoundsInUse) when the caller has read them already for
   /// this submission; else an active render reads them itself.
   const std::vector<std::uint32_t>* block_bounds = nullptr;
 };
+
+/// The blocks of `map` a render of `req` may draw something in, by the block bounds (ascending):
+/// what SurfelRenderPass dispatches.
+std::vector<std::uint32_t> drawableBlocks(const SurfelMap& map, const RenderRequest& req);
 
 /// The rendered maps of one view (buffers on the GPU), in the view frame.
 class ModelView {

@@ -46,11 +46,17 @@ class SurfelMap {
   /// cannot be drawn or change; every pass that writes surfels keeps it a bound (docs/decisions.md 33).
   gpu::Buffer& blockBounds() { return *block_bounds_; }
   const gpu::Buffer& blockBounds() const { return *block_bounds_; }
+  /// Per block, a lower bound of `created` over its live surfels (SUMA_BLOCK_EMPTY: none written
+  /// since the last rebuild, 0: unknown): with blockBounds() it bounds the lifetimes [created,
+  /// updated] of a block, which the loop closer's windowed old view culls by (docs/decisions.md 84).
+  gpu::Buffer& blockOldest() { return *block_oldest_; }
+  const gpu::Buffer& blockOldest() const { return *block_oldest_; }
   std::uint32_t numBlocks() const { return config_.capacity / SUMA_WG_1D + 1; }
   /// The bounds of the blocks in use (a copy where the buffer is mapped, as on lavapipe; else a
   /// download): what the passes choose their blocks from (BlockList).
   std::vector<std::uint32_t> blockBoundsInUse() const;
-  /// Every block unknown (never skipped): after writing surfels to the GPU directly.
+  std::vector<std::uint32_t> blockOldestInUse() const;
+  /// Every block unknown (never skipped), both bounds: after writing surfels to the GPU directly.
   void invalidateBlockBounds();
   /// Uploads `surfels` behind the slots in use, bounds their blocks and counts them (throws
   /// suma::Error beyond the capacity). Uploads by hand through surfels() must invalidateBlockBounds().
@@ -88,6 +94,7 @@ class SurfelMap {
   std::uint32_t count_ = 0;
   std::vector<Eigen::Isometry3d> poses_;
   std::unique_ptr<gpu::Buffer> block_bounds_;
+  std::unique_ptr<gpu::Buffer> block_oldest_;
   HostSurfelStore host_;
 };
 

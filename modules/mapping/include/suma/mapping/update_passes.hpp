@@ -76,7 +76,7 @@ class SurfelCreatePass {
   /// count (before clamping to the capacity): read it with newCount().
   void record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
               const gpu::Buffer& data_normals, gpu::Buffer& surfels, gpu::Buffer& block_bounds,
-              UpdateBuffers& work) const;
+              gpu::Buffer& block_oldest, UpdateBuffers& work) const;
   /// Slots in use after the recorded creation (call after the submission completed).
   static std::uint32_t newCount(const UpdateBuffers& work, std::uint32_t pixels);
 
@@ -104,10 +104,12 @@ class CompactPass {
   explicit CompactPass(const gpu::Context& ctx);
   /// Copies the live surfels of src[first, count) to dst from slot `first` on, in order (dst's
   /// slots below `first` are not written: the caller keeps them); the new count (first + live) is
-  /// compactedCount() after the submission. Rebuilds `block_bounds` from block first / SUMA_WG_1D
-  /// on, for dst; `first` must be a multiple of SUMA_WG_1D (throws suma::Error otherwise).
+  /// compactedCount() after the submission. Rebuilds `block_bounds` and `block_oldest` (SurfelMap)
+  /// from block first / SUMA_WG_1D on, for dst; `first` must be a multiple of SUMA_WG_1D (throws
+  /// suma::Error otherwise).
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count, gpu::Buffer& dst,
-              gpu::Buffer& block_bounds, UpdateBuffers& work, std::uint32_t first = 0) const;
+              gpu::Buffer& block_bounds, gpu::Buffer& block_oldest, UpdateBuffers& work,
+              std::uint32_t first = 0) const;
   static std::uint32_t compactedCount(const UpdateBuffers& work, std::uint32_t count,
                                       std::uint32_t first = 0);
 
@@ -126,7 +128,8 @@ class OffloadPass {
   OffloadPass(const gpu::Context& ctx, std::uint32_t capacity);
   void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
               const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
-              gpu::Buffer& dst, gpu::Buffer& block_bounds, UpdateBuffers& work) const;
+              gpu::Buffer& dst, gpu::Buffer& block_bounds, gpu::Buffer& block_oldest,
+              UpdateBuffers& work) const;
   struct Counts {
     std::uint32_t kept = 0;
     std::uint32_t moved = 0;
