@@ -1,6 +1,7 @@
 // The driver shim and the odometry's LCM side over real LCM in process (memq://), on a real KITTI
 // raw drive (0048, 22 scans): lossless delivery (with lost packets resent), live dropping of
 // superseded scans, the end of the stream, and malformed messages.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -200,6 +201,15 @@ TEST(DeployNodes, LiveDropsSupersededScansAndCountsThem) {
     }
   }
   EXPECT_TRUE(found);
+  // Both statuses count what the process holds (docs/reliability.md, "Long soak").
+  for (const status_t& t : {st, driver.status()}) {
+    for (const char* name : {"rss_kib", "open_fds", "threads"}) {
+      const auto it = std::find(t.counter_names.begin(), t.counter_names.end(), name);
+      ASSERT_NE(it, t.counter_names.end()) << t.process << " has no " << name;
+      EXPECT_GT(t.counter_values[static_cast<std::size_t>(it - t.counter_names.begin())], 0)
+          << t.process << " " << name;
+    }
+  }
 }
 
 TEST(DeployNodes, MalformedMessagesAreCountedLoggedOnceAndDoNotStopTheNode) {

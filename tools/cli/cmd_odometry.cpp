@@ -1,6 +1,7 @@
 // suma odometry: the SuMa pipeline as a process of the live deployment: scans from LCM
 // (deploy::OdometryNode), the pose graph in `suma graph` (deploy::LcmGraphLink) or in process, and
 // the outputs of `suma run`.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -107,20 +108,31 @@ int cmdOdometry(const std::vector<std::string>& argv) {
     lo.publish_poses = false;  // the node publishes pose_t with the driver's seq
     remote = std::make_unique<deploy::LcmGraphLink>(*lcm, lo);
     suma.setPoseGraphLink(remote.get());
-    node.setExtraStatus(
-        [&] {
-          const auto s = remote->stats();
-          return std::vector<std::pair<std::string, std::int64_t>>{
-              {"edges_sent", static_cast<std::int64_t>(s.edges_sent)},
-              {"edges_resent", static_cast<std::int64_t>(s.edges_resent)},
-              {"edges_acked_seq", s.acked_seq},
-              {"edges_unacknowledged", static_cast<std::int64_t>(remote->unacknowledged())},
-              {"corrections_applied", static_cast<std::int64_t>(s.corrections_applied)},
-              {"corrections_stale", static_cast<std::int64_t>(s.corrections_stale)},
-              {"graph_decode_errors", static_cast<std::int64_t>(s.decode_errors)}};
-        },
-        [&] { return remote->stats().revision; });
   }
+  // The status's extra counters are read on this thread (node.poll() and node.status() run in the
+  // loop below, between scans), so the map's host store can be asked without a lock.
+  std::size_t spilled_peak = 0;  // the most payload spilled at once, at the end of a scan
+  node.setExtraStatus(
+      [&] {
+        const auto& host = suma.map().hostStore();
+        std::vector<std::pair<std::string, std::int64_t>> c = {
+            {"spill_file_bytes", static_cast<std::int64_t>(host.spillFileBytes())},
+            {"spilled_bytes", static_cast<std::int64_t>(host.spilledBytes())},
+            {"spilled_peak_bytes", static_cast<std::int64_t>(spilled_peak)},
+            {"spill_free_bytes", static_cast<std::int64_t>(host.spillFileFreeBytes())}};
+        if (remote) {
+          const auto s = remote->stats();
+          c.insert(c.end(), {{"edges_sent", static_cast<std::int64_t>(s.edges_sent)},
+                             {"edges_resent", static_cast<std::int64_t>(s.edges_resent)},
+                             {"edges_acked_seq", s.acked_seq},
+                             {"edges_unacknowledged", static_cast<std::int64_t>(remote->unacknowledged())},
+                             {"corrections_applied", static_cast<std::int64_t>(s.corrections_applied)},
+                             {"corrections_stale", static_cast<std::int64_t>(s.corrections_stale)},
+                             {"graph_decode_errors", static_cast<std::int64_t>(s.decode_errors)}});
+        }
+        return c;
+      },
+      [&]() -> std::int64_t { return remote ? remote->stats().revision : 0; });
   std::atomic<bool> done{false};
   std::thread handler([&] {
     while (!done) lcm->handleTimeout(50);
@@ -167,6 +179,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
+      spilled_peak = std::max(spilled_peak, suma.map().hostStore().spilledBytes());
       node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
       stats.write(r);
       summarize(summary, r);

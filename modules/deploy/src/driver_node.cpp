@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/io/prefetcher.hpp"
 #include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
@@ -326,6 +327,12 @@ status_t DriverNode::status() const {
   };
   for (const auto& [name, value] : counters) {
     s.counter_names.emplace_back(name);
+    s.counter_values.push_back(value);
+  }
+  std::vector<std::pair<std::string, std::int64_t>> resources;
+  appendResourceCounters(resources);  // rss_kib, open_fds, threads: a leak shows over hours
+  for (auto& [name, value] : resources) {
+    s.counter_names.push_back(std::move(name));
     s.counter_values.push_back(value);
   }
   for (const auto& [name, value] : extra_counters_) {

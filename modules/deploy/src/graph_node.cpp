@@ -6,6 +6,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/core/se3.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "wall_clock.hpp"
 
 namespace suma::deploy {
@@ -316,6 +317,12 @@ status_t GraphNode::statusLocked() const {
   for (const auto& [name, value] : counters) {
     s.counter_names.emplace_back(name);
     s.counter_values.push_back(static_cast<std::int64_t>(value));
+  }
+  std::vector<std::pair<std::string, std::int64_t>> resources;
+  appendResourceCounters(resources);  // rss_kib, open_fds, threads: a leak shows over hours
+  for (auto& [name, value] : resources) {
+    s.counter_names.push_back(std::move(name));
+    s.counter_values.push_back(value);
   }
   s.num_counters = static_cast<std::int32_t>(s.counter_names.size());
   s.last_error = last_error_;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "suma/core/errors.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
@@ -328,6 +329,7 @@ status_t OdometryNode::statusLocked() const {
       {"acked_seq", stats_.acked_seq},
       {"end_of_stream", stats_.end_seen ? 1 : 0},
   };
+  appendResourceCounters(counters);  // rss_kib, open_fds, threads: a leak shows over hours
   if (extra_counters_) {
     for (auto& c : extra_counters_()) counters.push_back(std::move(c));
   }

@@ -1,0 +1,25 @@
+#pragma once
+// What a long-running process holds of the operating system, read from /proc/self (Linux) for the
+// status every deployment process sends (docs/reliability.md, "Long soak"): resident memory, open
+// file descriptors, threads. A leak of any of them shows as a count that grows over hours.
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace suma::deploy {
+
+struct ProcessResources {
+  std::int64_t rss_kib = -1;   ///< resident set (/proc/self/statm, pages x page size); -1: unknown
+  std::int64_t open_fds = -1;  ///< entries of /proc/self/fd (the directory's own descriptor not counted)
+  std::int64_t threads = -1;   ///< "Threads:" of /proc/self/status
+};
+
+/// Reads the three figures; each one that cannot be read (no /proc) stays -1. Never throws. About
+/// 30 us with 30 descriptors open: cheap at the status rate (1 Hz).
+ProcessResources readProcessResources();
+
+/// The figures as status counters: rss_kib, open_fds, threads (appended to `counters`).
+void appendResourceCounters(std::vector<std::pair<std::string, std::int64_t>>& counters);
+
+}  // namespace suma::deploy
