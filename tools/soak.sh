@@ -12,14 +12,22 @@ usage: tools/soak.sh [options]
 
 Runs the deployment (graph, odometry --lossless, driver --lossless) on one simulated drive and
 judges the run by the soak criteria of issue 18 (docs/reliability.md, "Long soak"):
-  rss      every process's resident memory over the second half of the drive (by scans the odometry
-           processed) within 5 % of its lowest value there (--rss-tolerance); the odometry's per-scan
-           rss_mib of stats.csv too
-  fds      open file descriptors of each process: no new high in the second half (the highest count
-           of the second half is not above the first half's), from /proc and from status_t
+  rss      every process's resident memory flat over the second half of the drive (by scans the
+           odometry processed): a least-squares line through it moves by at most 5 % of its mean
+           over the half, and the last quarter's mean is within 5 % of the third's
+           (--rss-tolerance); the odometry also without lavapipe's surfel-map mapping (capacity x
+           96 bytes, resident as the map first fills it; from /proc/PID/smaps), and its per-scan
+           rss_mib of stats.csv
+  heap     what malloc holds (status_t heap_in_use_kib, mallinfo2), judged as rss: a leak grows it,
+           fragmentation and the first touch of a big block do not
+  fds      open file descriptors of each process: the lowest count of the drive's last quarter is
+           not above the lowest of its third quarter (a descriptor held for a moment is no leak, a
+           leak raises the floor); the odometry's spill file, one descriptor from the first spill
+           on, not counted; from /proc and from status_t
   threads  the same for threads
   spill    the odometry's spill file: its size on disk (the unlinked suma-spill-* file, through
-           /proc/PID/fd) equals the spill_file_bytes the odometry reports, the file is the spilled
+           /proc/PID/fd) lies between the spill_file_bytes the odometry reported before and after
+           the sample (less 64 KiB: stdio's buffer reaches the file later), the file is the spilled
            payload plus its free list, and it never grows beyond 105 % of the most ever spilled at
            once (spilled_peak_bytes) plus one largest group (--spill-slack-mib, default 4)
 The exit status is 0 when every verdict is PASS, 1 when one FAILs, 2 on a usage error.
@@ -40,6 +48,7 @@ deployment:
   --sensor S            the simulated and configured sensor (default kitti_hdl64)
   --capacity N          map.capacity (default 2750000: the most lavapipe holds)
   --host-memory-mib M   map.host_memory_mib (default 48): small enough that a long drive spills
+  --active-area-m R     map.active_area_radius_m (default: the configuration's, 150 m)
   --no-loops            loop closure off (no graph process)
   --interval S          sampling period, seconds (default 5)
   --window N            the driver's --window (default 4)
@@ -57,7 +66,7 @@ EOF
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 self=$root/tools/soak.sh
 drive="" sim_dir="" scans=0 sim_scans=0 out="" suma="" sensor=kitti_hdl64 capacity=2750000
-host_mib=48 loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=4
+host_mib=48 active_m="" loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=4
 url="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 inside=0
 args=("$@")
@@ -73,6 +82,7 @@ while [ $# -gt 0 ]; do
     --sensor) sensor=$2; shift ;;
     --capacity) capacity=$2; shift ;;
     --host-memory-mib) host_mib=$2; shift ;;
+    --active-area-m) active_m=$2; shift ;;
     --no-loops) loops=0 ;;
     --interval) interval=$2; shift ;;
     --window) window=$2; shift ;;
@@ -131,9 +141,23 @@ def read_status_log(path):
 
 samples = list(csv.DictReader(open(os.path.join(out, "samples.csv"))))
 for s in samples:
-    for k in ("t_s", "rss_kib", "fds", "threads", "spill_disk_bytes", "scans_done"):
+    s.setdefault("spill_t_s", s["t_s"])  # samples of the first versions of this script
+    s.setdefault("map_rss_kib", -1)
+    for k in ("t_s", "rss_kib", "fds", "threads", "spill_disk_bytes", "spill_t_s", "map_rss_kib", "scans_done"):
         s[k] = float(s[k])
+    # The odometry's spill file is one descriptor, opened at the first spill: not a leak.
+    s["fds_counted"] = s["fds"] - (1 if s["spill_disk_bytes"] >= 0 else 0)
 status = read_status_log(os.path.join(out, "status.lcmlog"))
+# smaps.csv (t_s, map_rss_kib, rss_kib): the map's mapping sampled beside a run whose samples lack it
+side = os.path.join(out, "smaps.csv")
+if os.path.exists(side):
+    side_rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(side))]
+    for s in samples:
+        if s["process"] == "odometry" and s["map_rss_kib"] < 0 and side_rows:
+            near = min(side_rows, key=lambda r: abs(r["t_s"] - s["t_s"]))
+            if abs(near["t_s"] - s["t_s"]) <= 6:
+                s["map_rss_kib"] = near["map_rss_kib"]
+                s["rss_kib_side"] = near["rss_kib"]
 meta = json.load(open(os.path.join(out, "soak.json")))
 stats_path = os.path.join(out, "run", "stats.csv")
 if not os.path.exists(stats_path):
@@ -146,6 +170,7 @@ verdicts, lines = [], []
 def verdict(name, ok, text):
     verdicts.append(ok)
     lines.append(f"{name:8s} {'PASS' if ok else 'FAIL'}  {text}")
+    return ok
 
 lines.append(f"soak {meta['drive']}: {n} scans processed of {meta['scans_published'] or '?'} published, "
              f"{len(samples)} /proc samples, {len(status)} status messages, "
@@ -158,47 +183,118 @@ else:
                 default=0.0)
     mid_t = min((s["t_s"] for s in samples if s["process"] == "odometry" and s["scans_done"] >= half),
                 default=end_t)
+    q3_t = min((s["t_s"] for s in samples if s["process"] == "odometry" and s["scans_done"] >= (3 * n) // 4),
+               default=end_t)
+    # The first half starts when the odometry has processed its first scan (every process up).
+    start_t = min((s["t_s"] for s in samples if s["process"] == "odometry" and s["scans_done"] >= 1),
+                  default=0.0)
     procs = sorted({s["process"] for s in samples})
-    # rss: /proc samples per process, and stats.csv's rss_mib per scan
+    # rss: /proc samples per process, and stats.csv's rss_mib per scan. Flat: a least-squares
+    # line through the second half rises (or falls) by at most rss_tol of its mean over the half,
+    # and the mean of the last quarter is within rss_tol of the third quarter's; the range (a few
+    # 2 MB scans in flight move the driver by +-5 %) is shown, not judged.
+    def line(xs, ys):
+        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+        sxx = sum((x - mx) ** 2 for x in xs)
+        return (sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else 0.0), my
+    def flat(xs, ys, label, unit_div):
+        k = len(xs) // 2
+        if len(xs) < 4:
+            verdict("rss", False, f"{label}: {len(xs)} values in the second half: too few")
+            return
+        slope, mean = line(xs, ys)
+        rise = slope * (xs[-1] - xs[0]) / mean
+        q3m, q4m = sum(ys[:k]) / k, sum(ys[k:]) / (len(ys) - k)
+        verdict("rss", abs(rise) <= rss_tol and abs(q4m / q3m - 1) <= rss_tol,
+                f"{label}: second half {min(ys) / unit_div:.1f} .. {max(ys) / unit_div:.1f} MiB, mean "
+                f"{mean / unit_div:.1f}; its line {rise * 100:+.2f} % over the half, last quarter "
+                f"{(q4m / q3m - 1) * 100:+.2f} % against the third (limit {rss_tol * 100:.0f} %), "
+                f"{len(ys)} values")
     for p in procs:
-        second = [s["rss_kib"] for s in samples if s["process"] == p and mid_t <= s["t_s"] <= end_t]
-        if not second:
-            verdict("rss", False, f"{p}: no sample in the second half")
-            continue
-        lo, hi = min(second), max(second)
-        verdict("rss", hi <= lo * (1 + rss_tol),
-                f"{p}: second half {lo / 1024:.1f} .. {hi / 1024:.1f} MiB ({(hi / lo - 1) * 100:.2f} % "
-                f"over its lowest; limit {rss_tol * 100:.0f} %), {len(second)} samples")
-    per_scan = [float(r["rss_mib"]) for r in stats[half:]]
-    lo, hi = min(per_scan), max(per_scan)
-    verdict("rss", hi <= lo * (1 + rss_tol),
-            f"odometry stats.csv rss_mib, scans {half}..{n - 1}: {lo:.1f} .. {hi:.1f} MiB "
-            f"({(hi / lo - 1) * 100:.2f} %); at scan {half}: {float(stats[half]['rss_mib']):.1f}, "
-            f"last: {per_scan[-1]:.1f}, whole drive peak {max(float(r['rss_mib']) for r in stats):.1f} MiB")
+        sec = [s for s in samples if s["process"] == p and mid_t <= s["t_s"] <= end_t]
+        flat([s["t_s"] for s in sec], [s["rss_kib"] for s in sec], p, 1024.0)
+    # The odometry without the map's mapping (what a leak would grow; the mapping is a fixed
+    # allocation of capacity x 96 bytes whose pages count once touched): rss - map_rss of the same
+    # moment (the side sampler's own rss where its map_rss came from there).
+    net = [s for s in samples if s["process"] == "odometry" and mid_t <= s["t_s"] <= end_t and s["map_rss_kib"] >= 0]
+    if len(net) >= 4:
+        flat([s["t_s"] for s in net], [s.get("rss_kib_side", s["rss_kib"]) - s["map_rss_kib"] for s in net],
+             "odometry without the surfel map's mapping", 1024.0)
+        lines[-1] = lines[-1].replace("second half", f"map mapping resident {min(s['map_rss_kib'] for s in net) / 1024:.1f} .. "
+                                      f"{max(s['map_rss_kib'] for s in net) / 1024:.1f} MiB; the rest: second half", 1)
+    else:
+        lines.append(f"rss      ----  odometry without the surfel map's mapping: {len(net)} map_rss samples "
+                     "in the second half (no mapping of capacity x 96 bytes: not lavapipe?)")
+    # What malloc holds (status_t heap_in_use_kib: mallinfo2), which a leak grows and which
+    # fragmentation and first touches do not: judged like RSS where the processes send it.
+    for p in procs:
+        hs = [m for m in status if m["process"] == p and m["counters"].get("heap_in_use_kib", -1) >= 0 and
+              mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
+        if hs:
+            flat([m["log_utime"] * 1e-6 for m in hs], [m["counters"]["heap_in_use_kib"] for m in hs],
+                 f"{p} heap in use (malloc)", 1024.0)
+            lines[-1] = "heap    " + lines[-1][8:]
+    flat(list(range(half, n)), [float(r["rss_mib"]) for r in stats[half:]],
+         f"odometry stats.csv rss_mib, scans {half}..{n - 1} (peak of the drive "
+         f"{max(float(r['rss_mib']) for r in stats):.1f} MiB)", 1.0)
+    # What the odometry's RSS follows: lavapipe's device memory is host memory, touched as the GPU
+    # map first fills it, so RSS rises with the most surfels ever on the GPU (a fixed allocation's
+    # first touch, not a leak). A line through rss_mib against that high-water mark, and what is
+    # left of RSS over the second half once it is taken out (information, not a verdict).
+    hw, top = [], 0
+    for r in stats:
+        top = max(top, int(r["surfels"]))
+        hw.append(top)
+    rss = [float(r["rss_mib"]) for r in stats]
+    mx, my = sum(hw) / n, sum(rss) / n
+    sxx = sum((x - mx) ** 2 for x in hw)
+    slope = sum((x - mx) * (y - my) for x, y in zip(hw, rss)) / sxx if sxx > 0 else 0.0
+    rest = [y - slope * x for x, y in zip(hw[half:], rss[half:])]
+    lines.append(f"info     odometry: GPU surfels high-water mark {hw[half - 1]:,} at scan {half - 1}, "
+                 f"{hw[-1]:,} at the end; RSS follows it at {slope * 2**20:.0f} bytes per surfel; "
+                 f"without it the second half spans {min(rest):.1f} .. {max(rest):.1f} MiB "
+                 f"({(max(rest) - min(rest)) / min(rss[half:]) * 100:.2f} % of its lowest RSS)")
     # fds, threads: /proc and status_t
-    for key, counter in (("fds", "open_fds"), ("threads", "threads")):
+    def spill_open(m):
+        return 1 if m["counters"].get("spill_file_bytes", 0) > 0 else 0
+    for key, counter in (("fds_counted", "open_fds"), ("threads", "threads")):
         for p in procs:
-            first = [s[key] for s in samples if s["process"] == p and s["t_s"] < mid_t]
+            name = "fds" if key == "fds_counted" else key
+            first = [s[key] for s in samples if s["process"] == p and start_t <= s["t_s"] < mid_t]
             second = [s[key] for s in samples if s["process"] == p and mid_t <= s["t_s"] <= end_t]
-            st1 = [m["counters"].get(counter, -1) for m in status
-                   if m["process"] == p and m["log_utime"] - meta["start_utime"] < mid_t * 1e6]
-            st2 = [m["counters"].get(counter, -1) for m in status if m["process"] == p and
+            adj = (lambda m: spill_open(m)) if counter == "open_fds" else (lambda m: 0)
+            st1 = [m["counters"].get(counter, -1) - adj(m) for m in status
+                   if m["process"] == p and
+                   start_t * 1e6 <= m["log_utime"] - meta["start_utime"] < mid_t * 1e6]
+            st2 = [m["counters"].get(counter, -1) - adj(m) for m in status if m["process"] == p and
                    mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
             if not first or not second:
-                verdict(key, False, f"{p}: too few samples ({len(first)} / {len(second)})")
+                verdict(name, False, f"{p}: too few samples ({len(first)} / {len(second)})")
                 continue
-            ok = max(second) <= max(first)
+            # A leak raises the floor: the lowest count of the last quarter of the drive is not
+            # above the lowest of the third (a descriptor or thread held for a moment, a file the
+            # prefetcher reads, is no leak; a pool started once in the first half is none either).
+            q3 = [s[key] for s in samples if s["process"] == p and mid_t <= s["t_s"] < q3_t]
+            q4 = [s[key] for s in samples if s["process"] == p and q3_t <= s["t_s"] <= end_t]
+            sq3 = [m["counters"].get(counter, -1) - adj(m) for m in status if m["process"] == p and
+                   mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] < q3_t * 1e6]
+            sq4 = [m["counters"].get(counter, -1) - adj(m) for m in status if m["process"] == p and
+                   q3_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
+            ok = bool(q3) and bool(q4) and min(q4) <= min(q3)
             text = (f"{p}: /proc first half {min(first):.0f}..{max(first):.0f}, second half "
-                    f"{min(second):.0f}..{max(second):.0f}")
-            if st1 and st2:
-                ok = ok and max(st2) <= max(st1) and min(st2) >= 0
-                text += f"; status_t {counter} {min(st1)}..{max(st1)} / {min(st2)}..{max(st2)}"
+                    f"{min(second):.0f}..{max(second):.0f} (lowest of the third quarter "
+                    f"{min(q3, default=-1):.0f}, of the last {min(q4, default=-1):.0f})")
+            if sq3 and sq4:
+                ok = ok and min(sq4) <= min(sq3) and min(sq3) >= 0
+                text += (f"; status_t {counter} {min(st1, default=-1)}..{max(st1, default=-1)} / "
+                         f"{min(st2)}..{max(st2)} (lowest {min(sq3)} / {min(sq4)})")
             elif st2:
-                text += f"; status_t {counter} second half {min(st2)}..{max(st2)}"
+                ok = False
+                text += f"; status_t {counter} too few in the second half ({len(sq3)} / {len(sq4)})"
             else:
                 ok = False
                 text += f"; no status_t {counter} counter (a suma without it?)"
-            verdict(key, ok, text)
+            verdict(name, ok, text)
     # spill: the file on disk against what the odometry says it spilled
     odo = [m for m in status if m["process"] == "odometry" and "spill_file_bytes" in m["counters"]]
     disk = [s for s in samples if s["process"] == "odometry" and s["spill_disk_bytes"] >= 0]
@@ -213,18 +309,23 @@ else:
         worst = max(m["counters"]["spill_file_bytes"] - 1.05 * m["counters"]["spilled_peak_bytes"]
                     for m in odo)
         ok_bound = worst <= slack_mib * 2**20
-        # disk against reported: the sample nearest in time to each status (within one interval)
+        # The size on disk against the reported one: between the status before the sample and
+        # the later of the two after its stat (the file only grows), less what stdio holds: the
+        # spill goes through a FILE*, whose buffer (st_blksize, 4 KiB here) reaches the file
+        # later (measured: 2,080 bytes behind); 64 KiB allowed.
         mism = 0
         for s in disk:
-            t = meta["start_utime"] + s["t_s"] * 1e6
-            near = min(odo, key=lambda m: abs(m["log_utime"] - t))
-            if abs(near["log_utime"] - t) < 0.5e6 and near["counters"]["spill_file_bytes"] != s["spill_disk_bytes"]:
-                # the file may have grown between the two reads: compare with the next status too
-                later = [m for m in odo if m["log_utime"] > near["log_utime"]][:1]
-                if not later or later[0]["counters"]["spill_file_bytes"] != s["spill_disk_bytes"]:
-                    mism += 1
+            t0, t1 = (meta["start_utime"] + s[k] * 1e6 for k in ("t_s", "spill_t_s"))
+            before = [m for m in odo if m["log_utime"] <= t0]
+            after = [m for m in odo if m["log_utime"] >= t1][:2]
+            if not after:
+                continue  # after the last status: nothing to compare with
+            lo = before[-1]["counters"]["spill_file_bytes"] if before else 0
+            hi = max(m["counters"]["spill_file_bytes"] for m in after)
+            if not lo - 65536 <= s["spill_disk_bytes"] <= hi:
+                mism += 1
         disk_max = max((s["spill_disk_bytes"] for s in disk), default=-1)
-        verdict("spill", ok_acc and ok_bound and (disk_max == -1 and peak == 0 or mism <= len(disk) // 20),
+        verdict("spill", ok_acc and ok_bound and (disk_max == -1 and peak == 0 or disk_max >= 0 and mism == 0),
                 f"file {f / 2**20:.1f} MiB = spilled {sp / 2**20:.1f} + free {free / 2**20:.1f} MiB at the "
                 f"end ({'every' if ok_acc else 'NOT every'} status); most spilled at once {peak / 2**20:.1f} "
                 f"MiB; file beyond 105 % of it: at most {max(worst, 0) / 2**20:.2f} MiB (limit "
@@ -301,6 +402,7 @@ total=$(wc -l < "$seq_dir/times.txt")
 rm -rf "$out/run" "$out/tmp" "$out"/*.log "$out/samples.csv" "$out/status.lcmlog" "$out/graph.journal"
 mkdir -p "$out/tmp"
 printf 'map:\n  capacity: %s\n  host_memory_mib: %s\n' "$capacity" "$host_mib" > "$out/soak.yaml"
+[ -n "$active_m" ] && printf '  active_area_radius_m: %s\n' "$active_m" >> "$out/soak.yaml"
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
@@ -336,8 +438,17 @@ cat > "$out/soak.json" <<EOF
 EOF
 echo "soak: $total scans of $seq_dir; driver $drv_pid, odometry $odo_pid, graph ${graph_pid:-none}; samples every ${interval} s in $out/samples.csv"
 
+# The resident KiB of the surfel map's mapping in /proc/PID/smaps: on lavapipe the map's two 48-byte
+# surfel buffers are one anonymous mapping of capacity x 96 bytes (+- 2 MiB), touched as the map
+# first fills it; -1 when there is none of that size.
+maprss_awk='
+function hex(s,   i, v) { v = 0; s = tolower(s); for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1; return v }
+/^[0-9a-f]+-[0-9a-f]+ / { split($1, a, "-"); size = hex(a[2]) - hex(a[1]); cand = NF == 5 && size >= want - 2097152 && size <= want + 2097152; next }
+/^Rss:/ { if (cand) { found += $2; n++ } cand = 0 }
+END { print (n ? found : -1) }'
+
 sample() {  # sample T NAME PID
-  local t=$1 name=$2 pid=$3 rss threads fds spill=-1 done=-1 f link
+  local t=$1 name=$2 pid=$3 rss threads fds spill=-1 spill_t=-1 maprss=-1 done=-1 f link
   [ -d "/proc/$pid" ] || return 0
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2> /dev/null) || return 0
   threads=$(awk '/^Threads:/ {print $2}' "/proc/$pid/status" 2> /dev/null) || return 0
@@ -350,16 +461,18 @@ sample() {  # sample T NAME PID
         "$out/tmp/suma-spill-"*) spill=$(stat -L -c %s "$f" 2> /dev/null || echo -1) ;;
       esac
     done
+    spill_t=$(awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN {printf "%.3f", a - b}')
+    maprss=$(awk -v want=$((capacity * 96)) "$maprss_awk" "/proc/$pid/smaps" 2> /dev/null || echo -1)
     if [ -f "$out/run/stats.csv.tmp" ]; then
       done=$(($(wc -l < "$out/run/stats.csv.tmp") - 1))
     elif [ -f "$out/run/stats.csv" ]; then
       done=$(($(wc -l < "$out/run/stats.csv") - 1))
     fi
   fi
-  echo "$t,$name,$pid,$rss,$fds,$threads,$spill,$done" >> "$out/samples.csv"
+  echo "$t,$name,$pid,$rss,$fds,$threads,$spill,$spill_t,$maprss,$done" >> "$out/samples.csv"
 }
 
-echo "t_s,process,pid,rss_kib,fds,threads,spill_disk_bytes,scans_done" > "$out/samples.csv"
+echo "t_s,process,pid,rss_kib,fds,threads,spill_disk_bytes,spill_t_s,map_rss_kib,scans_done" > "$out/samples.csv"
 t0=$(awk -v u="$start_utime" 'BEGIN {printf "%.6f", u / 1e6}')  # samples' t_s: from start_utime
 last_report=0
 while kill -0 "$odo_pid" 2> /dev/null; do
@@ -370,7 +483,7 @@ while kill -0 "$odo_pid" 2> /dev/null; do
   now=${t%.*}
   if [ $((now - last_report)) -ge 300 ]; then
     last_report=$now
-    echo "soak: ${now} s, $(tail -n 3 "$out/samples.csv" | awk -F, '$2 == "odometry" {print $8 " scans, odometry RSS " int($4 / 1024) " MiB, " $5 " fds, " $6 " threads, spill " int($7 / 1048576) " MiB"}')"
+    echo "soak: ${now} s, $(tail -n 3 "$out/samples.csv" | awk -F, '$2 == "odometry" {print $10 " scans, odometry RSS " int($4 / 1024) " MiB, " $5 " fds, " $6 " threads, spill " int($7 / 1048576) " MiB"}')"
   fi
   sleep "$interval"
 done

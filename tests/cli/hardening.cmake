@@ -61,3 +61,12 @@ kill -TERM $pid; wait $pid; rc=$?; cat ${_hard}/odo/log; test $rc -eq 0 && \
 grep -q '\"interrupted\": true' ${_hard}/odo/run/report.json && grep -q '\"signal\": \"SIGTERM\"' ${_hard}/odo/run/report.json && \
 grep -q '\"outputs\": \\[\"stats.csv\", \"report.json\"\\]' ${_hard}/odo/run/report.json && echo odometry-sigterm-ok")
 set_tests_properties(cli.odometry_sigterm_report PROPERTIES ENVIRONMENT "${_env}" PASS_REGULAR_EXPRESSION "odometry-sigterm-ok")
+
+# The long soak's machinery (tools/soak.sh; the soaks themselves: docs/reliability.md, "Long soak"):
+# a 60-scan drive through the three processes over udpm in a private network namespace, every
+# verdict passed; doctored samples (descriptor, thread, RSS growth, spill file) fail their verdicts.
+add_test(NAME cli.soak_short
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak_short.sh ${SUMA_BIN} ${PROJECT_SOURCE_DIR}/tools/soak.sh ${_hard}/soak)
+set_tests_properties(cli.soak_short PROPERTIES ENVIRONMENT "${_env}"
+  PASS_REGULAR_EXPRESSION "soak-short-ok" FAIL_REGULAR_EXPRESSION "FAIL:|\\[vulkan (error|warning)\\]"
+  SKIP_RETURN_CODE 77 TIMEOUT 120)

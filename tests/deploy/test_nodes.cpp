@@ -203,7 +203,7 @@ TEST(DeployNodes, LiveDropsSupersededScansAndCountsThem) {
   EXPECT_TRUE(found);
   // Both statuses count what the process holds (docs/reliability.md, "Long soak").
   for (const status_t& t : {st, driver.status()}) {
-    for (const char* name : {"rss_kib", "open_fds", "threads"}) {
+    for (const char* name : {"rss_kib", "open_fds", "threads", "heap_in_use_kib"}) {
       const auto it = std::find(t.counter_names.begin(), t.counter_names.end(), name);
       ASSERT_NE(it, t.counter_names.end()) << t.process << " has no " << name;
       EXPECT_GT(t.counter_values[static_cast<std::size_t>(it - t.counter_names.begin())], 0)

@@ -1,4 +1,5 @@
-// The resource counts every deployment process puts in its status (rss_kib, open_fds, threads;
+// The resource counts every deployment process puts in its status (rss_kib, open_fds, threads,
+// heap_in_use_kib;
 // docs/reliability.md, "Long soak"): they follow what the process really holds, and they travel in
 // status_t's named counters, so a decoder that knows nothing of them still reads the message.
 #include <condition_variable>
@@ -40,6 +41,7 @@ TEST(ProcessResources, FollowsDescriptorsThreadsAndResidentMemory) {
   ASSERT_GT(base.open_fds, 2);  // stdin, stdout, stderr at least
   ASSERT_GE(base.threads, 1);
   ASSERT_GT(base.rss_kib, 1000);
+  ASSERT_GT(base.heap_in_use_kib, 0);  // glibc 2.36 on Debian 12
 
   std::vector<int> fds;
   for (int i = 0; i < 10; ++i) fds.push_back(::open("/dev/null", O_RDONLY | O_CLOEXEC));
@@ -71,13 +73,17 @@ TEST(ProcessResources, FollowsDescriptorsThreadsAndResidentMemory) {
   auto* block = static_cast<char*>(std::malloc(bytes));
   ASSERT_NE(block, nullptr);
   std::memset(block, 1, bytes);
-  const std::int64_t with = readProcessResources().rss_kib;
+  const ProcessResources held = readProcessResources();
+  const std::int64_t with = held.rss_kib;
   EXPECT_GE(with - base.rss_kib, 60 * 1024)
       << "64 MiB touched: RSS " << base.rss_kib << " -> " << with << " KiB";
+  EXPECT_GE(held.heap_in_use_kib - base.heap_in_use_kib, 64 * 1024) << "64 MiB allocated";
   volatile char keep = block[bytes / 2];
   (void)keep;
   std::free(block);  // glibc returns a block this large to the system at once (mmap threshold)
-  EXPECT_LT(readProcessResources().rss_kib - base.rss_kib, 16 * 1024);
+  const ProcessResources after = readProcessResources();
+  EXPECT_LT(after.rss_kib - base.rss_kib, 16 * 1024);
+  EXPECT_LT(std::abs(after.heap_in_use_kib - base.heap_in_use_kib), 1024) << "64 MiB given back";
 }
 
 TEST(ProcessResources, InTheStatusAndReadByAnyDecoder) {
@@ -93,6 +99,8 @@ TEST(ProcessResources, InTheStatusAndReadByAnyDecoder) {
   EXPECT_EQ(counter(s, "open_fds"), now.open_fds);
   EXPECT_EQ(counter(s, "threads"), now.threads);
   EXPECT_NEAR(static_cast<double>(counter(s, "rss_kib")), static_cast<double>(now.rss_kib), 4096.0);
+  EXPECT_NEAR(static_cast<double>(counter(s, "heap_in_use_kib")), static_cast<double>(now.heap_in_use_kib),
+              1024.0);
   EXPECT_EQ(counter(s, "edges_held"), 0);  // the node's own counters as before
 
   // The wire: status_t is unchanged (named counters), so the new names decode with the old codec.

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <dirent.h>
+#include <malloc.h>
 
 namespace suma::deploy {
 
@@ -56,6 +57,15 @@ std::int64_t threadCount() {
   return threads;
 }
 
+std::int64_t heapInUseKib() {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+  const struct mallinfo2 m = ::mallinfo2();
+  return static_cast<std::int64_t>((m.uordblks + m.hblkhd) / 1024);
+#else
+  return -1;
+#endif
+}
+
 }  // namespace
 
 ProcessResources readProcessResources() {
@@ -63,6 +73,7 @@ ProcessResources readProcessResources() {
   r.rss_kib = residentKib();
   r.open_fds = openDescriptors();
   r.threads = threadCount();
+  r.heap_in_use_kib = heapInUseKib();
   return r;
 }
 
@@ -71,6 +82,7 @@ void appendResourceCounters(std::vector<std::pair<std::string, std::int64_t>>& c
   counters.emplace_back("rss_kib", r.rss_kib);
   counters.emplace_back("open_fds", r.open_fds);
   counters.emplace_back("threads", r.threads);
+  counters.emplace_back("heap_in_use_kib", r.heap_in_use_kib);
 }
 
 }  // namespace suma::deploy

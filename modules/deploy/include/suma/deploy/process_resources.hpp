@@ -13,13 +13,18 @@ struct ProcessResources {
   std::int64_t rss_kib = -1;   ///< resident set (/proc/self/statm, pages x page size); -1: unknown
   std::int64_t open_fds = -1;  ///< entries of /proc/self/fd (the directory's own descriptor not counted)
   std::int64_t threads = -1;   ///< "Threads:" of /proc/self/status
+  /// Bytes malloc has handed out and not had back (glibc's mallinfo2: arena chunks in use + mmapped
+  /// chunks), in KiB: what a leak grows, where RSS also moves with fragmentation and first touches
+  /// of big blocks; -1 without glibc 2.33.
+  std::int64_t heap_in_use_kib = -1;
 };
 
-/// Reads the three figures; each one that cannot be read (no /proc) stays -1. Never throws. About
-/// 30 us with 30 descriptors open: cheap at the status rate (1 Hz).
+/// Reads the figures; each one that cannot be read (no /proc) stays -1. Never throws. Tens of
+/// microseconds (a /proc listing, two small reads, one walk of malloc's arenas): cheap at 1 Hz.
 ProcessResources readProcessResources();
 
-/// The figures as status counters: rss_kib, open_fds, threads (appended to `counters`).
+/// The figures as status counters: rss_kib, open_fds, threads, heap_in_use_kib (appended to
+/// `counters`).
 void appendResourceCounters(std::vector<std::pair<std::string, std::int64_t>>& counters);
 
 }  // namespace suma::deploy
