@@ -28,8 +28,8 @@ judges the run by the soak criteria of issue 18 (docs/reliability.md, "Long soak
   spill    the odometry's spill file: its size on disk (the unlinked suma-spill-* file, through
            /proc/PID/fd) lies between the spill_file_bytes the odometry reported before and after
            the sample (less 64 KiB: stdio's buffer reaches the file later), the file is the spilled
-           payload plus its free list, and it never grows beyond 105 % of the most ever spilled at
-           once (spilled_peak_bytes) plus one largest group (--spill-slack-mib, default 4)
+           payload plus its free list, and over the second half it never grows beyond 105 % of the
+           most ever spilled at once (spilled_peak_bytes) plus 4 MiB (--spill-slack-mib)
 The exit status is 0 when every verdict is PASS, 1 when one FAILs, 2 on a usage error.
 
 drives:
@@ -306,8 +306,12 @@ else:
                                                "spill_free_bytes"))
         ok_acc = all(m["counters"]["spill_file_bytes"] == m["counters"]["spilled_bytes"] +
                      m["counters"]["spill_free_bytes"] for m in odo)
-        worst = max(m["counters"]["spill_file_bytes"] - 1.05 * m["counters"]["spilled_peak_bytes"]
-                    for m in odo)
+        # Beyond the most spilled at once: the free list's holes (first fit leaves some); judged over
+        # the second half, like the rest, and shown for the whole drive.
+        over = lambda m: m["counters"]["spill_file_bytes"] - 1.05 * m["counters"]["spilled_peak_bytes"]
+        second_odo = [m for m in odo if mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
+        worst = max((over(m) for m in second_odo), default=0.0)
+        worst_all = max(odo, key=over)
         ok_bound = worst <= slack_mib * 2**20
         # The size on disk against the reported one: between the status before the sample and
         # the later of the two after its stat (the file only grows), less what stdio holds: the
@@ -328,8 +332,11 @@ else:
         verdict("spill", ok_acc and ok_bound and (disk_max == -1 and peak == 0 or disk_max >= 0 and mism == 0),
                 f"file {f / 2**20:.1f} MiB = spilled {sp / 2**20:.1f} + free {free / 2**20:.1f} MiB at the "
                 f"end ({'every' if ok_acc else 'NOT every'} status); most spilled at once {peak / 2**20:.1f} "
-                f"MiB; file beyond 105 % of it: at most {max(worst, 0) / 2**20:.2f} MiB (limit "
-                f"{slack_mib:g}); on disk up to {max(disk_max, 0) / 2**20:.1f} MiB, {len(disk)} samples, "
+                f"MiB; file beyond 105 % of it over the second half: at most {max(worst, 0) / 2**20:.2f} MiB "
+                f"(limit {slack_mib:g}; over the drive {max(over(worst_all), 0) / 2**20:.2f} MiB at scan "
+                f"{worst_all['counters'].get('scans_processed', '?')}: file "
+                f"{worst_all['counters']['spill_file_bytes'] / 2**20:.1f}, free "
+                f"{worst_all['counters']['spill_free_bytes'] / 2**20:.1f} MiB); on disk up to {max(disk_max, 0) / 2**20:.1f} MiB, {len(disk)} samples, "
                 f"{mism} not equal to the reported size")
     # nothing lost on a lossless run
     if status:

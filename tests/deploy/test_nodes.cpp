@@ -112,8 +112,8 @@ TEST(DeployNodes, LosslessDeliversEveryScanInOrderAndTheEnd) {
   EXPECT_EQ(d.gnss_published, source->gnss().size());
   EXPECT_GT(d.gnss_published, 0u);  // KITTI raw: OXTS fixes
   EXPECT_EQ(gnss, static_cast<std::int64_t>(d.gnss_published));
-  EXPECT_EQ(d.latency_ms.size(), source->size());  // every pose_t matched to its scan's publish
-  for (double l : d.latency_ms) EXPECT_GE(l, 0.0);
+  EXPECT_EQ(d.latency.count(), source->size());  // every pose_t matched to its scan's publish
+  for (double l : d.latency.recent()) EXPECT_GE(l, 0.0);
   const auto s = node.stats();
   EXPECT_EQ(s.scans_processed, source->size());
   EXPECT_TRUE(s.end_seen);

@@ -2,6 +2,8 @@
 // heap_in_use_kib;
 // docs/reliability.md, "Long soak"): they follow what the process really holds, and they travel in
 // status_t's named counters, so a decoder that knows nothing of them still reads the message.
+#include <algorithm>
+#include <cmath>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "suma/deploy/driver_node.hpp"
 #include "suma/deploy/graph_node.hpp"
 #include "suma/deploy/process_resources.hpp"
 #include "suma/ipc/graph_codec.hpp"
@@ -111,6 +114,36 @@ TEST(ProcessResources, InTheStatusAndReadByAnyDecoder) {
   EXPECT_EQ(back->counter_names, s.counter_names);
   EXPECT_EQ(back->counter_values, s.counter_values);
   fs::remove(journal);
+}
+
+// The soak's finding in the driver: every latency was kept for the stop line (8 bytes per pose,
+// without bound in a live driver). Now the last 100 and a histogram: the same status and stop
+// figures to within 1 %, in the same memory after a million poses as after ten.
+TEST(DriverLatency, BoundedRecordGivesTheQuantilesWithinOnePercent) {
+  LatencyRecord r;
+  EXPECT_EQ(r.count(), 0u);
+  EXPECT_EQ(r.quantile(0.5), 0.0);
+  EXPECT_TRUE(r.recent().empty());
+  std::vector<double> all;
+  for (int i = 0; i < 1000000; ++i) {
+    const double ms = 0.5 + 300.0 * std::fmod(0.6180339887 * i, 1.0) + (i % 1000 == 999 ? 2500.0 : 0.0);
+    r.add(ms);
+    all.push_back(ms);
+  }
+  EXPECT_EQ(r.count(), 1000000u);
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  for (const double p : {0.0, 0.05, 0.5, 0.95, 0.999, 1.0}) {
+    const double exact = sorted[static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1))];
+    EXPECT_NEAR(r.quantile(p), exact, 0.01 * exact) << "p = " << p;
+  }
+  EXPECT_EQ(r.max(), sorted.back());
+  const std::vector<double> recent = r.recent();
+  ASSERT_EQ(recent.size(), 100u);
+  EXPECT_TRUE(std::equal(recent.begin(), recent.end(), all.end() - 100)) << "the last 100, oldest first";
+  r.add(-1.0);  // a clock that stepped back counts as 0, never as a bin below the first
+  EXPECT_EQ(r.count(), 1000001u);
+  EXPECT_EQ(r.recent().back(), 0.0);
 }
 
 }  // namespace suma::deploy

@@ -173,14 +173,10 @@ int cmdDriver(const std::vector<std::string>& argv) {
               << s.scans_unreadable << " unreadable), " << s.gnss_published
               << " GNSS fixes, acknowledged up to " << s.acked_seq << ", end "
               << (s.end_acknowledged ? "acknowledged" : "NOT acknowledged") << "\n";
-    if (!s.latency_ms.empty()) {
-      std::vector<double> l = s.latency_ms;
-      std::sort(l.begin(), l.end());
-      const auto q = [&](double p) {
-        return l[static_cast<std::size_t>(p * static_cast<double>(l.size() - 1))];
-      };
-      std::cerr << "suma driver: publish -> pose latency over " << l.size() << " poses: p50 " << q(0.5)
-                << " ms, p95 " << q(0.95) << " ms, max " << l.back() << " ms\n";
+    if (s.latency.count() > 0) {  // quantiles within 1 % (a bounded histogram: a live driver runs for days)
+      std::cerr << "suma driver: publish -> pose latency over " << s.latency.count() << " poses: p50 "
+                << s.latency.quantile(0.5) << " ms, p95 " << s.latency.quantile(0.95) << " ms, max "
+                << s.latency.max() << " ms\n";
     }
     if (!node.lastError().empty()) std::cerr << "suma driver: last error: " << node.lastError() << "\n";
   }

@@ -25,6 +25,50 @@ using detail::nowUtime;
 
 }  // namespace
 
+namespace {
+constexpr double kLatencyLowMs = 0.01;      // the first bin's lower edge
+constexpr double kLatencyStep = 1.01;       // each bin 1 % wider than the one before
+constexpr std::size_t kLatencyBins = 1621;  // up to 0.01 ms x 1.01^1620 = 100 s and beyond
+}  // namespace
+
+LatencyRecord::LatencyRecord() : bins_(kLatencyBins, 0) { recent_.reserve(kRecent); }
+
+void LatencyRecord::add(double ms) {
+  if (!(ms >= 0.0)) ms = 0.0;  // NaN or a clock step back
+  const double k = ms > kLatencyLowMs ? std::log(ms / kLatencyLowMs) / std::log(kLatencyStep) : 0.0;
+  ++bins_[std::min(kLatencyBins - 1, static_cast<std::size_t>(k))];
+  if (recent_.size() < kRecent) {
+    recent_.push_back(ms);
+  } else {
+    recent_[next_] = ms;
+  }
+  next_ = (next_ + 1) % kRecent;
+  min_ = count_ == 0 ? ms : std::min(min_, ms);
+  max_ = count_ == 0 ? ms : std::max(max_, ms);
+  ++count_;
+}
+
+double LatencyRecord::quantile(double p) const {
+  if (count_ == 0) return 0.0;
+  const auto rank = static_cast<std::uint64_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1));
+  std::uint64_t seen = 0;
+  for (std::size_t k = 0; k < bins_.size(); ++k) {
+    seen += bins_[k];
+    if (seen > rank) {
+      const double centre = kLatencyLowMs * std::pow(kLatencyStep, static_cast<double>(k) + 0.5);
+      return std::clamp(centre, min_, max_);
+    }
+  }
+  return max_;
+}
+
+std::vector<double> LatencyRecord::recent() const {
+  if (recent_.size() < kRecent) return recent_;
+  std::vector<double> out(recent_.begin() + static_cast<std::ptrdiff_t>(next_), recent_.end());
+  out.insert(out.end(), recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(next_));
+  return out;
+}
+
 DriverNode::DriverNode(lcm::LCM& lcm, const DriverNodeOptions& options) : lcm_(lcm), options_(options) {
   if (!lcm.good()) throw Error("driver: the LCM instance is not usable (bad URL or no multicast route?)");
   if (options_.lossless && options_.window == 0)
@@ -47,7 +91,7 @@ void DriverNode::onPose(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = published_at_.find(m->scan_id);
   if (it == published_at_.end()) return;
-  stats_.latency_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+  stats_.latency.add(std::chrono::duration<double, std::milli>(now - it->second).count());
   published_at_.erase(published_at_.begin(), std::next(it));
 }
 
@@ -301,8 +345,7 @@ status_t DriverNode::status() const {
   s.revision = 0;
   s.lag_s = lag_s_;
   s.queue_depth = static_cast<std::int32_t>(in_flight_.size());
-  std::vector<double> lat(stats_.latency_ms.end() - std::min<std::ptrdiff_t>(100, stats_.latency_ms.size()),
-                          stats_.latency_ms.end());  // the last 100 poses
+  std::vector<double> lat = stats_.latency.recent();  // the last 100 poses
   std::sort(lat.begin(), lat.end());
   const auto q = [&](double p) {
     return lat.empty()

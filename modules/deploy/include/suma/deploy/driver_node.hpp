@@ -58,6 +58,31 @@ struct DriverNodeOptions {
   bool publish_gnss = true;
 };
 
+/// Latencies of a run in bounded memory, however long it runs (a live driver runs for days; the
+/// soak, docs/reliability.md, found the former vector of every latency growing 8 bytes per pose):
+/// the last 100 for the status, and a histogram of 1 %-wide logarithmic bins from 0.01 ms to
+/// 100 s (1,621 bins, 13 KB) for the run's quantiles, within 1 %.
+class LatencyRecord {
+ public:
+  LatencyRecord();
+  void add(double ms);
+  std::uint64_t count() const { return count_; }
+  double max() const { return max_; }
+  /// The p-quantile over the run (the value at rank p x (count - 1) of the sorted latencies) to
+  /// within one bin (1 %), clamped to the run's extremes; 0 when empty.
+  double quantile(double p) const;
+  /// The last (at most) 100 latencies, oldest first.
+  std::vector<double> recent() const;
+
+ private:
+  static constexpr std::size_t kRecent = 100;
+  std::vector<std::uint64_t> bins_;
+  std::vector<double> recent_;  // ring of kRecent
+  std::size_t next_ = 0;
+  std::uint64_t count_ = 0;
+  double min_ = 0.0, max_ = 0.0;
+};
+
 struct DriverNodeStats {
   std::uint64_t scans_published = 0;   ///< first sends
   std::uint64_t scans_resent = 0;      ///< lossless resends
@@ -73,9 +98,9 @@ struct DriverNodeStats {
   std::uint64_t bytes_published = 0;
   std::uint64_t gnss_rejected = 0;                        ///< live sources: fixes not published
   std::map<std::string, std::uint64_t> gnss_rejected_by;  ///< ... by reason
-  /// Publish of scan seq -> arrival of the odometry's pose_t with scan_id = seq, milliseconds, in
-  /// seq order (the end-to-end latency of the deployment as the driver sees it).
-  std::vector<double> latency_ms;
+  /// Publish of scan seq -> arrival of the odometry's pose_t with scan_id = seq, milliseconds (the
+  /// end-to-end latency of the deployment as the driver sees it).
+  LatencyRecord latency;
 };
 
 class DriverNode {
