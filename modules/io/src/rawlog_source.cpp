@@ -7,8 +7,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <new>
 #include <optional>
 #include <sstream>
 
@@ -26,6 +28,25 @@
 #include "suma/core/crc32.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/io/rawlog_writer.hpp"
+
+// MRPT 2.5's aligned allocator (mrpt::aligned_allocator_cpp11: the buffers of CMatrixDynamic,
+// CVectorDynamic and the point maps) returns the null pointer of a failed aligned_alloc, and the
+// containers then write through it. A rawlog's objects state their sizes before their data, so a
+// corrupt 1 KB rawlog that states a 2^40-byte matrix crashed suma (SIGSEGV in memset) instead of
+// being refused (the rawlog fuzzer's finding; docs/reliability.md, decision 89). This definition
+// takes the place of libmrpt-core's (the same mangled name: the executable's wins at dynamic
+// linking, for every MRPT library; MRPT calls it through the PLT, aligned_calloc included) and does
+// what libmrpt-core 2.5.8's does (aligned_alloc with the size rounded up to the alignment;
+// mrpt::aligned_free is free()), except that it throws std::bad_alloc where that returned null:
+// the deserialisation then fails as any other, and the reader names the file and the object.
+namespace mrpt {
+void* aligned_malloc(size_t size, size_t alignment) {
+  if (alignment != 0 && size % alignment != 0) size = (size / alignment + 1) * alignment;
+  void* p = std::aligned_alloc(alignment, size);
+  if (p == nullptr && size != 0) throw std::bad_alloc();
+  return p;
+}
+}  // namespace mrpt
 
 namespace suma::io {
 
@@ -106,6 +127,8 @@ class RawlogReader {
     } catch (const mrpt::serialization::CExceptionEOF&) {
       if (!in_.gz_error && in_.bytes == start) return nullptr;  // clean end between objects
       fail(frame, "the file ends inside it");
+    } catch (const std::bad_alloc&) {
+      fail(frame, "it states a size larger than this machine can allocate (std::bad_alloc)");
     } catch (const std::exception& e) {
       fail(frame, mrptMessage(e));
     }
