@@ -67,8 +67,11 @@ suma_add_test(test_loop SOURCES loop/test_loop.cpp LIBS suma::loop suma::pipelin
 suma_add_test(test_ipc SOURCES ipc/test_scan_roundtrip.cpp ipc/test_gnss_codec.cpp LIBS suma::ipc suma::io)
 # The inputs the fuzzers found (and their seeds) replayed through the fuzz targets' input functions
 # (tests/fuzz; the fuzzers themselves: tools/fuzz.sh, clang).
-suma_add_test(test_fuzz_regressions SOURCES fuzz/test_regressions.cpp LIBS suma::io suma::config suma::hwdrivers)
+suma_add_test(test_fuzz_regressions SOURCES fuzz/test_regressions.cpp LIBS suma::io suma::config)
 target_compile_definitions(test_fuzz_regressions PRIVATE SUMA_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
+# The rawlog and NMEA ones: io and hwdrivers only (no pipeline), for the sanitizer subset of CI.
+suma_add_test(test_fuzz_regressions_mrpt SOURCES fuzz/test_regressions_mrpt.cpp LIBS suma::io suma::hwdrivers)
+target_compile_definitions(test_fuzz_regressions_mrpt PRIVATE SUMA_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
 suma_add_test(test_sim SOURCES sim/test_sim.cpp LIBS suma::sim suma::io suma::geo)
 suma_add_test(test_geo SOURCES geo/test_geo.cpp geo/test_georef.cpp LIBS suma::geo)
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <new>
@@ -197,6 +198,15 @@ const M* message(const mrpt::obs::CObservationGPS& o) {
   return o.hasMsgType(type) ? dynamic_cast<const M*>(o.getMsgByType(type)) : nullptr;
 }
 
+/// A bool of an MRPT message's fields, which MRPT reads from the rawlog as raw bytes: any byte value
+/// may be there (255 in a corrupt file), and loading such a bool is undefined behaviour (UBSan, the
+/// rawlog fuzzer). Its byte is read instead; non-zero is true.
+bool rawFlag(const bool& flag) {
+  unsigned char byte = 0;
+  std::memcpy(&byte, &flag, 1);
+  return byte != 0;
+}
+
 std::optional<GnssFix> gnssFix(const mrpt::obs::CObservationGPS& o) {
   namespace gnss = mrpt::obs::gnss;
   GnssFix fix;
@@ -209,7 +219,7 @@ std::optional<GnssFix> gnssFix(const mrpt::obs::CObservationGPS& o) {
     fix.num_satellites = static_cast<int>(gga->fields.satellitesUsed);
     fix.fix_mode = gga->fields.fix_quality;
     fix.quality = gga->fields.fix_quality;
-    if (gga->fields.thereis_HDOP) fix.hdop = gga->fields.HDOP;
+    if (rawFlag(gga->fields.thereis_HDOP)) fix.hdop = gga->fields.HDOP;
   } else if (bestpos) {
     fix.latitude_deg = bestpos->fields.lat;
     fix.longitude_deg = bestpos->fields.lon;
