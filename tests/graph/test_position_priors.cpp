@@ -7,6 +7,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/core/se3.hpp"
+#include "suma/graph/background_optimiser.hpp"
 #include "suma/graph/pose_graph.hpp"
 
 namespace suma::graph {
@@ -79,6 +80,44 @@ TEST(PositionPriors, BendADriftingChainOntoTheFixes) {
   EXPECT_TRUE(r.converged) << toString(r.stop);
   EXPECT_LT(maxError(c.graph, c.truth), 0.3 * before) << "before " << before;  // 4.8 -> 1.2 m
   for (std::size_t k = 0; k < c.graph.positionPriors().size(); ++k) EXPECT_GT(c.graph.priorWeight(k), 0.5);
+}
+
+// The online path (issue 16): the same priors handed to the background optimiser bend the chain it
+// holds; replacing them (each online GNSS estimate does) takes the old ones out.
+TEST(PositionPriors, TheBackgroundOptimiserBendsItsChainOntoReplacedPriors) {
+  Chain c = drifting(101, Eigen::Vector3d(-0.8, 0.3, -0.8));
+  const double before = maxError(c.graph, c.truth);
+  ASSERT_GT(before, 4.0);
+  BackgroundOptimiser bg;
+  for (const auto& [id, T] : c.graph.poses()) bg.addPose(id, T);
+  for (const PoseGraphEdge& e : c.graph.edges()) bg.addEdge(e);
+  // First priors 10 m off everywhere (a wrong frame), then the right ones: only the last set counts.
+  std::vector<PositionPrior> wrong = c.graph.positionPriors();
+  for (PositionPrior& p : wrong) p.position += Eigen::Vector3d(10.0, 0.0, 0.0);
+  bg.setPositionPriors(wrong);
+  bg.setPositionPriors(c.graph.positionPriors());
+  EXPECT_EQ(bg.numPositionPriors(), c.graph.positionPriors().size());
+  bg.requestOptimisation();
+  bg.waitIdle();
+  const auto corrected = bg.takeCorrections();
+  ASSERT_EQ(corrected.size(), c.truth.size());
+  double after = 0.0;
+  for (const auto& [id, T] : corrected)
+    after = std::max(after, (T.translation() - c.truth[id].translation()).norm());
+  EXPECT_LT(after, 0.3 * before) << "before " << before;
+  ASSERT_EQ(bg.lastPriorWeights().size(), c.graph.positionPriors().size());
+  for (const double w : bg.lastPriorWeights()) EXPECT_GT(w, 0.5);
+  // No priors any more: the next optimisation has only the odometry, which the bent chain violates
+  // nowhere it can undo alone (the gauge holds pose 0): the chain returns to the odometry's shape.
+  bg.setPositionPriors({});
+  EXPECT_EQ(bg.numPositionPriors(), 0u);
+  bg.requestOptimisation();
+  bg.waitIdle();
+  const auto odometry = bg.takeCorrections();
+  EXPECT_GT((odometry.back().second.translation() - c.truth.back().translation()).norm(), 0.9 * before);
+  PositionPrior unknown;
+  unknown.id = 500;
+  EXPECT_THROW(bg.setPositionPriors({unknown}), Error);
 }
 
 TEST(PositionPriors, AMultipathPriorKeepsLittleWeight) {

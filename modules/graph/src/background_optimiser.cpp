@@ -75,6 +75,17 @@ void BackgroundOptimiser::addEdge(const PoseGraphEdge& edge) {
   edges_.push_back(edge);
 }
 
+void BackgroundOptimiser::setPositionPriors(std::vector<PositionPrior> priors) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const PositionPrior& p : priors) {
+    if (index_.count(p.id) == 0)
+      throw Error("pose graph: position prior on unknown pose " + std::to_string(p.id));
+    if (!p.lever.allFinite() || !p.position.allFinite() || !p.information.allFinite())
+      throw Error("pose graph: position prior on pose " + std::to_string(p.id) + ": not finite");
+  }
+  priors_ = std::move(priors);
+}
+
 void BackgroundOptimiser::requestOptimisation() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -82,6 +93,16 @@ void BackgroundOptimiser::requestOptimisation() {
     ++stats_.requests;
   }
   wake_.notify_one();
+}
+
+void BackgroundOptimiser::requestOptimisationAndWaitForSnapshot() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  // A snapshot already requested and not taken yet is taken together with this one's.
+  const std::uint64_t target = snapshots_ + 1;
+  requested_ = true;
+  ++stats_.requests;
+  wake_.notify_one();
+  idle_.wait(lock, [&] { return snapshots_ >= target || stop_.load(); });
 }
 
 void BackgroundOptimiser::rethrowLocked() {
@@ -130,6 +151,16 @@ std::size_t BackgroundOptimiser::numEdges() const {
   return edges_.size();
 }
 
+std::size_t BackgroundOptimiser::numPositionPriors() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return priors_.size();
+}
+
+std::vector<double> BackgroundOptimiser::lastPriorWeights() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return prior_weights_;
+}
+
 void BackgroundOptimiser::run() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
@@ -145,20 +176,28 @@ void BackgroundOptimiser::run() {
         published_ ? applyResult(estimates_, published_->poses) : estimates_;
     const std::vector<PoseGraphEdge> new_edges(
         edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()), edges_.end());
+    const std::vector<PositionPrior> priors = priors_;
     OptimiseOptions options = options_;
     options.cancel = &stop_;
+    ++snapshots_;
+    idle_.notify_all();  // requestOptimisationAndWaitForSnapshot()
     lock.unlock();
 
     std::optional<OptimiseResult> result;
     std::vector<Eigen::Isometry3d> optimised;
+    std::vector<double> weights;
     std::exception_ptr error;
     try {
       if (on_optimise_) on_optimise_(stop_);
       for (std::size_t k = 0; k < ids.size(); ++k) graph_.addPose(ids[k], initial[k]);
       for (const PoseGraphEdge& e : new_edges) graph_.addEdge(e);
+      graph_.clearPositionPriors();  // the caller's latest set (each GNSS estimate replaces them)
+      for (const PositionPrior& p : priors) graph_.addPositionPrior(p);
       result = graph_.optimise(options);
       optimised.reserve(ids.size());
       for (const std::uint32_t id : ids) optimised.push_back(graph_.pose(id));
+      weights.reserve(priors.size());
+      for (std::size_t k = 0; k < priors.size(); ++k) weights.push_back(graph_.priorWeight(k));
     } catch (...) {
       error = std::current_exception();
     }
@@ -168,6 +207,7 @@ void BackgroundOptimiser::run() {
       error_ = error;
     } else if (result && !result->cancelled) {
       published_ = Published{std::move(optimised)};
+      prior_weights_ = std::move(weights);
       ++stats_.optimisations;
       stats_.total_ms += result->time_ms;
       stats_.last_ms = result->time_ms;

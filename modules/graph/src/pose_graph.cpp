@@ -324,6 +324,12 @@ void PoseGraph::addPositionPrior(const PositionPrior& p) {
   prior_poses_.push_back(it->second);
 }
 
+void PoseGraph::clearPositionPriors() {
+  priors_.clear();
+  prior_poses_.clear();
+  prior_weights_.clear();
+}
+
 const Eigen::Isometry3d& PoseGraph::pose(std::uint32_t id) const {
   const auto it = index_.find(id);
   if (it == index_.end()) throw Error("pose graph: unknown pose " + std::to_string(id));

@@ -63,8 +63,15 @@ class BackgroundOptimiser {
   void addPose(std::uint32_t id, const Eigen::Isometry3d& T_world);
   /// Throws suma::Error as PoseGraph::addEdge does (unknown pose, bad information).
   void addEdge(const PoseGraphEdge& edge);
+  /// Replaces the position priors (GNSS factors) of the next optimisations; an empty list removes
+  /// them. Throws suma::Error for a prior on an unknown pose or with bad values (as
+  /// PoseGraph::addPositionPrior). Poses and edges are not touched; the gauge stays the lowest pose.
+  void setPositionPriors(std::vector<PositionPrior> priors);
   /// The worker snapshots the graph and optimises it; a request while it is busy runs once after.
   void requestOptimisation();
+  /// The same, and returns once the worker has taken the snapshot of this request (so that what is
+  /// added afterwards is not in it: the optimisation's input does not depend on thread timing).
+  void requestOptimisationAndWaitForSnapshot();
   /// When a new result was published since the last call: (id, corrected T_world) of every pose
   /// added so far, in insertion order; else empty. Rethrows (once) an error of the worker.
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections();
@@ -75,6 +82,9 @@ class BackgroundOptimiser {
   BackgroundStats stats() const;
   std::size_t numPoses() const;
   std::size_t numEdges() const;
+  std::size_t numPositionPriors() const;
+  /// Robust weights of the priors in the last published optimisation (empty before one ran with priors).
+  std::vector<double> lastPriorWeights() const;
 
  private:
   void run();
@@ -94,12 +104,15 @@ class BackgroundOptimiser {
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;
   std::vector<PoseGraphEdge> edges_;
+  std::vector<PositionPrior> priors_;
+  std::vector<double> prior_weights_;  // of the last published optimisation
   std::optional<Published> published_;
   std::optional<OptimiseResult> last_result_;
   BackgroundStats stats_;
   std::exception_ptr error_;
   bool requested_ = false;
   bool busy_ = false;
+  std::uint64_t snapshots_ = 0;  // taken by the worker so far
   std::atomic<bool> stop_{false};
   const OptimisationHook on_optimise_;
   // Worker-only state (no lock needed): its graph persists so that the symbolic analysis is reused

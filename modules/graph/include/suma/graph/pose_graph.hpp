@@ -130,6 +130,9 @@ class PoseGraph {
   /// symmetric positive semi-definite. The lowest-id pose stays held (the gauge) as without priors.
   void addPositionPrior(const PositionPrior& prior);
   const std::vector<PositionPrior>& positionPriors() const { return priors_; }
+  /// Removes every position prior (the structure, and so the symbolic analysis, stays: priors only
+  /// touch the diagonal blocks). The online GNSS factors replace their priors with each estimate.
+  void clearPositionPriors();
   /// false: the lowest-id pose is not held either (position priors that span the space fix the
   /// frame; without them the problem has no gauge). Default true.
   void setHoldLowest(bool hold) { hold_lowest_ = hold; }
