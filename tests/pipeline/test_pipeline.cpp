@@ -92,6 +92,9 @@ TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
 }
 
 TEST_F(GpuTest, KittiDrive0048Accuracy) {
+  // The SLAM without GNSS factors: 0048's OXTS fixes are also its ground truth (the references
+  // below), so an accuracy with them in the graph would be circular. runDrive gives the link no fixes
+  // (suma run --no-gnss-factors; decision 88).
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
   const auto src = io::openSource(drive);
   std::vector<ScanResult> results;

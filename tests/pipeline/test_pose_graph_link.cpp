@@ -1,9 +1,13 @@
 // The seam to the pose-graph optimiser: every scan's pose and odometry edge go out, corrected
 // poses come back and move the map; tracking continues from the corrected poses.
+#include <random>
+
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "gpu_test.hpp"
+#include "suma/geo/geodesy.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 #include "suma/sim/analytic_scene.hpp"
 
@@ -81,6 +85,143 @@ TEST_F(GpuTest, OdometryEdgesOutCorrectionsIn) {
       EXPECT_GT(es.eigenvalues().minCoeff(), 0.0) << "information of a tracked scan is positive definite";
     }
   }
+}
+
+namespace {
+
+// A 250 m drive on a 60 m radius, 1 m and 0.1 s per scan, in the map frame (scan 0 at the origin).
+Eigen::Isometry3d arcAt(int i) {
+  const double a = i / 60.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(60.0 * std::sin(a), 60.0 * (1.0 - std::cos(a)), 0.0);
+  return T;
+}
+
+struct OnlineDrive {
+  std::vector<Eigen::Isometry3d> truth, final_poses;
+  Eigen::Isometry3d T_enu_map_true = Eigen::Isometry3d::Identity();
+  std::optional<geo::Georeference> georeference;  ///< the link's online estimate
+  OnlineGnssStats stats;
+  std::size_t corrections_taken = 0;
+};
+
+/// Feeds the link as SumaPipeline does: each scan's pose continues from the corrected previous one
+/// by an odometry increment with a 0.3 mrad heading bias (9 m off after 250 m), its edge with an
+/// ICP-like information, and the fix of its time (0.3 m noise; every 25th fix 18 m off: multipath).
+OnlineDrive driveOnline(OptimiserLink& link, bool fixes) {
+  const int n = 250;
+  const geo::LocalFrame enu(geo::Geodetic{49.0, 8.4, 110.0});
+  Eigen::Isometry3d T_enu_map = Eigen::Isometry3d::Identity();
+  T_enu_map.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T_enu_map.translation() = Eigen::Vector3d(30.0, -20.0, 1.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const Eigen::Isometry3d bias(Eigen::AngleAxisd(0.0003, Eigen::Vector3d::UnitZ()));
+  Matrix6d icp = Matrix6d::Zero();
+  icp.diagonal() << 4e4, 2e4, 8e4, 9e6, 6e6, 3e6;
+  OnlineDrive d;
+  std::vector<Eigen::Isometry3d> cur;
+  for (int i = 0; i < n; ++i) {
+    d.truth.push_back(arcAt(i));
+    const auto corr = link.takeCorrections();
+    d.corrections_taken += corr.empty() ? 0 : 1;
+    for (const auto& [id, T] : corr) cur[id] = T;
+    const Eigen::Isometry3d inc =
+        i == 0 ? Eigen::Isometry3d::Identity() : Eigen::Isometry3d(arcAt(i - 1).inverse() * arcAt(i) * bias);
+    cur.push_back(i == 0 ? arcAt(0) : orthonormalised(cur.back() * inc));
+    link.addPose(static_cast<std::uint32_t>(i), 0.1 * i, cur.back());
+    if (i > 0) {
+      PoseGraphEdge e;
+      e.from = static_cast<std::uint32_t>(i - 1);
+      e.to = static_cast<std::uint32_t>(i);
+      e.T_from_to = inc;
+      e.information = icp;
+      link.addEdge(e);
+    }
+    if (!fixes) continue;
+    Eigen::Vector3d p =
+        T_enu_map * d.truth.back().translation() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (i % 25 == 12) p += Eigen::Vector3d(15.0, -10.0, 0.0);
+    const geo::Geodetic g = enu.toWgs84(p);
+    GnssFix f;
+    f.timestamp_s = 0.1 * i;
+    f.latitude_deg = g.latitude_deg;
+    f.longitude_deg = g.longitude_deg;
+    f.altitude_m = g.altitude_m;
+    f.horizontal_accuracy_m = 0.3;
+    f.vertical_accuracy_m = 0.3;
+    f.quality = gnss_quality::kGps;
+    link.addFix(f);
+  }
+  link.updateGnss();
+  link.waitIdle();
+  for (const auto& [id, T] : link.takeCorrections()) cur[id] = T;
+  d.final_poses = cur;
+  d.stats = link.gnssStats();
+  d.T_enu_map_true = T_enu_map;
+  d.georeference = link.gnssGeoreference();
+  return d;
+}
+
+double maxError(const OnlineDrive& d) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < d.truth.size(); ++i)
+    e = std::max(e, (d.final_poses[i].translation() - d.truth[i].translation()).norm());
+  return e;
+}
+
+/// The largest horizontal error on the Earth: the online estimate's ENU (its origin is the first
+/// fix, here the origin the fixes were made at, within the first fix's noise) against the truth's,
+/// both re-centred on their first scan's position so that the origin's offset drops out.
+double maxEnuError(const OnlineDrive& d) {
+  const Eigen::Isometry3d& T = d.georeference->T_enu_map;
+  const Eigen::Vector3d e0 = T * d.final_poses[0].translation(),
+                        t0 = d.T_enu_map_true * d.truth[0].translation();
+  double e = 0.0;
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    const Eigen::Vector3d a = T * d.final_poses[i].translation() - e0,
+                          b = d.T_enu_map_true * d.truth[i].translation() - t0;
+    e = std::max(e, (a - b).head<2>().norm());
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(OptimiserLinkGnss, OnlinePriorsBendADriftedChainOntoTheFixes) {
+  OptimiserLink without;  // GNSS factors off: the fixes are ignored, nothing is ever optimised
+  const OnlineDrive odo = driveOnline(without, true);
+  EXPECT_EQ(odo.corrections_taken, 0u);
+  EXPECT_EQ(odo.stats.fixes, 0u);
+  EXPECT_GT(maxError(odo), 5.0);
+
+  OptimiserLinkOptions o;
+  o.gnss = true;
+  OptimiserLink link(o);
+  const OnlineDrive d = driveOnline(link, true);
+  // The frame needs a turn of the drive (no attitude: 6 DOF, fixes off a line): not at once.
+  ASSERT_TRUE(d.stats.first_scan.has_value()) << d.stats.refusal;
+  EXPECT_GE(*d.stats.first_scan, 9u);
+  EXPECT_GT(d.stats.updates, 10u);
+  EXPECT_GT(d.corrections_taken, 5u) << "the corrections flow during the drive, through takeCorrections";
+  EXPECT_EQ(d.stats.gated_out, 10u) << "the 10 multipath fixes, and no good one";
+  EXPECT_GE(d.stats.priors, 235u);
+  EXPECT_LE(d.stats.priors, 240u);
+  ASSERT_TRUE(d.georeference.has_value());
+  EXPECT_LT(maxEnuError(d), 0.6) << "odometry alone: " << maxError(odo);  // measured 5.58 -> 0.20 m
+  // Only the frame's transform is unknown to the graph: the map frame stays the first scan's.
+  EXPECT_LT(d.final_poses[0].translation().norm(), 1e-9);
+}
+
+TEST(OptimiserLinkGnss, WithoutFixesTheGnssLinkChangesNothing) {
+  OptimiserLinkOptions o;
+  o.gnss = true;
+  OptimiserLink link(o);
+  const OnlineDrive d = driveOnline(link, false);
+  EXPECT_FALSE(d.stats.first_scan.has_value());
+  EXPECT_EQ(d.corrections_taken, 0u);
+  EXPECT_EQ(link.optimiser().stats().requests, 0u);
 }
 
 }  // namespace suma::pipeline

@@ -74,7 +74,8 @@ std::string utmWkt(int zone, bool north) {
 }
 
 void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points,
-                     const GnssFactorResult* factors, const std::string& factors_reason) {
+                     const GnssFactorResult* factors, const std::string& factors_reason,
+                     bool online_factors) {
   auto f = openOut(path);
   auto num = [](double v) { return jsonNumber(v); };
   f << "{\n  \"origin\": {\"latitude_deg\": " << num(g.origin.latitude_deg)
@@ -115,7 +116,9 @@ void writeGeorefJson(const std::string& path, const Georeference& g, long long m
       << ", \"optimiser\": " << jsonString(factors->stop) << ", \"reason\": " << jsonString(factors_reason)
       << "}";
   } else {
-    f << "{\"enabled\": false, \"reason\": " << jsonString(factors_reason) << "}";
+    // online: the factors ran in the run's own pose graph (the trajectory given is already bent).
+    f << "{\"enabled\": false, " << (online_factors ? "\"online\": true, " : "")
+      << "\"reason\": " << jsonString(factors_reason) << "}";
   }
   f << "\n}\n";
   finish(f, path);

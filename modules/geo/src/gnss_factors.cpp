@@ -8,6 +8,103 @@
 
 namespace suma::geo {
 
+std::vector<graph::PositionPrior> gnssPositionPriors(const Trajectory& poses, const Georeference& g,
+                                                     const GeorefOptions& options,
+                                                     const GnssFactorOptions& fo,
+                                                     const std::vector<char>& use) {
+  std::vector<graph::PositionPrior> out;
+  if (poses.empty()) return out;
+  // Where a fix has no accuracy: the rigid fit's own residual scale.
+  const double rms_h = std::max(fo.min_sigma_m, g.residual_horizontal_rms_m / std::sqrt(2.0));
+  const double rms_v = std::max(fo.min_sigma_m, g.residual_vertical_rms_m);
+  const Eigen::Isometry3d T_map_enu = g.T_enu_map.inverse();
+  const Eigen::Matrix3d R_me = T_map_enu.linear();
+  for (std::size_t k = 0; k < g.residuals.size(); ++k) {
+    const FixResidual& r = g.residuals[k];
+    if (!use.empty() && (k >= use.size() || !use[k])) continue;
+    const auto it = std::lower_bound(poses.begin(), poses.end(), r.timestamp_s,
+                                     [](const StampedPose& p, double t) { return p.timestamp_s < t; });
+    std::size_t i = static_cast<std::size_t>(it - poses.begin());
+    if (i == poses.size() ||
+        (i > 0 && r.timestamp_s - poses[i - 1].timestamp_s < poses[i].timestamp_s - r.timestamp_s))
+      i = i == 0 ? 0 : i - 1;
+    const auto T_t = interpolatePose(poses, r.timestamp_s, options.max_scan_gap_s);
+    if (!T_t) continue;
+    graph::PositionPrior p;
+    p.id = static_cast<std::uint32_t>(i);
+    // The antenna at the fix's time, in scan i's frame (the motion between them from the odometry).
+    p.lever = poses[i].T_world_sensor.inverse() * (*T_t * options.T_sensor_gnss).translation();
+    p.position = T_map_enu * r.fix_enu;
+    const double sh = std::max(fo.min_sigma_m, std::isnan(r.sigma_h_m) ? rms_h : r.sigma_h_m);
+    const double sv = std::max(fo.min_sigma_m, std::isnan(r.sigma_v_m) ? rms_v : r.sigma_v_m);
+    const Eigen::Vector3d w(1 / (sh * sh), 1 / (sh * sh), 1 / (sv * sv));
+    p.information = R_me * w.asDiagonal() * R_me.transpose();
+    p.information = 0.5 * (p.information + p.information.transpose());
+    out.push_back(p);
+  }
+  return out;
+}
+
+namespace {
+
+double median(std::vector<double>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::vector<char> locallyConsistentFixes(const Georeference& g, const GeorefOptions& options, double window_s,
+                                         std::size_t min_neighbours) {
+  const std::vector<FixResidual>& rs = g.residuals;  // in time order (the fixes' order)
+  std::vector<char> out(rs.size(), 0);
+  const double scale = g.residual_horizontal_rms_m / std::sqrt(2.0);
+  std::vector<double> ex, ny, up;
+  std::size_t lo = 0, hi = 0;
+  for (std::size_t k = 0; k < rs.size(); ++k) {
+    while (lo < k && rs[lo].timestamp_s < rs[k].timestamp_s - window_s) ++lo;
+    if (hi < k) hi = k;
+    while (hi + 1 < rs.size() && rs[hi + 1].timestamp_s <= rs[k].timestamp_s + window_s) ++hi;
+    ex.clear();
+    ny.clear();
+    up.clear();
+    for (std::size_t j = lo; j <= hi; ++j) {
+      if (j == k) continue;
+      ex.push_back(rs[j].residual_enu.x());
+      ny.push_back(rs[j].residual_enu.y());
+      up.push_back(rs[j].residual_enu.z());
+    }
+    if (ex.size() < min_neighbours) {
+      out[k] = rs[k].inlier ? 1 : 0;
+      continue;
+    }
+    const Eigen::Vector3d d = rs[k].residual_enu - Eigen::Vector3d(median(ex), median(ny), median(up));
+    const double sigma = std::isnan(rs[k].sigma_h_m) ? scale : rs[k].sigma_h_m;
+    const double gate = std::max(options.inlier_threshold_m, options.inlier_sigmas * sigma);
+    out[k] = d.head<2>().norm() <= gate && std::abs(d.z()) <= 2.0 * gate ? 1 : 0;
+  }
+  return out;
+}
+
+std::optional<std::vector<graph::PositionPrior>> OnlineGnssFactors::priors(const Trajectory& poses) {
+  if (fixes_.empty() || poses.size() < 2) {
+    refusal_ = fixes_.empty() ? "no fixes yet" : "fewer than 2 scans";
+    return std::nullopt;
+  }
+  try {
+    georeference_ = estimateGeoreference(poses, fixes_, options_.georef);
+  } catch (const GeorefError& e) {
+    refusal_ = e.what();
+    return std::nullopt;
+  }
+  ++estimates_;
+  refusal_.clear();
+  const std::vector<char> use = locallyConsistentFixes(*georeference_, options_.georef, options_.window_s);
+  gated_out_ = static_cast<std::size_t>(std::count(use.begin(), use.end(), 0));
+  return gnssPositionPriors(poses, *georeference_, options_.georef, options_.factors, use);
+}
+
 GnssFactorResult bendOntoGnss(const Trajectory& poses, const Georeference& g, const GeorefOptions& options,
                               const GnssFactorOptions& fo, bool all_fixes) {
   GnssFactorResult out;
@@ -30,31 +127,12 @@ GnssFactorResult bendOntoGnss(const Trajectory& poses, const Georeference& g, co
     e.information = d.asDiagonal();
     graph.addEdge(e);
   }
-  // Where a fix has no accuracy: the rigid fit's own residual scale.
-  const double rms_h = std::max(fo.min_sigma_m, g.residual_horizontal_rms_m / std::sqrt(2.0));
-  const double rms_v = std::max(fo.min_sigma_m, g.residual_vertical_rms_m);
-  const Eigen::Isometry3d T_map_enu = g.T_enu_map.inverse();
-  const Eigen::Matrix3d R_me = T_map_enu.linear();
-  for (const FixResidual& r : g.residuals) {
-    if (!r.inlier && !all_fixes) continue;  // the robust fit's gate: multipath stays out
-    const auto it = std::lower_bound(poses.begin(), poses.end(), r.timestamp_s,
-                                     [](const StampedPose& p, double t) { return p.timestamp_s < t; });
-    std::size_t i = static_cast<std::size_t>(it - poses.begin());
-    if (i == poses.size() ||
-        (i > 0 && r.timestamp_s - poses[i - 1].timestamp_s < poses[i].timestamp_s - r.timestamp_s))
-      i = i == 0 ? 0 : i - 1;
-    const auto T_t = interpolatePose(poses, r.timestamp_s, options.max_scan_gap_s);
-    if (!T_t) continue;
-    graph::PositionPrior p;
-    p.id = static_cast<std::uint32_t>(i);
-    // The antenna at the fix's time, in scan i's frame (the motion between them from the odometry).
-    p.lever = poses[i].T_world_sensor.inverse() * (*T_t * options.T_sensor_gnss).translation();
-    p.position = T_map_enu * r.fix_enu;
-    const double sh = std::max(fo.min_sigma_m, std::isnan(r.sigma_h_m) ? rms_h : r.sigma_h_m);
-    const double sv = std::max(fo.min_sigma_m, std::isnan(r.sigma_v_m) ? rms_v : r.sigma_v_m);
-    const Eigen::Vector3d w(1 / (sh * sh), 1 / (sh * sh), 1 / (sv * sv));
-    p.information = R_me * w.asDiagonal() * R_me.transpose();
-    p.information = 0.5 * (p.information + p.information.transpose());
+  std::vector<char> use;
+  if (!all_fixes) {
+    use.reserve(g.residuals.size());
+    for (const FixResidual& r : g.residuals) use.push_back(r.inlier ? 1 : 0);  // multipath stays out
+  }
+  for (const graph::PositionPrior& p : gnssPositionPriors(poses, g, options, fo, use)) {
     graph.addPositionPrior(p);
     ++out.factors;
   }

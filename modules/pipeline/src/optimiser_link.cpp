@@ -5,10 +5,73 @@
 namespace suma::pipeline {
 
 OptimiserLink::OptimiserLink(const OptimiserLinkOptions& options)
-    : options_(options), optimiser_(options.optimise) {}
+    : options_(options), optimiser_(options.optimise) {
+  if (options_.gnss) gnss_ = std::make_unique<geo::OnlineGnssFactors>(options_.gnss_options);
+}
 
-void OptimiserLink::addPose(std::uint32_t id, double /*timestamp_s*/, const Eigen::Isometry3d& T_world_scan) {
+void OptimiserLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T_world_scan) {
   optimiser_.addPose(id, T_world_scan);
+  if (!gnss_) return;
+  const auto it = index_.find(id);
+  if (it != index_.end()) {
+    trajectory_[it->second].T_world_sensor = T_world_scan;
+    return;
+  }
+  index_.emplace(id, trajectory_.size());
+  trajectory_.push_back({timestamp_s, T_world_scan});
+}
+
+void OptimiserLink::addFix(const GnssFix& fix) {
+  if (!gnss_) return;
+  gnss_->addFix(fix);
+  ++gnss_stats_.fixes;
+}
+
+void OptimiserLink::takeFromOptimiser() {
+  optimiser_.waitIdle();
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> c = optimiser_.takeCorrections();
+  if (c.empty()) return;
+  for (const auto& [id, T] : c) {
+    const auto it = index_.find(id);
+    if (it != index_.end()) trajectory_[it->second].T_world_sensor = T;
+  }
+  pending_ = std::move(c);  // every pose so far: replaces a list the caller has not taken
+}
+
+void OptimiserLink::updateGnss() {
+  if (!gnss_) return;
+  since_update_ = 0;
+  // Deterministic schedule (decision 86): the previous optimisation's result is taken here, on the
+  // tracking thread, and handed to the caller at its next takeCorrections(); the new optimisation's
+  // snapshot is this call's state, whatever the threads' timing.
+  takeFromOptimiser();
+  std::optional<std::vector<graph::PositionPrior>> priors = gnss_->priors(trajectory_);
+  if (priors) {
+    gnss_stats_.refusal.clear();
+    ++gnss_stats_.updates;
+    if (!gnss_stats_.first_scan) gnss_stats_.first_scan = static_cast<std::uint32_t>(trajectory_.size() - 1);
+    gnss_stats_.priors = priors->size();
+    gnss_stats_.gated_out = gnss_->gatedOut();
+    optimiser_.setPositionPriors(std::move(*priors));
+  } else {
+    gnss_stats_.refusal = gnss_->lastRefusal();
+  }
+  if (priors || loop_pending_) {
+    loop_pending_ = false;
+    optimiser_.requestOptimisationAndWaitForSnapshot();
+  }
+}
+
+OnlineGnssStats OptimiserLink::gnssStats() const {
+  OnlineGnssStats s = gnss_stats_;
+  s.downweighted = 0;
+  for (const double w : optimiser_.lastPriorWeights()) s.downweighted += w < 0.1;
+  return s;
+}
+
+std::optional<geo::Georeference> OptimiserLink::gnssGeoreference() const {
+  if (!gnss_) return std::nullopt;
+  return gnss_->georeference();
 }
 
 Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_m) {
@@ -22,16 +85,42 @@ Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_
 
 void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
   PoseGraphEdge e = edge;
-  e.information = calibratedInformation(edge.information, options_.edge_sigma_m);
+  const bool odometry = edge.kind != PoseGraphEdge::Kind::Loop;
+  e.information = calibratedInformation(
+      edge.information, gnss_ && odometry ? options_.gnss_edge_sigma_m : options_.edge_sigma_m);
   optimiser_.addEdge(e);
+  // After the scan's odometry edge (never between a pose and its edge: a snapshot would hold a
+  // pose that nothing constrains).
+  if (gnss_ && odometry && ++since_update_ >= options_.gnss_every_scans) updateGnss();
   if (edge.kind == PoseGraphEdge::Kind::Loop) {
     ++loop_edges_;
-    optimiser_.requestOptimisation();
+    if (gnss_) {
+      loop_pending_ = true;  // optimised at the next GNSS update (deterministic schedule)
+    } else {
+      optimiser_.requestOptimisation();
+    }
   }
 }
 
 std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> OptimiserLink::takeCorrections() {
-  return optimiser_.takeCorrections();
+  if (!gnss_) return optimiser_.takeCorrections();
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> out;
+  out.swap(pending_);
+  return out;
 }
+
+void OptimiserLink::waitIdle() {
+  if (!gnss_) {
+    optimiser_.waitIdle();
+    return;
+  }
+  if (loop_pending_) {
+    loop_pending_ = false;
+    optimiser_.requestOptimisation();
+  }
+  takeFromOptimiser();
+}
+
+void OptimiserLink::requestOptimisation() { optimiser_.requestOptimisation(); }
 
 }  // namespace suma::pipeline

@@ -18,7 +18,8 @@ std::string utmWkt(int zone, bool north);
 /// residuals, uncertainties. `map_points` is how many points map.las holds (omitted when negative).
 /// `factors`: the GNSS factors' result when the trajectory was bent onto the fixes (else null).
 void writeGeorefJson(const std::string& path, const Georeference& g, long long map_points = -1,
-                     const GnssFactorResult* factors = nullptr, const std::string& factors_reason = "");
+                     const GnssFactorResult* factors = nullptr, const std::string& factors_reason = "",
+                     bool online_factors = false);
 
 /// Per-scan tracking status ("tracked", "lost", ...) beside `poses`; empty: none known.
 using ScanStatus = std::vector<std::string>;

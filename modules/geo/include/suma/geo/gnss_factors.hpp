@@ -9,6 +9,7 @@
 
 #include "suma/core/trajectory.hpp"
 #include "suma/geo/georef.hpp"
+#include "suma/graph/pose_graph.hpp"
 
 namespace suma::geo {
 
@@ -34,6 +35,56 @@ struct GnssFactorResult {
   std::string stop;                            ///< why the optimiser stopped (last round)
   int rounds = 0;
   Georeference georeference;  ///< the rigid georeference of the bent trajectory
+};
+
+/// The unary factors of the fixes `g` paired with `poses` (one per g.residuals[k] with use[k], on
+/// the scan nearest in time: the antenna point at the fix's time, with the fix's covariance, in the
+/// map frame through g.T_enu_map); a fix that cannot be interpolated is left out. `use` empty: every
+/// paired fix.
+std::vector<graph::PositionPrior> gnssPositionPriors(const Trajectory& poses, const Georeference& g,
+                                                     const GeorefOptions& options,
+                                                     const GnssFactorOptions& fo,
+                                                     const std::vector<char>& use);
+
+/// The online gate (the fix-quality gates are estimateGeoreference's): per g.residuals[k], whether
+/// its residual agrees with the median residual of the fixes within +-window_s of it, within
+/// max(inlier_threshold_m, inlier_sigmas * sigma) horizontally and twice that vertically (sigma the
+/// fix's accuracy, else g's horizontal residual per axis). Drift moves the residuals of neighbouring
+/// fixes together and stays in; a multipath jump moves one fix and goes. With fewer than
+/// `min_neighbours` neighbours the rigid fit's own inlier flag decides.
+std::vector<char> locallyConsistentFixes(const Georeference& g, const GeorefOptions& options,
+                                         double window_s = 5.0, std::size_t min_neighbours = 4);
+
+struct OnlineGnssOptions {
+  GeorefOptions georef;
+  GnssFactorOptions factors;  ///< min_sigma_m (the priors' sigma floor)
+  double window_s = 5.0;      ///< locallyConsistentFixes
+};
+
+/// GNSS factors for the online pose graph: fixes arrive during the run; at each update the
+/// map-to-ENU frame is estimated robustly (estimateGeoreference) from the fixes and the current
+/// trajectory, and the gated fixes become position priors in the map frame. Before the frame can be
+/// estimated (too few fixes, a straight drive without attitude, ...), none.
+class OnlineGnssFactors {
+ public:
+  explicit OnlineGnssFactors(const OnlineGnssOptions& options = {}) : options_(options) {}
+  void addFix(const GnssFix& fix) { fixes_.push_back(fix); }
+  std::size_t fixes() const { return fixes_.size(); }
+  /// The priors for `poses` (the current map-frame trajectory), or nullopt while the frame cannot
+  /// be estimated (lastRefusal() says why). Throws ConfigError for a bad origin.
+  std::optional<std::vector<graph::PositionPrior>> priors(const Trajectory& poses);
+  /// The last successful estimate (of the trajectory it was given).
+  const std::optional<Georeference>& georeference() const { return georeference_; }
+  const std::string& lastRefusal() const { return refusal_; }
+  std::size_t estimates() const { return estimates_; }
+  std::size_t gatedOut() const { return gated_out_; }  ///< paired fixes left out by the last update
+
+ private:
+  OnlineGnssOptions options_;
+  std::vector<GnssFix> fixes_;
+  std::optional<Georeference> georeference_;
+  std::string refusal_;
+  std::size_t estimates_ = 0, gated_out_ = 0;
 };
 
 /// One bend: `g` estimated with `options` on a trajectory anchored like `poses` (its inliers, or

@@ -4,9 +4,16 @@
 // A process boundary goes here later: the same calls become pose_graph_edge_t out and
 // corrected_poses_t in over LCM.
 #include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
+#include "suma/core/gnss.hpp"
+#include "suma/core/trajectory.hpp"
+#include "suma/geo/gnss_factors.hpp"
 #include "suma/graph/background_optimiser.hpp"
 #include "suma/pipeline/pose_graph_link.hpp"
 
@@ -18,6 +25,26 @@ struct OptimiserLinkOptions {
   /// every edge's information is scaled so that its best-determined translation direction has this
   /// standard deviation (metres). Rotations follow from the shape (about sigma / scene radius).
   double edge_sigma_m = 0.02;
+  /// GNSS position factors in this graph (docs/georeferencing.md, decisions 84-88): fixes given to
+  /// addFix() become position priors once the map-to-ENU frame can be estimated.
+  bool gnss = false;
+  geo::OnlineGnssOptions gnss_options;
+  /// With GNSS factors, odometry edges get this standard deviation instead of edge_sigma_m (the
+  /// ICP's shape kept): the absolute scale matters against the fixes' covariances (decision 85).
+  double gnss_edge_sigma_m = 0.02;
+  /// With GNSS factors, the frame is re-estimated and the priors replaced every this many scans.
+  std::uint32_t gnss_every_scans = 10;
+};
+
+/// What the online GNSS factors did (the run's report).
+struct OnlineGnssStats {
+  std::size_t fixes = 0;                    ///< given to addFix
+  std::size_t updates = 0;                  ///< successful frame estimates (each replaced the priors)
+  std::size_t priors = 0;                   ///< in the graph after the last update
+  std::size_t gated_out = 0;                ///< paired fixes the last update's gate left out
+  std::size_t downweighted = 0;             ///< priors with a robust weight below 0.1 (last optimisation)
+  std::optional<std::uint32_t> first_scan;  ///< the scan at which the frame was first estimated
+  std::string refusal;                      ///< why the last update had no frame ("" when it had one)
 };
 
 class OptimiserLink : public PoseGraphLink {
@@ -25,13 +52,27 @@ class OptimiserLink : public PoseGraphLink {
   explicit OptimiserLink(const OptimiserLinkOptions& options = {});
 
   void addPose(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T_world_scan) override;
+  /// A GNSS fix (in time order; with options.gnss off it is ignored). It enters the graph at the
+  /// next update (every gnss_every_scans odometry edges, and updateGnss()).
+  void addFix(const GnssFix& fix);
+  /// Waits for the optimisation in progress and holds its result for the next takeCorrections(),
+  /// estimates the frame from the fixes so far and the corrected poses, replaces the priors and
+  /// asks for an optimisation of this state (none while the frame cannot be estimated and no loop
+  /// waits). addEdge() calls it every gnss_every_scans odometry edges; the end of a run once more.
+  /// With GNSS factors, corrections (loops' too) reach the caller only through these updates, so
+  /// that a run's poses do not depend on the threads' timing.
+  void updateGnss();
+  OnlineGnssStats gnssStats() const;
+  /// The online estimate of the map-to-ENU frame (of the last update), if any.
+  std::optional<geo::Georeference> gnssGeoreference() const;
   void addEdge(const PoseGraphEdge& edge) override;
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections() override;
 
-  /// Blocks until the optimiser is idle (the end of a run).
-  void waitIdle() { optimiser_.waitIdle(); }
+  /// Blocks until the optimiser is idle (the end of a run); with GNSS factors also runs a pending
+  /// loop optimisation and holds its result for the next takeCorrections().
+  void waitIdle();
   /// One more optimisation over everything added (the end of a run, or a restarted graph process).
-  void requestOptimisation() { optimiser_.requestOptimisation(); }
+  void requestOptimisation();
   const graph::BackgroundOptimiser& optimiser() const { return optimiser_; }
   std::size_t loopEdges() const { return loop_edges_; }
 
@@ -42,6 +83,15 @@ class OptimiserLink : public PoseGraphLink {
   OptimiserLinkOptions options_;
   graph::BackgroundOptimiser optimiser_;
   std::size_t loop_edges_ = 0;
+  // GNSS: the trajectory as the caller holds it (corrections applied), the fixes' estimator.
+  Trajectory trajectory_;
+  std::unordered_map<std::uint32_t, std::size_t> index_;
+  std::unique_ptr<geo::OnlineGnssFactors> gnss_;
+  OnlineGnssStats gnss_stats_;
+  std::uint32_t since_update_ = 0;
+  bool loop_pending_ = false;  // GNSS: a loop edge waits for the next update's optimisation
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> pending_;  // GNSS: for the next takeCorrections
+  void takeFromOptimiser();
 };
 
 }  // namespace suma::pipeline
