@@ -2,7 +2,9 @@
 # poses-fingerprint.sh [OUT]: runs `suma run` on the drives that a refactoring must leave unchanged
 # and prints the SHA-256 of each poses_kitti.txt: the real KITTI raw drives 0048 and 0052 (loop
 # closure on, as a user runs them) and a 600-scan simulated KITTI-00 drive (--no-loops). Two trees
-# whose fingerprints agree give bit-identical poses. Needs a build with the test data unpacked
+# whose fingerprints agree give bit-identical poses. Every run has --no-gnss-factors: 0048's OXTS
+# fixes and the simulator's gnss.csv would otherwise bend the poses by the online GNSS factors
+# (decision 86); the fingerprints measure the SLAM without GNSS, as before them. Needs a build with the test data unpacked
 # (tools/suma test, or ctest once). OUT defaults to build/fingerprint.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -23,9 +25,9 @@ if [ ! -f "$out/sim/.done-600" ]; then
   touch "$out/sim/.done-600"
 fi
 for d in 0048 0052; do
-  "$suma" run "$raw/2011_09_26_drive_${d}_sync" --out "$out/run_$d" >&2
+  "$suma" run "$raw/2011_09_26_drive_${d}_sync" --out "$out/run_$d" --no-gnss-factors >&2
 done
-"$suma" run "$out/sim/sequences/00" --out "$out/run_sim600" --no-loops >&2
+"$suma" run "$out/sim/sequences/00" --out "$out/run_sim600" --no-loops --no-gnss-factors >&2
 for d in 0048 0052 sim600; do
   printf '%s  %s\n' "$(sha256sum < "$out/run_$d/poses_kitti.txt" | cut -c1-64)" "$d"
 done

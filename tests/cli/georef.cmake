@@ -1,11 +1,12 @@
-# Georeferenced outputs (docs/georeferencing.md): suma run on KITTI 0048 (OXTS fixes), suma export from
-# the finished run, the independent readers (laspy, pyproj, geographiclib: tools/install-geo-readers.sh
+# Georeferenced outputs (docs/georeferencing.md): suma run on KITTI 0048 (OXTS fixes; --gnss-factors
+# auto: the post-run path, which suma export reproduces; the online factors are tested on a simulated
+# drive below, because 0048's fixes are its ground truth), suma export from the finished run, the independent readers (laspy, pyproj, geographiclib: tools/install-geo-readers.sh
 # BUILD_DIR; skipped without them, failed with CI=true), and the refusals. Included from tests/cli.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_geo_run ${CMAKE_CURRENT_BINARY_DIR}/georef0048)
 set(_geo_drive ${SUMA_TEST_DATA_DIR}/2011_09_26/2011_09_26_drive_0048_sync)
 add_test(NAME georef.run_kitti_0048
-         COMMAND sh -c "rm -rf ${_geo_run} ${_geo_run}_export && ${SUMA_BIN} run ${_geo_drive} --out ${_geo_run} && \
+         COMMAND sh -c "rm -rf ${_geo_run} ${_geo_run}_export && ${SUMA_BIN} run ${_geo_drive} --out ${_geo_run} --gnss-factors auto && \
 for f in gnss_fixes.csv georef.json map.las map_enu.ply trajectory.geojson trajectory.kml poses_utm_tum.txt poses_enu_tum.txt gnss_residuals.csv; do test -s ${_geo_run}/$f || { echo missing $f; exit 1; }; done && \
 grep -q '\"epsg\": 32632' ${_geo_run}/georef.json && grep -q '\"georeference\": \"georeferenced: EPSG:32632' ${_geo_run}/report.json && \
 ${SUMA_BIN} export ${_geo_run} --out ${_geo_run}_export && cmp -i 94 ${_geo_run}/map.las ${_geo_run}_export/map.las && \
@@ -82,3 +83,26 @@ ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/geo/sim_truth_check.py ${_geo_
 set_tests_properties(georef.sim_drive_with_multipath PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900
   PASS_REGULAR_EXPRESSION "sim-truth-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: "
   FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
+
+# Online GNSS factors (the default when the input has fixes; decisions 84-88) on a simulated drive:
+# they bend the poses (georef.json says "online": true; report.json names them), two runs give the
+# same poses (the deterministic schedule), and --no-gnss-factors gives exactly the poses of the same
+# input without its gnss.csv (a copy of the sequence without the file two levels above it).
+set(_geo_online ${CMAKE_CURRENT_BINARY_DIR}/georef_online)
+add_test(NAME georef.online_factors_and_no_gnss_factors
+         COMMAND sh -c "rm -rf ${_geo_online} && ${SUMA_BIN} sim --out ${_geo_online}/sim --scans 150 --speed 12 --gnss-noise 1.5 --gnss-bias 0 --gnss-outliers 0.05 && \
+mkdir -p ${_geo_online}/nofix/sequences && cp -r ${_geo_online}/sim/sequences/00 ${_geo_online}/nofix/sequences/ && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online2 && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/off --no-gnss-factors && \
+${SUMA_BIN} run ${_geo_online}/nofix/sequences/00 --out ${_geo_online}/nofix_run && \
+grep -q '.online.: true' ${_geo_online}/online/georef.json && grep -q 'online GNSS factors: [0-9]* of' ${_geo_online}/online/report.json && \
+cmp ${_geo_online}/online/poses_kitti.txt ${_geo_online}/online2/poses_kitti.txt && \
+cmp ${_geo_online}/off/poses_kitti.txt ${_geo_online}/nofix_run/poses_kitti.txt && \
+! cmp -s ${_geo_online}/online/poses_kitti.txt ${_geo_online}/off/poses_kitti.txt && \
+test ! -e ${_geo_online}/nofix_run/georef.json && grep -q -e '--gnss-factors off' ${_geo_online}/off/georef.json && echo online-factors-ok")
+set_tests_properties(georef.online_factors_and_no_gnss_factors PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900
+  PASS_REGULAR_EXPRESSION "online-factors-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
+add_test(NAME georef.run_bad_gnss_factors_value COMMAND sh -c "${SUMA_BIN} run /nonexistent --out /tmp/x --gnss-factors maybe 2>&1; test $? -eq 2")
+set_tests_properties(georef.run_bad_gnss_factors_value PROPERTIES
+  PASS_REGULAR_EXPRESSION "--gnss-factors expects online, auto, on or off, got 'maybe'")

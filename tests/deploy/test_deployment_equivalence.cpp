@@ -1,16 +1,16 @@
-// The deployment against `suma run` (issue 15's equivalence): `suma driver --lossless` and
-// `suma odometry --lossless` as real processes over udpm inside a private network namespace, loops
-// off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to
-// `suma run`'s on the same drive; the TUM poses differ only in timestamps below a microsecond
-// (scan_t.utime is microseconds). And a running `suma odometry` that receives malformed, truncated
-// and wrong-type messages counts them, logs each kind once, and goes on. Under 5 % packet loss
-// (nftables on the namespace's input hook): lossless still gives byte-identical poses (resends);
-// live, the lost scans are counted and no pose-graph edge is lost. A deployment recorded with
-// lcm-logger replays to the same poses, through `suma driver LOG --lossless` and through
-// lcm-logplayer into a live odometry. Three network namespaces joined by veth pairs and a bridge
-// stand for three computers (driver, odometry, graph; ttl=1): the same poses as suma run. The GNSS
-// fixes cross as gnss_t: the deployment's georeferenced outputs are suma run's (0048 has OXTS fixes,
-// 0052 none).
+// The deployment against `suma run` (issue 15's equivalence; suma run with --gnss-factors auto, the
+// deployment's post-run GNSS factors: the online ones are in-process only, decision 87): `suma driver
+// --lossless` and `suma odometry --lossless` as real processes over udpm inside a private network namespace,
+// loops off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to `suma run`'s
+// on the same drive; the TUM poses differ only in timestamps below a microsecond (scan_t.utime is
+// microseconds). And a running `suma odometry` that receives malformed, truncated and wrong-type messages
+// counts them, logs each kind once, and goes on. Under 5 % packet loss (nftables on the namespace's input
+// hook): lossless still gives byte-identical poses (resends); live, the lost scans are counted and no
+// pose-graph edge is lost. A deployment recorded with lcm-logger replays to the same poses, through `suma
+// driver LOG --lossless` and through lcm-logplayer into a live odometry. Three network namespaces joined by
+// veth pairs and a bridge stand for three computers (driver, odometry, graph; ttl=1): the same poses as suma
+// run. The GNSS fixes cross as gnss_t: the deployment's georeferenced outputs are suma run's (0048 has OXTS
+// fixes, 0052 none).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -110,7 +110,9 @@ void checkDrive(const std::string& name, const std::string& drive) {
   fs::create_directories(work);
   const fs::path ref = work / "run", odo = work / "odometry";
 
-  const pid_t run = spawn({SUMA_BIN, "run", drive, "--out", ref.string(), "--no-loops"}, work / "run.log");
+  const pid_t run =
+      spawn({SUMA_BIN, "run", drive, "--out", ref.string(), "--no-loops", "--gnss-factors", "auto"},
+            work / "run.log");
   ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
 
   const pid_t odometry =
@@ -274,7 +276,8 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
 
   // Lossless: every scan arrives in the end (resent), the poses are suma run's.
   const pid_t run =
-      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
+      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops", "--gnss-factors", "auto"},
+            work / "run.log");
   ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
   pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "lossless").string(),
                           "--no-loops", "--lossless"},
@@ -334,7 +337,8 @@ TEST(DeploymentEquivalence, RecordedWithLcmLoggerReplaysToTheSamePoses) {
   fs::remove_all(work);
   fs::create_directories(work);
   const pid_t run =
-      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops"}, work / "run.log");
+      spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--no-loops", "--gnss-factors", "auto"},
+            work / "run.log");
   ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
 
   // Record a 10 Hz drive (the driver alone: a live sensor does not wait for anyone).
@@ -445,7 +449,8 @@ TEST(DeploymentEquivalence, ThreeHostsOnABridgeWithTtl1GiveSumaRunsPoses) {
   fs::remove_all(work);
   fs::create_directories(work);
   // Loops on (0048 has no loop closure, so the graph process changes no pose: suma run's poses).
-  const pid_t run = spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string()}, work / "run.log");
+  const pid_t run = spawn({SUMA_BIN, "run", d48, "--out", (work / "run").string(), "--gnss-factors", "auto"},
+                          work / "run.log");
   ASSERT_EQ(waitExit(run, 600), 0) << suma::test::readWholeFile(work / "run.log");
   const auto on = [&](const std::string& host, std::vector<std::string> args) {
     std::vector<std::string> full{"/usr/bin/env", "ip", "netns", "exec", hosts->ns(host), SUMA_BIN};

@@ -71,7 +71,7 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
   ASSERT_EQ(runQuiet(bin + " sim --out " + (work / "sim").string() + " --route block --speed 12 --scans 330"),
             0);
   const std::string seq = (work / "sim" / "sequences" / "00").string();
-  ASSERT_EQ(runQuiet(bin + " run " + seq + " --out " + (work / "run").string()), 0);
+  ASSERT_EQ(runQuiet(bin + " run " + seq + " --out " + (work / "run").string() + " --gnss-factors auto"), 0);
 
   {
     std::ofstream y(work / "deploy.yaml");

@@ -266,11 +266,12 @@ TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollo
                      120),
             0)
       << suma::test::readWholeFile(work / "sim.log");
-  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out",
-                            (work / "run").string(), "--sensor", "vlp16", "--no-loops"},
-                           work / "run.log"),
-                     300),
-            0)
+  ASSERT_EQ(
+      waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out", (work / "run").string(),
+                      "--sensor", "vlp16", "--no-loops", "--gnss-factors", "auto"},
+                     work / "run.log"),
+               300),
+      0)
       << suma::test::readWholeFile(work / "run.log");
   // MRPT 2.5.8 decodes one of the two firing sequences of a block: 900 columns (the shipped config).
   const pid_t odometry =

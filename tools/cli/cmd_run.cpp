@@ -1,6 +1,7 @@
 // suma run: the SuMa pipeline over a dataset (paper steps 1-5: corrections, preprocessing, odometry,
 // loop closure with the background pose graph, map update), writing poses, map and stats.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -90,9 +91,15 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --view-lcm URL               the LCM URL for --view (default LCM's udpm; needs the multicast route)
   --geo-origin LAT,LON,ALT     origin of the ENU frame (default: the first usable GNSS fix)
   --lever-arm X,Y,Z            GNSS antenna in the sensor frame, m (default: the calibration's)
-  --gnss-factors auto|on|off   GNSS factors in a pose graph bend the trajectory and map onto the
-                               fixes; auto (default) when the rigid transform does not explain them
-                               (suma export --help); --no-gnss-factors: off
+  --gnss-factors online|auto|on|off
+                               GNSS factors bend the trajectory and map onto the fixes. online
+                               (default when the input has fixes): position priors in the run's
+                               own pose graph, from the moment the map-to-ENU frame can be estimated
+                               (docs/georeferencing.md); auto / on: after the run instead (auto when
+                               the rigid transform does not explain them; suma export --help); off
+                               (= --no-gnss-factors): none, the poses of a run without fixes
+  --gnss-edge-sigma M          online GNSS factors: the odometry edges' standard deviation in their
+                               best-determined direction (default 0.02 m, decision 85)
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -116,7 +123,7 @@ RunOptions parseOptions(const Args& args) {
   o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
   o.max_scans = args.intValue("--max-scans", -1);
   o.skip_bad_scans = args.flag("--skip-bad-scans");
-  o.geo = geoExportOptions(args);
+  o.geo = geoExportOptions(args, true);
   return o;
 }
 
@@ -132,8 +139,12 @@ void configure(const Args& args, const io::ScanSource& source, RunOptions& o) {
 /// stats.csv each, and the capacity warnings once.
 /// A stop signal (SIGINT, SIGTERM) ends the loop after the scan in progress: the outputs then cover
 /// the scans processed.
+/// With online GNSS factors (`gnss` not null) each fix goes to the pose graph once its scan's time is
+/// reached, as a live receiver's would.
 void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::size_t n, const RunOptions& o,
-              OutputDir& out, RunSummary& summary, ViewStream* view) {
+              OutputDir& out, RunSummary& summary, ViewStream* view, pipeline::OptimiserLink* gnss) {
+  const std::vector<GnssFix>& fixes = source.gnss();
+  std::size_t next_fix = 0;
   StatsCsv stats(out);
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
@@ -166,6 +177,8 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
       ++summary.skipped;
     }
     fit.after(r, frame);
+    for (; gnss && next_fix < fixes.size() && fixes[next_fix].timestamp_s <= r.timestamp_s; ++next_fix)
+      gnss->addFix(fixes[next_fix]);
     stats.write(r);
     summarize(summary, r);
     capacity.check(summary, r);
@@ -178,10 +191,19 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
 
 }  // namespace
 
+/// georef.json's reason and the summary's line for online GNSS factors.
+std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s) {
+  if (!s.first_scan) return "online GNSS factors: none (the frame could not be estimated: " + s.refusal + ")";
+  return "online GNSS factors: " + std::to_string(s.priors) + " of " + std::to_string(s.fixes) +
+         " fixes as position priors in the pose graph (frame from scan " + std::to_string(*s.first_scan) +
+         ", " + std::to_string(s.updates) + " updates, " + std::to_string(s.gated_out) + " gated out, " +
+         std::to_string(s.downweighted) + " down-weighted)";
+}
+
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
-             "--lever-arm", "--gnss-factors", "--view-lcm"},
+             "--lever-arm", "--gnss-factors", "--gnss-edge-sigma", "--view-lcm"},
             {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
              "--no-gnss-factors", "--view", "--help"});
   if (args.flag("--help")) {
@@ -200,8 +222,20 @@ int cmdRun(const std::vector<std::string>& argv) {
   gpu::Context ctx(gpuOptions(args));
   pipeline::SumaPipeline suma(ctx, o.config);
   std::unique_ptr<pipeline::OptimiserLink> graph;  // the pose graph, on its own thread
-  if (o.config.loops.enabled) {
-    graph = std::make_unique<pipeline::OptimiserLink>();
+  // Online GNSS factors (decision 84): the graph also runs without loop closure, to bend the drive.
+  const bool online_gnss = o.geo.gnss_factors == GeoExportOptions::Factors::Online && !source->gnss().empty();
+  if (o.config.loops.enabled || online_gnss) {
+    pipeline::OptimiserLinkOptions lo;
+    if (online_gnss) {
+      lo.gnss = true;
+      lo.gnss_edge_sigma_m = args.doubleValue("--gnss-edge-sigma", lo.gnss_edge_sigma_m);
+      if (!(lo.gnss_edge_sigma_m > 0.0) || !std::isfinite(lo.gnss_edge_sigma_m))
+        throw UsageError("--gnss-edge-sigma expects a positive number of metres");
+      lo.gnss_options.georef.origin = o.geo.origin;
+      if (const auto& T = source->T_sensor_gnss()) lo.gnss_options.georef.T_sensor_gnss = *T;
+      if (o.geo.lever_arm) lo.gnss_options.georef.T_sensor_gnss.translation() = *o.geo.lever_arm;
+    }
+    graph = std::make_unique<pipeline::OptimiserLink>(lo);
     suma.setPoseGraphLink(graph.get());
   }
   RunSummary summary;
@@ -213,9 +247,11 @@ int cmdRun(const std::vector<std::string>& argv) {
   std::unique_ptr<ViewStream> view;  // --view: suma-view live, fed over LCM (decision 69)
   if (args.flag("--view") || args.value("--view-lcm"))
     view = std::make_unique<ViewStream>(args.value("--view-lcm", ""), o.out_dir);
-  runScans(suma, *source, n, o, out, summary, view.get());
+  runScans(suma, *source, n, o, out, summary, view.get(), online_gnss ? graph.get() : nullptr);
+  if (online_gnss) graph->updateGnss();  // the last fixes in
   // The last optimisation's result moves the map and the poses written.
   const Trajectory trajectory = suma.finish(graph.get());
+  if (online_gnss) o.geo.online_summary = describeOnlineGnss(graph->gnssStats());
   summary.frames = trajectory.size();
   summary.loops_enabled = o.config.loops.enabled;
   summary.loops = suma.loopEvents();

@@ -48,22 +48,25 @@ geo::ScanStatus readStatus(const std::string& path) {
 
 }  // namespace
 
-GeoExportOptions geoExportOptions(const Args& args) {
+GeoExportOptions geoExportOptions(const Args& args, bool online) {
   GeoExportOptions o;
   if (const auto v = args.doubleList("--geo-origin", 3))
     o.origin = geo::checkedOrigin((*v)[0], (*v)[1], (*v)[2]);
   if (const auto v = args.doubleList("--lever-arm", 3))
     o.lever_arm = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
   o.fixes_file = args.value("--fixes", "");
-  const std::string f = args.value("--gnss-factors", "auto");
-  if (f == "auto") {
+  const std::string f = args.value("--gnss-factors", online ? "online" : "auto");
+  if (online && f == "online") {
+    o.gnss_factors = GeoExportOptions::Factors::Online;
+  } else if (f == "auto") {
     o.gnss_factors = GeoExportOptions::Factors::Auto;
   } else if (f == "on") {
     o.gnss_factors = GeoExportOptions::Factors::On;
   } else if (f == "off") {
     o.gnss_factors = GeoExportOptions::Factors::Off;
   } else {
-    throw UsageError("--gnss-factors expects auto, on or off, got '" + f + "'");
+    throw UsageError(std::string("--gnss-factors expects ") + (online ? "online, " : "") +
+                     "auto, on or off, got '" + f + "'");
   }
   if (args.flag("--no-gnss-factors")) o.gnss_factors = GeoExportOptions::Factors::Off;
   return o;
@@ -99,6 +102,9 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
     const auto why = geo::gnssFactorsNeeded(result.rigid);
     bend = why.has_value();
     result.factors_reason = why ? *why : "the rigid transform explains the fixes";
+  } else if (options.gnss_factors == GeoExportOptions::Factors::Online) {
+    result.factors_reason = options.online_summary;
+    result.online = true;
   } else {
     result.factors_reason = bend ? "--gnss-factors on" : "--gnss-factors off";
   }
@@ -135,7 +141,8 @@ GeoExportResult exportGeoreferenced(const std::string& run_dir, const std::strin
     fs::remove(out / "poses_gnss_tum.txt");  // an earlier export's: it would claim a bend
   }
   geo::writeGeorefJson(path("georef.json"), result.georeference, las_points,
-                       result.factors ? &*result.factors : nullptr, result.factors_reason);
+                       result.factors ? &*result.factors : nullptr, result.factors_reason,
+                       options.gnss_factors == GeoExportOptions::Factors::Online);
   return result;
 }
 
@@ -147,6 +154,8 @@ std::string describe(const GeoExportResult& r) {
         buf, sizeof buf, "; GNSS factors: %zu (%zu down-weighted, %d rounds), scans moved up to %.3f m",
         r.factors->factors, r.factors->downweighted, r.factors->rounds, r.factors->max_correction_m);
     s += buf + (" (" + r.factors_reason + ")");
+  } else if (r.online) {
+    s += "; " + r.factors_reason;
   } else {
     s += "; no GNSS factors (" + r.factors_reason + ")";
   }

@@ -19,18 +19,23 @@ struct GeoExportOptions {
   std::string fixes_file;                    ///< --fixes FILE; default RUN_DIR/gnss_fixes.csv
   /// --gnss-factors auto|on|off (--no-gnss-factors = off): auto bends the trajectory onto the fixes
   /// only when the rigid transform does not explain them (geo::gnssFactorsNeeded).
-  enum class Factors { Auto, On, Off } gnss_factors = Factors::Auto;
+  /// online (suma run's default): the factors ran in the online pose graph during the run, so the
+  /// written trajectory is already bent and the export only places it rigidly (decision 86).
+  enum class Factors { Auto, On, Off, Online } gnss_factors = Factors::Auto;
+  std::string online_summary;  ///< Online: what the online factors did (georef.json's reason)
 };
 
-/// --geo-origin (range-checked), --lever-arm, --fixes, --no-gnss-factors; UsageError / ConfigError
-/// naming the option.
-GeoExportOptions geoExportOptions(const Args& args);
+/// --geo-origin (range-checked), --lever-arm, --fixes, --gnss-factors, --no-gnss-factors;
+/// UsageError / ConfigError naming the option. `online`: `--gnss-factors online` is accepted and
+/// the default (suma run).
+GeoExportOptions geoExportOptions(const Args& args, bool online = false);
 
 struct GeoExportResult {
   geo::Georeference georeference;  ///< of the written trajectory (after the GNSS factors, if on)
   geo::Georeference rigid;         ///< the rigid estimate on the run's own trajectory
   std::optional<geo::GnssFactorResult> factors;
   std::string factors_reason;  ///< why the factors ran or did not
+  bool online = false;         ///< the factors ran online, during the run (factors_reason says what they did)
   std::size_t las_points = 0;
   std::vector<std::string> files;  ///< written, in out_dir
 };
