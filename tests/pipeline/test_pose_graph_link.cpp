@@ -109,7 +109,7 @@ struct OnlineDrive {
 /// Feeds the link as SumaPipeline does: each scan's pose continues from the corrected previous one
 /// by an odometry increment with a 0.3 mrad heading bias (9 m off after 250 m), its edge with an
 /// ICP-like information, and the fix of its time (0.3 m noise; every 25th fix 18 m off: multipath).
-OnlineDrive driveOnline(OptimiserLink& link, bool fixes) {
+OnlineDrive driveOnline(OptimiserLink& link, bool fixes, double bias_rad = 0.0003) {
   const int n = 250;
   const geo::LocalFrame enu(geo::Geodetic{49.0, 8.4, 110.0});
   Eigen::Isometry3d T_enu_map = Eigen::Isometry3d::Identity();
@@ -117,7 +117,7 @@ OnlineDrive driveOnline(OptimiserLink& link, bool fixes) {
   T_enu_map.translation() = Eigen::Vector3d(30.0, -20.0, 1.0);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.3);
-  const Eigen::Isometry3d bias(Eigen::AngleAxisd(0.0003, Eigen::Vector3d::UnitZ()));
+  const Eigen::Isometry3d bias(Eigen::AngleAxisd(bias_rad, Eigen::Vector3d::UnitZ()));
   Matrix6d icp = Matrix6d::Zero();
   icp.diagonal() << 4e4, 2e4, 8e4, 9e6, 6e6, 3e6;
   OnlineDrive d;
@@ -212,6 +212,30 @@ TEST(OptimiserLinkGnss, OnlinePriorsBendADriftedChainOntoTheFixes) {
   EXPECT_LT(maxEnuError(d), 0.6) << "odometry alone: " << maxError(odo);  // measured 5.58 -> 0.20 m
   // Only the frame's transform is unknown to the graph: the map frame stays the first scan's.
   EXPECT_LT(d.final_poses[0].translation().norm(), 1e-9);
+  // The dead-reckoned chain fails the rigid fit: the odometry was loosened to its calibration.
+  ASSERT_TRUE(d.stats.drift_scan.has_value());
+  EXPECT_DOUBLE_EQ(d.stats.odometry_sigma_m, o.edge_sigma_m);
+}
+
+TEST(OptimiserLinkGnss, AGoodOdometryIsNotBentOntoNoisyFixes) {
+  // No drift: the rigid fit explains the fixes, the odometry keeps the good sigma and the graph
+  // moves the chain far less than the fixes' noise (0.3 m) would (decision 85).
+  OptimiserLinkOptions o;
+  o.gnss = true;
+  OptimiserLink link(o);
+  const OnlineDrive d = driveOnline(link, true, 0.0);
+  ASSERT_TRUE(d.stats.first_scan.has_value()) << d.stats.refusal;
+  EXPECT_FALSE(d.stats.drift_scan.has_value()) << d.stats.drift_reason;
+  EXPECT_DOUBLE_EQ(d.stats.odometry_sigma_m, o.gnss_odometry_sigma_good_m);
+  ASSERT_TRUE(d.georeference.has_value());
+  const double tight = maxEnuError(d);
+  EXPECT_LT(tight, 0.15);  // measured 0.08 m; forced loose below: 0.26 m
+  // Forced to the loose sigma, the same drive follows the fixes' noise more.
+  o.gnss_odometry_sigma_m = o.edge_sigma_m;
+  OptimiserLink loose(o);
+  const OnlineDrive l = driveOnline(loose, true, 0.0);
+  ASSERT_TRUE(l.georeference.has_value());
+  EXPECT_GT(maxEnuError(l), 2.0 * tight);
 }
 
 TEST(OptimiserLinkGnss, WithoutFixesTheGnssLinkChangesNothing) {

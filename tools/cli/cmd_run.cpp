@@ -2,6 +2,7 @@
 // loop closure with the background pose graph, map update), writing poses, map and stats.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -98,8 +99,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
                                (docs/georeferencing.md); auto / on: after the run instead (auto when
                                the rigid transform does not explain them; suma export --help); off
                                (= --no-gnss-factors): none, the poses of a run without fixes
-  --gnss-edge-sigma M          online GNSS factors: the odometry edges' standard deviation in their
-                               best-determined direction (default 0.02 m, decision 85)
+  --gnss-odometry-sigma M      online GNSS factors: trust the odometry at this random-walk sigma per
+                               scan (default: 0.002 m until the fixes show drift, then 0.02 m;
+                               decision 85)
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -191,19 +193,29 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
 
 }  // namespace
 
+std::string sigmaText(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f m", m);
+  return buf;
+}
+
 /// georef.json's reason and the summary's line for online GNSS factors.
 std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s) {
   if (!s.first_scan) return "online GNSS factors: none (the frame could not be estimated: " + s.refusal + ")";
   return "online GNSS factors: " + std::to_string(s.priors) + " of " + std::to_string(s.fixes) +
          " fixes as position priors in the pose graph (frame from scan " + std::to_string(*s.first_scan) +
          ", " + std::to_string(s.updates) + " updates, " + std::to_string(s.gated_out) + " gated out, " +
-         std::to_string(s.downweighted) + " down-weighted)";
+         std::to_string(s.downweighted) + " down-weighted; odometry trusted at " +
+         sigmaText(s.odometry_sigma_m) +
+         (s.drift_scan ? ", drift found at scan " + std::to_string(*s.drift_scan) + ": " + s.drift_reason
+                       : "") +
+         ")";
 }
 
 int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
-             "--lever-arm", "--gnss-factors", "--gnss-edge-sigma", "--view-lcm"},
+             "--lever-arm", "--gnss-factors", "--gnss-odometry-sigma", "--view-lcm"},
             {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
              "--no-gnss-factors", "--view", "--help"});
   if (args.flag("--help")) {
@@ -228,9 +240,12 @@ int cmdRun(const std::vector<std::string>& argv) {
     pipeline::OptimiserLinkOptions lo;
     if (online_gnss) {
       lo.gnss = true;
-      lo.gnss_edge_sigma_m = args.doubleValue("--gnss-edge-sigma", lo.gnss_edge_sigma_m);
-      if (!(lo.gnss_edge_sigma_m > 0.0) || !std::isfinite(lo.gnss_edge_sigma_m))
-        throw UsageError("--gnss-edge-sigma expects a positive number of metres");
+      if (args.value("--gnss-odometry-sigma")) {
+        const double v = args.doubleValue("--gnss-odometry-sigma", 0.0);
+        if (!(v > 0.0) || !std::isfinite(v))
+          throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
+        lo.gnss_odometry_sigma_m = v;
+      }
       lo.gnss_options.georef.origin = o.geo.origin;
       if (const auto& T = source->T_sensor_gnss()) lo.gnss_options.georef.T_sensor_gnss = *T;
       if (o.geo.lever_arm) lo.gnss_options.georef.T_sensor_gnss.translation() = *o.geo.lever_arm;

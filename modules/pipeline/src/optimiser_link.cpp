@@ -1,5 +1,7 @@
 #include "suma/pipeline/optimiser_link.hpp"
 
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 namespace suma::pipeline {
@@ -19,6 +21,7 @@ void OptimiserLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::I
   }
   index_.emplace(id, trajectory_.size());
   trajectory_.push_back({timestamp_s, T_world_scan});
+  if (dead_reckoning_.empty()) dead_reckoning_.push_back(trajectory_.back());
 }
 
 void OptimiserLink::addFix(const GnssFix& fix) {
@@ -46,6 +49,38 @@ void OptimiserLink::updateGnss() {
   // snapshot is this call's state, whatever the threads' timing.
   takeFromOptimiser();
   std::optional<std::vector<graph::PositionPrior>> priors = gnss_->priors(trajectory_);
+  if (priors && !drift_ && !options_.gnss_odometry_sigma_m && dead_reckoning_.size() >= 2) {
+    // The drift test on the odometry alone (not on the bent poses, which the fixes explain by
+    // construction); once it fails the odometry is loosened for good (no oscillation).
+    try {
+      const geo::Georeference rigid =
+          geo::estimateGeoreference(dead_reckoning_, gnss_->fixesSoFar(), options_.gnss_options.georef);
+      if (const std::optional<std::string> why = geo::gnssFactorsNeeded(rigid)) {
+        drift_ = true;
+        gnss_stats_.drift_scan = static_cast<std::uint32_t>(dead_reckoning_.size() - 1);
+        gnss_stats_.drift_reason = *why;
+      }
+    } catch (const geo::GeorefError&) {
+      // the odometry alone cannot be placed: it drifts beyond what the robust fit accepts
+      drift_ = true;
+      gnss_stats_.drift_scan = static_cast<std::uint32_t>(dead_reckoning_.size() - 1);
+      gnss_stats_.drift_reason = "the odometry alone does not fit the fixes";
+    }
+  }
+  const double sigma = options_.gnss_odometry_sigma_m ? *options_.gnss_odometry_sigma_m
+                       : drift_                       ? options_.edge_sigma_m
+                                                      : options_.gnss_odometry_sigma_good_m;
+  gnss_stats_.odometry_sigma_m = sigma;
+  if (priors) {
+    // Edges calibrated at edge_sigma_m, odometry trusted at `sigma`: the priors' weight relative to
+    // them is (sigma / edge_sigma_m)^2, and the Cauchy width follows (the same problem as edges
+    // re-weighted, loops untouched).
+    const double w = (sigma / options_.edge_sigma_m) * (sigma / options_.edge_sigma_m);
+    for (graph::PositionPrior& p : *priors) p.information *= w;
+    graph::OptimiseOptions oo = options_.optimise;
+    oo.prior_cauchy_c = options_.optimise.prior_cauchy_c * std::sqrt(w);
+    optimiser_.setOptions(oo);
+  }
   if (priors) {
     gnss_stats_.refusal.clear();
     ++gnss_stats_.updates;
@@ -86,8 +121,12 @@ Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_
 void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
   PoseGraphEdge e = edge;
   const bool odometry = edge.kind != PoseGraphEdge::Kind::Loop;
-  e.information = calibratedInformation(
-      edge.information, gnss_ && odometry ? options_.gnss_edge_sigma_m : options_.edge_sigma_m);
+  e.information = calibratedInformation(edge.information, options_.edge_sigma_m);
+  if (gnss_ && odometry && edge.to == dead_reckoning_.size() && edge.from + 1 == edge.to &&
+      edge.to < trajectory_.size()) {
+    dead_reckoning_.push_back({trajectory_[edge.to].timestamp_s,
+                               orthonormalised(dead_reckoning_.back().T_world_sensor * edge.T_from_to)});
+  }
   optimiser_.addEdge(e);
   // After the scan's odometry edge (never between a pose and its edge: a snapshot would hold a
   // pose that nothing constrains).

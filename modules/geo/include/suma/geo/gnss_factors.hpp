@@ -70,6 +70,7 @@ class OnlineGnssFactors {
   explicit OnlineGnssFactors(const OnlineGnssOptions& options = {}) : options_(options) {}
   void addFix(const GnssFix& fix) { fixes_.push_back(fix); }
   std::size_t fixes() const { return fixes_.size(); }
+  const std::vector<GnssFix>& fixesSoFar() const { return fixes_; }
   /// The priors for `poses` (the current map-frame trajectory), or nullopt while the frame cannot
   /// be estimated (lastRefusal() says why). Throws ConfigError for a bad origin.
   std::optional<std::vector<graph::PositionPrior>> priors(const Trajectory& poses);

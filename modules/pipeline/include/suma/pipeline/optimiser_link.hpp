@@ -29,9 +29,15 @@ struct OptimiserLinkOptions {
   /// addFix() become position priors once the map-to-ENU frame can be estimated.
   bool gnss = false;
   geo::OnlineGnssOptions gnss_options;
-  /// With GNSS factors, odometry edges get this standard deviation instead of edge_sigma_m (the
-  /// ICP's shape kept): the absolute scale matters against the fixes' covariances (decision 85).
-  double gnss_edge_sigma_m = 0.02;
+  /// With GNSS factors, how far the odometry is trusted against the fixes (decision 85): its
+  /// random-walk standard deviation per scan and axis. Until the fixes show that it drifts (the rigid
+  /// fit of the dead-reckoned chain fails geo::gnssFactorsNeeded: latched), the good odometry's
+  /// (0.002 m: measured on exact simulated data); from then on the edges' own calibration
+  /// (edge_sigma_m: KITTI's real drift). Applied by scaling the priors (information and Cauchy
+  /// width), so the edges, and so the loops' weights against them, stay as without GNSS.
+  double gnss_odometry_sigma_good_m = 0.002;
+  /// Set: this sigma always (no drift test).
+  std::optional<double> gnss_odometry_sigma_m;
   /// With GNSS factors, the frame is re-estimated and the priors replaced every this many scans.
   std::uint32_t gnss_every_scans = 10;
 };
@@ -45,6 +51,9 @@ struct OnlineGnssStats {
   std::size_t downweighted = 0;             ///< priors with a robust weight below 0.1 (last optimisation)
   std::optional<std::uint32_t> first_scan;  ///< the scan at which the frame was first estimated
   std::string refusal;                      ///< why the last update had no frame ("" when it had one)
+  std::optional<std::uint32_t> drift_scan;  ///< the scan at which the odometry was found drifting
+  std::string drift_reason;
+  double odometry_sigma_m = 0.0;  ///< the odometry sigma of the last update
 };
 
 class OptimiserLink : public PoseGraphLink {
@@ -85,6 +94,8 @@ class OptimiserLink : public PoseGraphLink {
   std::size_t loop_edges_ = 0;
   // GNSS: the trajectory as the caller holds it (corrections applied), the fixes' estimator.
   Trajectory trajectory_;
+  Trajectory dead_reckoning_;  // the odometry edges composed: what the drift test judges
+  bool drift_ = false;
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::unique_ptr<geo::OnlineGnssFactors> gnss_;
   OnlineGnssStats gnss_stats_;
