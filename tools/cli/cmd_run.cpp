@@ -199,6 +199,12 @@ std::string sigmaText(double m) {
   return buf;
 }
 
+std::string msText(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f ms", ms);
+  return buf;
+}
+
 /// georef.json's reason and the summary's line for online GNSS factors.
 std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s) {
   if (!s.first_scan) return "online GNSS factors: none (the frame could not be estimated: " + s.refusal + ")";

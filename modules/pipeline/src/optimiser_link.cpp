@@ -1,5 +1,6 @@
 #include "suma/pipeline/optimiser_link.hpp"
 
+#include <chrono>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -43,11 +44,14 @@ void OptimiserLink::takeFromOptimiser() {
 
 void OptimiserLink::updateGnss() {
   if (!gnss_) return;
+  const auto t0 = std::chrono::steady_clock::now();
   since_update_ = 0;
   // Deterministic schedule (decision 86): the previous optimisation's result is taken here, on the
   // tracking thread, and handed to the caller at its next takeCorrections(); the new optimisation's
   // snapshot is this call's state, whatever the threads' timing.
   takeFromOptimiser();
+  gnss_stats_.wait_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::optional<std::vector<graph::PositionPrior>> priors = gnss_->priors(trajectory_);
   if (priors && !drift_ && !options_.gnss_odometry_sigma_m && dead_reckoning_.size() >= 2) {
     // The drift test on the odometry alone (not on the bent poses, which the fixes explain by
@@ -95,6 +99,8 @@ void OptimiserLink::updateGnss() {
     loop_pending_ = false;
     optimiser_.requestOptimisationAndWaitForSnapshot();
   }
+  gnss_stats_.update_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 OnlineGnssStats OptimiserLink::gnssStats() const {

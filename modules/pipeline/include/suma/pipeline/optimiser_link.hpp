@@ -54,6 +54,8 @@ struct OnlineGnssStats {
   std::optional<std::uint32_t> drift_scan;  ///< the scan at which the odometry was found drifting
   std::string drift_reason;
   double odometry_sigma_m = 0.0;  ///< the odometry sigma of the last update
+  double update_ms = 0.0;         ///< the updates' time on the tracking thread, summed (waits included)
+  double wait_ms = 0.0;           ///< of which waiting for the optimisation in progress
 };
 
 class OptimiserLink : public PoseGraphLink {
