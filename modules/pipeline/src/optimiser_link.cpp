@@ -1,14 +1,118 @@
 #include "suma/pipeline/optimiser_link.hpp"
 
+#include <chrono>
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 namespace suma::pipeline {
 
 OptimiserLink::OptimiserLink(const OptimiserLinkOptions& options)
-    : options_(options), optimiser_(options.optimise) {}
+    : options_(options), optimiser_(options.optimise) {
+  if (options_.gnss) gnss_ = std::make_unique<geo::OnlineGnssFactors>(options_.gnss_options);
+}
 
-void OptimiserLink::addPose(std::uint32_t id, double /*timestamp_s*/, const Eigen::Isometry3d& T_world_scan) {
+void OptimiserLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T_world_scan) {
   optimiser_.addPose(id, T_world_scan);
+  if (!gnss_) return;
+  const auto it = index_.find(id);
+  if (it != index_.end()) {
+    trajectory_[it->second].T_world_sensor = T_world_scan;
+    return;
+  }
+  index_.emplace(id, trajectory_.size());
+  trajectory_.push_back({timestamp_s, T_world_scan});
+  if (dead_reckoning_.empty()) dead_reckoning_.push_back(trajectory_.back());
+}
+
+void OptimiserLink::addFix(const GnssFix& fix) {
+  if (!gnss_) return;
+  gnss_->addFix(fix);
+  ++gnss_stats_.fixes;
+}
+
+void OptimiserLink::takeFromOptimiser() {
+  optimiser_.waitIdle();
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> c = optimiser_.takeCorrections();
+  if (c.empty()) return;
+  for (const auto& [id, T] : c) {
+    const auto it = index_.find(id);
+    if (it != index_.end()) trajectory_[it->second].T_world_sensor = T;
+  }
+  pending_ = std::move(c);  // every pose so far: replaces a list the caller has not taken
+}
+
+void OptimiserLink::updateGnss() {
+  if (!gnss_) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  since_update_ = 0;
+  // Deterministic schedule (decision 86): the previous optimisation's result is taken here, on the
+  // tracking thread, and handed to the caller at its next takeCorrections(); the new optimisation's
+  // snapshot is this call's state, whatever the threads' timing.
+  takeFromOptimiser();
+  gnss_stats_.wait_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::optional<std::vector<graph::PositionPrior>> priors = gnss_->priors(trajectory_);
+  if (priors && !drift_ && !options_.gnss_odometry_sigma_m && dead_reckoning_.size() >= 2) {
+    // The drift test on the odometry alone (not on the bent poses, which the fixes explain by
+    // construction); once it fails the odometry is loosened for good (no oscillation).
+    try {
+      const geo::Georeference rigid =
+          geo::estimateGeoreference(dead_reckoning_, gnss_->fixesSoFar(), options_.gnss_options.georef);
+      if (const std::optional<std::string> why = geo::gnssFactorsNeeded(rigid)) {
+        drift_ = true;
+        gnss_stats_.drift_scan = static_cast<std::uint32_t>(dead_reckoning_.size() - 1);
+        gnss_stats_.drift_reason = *why;
+      }
+    } catch (const geo::GeorefError&) {
+      // the odometry alone cannot be placed: it drifts beyond what the robust fit accepts
+      drift_ = true;
+      gnss_stats_.drift_scan = static_cast<std::uint32_t>(dead_reckoning_.size() - 1);
+      gnss_stats_.drift_reason = "the odometry alone does not fit the fixes";
+    }
+  }
+  const double sigma = options_.gnss_odometry_sigma_m ? *options_.gnss_odometry_sigma_m
+                       : drift_                       ? options_.edge_sigma_m
+                                                      : options_.gnss_odometry_sigma_good_m;
+  gnss_stats_.odometry_sigma_m = sigma;
+  if (priors) {
+    // Edges calibrated at edge_sigma_m, odometry trusted at `sigma`: the priors' weight relative to
+    // them is (sigma / edge_sigma_m)^2, and the Cauchy width follows (the same problem as edges
+    // re-weighted, loops untouched).
+    const double w = (sigma / options_.edge_sigma_m) * (sigma / options_.edge_sigma_m);
+    for (graph::PositionPrior& p : *priors) p.information *= w;
+    graph::OptimiseOptions oo = options_.optimise;
+    oo.prior_cauchy_c = options_.optimise.prior_cauchy_c * std::sqrt(w);
+    optimiser_.setOptions(oo);
+  }
+  if (priors) {
+    gnss_stats_.refusal.clear();
+    ++gnss_stats_.updates;
+    if (!gnss_stats_.first_scan) gnss_stats_.first_scan = static_cast<std::uint32_t>(trajectory_.size() - 1);
+    gnss_stats_.priors = priors->size();
+    gnss_stats_.gated_out = gnss_->gatedOut();
+    optimiser_.setPositionPriors(std::move(*priors));
+  } else {
+    gnss_stats_.refusal = gnss_->lastRefusal();
+  }
+  if (priors || loop_pending_) {
+    loop_pending_ = false;
+    optimiser_.requestOptimisationAndWaitForSnapshot();
+  }
+  gnss_stats_.update_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+OnlineGnssStats OptimiserLink::gnssStats() const {
+  OnlineGnssStats s = gnss_stats_;
+  s.downweighted = 0;
+  for (const double w : optimiser_.lastPriorWeights()) s.downweighted += w < 0.1;
+  return s;
+}
+
+std::optional<geo::Georeference> OptimiserLink::gnssGeoreference() const {
+  if (!gnss_) return std::nullopt;
+  return gnss_->georeference();
 }
 
 Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_m) {
@@ -22,16 +126,46 @@ Matrix6d OptimiserLink::calibratedInformation(const Matrix6d& icp, double sigma_
 
 void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
   PoseGraphEdge e = edge;
+  const bool odometry = edge.kind != PoseGraphEdge::Kind::Loop;
   e.information = calibratedInformation(edge.information, options_.edge_sigma_m);
+  if (gnss_ && odometry && edge.to == dead_reckoning_.size() && edge.from + 1 == edge.to &&
+      edge.to < trajectory_.size()) {
+    dead_reckoning_.push_back({trajectory_[edge.to].timestamp_s,
+                               orthonormalised(dead_reckoning_.back().T_world_sensor * edge.T_from_to)});
+  }
   optimiser_.addEdge(e);
+  // After the scan's odometry edge (never between a pose and its edge: a snapshot would hold a
+  // pose that nothing constrains).
+  if (gnss_ && odometry && ++since_update_ >= options_.gnss_every_scans) updateGnss();
   if (edge.kind == PoseGraphEdge::Kind::Loop) {
     ++loop_edges_;
-    optimiser_.requestOptimisation();
+    if (gnss_) {
+      loop_pending_ = true;  // optimised at the next GNSS update (deterministic schedule)
+    } else {
+      optimiser_.requestOptimisation();
+    }
   }
 }
 
 std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> OptimiserLink::takeCorrections() {
-  return optimiser_.takeCorrections();
+  if (!gnss_) return optimiser_.takeCorrections();
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> out;
+  out.swap(pending_);
+  return out;
 }
+
+void OptimiserLink::waitIdle() {
+  if (!gnss_) {
+    optimiser_.waitIdle();
+    return;
+  }
+  if (loop_pending_) {
+    loop_pending_ = false;
+    optimiser_.requestOptimisation();
+  }
+  takeFromOptimiser();
+}
+
+void OptimiserLink::requestOptimisation() { optimiser_.requestOptimisation(); }
 
 }  // namespace suma::pipeline
