@@ -13,7 +13,9 @@
 #   demo        the README's demo drive: 840 scans, 12 m/s around one block (3.5 laps)
 #   vlp16 os1   simulated VLP-16 and OS1-64 drives (the eight route, 600 scans)
 # Simulated drives are generated once into BENCH_RT_OUT (default BUILD/bench-realtime) and reused.
-# Environment: SUMA_BUILD_DIR (default build), SUMA_DATA_DIR (default ../shared/data), BENCH_RT_OUT.
+# Environment: SUMA_BUILD_DIR (default build), SUMA_DATA_DIR (default ../shared/data), BENCH_RT_OUT,
+# BENCH_RT_ARGS (more `suma run` options for every drive, e.g. "--no-gnss-factors --config A.yaml"
+# for an A/B of one setting on the same binary).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SUMA_BUILD_DIR:-$root/build}
@@ -95,7 +97,8 @@ for d in "${drives[@]}"; do
   esac
   echo "bench-realtime: suma run $d" >&2
   rm -rf "$out/$d/run"
-  "$suma" run "$input" --out "$out/$d/run" ${sensor[@]+"${sensor[@]}"} > "$out/$d.run.log" 2>&1 ||
+  # shellcheck disable=SC2086  # BENCH_RT_ARGS is split into options on purpose
+  "$suma" run "$input" --out "$out/$d/run" ${sensor[@]+"${sensor[@]}"} ${BENCH_RT_ARGS:-} > "$out/$d.run.log" 2>&1 ||
     { cat "$out/$d.run.log" >&2; exit 1; }
   rows+=("$(summary "$d" "$out/$d/run" "${early[@]}")")
   if [ "$d" = 0048 ] || [ "$d" = 0052 ]; then

@@ -67,7 +67,7 @@ TEST_F(GpuTest, RenderMatchesCpuReference) {
   }
 }
 
-// The loop closer's old view (decision 84): an inactive render restricted to the surfels alive
+// The loop closer's old view (decision 96): an inactive render restricted to the surfels alive
 // within a window of scans. With an active window of 2 scans, a drive through the courtyard leaves
 // a layer of surfels per few scans, each inactive soon after. The windowed render matches renderCpu
 // with the same request, draws only surfels of the window, skips the blocks that hold none (by the

@@ -398,3 +398,34 @@ TEST_F(GpuTest, ReturnRespectsCapacity) {
 }
 
 }  // namespace suma::mapping
+
+namespace suma::mapping {
+
+// The offload copies the whole map, so it runs every offload_every_scans scans (decision 97); the
+// compactions between only check the returns. Out and back through the courtyard with a compaction
+// every scan and an offload every third: surfels leave only at multiples of 3, some do leave and
+// come back, and nothing is lost.
+TEST_F(GpuTest, OffloadRunsOnItsPeriodReturnsAtEveryCompaction) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  MapConfig config = smallArea();
+  config.compact_every = 1;
+  config.offload_every_scans = 3;
+  Drive d(ctx(), config);
+  const auto r = route();
+  std::uint32_t offloaded = 0, returned = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    SCOPED_TRACE("scan " + std::to_string(i));
+    bool nothing_lost = false;
+    const std::uint32_t scan = d.next;
+    const UpdateStats c = d.compact(&nothing_lost);
+    if (c.compacted) EXPECT_TRUE(nothing_lost);
+    if (c.offloaded > 0) EXPECT_EQ(scan % 3, 0u) << "an offload off its period";
+    offloaded += c.offloaded;
+    returned += c.returned;
+    d.update(scene, r[i]);
+  }
+  EXPECT_GT(offloaded, 0u);
+  EXPECT_GT(returned, 0u);
+}
+
+}  // namespace suma::mapping

@@ -94,10 +94,13 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
     const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
     far_ = farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
     return_pending_ = true;  // the host store's groups near the sensor again come back at finish()
-    // The offload pass runs over every slot; it is recorded only when it can move something: when a
-    // far pose may still have surfels on the GPU (docs/decisions.md 55). Otherwise it would equal
-    // the plain compaction below.
-    if (offloadUseful(far_)) {
+    // The offload pass runs over every slot (a copy of the whole map); it is recorded every
+    // offload_every_scans scans (or when the map nearly fills), and only when it can move
+    // something: when a far pose may still have surfels on the GPU (docs/decisions.md 55, 97).
+    // Otherwise it would equal the plain compaction below. Returns are checked at every compaction.
+    const bool offload_due = (config_.offload_every_scans > 0 && scan % config_.offload_every_scans == 0) ||
+                             map.size() + 4 * pixels_ > map.capacity();
+    if (offload_due && offloadUseful(far_)) {
       if (far_.size() > far_capacity_ || !far_flags_) {
         far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
         while (far_capacity_ < far_.size()) far_capacity_ *= 2;

@@ -87,7 +87,7 @@ struct Surfel {
 /* Oldest-creation bounds: per block a lower bound of `created` over its live surfels, lowered by
  * creation, rebuilt by compaction and offload; SUMA_BLOCK_EMPTY where no surfel was written since,
  * 0 (unknown) never skips. With the bounds of `updated` they bound each block's lifetimes, which
- * the old map's view of the loop closer culls by (decision 84). */
+ * the old map's view of the loop closer culls by (decision 96). */
 #define SUMA_BLOCK_EMPTY 0xFFFFFFFFu
 
 /* Per-pixel association result of mapping/associate.comp: a surfel index, or one of these. */
@@ -113,7 +113,7 @@ struct RenderParams {
   float min_stability; /* draw only surfels at least this stable (log-odds) */
   uint points_only;    /* 1: each surfel only at its centre's pixel, depth of the centre (index maps) */
   /* Draw only surfels whose lifetime [created, updated] meets [window_lo, window_hi] (the loop
-   * closer's old view: the map as it was around the candidate; decision 84). 0, ~0: no window.
+   * closer's old view: the map as it was around the candidate; decision 96). 0, ~0: no window.
    * Workgroup w draws block block_list[w] (BlockList), chosen on the host from the block bounds. */
   uint window_lo;
   uint window_hi;

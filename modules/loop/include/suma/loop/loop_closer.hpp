@@ -106,7 +106,7 @@ class LoopCloser {
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   /// The old (inactive) map at T_world_view, as it was around scan `candidate`: the surfels alive
-  /// within old_view_window_scans of it (docs/decisions.md 84).
+  /// within old_view_window_scans of it (docs/decisions.md 96).
   void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
                  std::uint32_t candidate, std::uint32_t active_since, LoopOutput& out);
   Alignment align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess, LoopOutput& out);

@@ -17,7 +17,7 @@ struct LoopConfig {
   // One alignment of the current scan against the inactive map's view, which draws the surfels
   // alive within old_view_window_scans of the candidate (0: the whole inactive map): the map as it
   // was there, not every later pass's layer, at a cost bounded by what was seen around the
-  // candidate instead of by the map (docs/decisions.md 84).
+  // candidate instead of by the map (docs/decisions.md 96).
   std::uint32_t old_view_window_scans = 100;
   std::uint32_t max_icp_iterations = 20;
   double min_inlier_ratio = 0.3;  ///< ICP inliers / valid data pixels

@@ -32,7 +32,7 @@ struct RenderRequest {
   float min_stability = -1e30f;    ///< draw only surfels at least this stable (log-odds)
   bool points_only = false;        ///< surfel centres only, one pixel each (the update's index map)
   /// Draw only surfels whose lifetime [created, updated] meets [window_lo, window_hi]: the loop
-  /// closer's old view, the map as it was around its candidate (docs/decisions.md 84). Blocks whose
+  /// closer's old view, the map as it was around its candidate (docs/decisions.md 96). Blocks whose
   /// bounds (SurfelMap::blockBounds, blockOldest) show no such surfel are not dispatched.
   std::uint32_t window_lo = 0;
   std::uint32_t window_hi = 0xFFFFFFFFu;

@@ -48,7 +48,7 @@ class SurfelMap {
   const gpu::Buffer& blockBounds() const { return *block_bounds_; }
   /// Per block, a lower bound of `created` over its live surfels (SUMA_BLOCK_EMPTY: none written
   /// since the last rebuild, 0: unknown): with blockBounds() it bounds the lifetimes [created,
-  /// updated] of a block, which the loop closer's windowed old view culls by (docs/decisions.md 84).
+  /// updated] of a block, which the loop closer's windowed old view culls by (docs/decisions.md 96).
   gpu::Buffer& blockOldest() { return *block_oldest_; }
   const gpu::Buffer& blockOldest() const { return *block_oldest_; }
   std::uint32_t numBlocks() const { return config_.capacity / SUMA_WG_1D + 1; }
