@@ -418,14 +418,47 @@ TEST_F(GpuTest, OffloadRunsOnItsPeriodReturnsAtEveryCompaction) {
     bool nothing_lost = false;
     const std::uint32_t scan = d.next;
     const UpdateStats c = d.compact(&nothing_lost);
-    if (c.compacted) EXPECT_TRUE(nothing_lost);
-    if (c.offloaded > 0) EXPECT_EQ(scan % 3, 0u) << "an offload off its period";
+    if (c.compacted) {
+      EXPECT_TRUE(nothing_lost);
+    }
+    if (c.offloaded > 0) {
+      EXPECT_EQ(scan % 3, 0u) << "an offload off its period";
+    }
     offloaded += c.offloaded;
     returned += c.returned;
     d.update(scene, r[i]);
   }
   EXPECT_GT(offloaded, 0u);
   EXPECT_GT(returned, 0u);
+}
+
+// ... except while the map is more than half full: then every compaction offloads (the returning
+// old map needs the room). A period that never comes (1,000 scans) on a map too small for the
+// drive: offloads still happen, each with the map over half its capacity, and nothing is lost.
+TEST_F(GpuTest, OffloadAtEveryCompactionWhileTheMapIsOverHalfFull) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  MapConfig config = smallArea();
+  config.compact_every = 1;
+  config.offload_every_scans = 1000;
+  config.capacity = 350000;  // the drive's map passes half of it (175,000) at the way back, far poses behind
+  Drive d(ctx(), config);
+  const auto r = route();
+  std::uint32_t offloaded = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    SCOPED_TRACE("scan " + std::to_string(i));
+    bool nothing_lost = false;
+    const std::uint32_t before = d.map.size();
+    const UpdateStats c = d.compact(&nothing_lost);
+    if (c.compacted) {
+      EXPECT_TRUE(nothing_lost);
+    }
+    if (c.offloaded > 0) {
+      EXPECT_GT(2ull * before, config.capacity) << "an offload off its period on a roomy map";
+    }
+    offloaded += c.offloaded;
+    d.update(scene, r[i]);
+  }
+  EXPECT_GT(offloaded, 0u);
 }
 
 }  // namespace suma::mapping

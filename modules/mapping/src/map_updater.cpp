@@ -95,11 +95,13 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
     far_ = farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
     return_pending_ = true;  // the host store's groups near the sensor again come back at finish()
     // The offload pass runs over every slot (a copy of the whole map); it is recorded every
-    // offload_every_scans scans (or when the map nearly fills), and only when it can move
+    // offload_every_scans scans (or while the map is over half full), and only when it can move
     // something: when a far pose may still have surfels on the GPU (docs/decisions.md 55, 97).
     // Otherwise it would equal the plain compaction below. Returns are checked at every compaction.
+    // A map more than half full offloads at every compaction, as before the period: the returning
+    // old map needs the room (a revisit brings back hundreds of thousands of surfels at once).
     const bool offload_due = (config_.offload_every_scans > 0 && scan % config_.offload_every_scans == 0) ||
-                             map.size() + 4 * pixels_ > map.capacity();
+                             2ull * map.size() > map.capacity();
     if (offload_due && offloadUseful(far_)) {
       if (far_.size() > far_capacity_ || !far_flags_) {
         far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);

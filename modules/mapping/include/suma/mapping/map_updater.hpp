@@ -47,7 +47,7 @@ class MapUpdater {
 
   /// Compaction is due every config.compact_every scans, every config.offload_every_scans scans
   /// (with an active area: the offload's period; returns are checked at every compaction), or when
-  /// the map nearly fills.
+  /// the map nearly fills. The offload itself runs on its period or while the map is over half full.
   bool compactionDue(const SurfelMap& map, std::uint32_t scan) const;
   /// Whether compaction runs the active-area offload / return (active_area_radius_m > 0).
   bool offloadEnabled() const { return config_.active_area_radius_m > 0.0; }
