@@ -49,9 +49,11 @@ deployment:
   --capacity N          map.capacity (default 2750000: the most lavapipe holds)
   --host-memory-mib M   map.host_memory_mib (default 48): small enough that a long drive spills
   --active-area-m R     map.active_area_radius_m (default: the configuration's, 150 m)
+  --offload-every N     map.offload_every_scans (default: the configuration's, 50)
   --no-loops            loop closure off (no graph process)
   --interval S          sampling period, seconds (default 5)
   --window N            the driver's --window (default 4)
+  --status-period S     every process's --status-period (default 1 s)
   --no-netns            do not enter a private network namespace (needs a multicast route)
   --url URL             LCM URL (default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)
   --analyse DIR         only judge an earlier soak's outputs again
@@ -66,7 +68,7 @@ EOF
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 self=$root/tools/soak.sh
 drive="" sim_dir="" scans=0 sim_scans=0 out="" suma="" sensor=kitti_hdl64 capacity=2750000
-host_mib=48 active_m="" loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=4
+host_mib=48 active_m="" offload_every="" status_period=1 loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=4
 url="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 inside=0
 args=("$@")
@@ -83,6 +85,8 @@ while [ $# -gt 0 ]; do
     --capacity) capacity=$2; shift ;;
     --host-memory-mib) host_mib=$2; shift ;;
     --active-area-m) active_m=$2; shift ;;
+    --offload-every) offload_every=$2; shift ;;
+    --status-period) status_period=$2; shift ;;
     --no-loops) loops=0 ;;
     --interval) interval=$2; shift ;;
     --window) window=$2; shift ;;
@@ -410,6 +414,7 @@ rm -rf "$out/run" "$out/tmp" "$out"/*.log "$out/samples.csv" "$out/status.lcmlog
 mkdir -p "$out/tmp"
 printf 'map:\n  capacity: %s\n  host_memory_mib: %s\n' "$capacity" "$host_mib" > "$out/soak.yaml"
 [ -n "$active_m" ] && printf '  active_area_radius_m: %s\n' "$active_m" >> "$out/soak.yaml"
+[ -n "$offload_every" ] && printf '  offload_every_scans: %s\n' "$offload_every" >> "$out/soak.yaml"
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
@@ -424,16 +429,16 @@ kill -0 "$logger_pid" 2> /dev/null || { cat "$out/logger.log" >&2; echo "soak: l
 graph_pid=""
 loop_args=(--no-loops)
 if [ "$loops" = 1 ]; then
-  "$suma" graph --journal "$out/graph.journal" --lcm "$url" > "$out/graph.log" 2>&1 &
+  "$suma" graph --journal "$out/graph.journal" --lcm "$url" --status-period "$status_period" > "$out/graph.log" 2>&1 &
   graph_pid=$!
   pids+=("$graph_pid")
   loop_args=()
 fi
-TMPDIR=$out/tmp "$suma" odometry --lossless --lcm "$url" --out "$out/run" --sensor "$sensor" \
+TMPDIR=$out/tmp "$suma" odometry --lossless --lcm "$url" --out "$out/run" --sensor "$sensor" --status-period "$status_period" \
   --config "$out/soak.yaml" "${loop_args[@]}" > "$out/odometry.log" 2>&1 &
 odo_pid=$!
 pids+=("$odo_pid")
-"$suma" driver "$seq_dir" --lossless --window "$window" --lcm "$url" --max-scans "$total" \
+"$suma" driver "$seq_dir" --lossless --window "$window" --status-period "$status_period" --lcm "$url" --max-scans "$total" \
   > "$out/driver.log" 2>&1 &
 drv_pid=$!
 pids+=("$drv_pid")
@@ -482,7 +487,16 @@ sample() {  # sample T NAME PID
 echo "t_s,process,pid,rss_kib,fds,threads,spill_disk_bytes,spill_t_s,map_rss_kib,scans_done" > "$out/samples.csv"
 t0=$(awk -v u="$start_utime" 'BEGIN {printf "%.6f", u / 1e6}')  # samples' t_s: from start_utime
 last_report=0
+drv_rc=""  # set when the driver has ended
 while kill -0 "$odo_pid" 2> /dev/null; do
+  if [ -z "$drv_rc" ] && ! kill -0 "$drv_pid" 2> /dev/null; then
+    drv_rc=0
+    wait "$drv_pid" || drv_rc=$?
+    if [ "$drv_rc" != 0 ]; then  # the odometry would wait for scans that never come
+      echo "soak: the driver exited $drv_rc ($out/driver.log): stopping the odometry" >&2
+      kill -TERM "$odo_pid" 2> /dev/null || true
+    fi
+  fi
   t=$(awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN {printf "%.2f", a - b}')
   sample "$t" driver "$drv_pid"
   sample "$t" odometry "$odo_pid"
@@ -496,8 +510,10 @@ while kill -0 "$odo_pid" 2> /dev/null; do
 done
 odo_rc=0
 wait "$odo_pid" || odo_rc=$?
-drv_rc=0
-wait "$drv_pid" || drv_rc=$?
+if [ -z "$drv_rc" ]; then
+  drv_rc=0
+  wait "$drv_pid" || drv_rc=$?
+fi
 if [ -n "$graph_pid" ]; then
   kill -TERM "$graph_pid" 2> /dev/null || true
   wait "$graph_pid" || true

@@ -2,7 +2,9 @@
 # soak_short.sh SUMA SOAK OUT: the soak's sampling and verdicts work (tools/soak.sh; the long runs
 # themselves are benchmarks, docs/reliability.md "Long soak"). A 150-scan VLP-16 block drive through
 # graph, odometry --lossless and driver --lossless over udpm in a private network namespace, with a
-# 25 m active area and 1 MiB of host memory so that it spills: every criterion judged and passed
+# 25 m active area, an offload every 10 scans and 1 MiB of host memory so that it spills, /proc
+# sampled and a status_t sent every 0.1 s (the verdicts need four values in the second half, and
+# a fast machine runs the 150 scans in 3 s): every criterion judged and passed
 # (RSS within 15 %: a 150-scan map still grows), samples of all three processes from /proc and from status_t; then the
 # judge fed a doctored copy (a descriptor and a thread more every sample of the second half, RSS up
 # 20 %, the spill file larger on disk than reported) fails each of them. Skipped (77) without root,
@@ -22,7 +24,7 @@ unshare -n true 2> /dev/null || skip "unshare -n refused here"
 command -v lcm-logger > /dev/null || skip "lcm-logger not installed (liblcm-bin)"
 rm -rf "$out"
 "$soak" --help | grep -q "usage: tools/soak.sh" || fail "no --help"
-"$soak" --drive block --scans 150 --sensor vlp16 --interval 0.5 --host-memory-mib 1 --active-area-m 25 --rss-tolerance 0.15 --suma "$suma" --out "$out/run" > "$out.log" 2>&1
+"$soak" --drive block --scans 150 --sensor vlp16 --interval 0.1 --host-memory-mib 1 --active-area-m 25 --offload-every 10 --status-period 0.1 --rss-tolerance 0.15 --suma "$suma" --out "$out/run" > "$out.log" 2>&1
 rc=$?
 cat "$out.log"
 [ $rc -eq 0 ] || fail "the soak exited $rc"

@@ -44,6 +44,7 @@ answers, at most --end-timeout seconds).
   --sensor-label L       MRPT rawlogs: which LiDAR
   --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (as suma run's option)
   --no-gnss              publish no gnss_t
+  --status-period S      seconds between two status_t (default 1)
   --quiet                no start and stop lines on stderr
 
 Live sources, through MRPT's own drivers (libmrpt-hwdrivers; run by suma-hwdriver, the binary
@@ -109,7 +110,8 @@ int cmdDriver(const std::vector<std::string>& argv) {
     execHwDriver(argv);
   const Args args(
       argv,
-      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label"},
+      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label",
+       "--status-period"},
       {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
@@ -134,6 +136,8 @@ int cmdDriver(const std::vector<std::string>& argv) {
   if (max_scans == 0 || max_scans < -1) throw UsageError("--max-scans must be >= 1");
   o.max_scans = max_scans < 0 ? 0 : static_cast<std::size_t>(max_scans);
   o.publish_gnss = !args.flag("--no-gnss");
+  o.status_period_s = args.doubleValue("--status-period", o.status_period_s);
+  if (!(o.status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
 
   io::SourceOptions so;

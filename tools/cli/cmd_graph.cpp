@@ -32,6 +32,7 @@ new odometry run needs a new (or deleted) journal.
                    udpm needs a multicast route, e.g. `ip route add 224.0.0.0/4 dev lo` on one host
   --edge-sigma M   standard deviation of an edge's best-determined direction (default 0.02 m,
                    as `suma run`)
+  --status-period S  seconds between two status_t and repeated acknowledgements (default 1)
   --quiet          no start and stop lines on stderr
 
 SIGINT / SIGTERM: runs a last optimisation, publishes it and exits 0.
@@ -43,7 +44,7 @@ extern "C" void onSignal(int) { g_stop = 1; }
 }  // namespace
 
 int cmdGraph(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--journal", "--lcm", "--edge-sigma"}, {"--help", "--quiet"});
+  const Args args(argv, {"--journal", "--lcm", "--edge-sigma", "--status-period"}, {"--help", "--quiet"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -58,6 +59,8 @@ int cmdGraph(const std::vector<std::string>& argv) {
   }
   options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
   if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
+  options.status_period_s = args.doubleValue("--status-period", options.status_period_s);
+  if (!(options.status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
 
   const std::string url = args.value("--lcm", "");

@@ -61,6 +61,7 @@ Live (default): when it falls behind, it processes the newest scan and drops the
   --sensor S / --config FILE / --no-loops / --device D / --validation: as suma run
   --geo-origin LAT,LON,ALT / --lever-arm X,Y,Z / --gnss-factors auto|on|off / --no-gnss-factors:
                      the georeferencing's options, as suma run
+  --status-period S  seconds between two status_t (default 1)
   --quiet            no start and stop lines on stderr
 )";
 
@@ -69,7 +70,7 @@ Live (default): when it falls behind, it processes the newest scan and drops the
 int cmdOdometry(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device",
-                   "--geo-origin", "--lever-arm", "--gnss-factors"},
+                   "--geo-origin", "--lever-arm", "--gnss-factors", "--status-period"},
                   {"--lossless", "--no-loops", "--validation", "--quiet", "--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
@@ -85,6 +86,8 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const std::string graph_where = args.value("--graph", "lcm");
   if (graph_where != "lcm" && graph_where != "local") throw UsageError("--graph must be lcm or local");
   const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
+  const double status_period_s = args.doubleValue("--status-period", 1.0);
+  if (!(status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
   const GeoExportOptions geo_options = geoExportOptions(args);
   OutputDir out(*out_dir);  // writable, and an earlier run's outputs removed, before any work
@@ -93,6 +96,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   installStopHandlers();
   deploy::OdometryNodeOptions no;
   no.lossless = args.flag("--lossless");
+  no.status_period_s = status_period_s;
   no.on_warning = [](const std::string& w) { std::cerr << "suma odometry: warning: " << w << "\n"; };
   deploy::OdometryNode node(*lcm, no);
 
