@@ -108,11 +108,10 @@ bool wantsLiveSource(const std::vector<std::string>& argv) {
 int cmdDriver(const std::vector<std::string>& argv) {
   if (wantsLiveSource(argv) && std::find(argv.begin(), argv.end(), "--help") == argv.end())
     execHwDriver(argv);
-  const Args args(
-      argv,
-      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label",
-       "--status-period"},
-      {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
+  const Args args(argv,
+                  {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans",
+                   "--sensor-label", "--status-period"},
+                  {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
