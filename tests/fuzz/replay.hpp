@@ -63,6 +63,43 @@ void releaseCounted(void* p) noexcept {
 }  // namespace
 void operator delete(void* p) noexcept { releaseCounted(p); }
 void operator delete(void* p, std::size_t) noexcept { releaseCounted(p); }
+// The aligned forms under the same model: MRPT's containers of over-aligned types (e.g.
+// CObservationBearingRange's measurements) use them, and under ASan its own aligned new would
+// abort on a stated 514 GB instead of throwing (the sanitizer subset's finding).
+void* operator new(std::size_t size, std::align_val_t alignment) {
+  if (g_machine_refuses_large && (size > kLargeAllocation || g_live + size > kLiveLimit))
+    throw std::bad_alloc();
+  if (size > (std::size_t{1} << 30)) {
+    std::fprintf(stderr, "FAILED: an aligned allocation of %zu bytes for one input\n", size);
+    std::abort();
+  }
+  const auto a = static_cast<std::size_t>(alignment);
+  void* p = nullptr;
+  if (posix_memalign(&p, a < sizeof(void*) ? sizeof(void*) : a, size == 0 ? 1 : size) != 0)
+    throw std::bad_alloc();
+  if (g_machine_refuses_large) g_live += malloc_usable_size(p);
+  return p;
+}
+void operator delete(void* p, std::align_val_t) noexcept { releaseCounted(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { releaseCounted(p); }
+// And the nothrow forms (std::stable_sort's temporary buffer): allocated by ASan's and released
+// by the delete above, they were an alloc-dealloc mismatch.
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size, alignment);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept { releaseCounted(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { releaseCounted(p); }
 
 namespace {
 
