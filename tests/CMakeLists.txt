@@ -80,7 +80,8 @@ suma_add_test(test_geo SOURCES geo/test_geo.cpp geo/test_georef.cpp LIBS suma::g
 
 add_subdirectory(cli)
 add_subdirectory(viewer)
-suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp deploy/test_process_resources.cpp LIBS suma::deploy)
+suma_add_test(test_deploy SOURCES deploy/test_deploy.cpp deploy/test_process_resources.cpp deploy/test_graph_memory.cpp
+              LIBS suma::deploy)
 # `suma graph` as a process over udpm in a private network namespace (skipped where unshare is refused).
 suma_add_test(test_graph_process SOURCES deploy/test_graph_process.cpp LIBS suma::deploy TIMEOUT 120)
 target_compile_definitions(test_graph_process PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
