@@ -140,15 +140,68 @@ TEST(HostSurfelStore, SpillFileReusesTheSpaceOfGroupsReadBack) {
     bounded.add(one);
     unlimited.add(one);
     most_spilled = std::max(most_spilled, bounded.spilledBytes());
+    // The file never holds more than the most ever spilled at once (decision 98).
+    ASSERT_LE(bounded.spillFileBytes(), bounded.spilledPeakBytes()) << "cycle " << cycle;
   }
   EXPECT_TRUE(sameBytes(bounded.all(), unlimited.all()));
   for (const std::uint32_t id : unlimited.poseIds())
     EXPECT_TRUE(sameBytes(bounded.group(id), unlimited.group(id)));
-  // Appending every spill would have written over 400 groups; reuse keeps the file within a few
-  // groups of the most spilled at once.
-  EXPECT_LE(bounded.spillFileBytes(), most_spilled + 4 * group_bytes)
-      << "file " << bounded.spillFileBytes() << " B, most spilled " << most_spilled << " B";
+  // Appending every spill would have written over 400 groups; reuse keeps the file within the most
+  // spilled at once.
+  EXPECT_GE(bounded.spilledPeakBytes(), most_spilled);
+  EXPECT_LE(bounded.spillFileBytes(), bounded.spilledPeakBytes())
+      << "file " << bounded.spillFileBytes() << " B, most spilled " << bounded.spilledPeakBytes() << " B";
+  EXPECT_LE(bounded.spilledPeakBytes(), most_spilled + 2 * group_bytes);
   EXPECT_EQ(bounded.spillFileBytes(), bounded.spilledBytes() + bounded.spillFileFreeBytes());
+}
+
+// Groups of every size leaving and returning in no order (a drive with moving vehicles: the
+// soak's vehicles drive grew the file 4.4 MiB beyond 105 % of the most spilled with first fit):
+// where no free range holds a group it is split over several, so the file never grows beyond
+// the most spilled at once, and every group reads back as it went in.
+TEST(HostSurfelStore, SpillFileNeverExceedsTheMostSpilledAtOnce) {
+  HostSurfelStore unlimited, bounded(40 * sizeof(GpuSurfel));
+  std::uint32_t seed = 12345;
+  const auto next = [&](std::uint32_t n) {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) % n;
+  };
+  std::uint32_t next_id = 0;
+  std::vector<std::uint32_t> live;
+  std::size_t most_spilled = 0;  // after each call: the most within it too (spills only grow it)
+  for (int step = 0; step < 3000; ++step) {
+    if (live.size() < 30 || next(3) != 0) {  // a new scan's group, 1-60 surfels
+      std::vector<GpuSurfel> g(1 + next(60));
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        g[i].pose_id = next_id;
+        g[i].position = {float(step), float(i), 0.0f, 1.0f};
+        g[i].flags = SUMA_SURFEL_ALIVE;
+      }
+      bounded.add(g);
+      unlimited.add(g);
+      live.push_back(next_id++);
+    } else {  // an old group returns (read back), part of it goes out again later
+      const std::size_t k = next(static_cast<std::uint32_t>(live.size()));
+      const std::uint32_t id = live[k];
+      std::vector<GpuSurfel> g = bounded.take(id);
+      ASSERT_TRUE(sameBytes(g, unlimited.take(id))) << "step " << step << ", group " << id;
+      if (g.size() > 1 && next(2) == 0) {
+        g.resize(g.size() / 2);
+        bounded.put(id, g);
+        unlimited.put(id, g);
+      } else {
+        live.erase(live.begin() + static_cast<std::ptrdiff_t>(k));
+      }
+    }
+    most_spilled = std::max(most_spilled, bounded.spilledBytes());
+    ASSERT_EQ(bounded.spilledPeakBytes(), most_spilled) << "step " << step;
+    ASSERT_LE(bounded.spillFileBytes(), most_spilled) << "step " << step;
+    ASSERT_EQ(bounded.spillFileBytes(), bounded.spilledBytes() + bounded.spillFileFreeBytes());
+  }
+  EXPECT_GT(bounded.spilledPeakBytes(), 1000 * sizeof(GpuSurfel));
+  EXPECT_TRUE(sameBytes(bounded.all(), unlimited.all()));
+  for (const std::uint32_t id : unlimited.poseIds())
+    ASSERT_TRUE(sameBytes(bounded.group(id), unlimited.group(id))) << "group " << id;
 }
 
 TEST(HostSurfelStore, UnwritableTempDirectoryIsAClearError) {

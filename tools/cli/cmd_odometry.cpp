@@ -111,14 +111,13 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   }
   // The status's extra counters are read on this thread (node.poll() and node.status() run in the
   // loop below, between scans), so the map's host store can be asked without a lock.
-  std::size_t spilled_peak = 0;  // the most payload spilled at once, at the end of a scan
   node.setExtraStatus(
       [&] {
         const auto& host = suma.map().hostStore();
         std::vector<std::pair<std::string, std::int64_t>> c = {
             {"spill_file_bytes", static_cast<std::int64_t>(host.spillFileBytes())},
             {"spilled_bytes", static_cast<std::int64_t>(host.spilledBytes())},
-            {"spilled_peak_bytes", static_cast<std::int64_t>(spilled_peak)},
+            {"spilled_peak_bytes", static_cast<std::int64_t>(host.spilledPeakBytes())},
             {"spill_free_bytes", static_cast<std::int64_t>(host.spillFileFreeBytes())}};
         if (remote) {
           const auto s = remote->stats();
@@ -179,7 +178,6 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
-      spilled_peak = std::max(spilled_peak, suma.map().hostStore().spilledBytes());
       node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
       stats.write(r);
       summarize(summary, r);

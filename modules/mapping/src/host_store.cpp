@@ -1,5 +1,6 @@
 #include "suma/mapping/host_store.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -82,56 +83,85 @@ void HostSurfelStore::spillOverBudget() {
       file_.reset(openSpillFile(spill_dir_));
     }
     const std::vector<Surfel>& g = it->second;
-    const std::int64_t offset = allocate(static_cast<std::int64_t>(g.size() * sizeof(Surfel)));
-    if (std::fseek(file_.get(), static_cast<long>(offset), SEEK_SET) != 0 ||
-        std::fwrite(g.data(), sizeof(Surfel), g.size(), file_.get()) != g.size()) {
-      throw Error("cannot write the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
-                  "): is the temporary directory full? (set TMPDIR, or raise map.host_memory_mib)");
+    Extent e;
+    e.count = g.size();
+    e.pieces = allocate(static_cast<std::int64_t>(g.size() * sizeof(Surfel)));
+    const auto* bytes = reinterpret_cast<const unsigned char*>(g.data());
+    for (const Piece& p : e.pieces) {
+      if (std::fseek(file_.get(), static_cast<long>(p.offset), SEEK_SET) != 0 ||
+          std::fwrite(bytes, 1, static_cast<std::size_t>(p.bytes), file_.get()) !=
+              static_cast<std::size_t>(p.bytes)) {
+        throw Error("cannot write the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
+                    "): is the temporary directory full? (set TMPDIR, or raise map.host_memory_mib)");
+      }
+      bytes += p.bytes;
     }
-    spilled_[it->first] = Extent{offset, g.size()};
+    spilled_[it->first] = std::move(e);
     memory_size_ -= g.size();
     memory_.erase(it);
+    spilled_peak_ = std::max(spilled_peak_, spilledBytes());
   }
 }
 
-std::int64_t HostSurfelStore::allocate(std::int64_t bytes) {
+std::vector<HostSurfelStore::Piece> HostSurfelStore::allocate(std::int64_t bytes) {
+  std::vector<Piece> out;
+  if (bytes == 0) return out;
+  // The smallest free range that holds the whole group: one piece, the least left over.
+  auto best = free_.end();
   for (auto f = free_.begin(); f != free_.end(); ++f) {
-    if (f->second < bytes) continue;
-    const std::int64_t offset = f->first, left = f->second - bytes;
-    free_.erase(f);
+    if (f->second >= bytes && (best == free_.end() || f->second < best->second)) best = f;
+  }
+  if (best != free_.end()) {
+    const std::int64_t offset = best->first, left = best->second - bytes;
+    free_.erase(best);
     if (left > 0) free_.emplace(offset + bytes, left);
-    return offset;
+    out.push_back({offset, bytes});
+    return out;
   }
-  // Nothing fits: append, using a free range that ends the file (it is extended, not skipped).
-  std::int64_t offset = file_end_;
-  if (!free_.empty()) {
-    const auto last = std::prev(free_.end());
-    if (last->first + last->second == file_end_) {
-      offset = last->first;
-      free_.erase(last);
+  // None holds it: every free range, largest first (the fewest pieces), the last one perhaps in
+  // part, then the end of the file for the rest. The file grows only with the free list empty.
+  std::vector<std::pair<std::int64_t, std::int64_t>> ranges(free_.begin(), free_.end());
+  std::stable_sort(ranges.begin(), ranges.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::int64_t need = bytes;
+  for (const auto& [offset, size] : ranges) {
+    if (need == 0) break;
+    const std::int64_t take = std::min(size, need);
+    free_.erase(offset);
+    if (take < size) free_.emplace(offset + take, size - take);
+    out.push_back({offset, take});
+    need -= take;
+  }
+  if (need > 0) {
+    if (!out.empty() && out.back().offset + out.back().bytes == file_end_) {
+      out.back().bytes += need;  // the range that ended the file goes on into the new end
+    } else {
+      out.push_back({file_end_, need});
     }
+    file_end_ += need;
   }
-  file_end_ = offset + bytes;
-  return offset;
+  return out;
 }
 
 void HostSurfelStore::release(const Extent& e) {
-  std::int64_t offset = e.offset, bytes = static_cast<std::int64_t>(e.count * sizeof(Surfel));
-  if (bytes == 0) return;
-  auto next = free_.lower_bound(offset);
-  if (next != free_.end() && offset + bytes == next->first) {  // merge with the range after
-    bytes += next->second;
-    next = free_.erase(next);
-  }
-  if (next != free_.begin()) {  // and with the one before
-    const auto prev = std::prev(next);
-    if (prev->first + prev->second == offset) {
-      offset = prev->first;
-      bytes += prev->second;
-      free_.erase(prev);
+  for (const Piece& p : e.pieces) {
+    std::int64_t offset = p.offset, bytes = p.bytes;
+    if (bytes == 0) continue;
+    auto next = free_.lower_bound(offset);
+    if (next != free_.end() && offset + bytes == next->first) {  // merge with the range after
+      bytes += next->second;
+      next = free_.erase(next);
     }
+    if (next != free_.begin()) {  // and with the one before
+      const auto prev = std::prev(next);
+      if (prev->first + prev->second == offset) {
+        offset = prev->first;
+        bytes += prev->second;
+        free_.erase(prev);
+      }
+    }
+    free_.emplace(offset, bytes);
   }
-  free_.emplace(offset, bytes);
 }
 
 std::vector<HostSurfelStore::Surfel> HostSurfelStore::unspill(std::map<std::uint32_t, Extent>::iterator s) {
@@ -149,10 +179,19 @@ std::size_t HostSurfelStore::spillFileFreeBytes() const {
 
 std::vector<HostSurfelStore::Surfel> HostSurfelStore::readBack(const Extent& e) const {
   std::vector<Surfel> out(e.count);
-  if (std::fflush(file_.get()) != 0 || std::fseek(file_.get(), static_cast<long>(e.offset), SEEK_SET) != 0 ||
-      std::fread(out.data(), sizeof(Surfel), e.count, file_.get()) != e.count) {
+  auto* bytes = reinterpret_cast<unsigned char*>(out.data());
+  if (std::fflush(file_.get()) != 0) {
     throw Error("cannot read back the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
                 "): was the temporary directory full?");
+  }
+  for (const Piece& p : e.pieces) {
+    if (std::fseek(file_.get(), static_cast<long>(p.offset), SEEK_SET) != 0 ||
+        std::fread(bytes, 1, static_cast<std::size_t>(p.bytes), file_.get()) !=
+            static_cast<std::size_t>(p.bytes)) {
+      throw Error("cannot read back the surfel map's spill file in '" + spill_dir_ + "' (" + systemError() +
+                  "): was the temporary directory full?");
+    }
+    bytes += p.bytes;
   }
   return out;
 }
@@ -164,8 +203,9 @@ std::size_t HostSurfelStore::reservedBytes() const {
     bytes +=
         g.capacity() * sizeof(Surfel) + sizeof(g) + 4 * sizeof(void*);  // NOLINT(bugprone-sizeof-container)
   }
-  return bytes + spilled_.size() * (sizeof(Extent) + 4 * sizeof(void*)) +
-         free_.size() * (2 * sizeof(std::int64_t) + 4 * sizeof(void*));
+  for (const auto& [id, e] : spilled_)
+    bytes += sizeof(Extent) + e.pieces.capacity() * sizeof(Piece) + 4 * sizeof(void*);
+  return bytes + free_.size() * (2 * sizeof(std::int64_t) + 4 * sizeof(void*));
 }
 
 std::vector<std::uint32_t> HostSurfelStore::poseIds() const {

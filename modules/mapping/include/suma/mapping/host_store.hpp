@@ -44,9 +44,12 @@ class HostSurfelStore {
   /// Payload in memory, and in the spill file.
   std::size_t memoryBytes() const { return memory_size_ * sizeof(Surfel); }
   std::size_t spilledBytes() const { return (size_ - memory_size_) * sizeof(Surfel); }
-  /// Bytes the spill file has grown to. The space of groups read back is reused (first fit, free
-  /// neighbours merged), so this stays near the most ever spilled at once, not the total written.
+  /// Bytes the spill file has grown to. The space of groups read back is reused, a group split
+  /// over several free ranges where no one range holds it, and the file only grows when no free
+  /// byte is left: it is never larger than the most ever spilled at once (spilledPeakBytes()).
   std::size_t spillFileBytes() const { return static_cast<std::size_t>(file_end_); }
+  /// The most payload ever in the spill file at once (any moment, not only between calls).
+  std::size_t spilledPeakBytes() const { return spilled_peak_; }
   /// Bytes of the spill file that are free for reuse.
   std::size_t spillFileFreeBytes() const;
   std::size_t memoryBudgetBytes() const { return budget_; }
@@ -71,18 +74,26 @@ class HostSurfelStore {
   std::vector<Surfel> all() const;
 
  private:
-  struct Extent {
+  /// A byte range of the spill file.
+  struct Piece {
     std::int64_t offset;
-    std::size_t count;
+    std::int64_t bytes;
+  };
+  /// Where a spilled group lies: its surfels, in order, over one or more pieces of the file.
+  struct Extent {
+    std::vector<Piece> pieces;
+    std::size_t count = 0;
   };
   struct FileCloser {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
   void spillOverBudget();
   std::vector<Surfel> readBack(const Extent& e) const;
-  /// Where a group of `bytes` goes in the spill file: the first free range that holds it, else the end.
-  std::int64_t allocate(std::int64_t bytes);
-  /// Returns a spilled group's range to the free list (merged with free neighbours).
+  /// Where a group of `bytes` goes in the spill file: the smallest free range that holds it; where
+  /// none does, every free range (largest first) and then the end of the file. So the file grows
+  /// only once the free list is empty, and then to exactly the payload spilled.
+  std::vector<Piece> allocate(std::int64_t bytes);
+  /// Returns a spilled group's pieces to the free list (merged with free neighbours).
   void release(const Extent& e);
   /// Reads a spilled group back, frees its range and forgets it (the memory/size counts are the
   /// caller's).
@@ -96,6 +107,7 @@ class HostSurfelStore {
   std::unique_ptr<std::FILE, FileCloser> file_;
   std::string spill_dir_;  ///< where the spill file was made (TMPDIR), for error messages
   std::int64_t file_end_ = 0;
+  std::size_t spilled_peak_ = 0;
   std::map<std::int64_t, std::int64_t> free_;  // offset -> bytes, disjoint, never adjacent
 };
 
