@@ -15,6 +15,7 @@
 #include "suma/core/errors.hpp"
 #include "suma/deploy/driver_node.hpp"
 #include "suma/deploy/lcm_log_source.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/io/scan_source.hpp"
 
 namespace suma::cli {
@@ -118,6 +119,7 @@ int cmdDriver(const std::vector<std::string>& argv) {
   if (args.positionals().size() != 1) {
     throw UsageError("expected one SOURCE or a live source (see suma driver --help)");
   }
+  deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
   deploy::DriverNodeOptions o;
   o.lossless = args.flag("--lossless");
   if (o.lossless && args.value("--rate")) throw UsageError("--rate and --lossless exclude each other");

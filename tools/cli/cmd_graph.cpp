@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/graph_node.hpp"
+#include "suma/deploy/process_resources.hpp"
 
 namespace suma::cli {
 
@@ -59,6 +60,7 @@ int cmdGraph(const std::vector<std::string>& argv) {
   options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
   if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
   const bool quiet = args.flag("--quiet");
+  deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
 
   const std::string url = args.value("--lcm", "");
   lcm::LCM lcm(url);

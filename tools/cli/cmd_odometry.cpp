@@ -21,6 +21,7 @@
 #include "suma/core/errors.hpp"
 #include "suma/deploy/lcm_graph_link.hpp"
 #include "suma/deploy/odometry_node.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
@@ -87,7 +88,8 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const double graph_timeout_s = args.doubleValue("--graph-timeout", 30.0);
   const bool quiet = args.flag("--quiet");
   const GeoExportOptions geo_options = geoExportOptions(args);
-  OutputDir out(*out_dir);  // writable, and an earlier run's outputs removed, before any work
+  deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
+  OutputDir out(*out_dir);             // writable, and an earlier run's outputs removed, before any work
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
   installStopHandlers();

@@ -68,6 +68,15 @@ std::int64_t heapInUseKib() {
 
 }  // namespace
 
+bool useFixedMallocThresholds(std::size_t mmap_threshold_bytes) {
+#if defined(__GLIBC__)
+  return ::mallopt(M_MMAP_THRESHOLD, static_cast<int>(mmap_threshold_bytes)) == 1;
+#else
+  (void)mmap_threshold_bytes;
+  return false;
+#endif
+}
+
 ProcessResources readProcessResources() {
   ProcessResources r;
   r.rss_kib = residentKib();
