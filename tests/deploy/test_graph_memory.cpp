@@ -1,9 +1,12 @@
 // What the graph process holds per pose (issue 18, the long soak; docs/reliability.md "Long soak",
 // docs/decisions.md 98-): a GraphNode on memq:// fed a long drive edge by edge as `suma odometry`
 // sends it (an odometry edge per scan, a loop of 5 edges every 200 scans from the second lap on, back
-// to the same place 1,000 scans before), the heap malloc holds (mallinfo2) measured with the optimiser idle at the middle
-// and at the end. The pose graph holds every pose and edge, so its memory grows with the drive: the
-// test bounds the growth per pose held.
+// to the same place 1,000 scans before), the heap malloc holds (mallinfo2) measured with the optimiser idle
+// at the middle and at the end, with the malloc policy `suma graph` runs under (useFixedMallocThresholds).
+// The pose graph holds every pose and edge, so its memory grows with the drive: the test bounds the growth
+// per pose held, of the heap and of RSS (decisions 99, 100). Measured (lavapipe machine, 2 cores):
+// heap 4.9 KB per pose before decision 99 (each edge held three times), 3.9-4.0 KB after; RSS 6-7.9
+// KB per pose with glibc's dynamic mmap threshold, 4.0-4.2 KB with the fixed one.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -84,8 +87,10 @@ struct Feeder {
 }  // namespace
 
 TEST(GraphMemory, HeapPerPoseHeldIsBounded) {
-  const fs::path journal = fs::temp_directory_path() / ("suma_test_mem_" + std::to_string(::getpid()) + ".jnl");
+  const fs::path journal =
+      fs::temp_directory_path() / ("suma_test_mem_" + std::to_string(::getpid()) + ".jnl");
   fs::remove(journal);
+  ASSERT_TRUE(useFixedMallocThresholds());
   lcm::LCM bus("memq://");
   ASSERT_TRUE(bus.good());
   constexpr int kHalf = 2000, kEnd = 4000;
@@ -104,12 +109,21 @@ TEST(GraphMemory, HeapPerPoseHeldIsBounded) {
     ASSERT_GE(mid, 0) << "no mallinfo2";
     const double per_pose = (end - mid) * 1024.0 / (kEnd - kHalf);
     const double rss_per_pose = (rss_end - rss_mid) * 1024.0 / (kEnd - kHalf);
-    std::printf("graph node: heap in use %lld KiB at %d poses, %lld KiB at %d: %.0f bytes per pose; "
-                "RSS %lld -> %lld KiB: %.0f bytes per pose; %llu corrections published\n",
-                static_cast<long long>(mid), kHalf, static_cast<long long>(end), kEnd, per_pose,
-                static_cast<long long>(rss_mid), static_cast<long long>(rss_end), rss_per_pose,
-                static_cast<unsigned long long>(node.stats().corrections_published));
+    std::printf(
+        "graph node: heap in use %lld KiB at %d poses, %lld KiB at %d: %.0f bytes per pose; "
+        "RSS %lld -> %lld KiB: %.0f bytes per pose; %llu corrections published\n",
+        static_cast<long long>(mid), kHalf, static_cast<long long>(end), kEnd, per_pose,
+        static_cast<long long>(rss_mid), static_cast<long long>(rss_end), rss_per_pose,
+        static_cast<unsigned long long>(node.stats().corrections_published));
     RecordProperty("heap_bytes_per_pose", static_cast<int>(per_pose));
+    RecordProperty("rss_bytes_per_pose", static_cast<int>(rss_per_pose));
+    // What the graph needs per pose: its edge (432 bytes) once, the estimate in the optimiser, the
+    // node and the graph (3 x 128), the Hessian's blocks twice (undamped and damped, ~1.1 KB), the
+    // supernodal factor (~1.2 KB) and the optimisation's copies: ~4 KB measured. The bound leaves
+    // 15 % over that; a second copy of every edge (before decision 99) exceeds it.
+    EXPECT_LE(per_pose, 4608.0) << "heap per pose held";
+    // RSS follows the heap: freed factors and arrays go back to the system (decision 100).
+    EXPECT_LE(rss_per_pose, 1.3 * per_pose + 256.0) << "RSS per pose held";
   }
   fs::remove(journal);
 }

@@ -42,6 +42,39 @@ void writeAll(int fd, const std::uint8_t* data, std::size_t n, const std::string
   }
 }
 
+// Reads bytes [0, size) of the file.
+std::vector<std::uint8_t> readFile(int fd, std::size_t size, const std::string& path) {
+  std::vector<std::uint8_t> data(size);
+  std::size_t got = 0;
+  while (got < data.size()) {
+    const ssize_t r = ::pread(fd, data.data() + got, data.size() - got, static_cast<off_t>(got));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) throw Error(sysError("cannot read", path));
+    got += static_cast<std::size_t>(r);
+  }
+  return data;
+}
+
+// Calls on_record for every intact record after the magic; returns the intact end.
+std::size_t parseRecords(
+    const std::vector<std::uint8_t>& data,
+    const std::function<void(std::uint8_t type, const std::vector<std::uint8_t>& payload)>& on_record) {
+  std::size_t end = sizeof(kMagic);
+  while (end < data.size()) {
+    const std::size_t left = data.size() - end;
+    if (left < 9) break;  // length, type and crc do not fit
+    const std::uint32_t len = getU32(&data[end]);
+    if (len > EdgeJournal::kMaxPayload || left < 9 + std::size_t{len}) break;
+    const std::uint32_t crc = getU32(&data[end + 5 + len]);
+    if (crc32(&data[end], 5 + std::size_t{len}) != crc) break;
+    const std::vector<std::uint8_t> payload(data.begin() + static_cast<std::ptrdiff_t>(end + 5),
+                                            data.begin() + static_cast<std::ptrdiff_t>(end + 5 + len));
+    on_record(data[end + 4], payload);
+    end += 9 + len;
+  }
+  return end;
+}
+
 }  // namespace
 
 EdgeJournal::EdgeJournal(
@@ -53,34 +86,17 @@ EdgeJournal::EdgeJournal(
   try {
     struct stat st {};
     if (::fstat(fd_, &st) != 0) throw Error(sysError("cannot stat", path));
-    std::vector<std::uint8_t> data(static_cast<std::size_t>(st.st_size));
-    std::size_t got = 0;
-    while (got < data.size()) {
-      const ssize_t r = ::pread(fd_, data.data() + got, data.size() - got, static_cast<off_t>(got));
-      if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) throw Error(sysError("cannot read", path));
-      got += static_cast<std::size_t>(r);
-    }
+    const std::vector<std::uint8_t> data = readFile(fd_, static_cast<std::size_t>(st.st_size), path);
     std::size_t end = 0;  // the intact end
     if (data.size() >= sizeof(kMagic)) {
       if (std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0) {
         throw InputError(path, InputError::kNoFrame,
                          "not a suma journal (no SUMAJNL1 magic); refusing to touch it");
       }
-      end = sizeof(kMagic);
-      while (end < data.size()) {
-        const std::size_t left = data.size() - end;
-        if (left < 9) break;  // length, type and crc do not fit
-        const std::uint32_t len = getU32(&data[end]);
-        if (len > kMaxPayload || left < 9 + std::size_t{len}) break;
-        const std::uint32_t crc = getU32(&data[end + 5 + len]);
-        if (crc32(&data[end], 5 + std::size_t{len}) != crc) break;
-        const std::vector<std::uint8_t> payload(data.begin() + static_cast<std::ptrdiff_t>(end + 5),
-                                                data.begin() + static_cast<std::ptrdiff_t>(end + 5 + len));
-        on_record(data[end + 4], payload);
+      end = parseRecords(data, [&](std::uint8_t type, const std::vector<std::uint8_t>& payload) {
+        on_record(type, payload);
         ++replay_.records;
-        end += 9 + len;
-      }
+      });
       if (end < data.size()) {
         replay_.torn = 1;
         replay_.torn_bytes = data.size() - end;
@@ -137,6 +153,12 @@ void EdgeJournal::truncateTo(std::uint64_t size) {
   if (::lseek(fd_, static_cast<off_t>(size), SEEK_SET) < 0) throw Error(sysError("cannot seek", path_));
   size_ = size;
   dirty_ = true;
+}
+
+void EdgeJournal::forEachRecord(
+    const std::function<void(std::uint8_t type, const std::vector<std::uint8_t>& payload)>& on_record) const {
+  const std::vector<std::uint8_t> data = readFile(fd_, static_cast<std::size_t>(size_), path_);
+  parseRecords(data, on_record);
 }
 
 }  // namespace suma::deploy

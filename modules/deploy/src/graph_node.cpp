@@ -42,7 +42,6 @@ GraphNode::GraphNode(lcm::LCM& lcm, const GraphNodeOptions& options) : lcm_(lcm)
           return;
         }
         const ipc::WireEdge w = ipc::fromMessage(*msg, options_.journal_path);
-        edges_.push_back(w);
         ++next_seq_;
         ++stats_.edges_replayed;
         applyLocked(w);
@@ -53,7 +52,7 @@ GraphNode::GraphNode(lcm::LCM& lcm, const GraphNodeOptions& options) : lcm_(lcm)
     errorLocked("journal " + options_.journal_path + ": dropped a torn last record (" +
                 std::to_string(journal_->replay().torn_bytes) + " bytes)");
   }
-  if (!edges_.empty()) link_->requestOptimisation();  // a restart answers with the whole graph
+  if (next_seq_ > 0) link_->requestOptimisation();  // a restart answers with the whole graph
   sub_ = lcm_.subscribe(ipc::kEdgeChannel, &GraphNode::onEdge, this);
   publishAckLocked(true);
   last_status_ = Clock::now();
@@ -161,10 +160,7 @@ void GraphNode::onEdge(const lcm::ReceiveBuffer* rbuf, const std::string& channe
     }
     return;
   }
-  for (const ipc::WireEdge& b : batch) {
-    edges_.push_back(b);
-    applyLocked(b);
-  }
+  for (const ipc::WireEdge& b : batch) applyLocked(b);
   next_seq_ += static_cast<std::int64_t>(batch.size());
   stats_.edges_journaled += batch.size();
   lag_s_ = static_cast<double>(nowUtime() - batch.back().utime) * 1e-6;
@@ -270,7 +266,13 @@ std::string GraphNode::lastError() const {
 
 std::vector<ipc::WireEdge> GraphNode::edges() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return edges_;
+  std::vector<ipc::WireEdge> out;
+  journal_->forEachRecord([&](std::uint8_t type, const std::vector<std::uint8_t>& payload) {
+    if (type != kEdgeRecord) return;
+    if (const auto msg = ipc::decode<pose_graph_edge_t>(payload.data(), payload.size()))
+      out.push_back(ipc::fromMessage(*msg, options_.journal_path));
+  });
+  return out;
 }
 
 std::size_t GraphNode::numPoses() const {

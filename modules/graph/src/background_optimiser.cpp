@@ -72,7 +72,8 @@ void BackgroundOptimiser::addEdge(const PoseGraphEdge& edge) {
                   " refers to unknown pose " + std::to_string(id));
     }
   }
-  edges_.push_back(edge);
+  new_edges_.push_back(edge);
+  ++num_edges_;
 }
 
 void BackgroundOptimiser::setPositionPriors(std::vector<PositionPrior> priors) {
@@ -148,7 +149,7 @@ std::size_t BackgroundOptimiser::numPoses() const {
 
 std::size_t BackgroundOptimiser::numEdges() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return edges_.size();
+  return num_edges_;
 }
 
 std::size_t BackgroundOptimiser::numPositionPriors() const {
@@ -174,8 +175,8 @@ void BackgroundOptimiser::run() {
     const std::vector<std::uint32_t> ids = order_;
     const std::vector<Eigen::Isometry3d> initial =
         published_ ? applyResult(estimates_, published_->poses) : estimates_;
-    const std::vector<PoseGraphEdge> new_edges(
-        edges_.begin() + static_cast<std::ptrdiff_t>(graph_.numEdges()), edges_.end());
+    std::vector<PoseGraphEdge> new_edges;
+    new_edges.swap(new_edges_);
     const std::vector<PositionPrior> priors = priors_;
     OptimiseOptions options = options_;
     options.cancel = &stop_;
@@ -187,10 +188,15 @@ void BackgroundOptimiser::run() {
     std::vector<Eigen::Isometry3d> optimised;
     std::vector<double> weights;
     std::exception_ptr error;
+    std::size_t edges_added = 0;
     try {
       if (on_optimise_) on_optimise_(stop_);
       for (std::size_t k = 0; k < ids.size(); ++k) graph_.addPose(ids[k], initial[k]);
-      for (const PoseGraphEdge& e : new_edges) graph_.addEdge(e);
+      for (const PoseGraphEdge& e : new_edges) {
+        graph_.addEdge(e);
+        ++edges_added;
+      }
+      new_edges = {};                // in the graph now: not held twice while it optimises
       graph_.clearPositionPriors();  // the caller's latest set (each GNSS estimate replaces them)
       for (const PositionPrior& p : priors) graph_.addPositionPrior(p);
       result = graph_.optimise(options);
@@ -205,6 +211,11 @@ void BackgroundOptimiser::run() {
     lock.lock();
     if (error) {
       error_ = error;
+      // The edges the graph did not take wait for the next snapshot, ahead of the newer ones.
+      if (edges_added < new_edges.size()) {
+        new_edges_.insert(new_edges_.begin(), new_edges.begin() + static_cast<std::ptrdiff_t>(edges_added),
+                          new_edges.end());
+      }
     } else if (result && !result->cancelled) {
       published_ = Published{std::move(optimised)};
       prior_weights_ = std::move(weights);

@@ -41,6 +41,11 @@ class EdgeJournal {
   /// nothing unacknowledged stays in it. Throws suma::Error when it fails.
   void truncateTo(std::uint64_t size);
 
+  /// Reads the journal back from the file and calls on_record(type, payload) for every record in
+  /// order (what a replay would see now). Throws suma::Error when the file cannot be read.
+  void forEachRecord(const std::function<void(std::uint8_t type, const std::vector<std::uint8_t>& payload)>&
+                         on_record) const;
+
   const JournalReplay& replay() const { return replay_; }
   const std::string& path() const { return path_; }
   std::uint64_t sizeBytes() const { return size_; }

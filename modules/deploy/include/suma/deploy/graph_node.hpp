@@ -85,7 +85,8 @@ class GraphNode {
   std::int64_t revision() const;  ///< of the last corrections published, 0: none
   GraphNodeStats stats() const;
   std::string lastError() const;
-  /// The journaled edges in seq order, as received.
+  /// The journaled edges in seq order, as received: read back from the journal (the node keeps no
+  /// copy of its own; the optimiser's graph holds the edges it optimises: decision 99).
   std::vector<ipc::WireEdge> edges() const;
   std::size_t numPoses() const;
   /// The node's current estimates (its own frame), in insertion order.
@@ -112,7 +113,6 @@ class GraphNode {
   std::int64_t next_seq_ = 0;
   std::int64_t revision_ = 0;
   std::map<std::int64_t, std::vector<std::uint8_t>> pending_;  // seq -> encoded message
-  std::vector<ipc::WireEdge> edges_;
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;

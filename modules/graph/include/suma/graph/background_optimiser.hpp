@@ -103,7 +103,10 @@ class BackgroundOptimiser {
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;
-  std::vector<PoseGraphEdge> edges_;
+  // The edges added since the worker's last snapshot: its graph holds all the others (one copy of
+  // each edge in the process, not two: docs/decisions.md 99).
+  std::vector<PoseGraphEdge> new_edges_;
+  std::size_t num_edges_ = 0;  // added in all
   std::vector<PositionPrior> priors_;
   std::vector<double> prior_weights_;  // of the last published optimisation
   std::optional<Published> published_;
