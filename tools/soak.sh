@@ -12,12 +12,13 @@ usage: tools/soak.sh [options]
 
 Runs the deployment (graph, odometry --lossless, driver --lossless) on one simulated drive and
 judges the run by the soak criteria of issue 18 (docs/reliability.md, "Long soak"):
-  rss      every process's resident memory flat over the second half of the drive (by scans the
-           odometry processed): a least-squares line through it moves by at most 5 % of its mean
-           over the half, and the last quarter's mean is within 5 % of the third's
-           (--rss-tolerance); the odometry also without lavapipe's surfel-map mapping (capacity x
-           96 bytes, resident as the map first fills it; from /proc/PID/smaps), and its per-scan
-           rss_mib of stats.csv
+  rss      the driver's and the odometry's resident memory flat over the second half of the drive
+           (by scans the odometry processed): a least-squares line through it moves by at most 5 %
+           of its mean over the half, and the last quarter's mean is within 5 % of the third's
+           (--rss-tolerance); the odometry also without lavapipe's surfel-map memory (capacity x
+           96 bytes of surfels, resident as the map first fills it, from /proc/PID/smaps; and the
+           claims, 8 bytes per slot up to the slots' high-water mark), and its per-scan rss_mib of
+           stats.csv
   heap     what malloc holds (status_t heap_in_use_kib, mallinfo2), judged as rss: a leak grows it,
            fragmentation and the first touch of a big block do not
   fds      open file descriptors of each process: the lowest count of the drive's last quarter is
@@ -28,8 +29,11 @@ judges the run by the soak criteria of issue 18 (docs/reliability.md, "Long soak
   spill    the odometry's spill file: its size on disk (the unlinked suma-spill-* file, through
            /proc/PID/fd) lies between the spill_file_bytes the odometry reported before and after
            the sample (less 64 KiB: stdio's buffer reaches the file later), the file is the spilled
-           payload plus its free list, and over the second half it never grows beyond 105 % of the
-           most ever spilled at once (spilled_peak_bytes) plus 4 MiB (--spill-slack-mib)
+           payload plus its free list, and at no status of the drive is it larger than the most
+           ever spilled at once (spilled_peak_bytes; --spill-slack-mib M allows M MiB, default 0)
+  rss (graph) the pose graph holds every pose: its RSS and heap are judged per pose held, a line
+           against the status's pose count over the second half at most --graph-bytes-per-pose
+           (default 8192), the rest flat as rss
 The exit status is 0 when every verdict is PASS, 1 when one FAILs, 2 on a usage error.
 
 drives:
@@ -66,7 +70,7 @@ EOF
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 self=$root/tools/soak.sh
 drive="" sim_dir="" scans=0 sim_scans=0 out="" suma="" sensor=kitti_hdl64 capacity=2750000
-host_mib=48 active_m="" loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=4
+host_mib=48 active_m="" loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05 spill_slack_mib=0 graph_bpp=8192
 url="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 inside=0
 args=("$@")
@@ -91,6 +95,7 @@ while [ $# -gt 0 ]; do
     --analyse) analyse=$2; shift ;;
     --rss-tolerance) rss_tol=$2; shift ;;
     --spill-slack-mib) spill_slack_mib=$2; shift ;;
+    --graph-bytes-per-pose) graph_bpp=$2; shift ;;
     --inside-netns) inside=1 ;;
     *) echo "soak: unknown option '$1' (tools/soak.sh --help)" >&2; exit 2 ;;
   esac
@@ -98,10 +103,10 @@ while [ $# -gt 0 ]; do
 done
 
 judge() {  # judge DIR: the verdicts from samples.csv, status.lcmlog and run/stats.csv
-  python3 - "$1" "$rss_tol" "$spill_slack_mib" <<'PY'
+  python3 - "$1" "$rss_tol" "$spill_slack_mib" "$graph_bpp" <<'PY'
 import csv, json, os, struct, sys
 
-out, rss_tol, slack_mib = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+out, rss_tol, slack_mib, graph_bpp = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
 
 def read_status_log(path):
     """status_t messages of an lcm-logger file (LCM log format; status_t as lcm-gen encodes it)."""
@@ -213,21 +218,65 @@ else:
     for p in procs:
         sec = [s for s in samples if s["process"] == p and mid_t <= s["t_s"] <= end_t]
         flat([s["t_s"] for s in sec], [s["rss_kib"] for s in sec], p, 1024.0)
+        if p == "graph":  # judged per pose held, below: shown, not judged (decision 102)
+            verdicts.pop()
+            lines[-1] = "info     " + lines[-1][14:]
+    # The graph holds every pose and edge of the drive (the pose graph is the whole trajectory), so
+    # its memory grows with the poses by design: judged as bytes per pose held, a line through RSS
+    # (and heap in use) against the status's pose count over the second half, at most
+    # graph_bytes_per_pose, and what is left once that share is taken out flat as RSS is judged.
+    def per_pose(p, key, name, label):
+        ms = [m for m in status if m["process"] == p and m["counters"].get(key, -1) >= 0 and
+              "poses" in m["counters"] and mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
+        if len(ms) < 4:
+            verdict(name, False, f"{p} {label}: {len(ms)} status messages with poses in the second half: too few")
+            return
+        xs = [float(m["counters"]["poses"]) for m in ms]
+        ys = [m["counters"][key] * 1024.0 for m in ms]
+        ts = [m["log_utime"] * 1e-6 for m in ms]
+        slope, mean = line(xs, ys)
+        rest = [y - slope * x for x, y in zip(xs, ys)]
+        k = len(rest) // 2
+        rslope, rmean = line(ts, rest)
+        rise = rslope * (ts[-1] - ts[0]) / mean
+        q = (sum(rest[k:]) / (len(rest) - k) - sum(rest[:k]) / k) / mean
+        verdict(name, slope <= graph_bpp and abs(rise) <= rss_tol and abs(q) <= rss_tol,
+                f"{p} {label} per pose held: {slope:.0f} bytes per pose over the second half (poses "
+                f"{xs[0]:.0f} .. {xs[-1]:.0f}, {min(ys) / 2**20:.1f} .. {max(ys) / 2**20:.1f} MiB; limit "
+                f"{graph_bpp:.0f}); the rest: its line {rise * 100:+.2f} % over the half, last quarter "
+                f"{q * 100:+.2f} % against the third (limit {rss_tol * 100:.0f} %), {len(ms)} values")
+    if "graph" in procs:
+        per_pose("graph", "rss_kib", "rss", "RSS (status rss_kib)")
+        per_pose("graph", "heap_in_use_kib", "heap", "heap in use (malloc)")
     # The odometry without the map's mapping (what a leak would grow; the mapping is a fixed
     # allocation of capacity x 96 bytes whose pages count once touched): rss - map_rss of the same
     # moment (the side sampler's own rss where its map_rss came from there).
+    # The update's claims buffer (8 bytes per slot, capacity x 8, its own allocation but merged by
+    # the kernel with neighbours into mappings of no fixed size) is filled up to the slots in use
+    # before every update, so its resident part is the slots' high-water mark x 8 bytes: taken out
+    # as that (decision 101), from stats.csv's slots in use up to the sample's scan.
+    slots_hw, top = [], 0
+    for r in stats:
+        top = max(top, int(r["surfels"]))
+        slots_hw.append(top)
+    def claims_kib(s):
+        k = int(s["scans_done"])
+        return slots_hw[min(k, n) - 1] * 8 / 1024.0 if k >= 1 else 0.0
     net = [s for s in samples if s["process"] == "odometry" and mid_t <= s["t_s"] <= end_t and s["map_rss_kib"] >= 0]
     if len(net) >= 4:
-        flat([s["t_s"] for s in net], [s.get("rss_kib_side", s["rss_kib"]) - s["map_rss_kib"] for s in net],
-             "odometry without the surfel map's mapping", 1024.0)
+        flat([s["t_s"] for s in net],
+             [s.get("rss_kib_side", s["rss_kib"]) - s["map_rss_kib"] - claims_kib(s) for s in net],
+             "odometry without the surfel map's mappings", 1024.0)
         lines[-1] = lines[-1].replace("second half", f"map mapping resident {min(s['map_rss_kib'] for s in net) / 1024:.1f} .. "
-                                      f"{max(s['map_rss_kib'] for s in net) / 1024:.1f} MiB; the rest: second half", 1)
+                                      f"{max(s['map_rss_kib'] for s in net) / 1024:.1f} MiB, claims "
+                                      f"{min(claims_kib(s) for s in net) / 1024:.1f} .. {max(claims_kib(s) for s in net) / 1024:.1f} MiB; "
+                                      "the rest: second half", 1)
     else:
-        lines.append(f"rss      ----  odometry without the surfel map's mapping: {len(net)} map_rss samples "
+        lines.append(f"rss      ----  odometry without the surfel map's mappings: {len(net)} map_rss samples "
                      "in the second half (no mapping of capacity x 96 bytes: not lavapipe?)")
     # What malloc holds (status_t heap_in_use_kib: mallinfo2), which a leak grows and which
     # fragmentation and first touches do not: judged like RSS where the processes send it.
-    for p in procs:
+    for p in (q for q in procs if q != "graph"):  # the graph's: per pose held, above
         hs = [m for m in status if m["process"] == p and m["counters"].get("heap_in_use_kib", -1) >= 0 and
               mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
         if hs:
@@ -306,12 +355,12 @@ else:
                                                "spill_free_bytes"))
         ok_acc = all(m["counters"]["spill_file_bytes"] == m["counters"]["spilled_bytes"] +
                      m["counters"]["spill_free_bytes"] for m in odo)
-        # Beyond the most spilled at once: the free list's holes (first fit leaves some); judged over
-        # the second half, like the rest, and shown for the whole drive.
-        over = lambda m: m["counters"]["spill_file_bytes"] - 1.05 * m["counters"]["spilled_peak_bytes"]
-        second_odo = [m for m in odo if mid_t * 1e6 <= m["log_utime"] - meta["start_utime"] <= end_t * 1e6]
-        worst = max((over(m) for m in second_odo), default=0.0)
+        # Beyond the most spilled at once (the store's own high-water mark, exact): the file grows
+        # only when its free list is empty (decision 98), so never; judged at every status of the
+        # drive, with --spill-slack-mib (default 0) allowed.
+        over = lambda m: m["counters"]["spill_file_bytes"] - m["counters"]["spilled_peak_bytes"]
         worst_all = max(odo, key=over)
+        worst = over(worst_all)
         ok_bound = worst <= slack_mib * 2**20
         # The size on disk against the reported one: between the status before the sample and
         # the later of the two after its stat (the file only grows), less what stdio holds: the
@@ -332,8 +381,8 @@ else:
         verdict("spill", ok_acc and ok_bound and (disk_max == -1 and peak == 0 or disk_max >= 0 and mism == 0),
                 f"file {f / 2**20:.1f} MiB = spilled {sp / 2**20:.1f} + free {free / 2**20:.1f} MiB at the "
                 f"end ({'every' if ok_acc else 'NOT every'} status); most spilled at once {peak / 2**20:.1f} "
-                f"MiB; file beyond 105 % of it over the second half: at most {max(worst, 0) / 2**20:.2f} MiB "
-                f"(limit {slack_mib:g}; over the drive {max(over(worst_all), 0) / 2**20:.2f} MiB at scan "
+                f"MiB; file beyond it over the drive: at most {max(worst, 0) / 2**20:.2f} MiB "
+                f"(limit {slack_mib:g}; at scan "
                 f"{worst_all['counters'].get('scans_processed', '?')}: file "
                 f"{worst_all['counters']['spill_file_bytes'] / 2**20:.1f}, free "
                 f"{worst_all['counters']['spill_free_bytes'] / 2**20:.1f} MiB); on disk up to {max(disk_max, 0) / 2**20:.1f} MiB, {len(disk)} samples, "

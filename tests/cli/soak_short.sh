@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # soak_short.sh SUMA SOAK OUT: the soak's sampling and verdicts work (tools/soak.sh; the long runs
-# themselves are benchmarks, docs/reliability.md "Long soak"). A 150-scan VLP-16 block drive through
+# themselves are benchmarks, docs/reliability.md "Long soak"). A 300-scan VLP-16 block drive through
 # graph, odometry --lossless and driver --lossless over udpm in a private network namespace, with a
 # 25 m active area and 1 MiB of host memory so that it spills: every criterion judged and passed
-# (RSS within 15 %: a 150-scan map still grows), samples of all three processes from /proc and from status_t; then the
+# (RSS within 15 %: a 300-scan map still grows), samples of all three processes from /proc and from status_t; then the
 # judge fed a doctored copy (a descriptor and a thread more every sample of the second half, RSS up
 # 20 %, the spill file larger on disk than reported) fails each of them. Skipped (77) without root,
 # unshare -n or lcm-logger, unless CI=true.
+# 300 scans: the second half must hold at least 4 of the 1 Hz status messages on an idle machine.
 set -uo pipefail
 suma=${1:?usage: soak_short.sh SUMA SOAK OUT}
 soak=${2:?}
@@ -22,7 +23,7 @@ unshare -n true 2> /dev/null || skip "unshare -n refused here"
 command -v lcm-logger > /dev/null || skip "lcm-logger not installed (liblcm-bin)"
 rm -rf "$out"
 "$soak" --help | grep -q "usage: tools/soak.sh" || fail "no --help"
-"$soak" --drive block --scans 150 --sensor vlp16 --interval 0.5 --host-memory-mib 1 --active-area-m 25 --rss-tolerance 0.15 --suma "$suma" --out "$out/run" > "$out.log" 2>&1
+"$soak" --drive block --scans 300 --sensor vlp16 --interval 0.5 --host-memory-mib 1 --active-area-m 25 --rss-tolerance 0.15 --suma "$suma" --out "$out/run" > "$out.log" 2>&1
 rc=$?
 cat "$out.log"
 [ $rc -eq 0 ] || fail "the soak exited $rc"
@@ -38,18 +39,18 @@ for p in driver odometry graph; do
   grep -q "^fds  *PASS  $p: .*status_t open_fds" "$v" || fail "no status_t open_fds of $p"
   grep -q "^threads  *PASS  $p: .*status_t threads" "$v" || fail "no status_t threads of $p"
 done
-grep -q "150 scans processed of 150 published" "$v" || fail "not every scan processed"
+grep -q "300 scans processed of 300 published" "$v" || fail "not every scan processed"
 grep -q "^spill  *PASS  file [0-9.]* MiB = spilled .*most spilled at once \(0\.[1-9]\|[1-9]\)" "$v" || fail "nothing spilled"
 
 # The judge can fail: doctored copies of the samples, changed from the second half on (the
-# odometry's first sample at scan 75 or later) by k = 1, 2, ... per sample of that process.
+# odometry's first sample at scan 150 or later) by k = 1, 2, ... per sample of that process.
 doctor() {  # doctor NAME PROCESS COLUMN EXPR(v, k)
   rm -rf "$out/$1" && cp -r "$out/run" "$out/$1"
   python3 - "$out/run/samples.csv" "$out/$1/samples.csv" "$2" "$3" "$4" <<'PY'
 import csv, sys
 src, dst, proc, col, expr = sys.argv[1:]
 rows = list(csv.DictReader(open(src)))
-mid = min(float(r["t_s"]) for r in rows if r["process"] == "odometry" and int(r["scans_done"]) >= 75)
+mid = min(float(r["t_s"]) for r in rows if r["process"] == "odometry" and int(r["scans_done"]) >= 150)
 k = 0
 for r in rows:
     if r["process"] == proc and float(r["t_s"]) >= mid:
