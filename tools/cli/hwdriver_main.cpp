@@ -11,6 +11,7 @@
 #include "lcm_process.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/driver_node.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/hwdrivers/nmea_source.hpp"
 #include "suma/hwdrivers/velodyne_source.hpp"
 
@@ -44,6 +45,7 @@ int run(const std::vector<std::string>& argv) {
   if (!udp && !pcap && !nmea_file && !serial)
     throw UsageError("no live source given (see suma driver --help)");
 
+  suma::deploy::useFixedMallocThresholds();  // a long-running process (decision 100)
   suma::deploy::DriverNodeOptions o;
   o.lossless = args.flag("--lossless");
   if (o.lossless && (udp || serial)) {
