@@ -29,7 +29,7 @@ struct ProcessResources {
 /// beyond its heap, the odometry +43 MiB over 700 scans with its heap flat). A fixed threshold
 /// turns that off (mallopt also fixes the trim threshold). Returns false where it cannot be set
 /// (no glibc).
-bool useFixedMallocThresholds(std::size_t mmap_threshold_bytes = 128 * 1024);
+bool useFixedMallocThresholds(std::size_t mmap_threshold_bytes = std::size_t{128} * 1024);
 
 /// Reads the figures; each one that cannot be read (no /proc) stays -1. Never throws. Tens of
 /// microseconds (a /proc listing, two small reads, one walk of malloc's arenas): cheap at 1 Hz.
