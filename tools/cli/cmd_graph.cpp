@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/graph_node.hpp"
+#include "suma/deploy/process_resources.hpp"
 
 namespace suma::cli {
 
@@ -62,6 +63,7 @@ int cmdGraph(const std::vector<std::string>& argv) {
   options.status_period_s = args.doubleValue("--status-period", options.status_period_s);
   if (!(options.status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
+  deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
 
   const std::string url = args.value("--lcm", "");
   lcm::LCM lcm(url);

@@ -21,6 +21,7 @@
 #include "suma/core/errors.hpp"
 #include "suma/deploy/lcm_graph_link.hpp"
 #include "suma/deploy/odometry_node.hpp"
+#include "suma/deploy/process_resources.hpp"
 #include "suma/pipeline/optimiser_link.hpp"
 #include "suma/pipeline/suma_pipeline.hpp"
 
@@ -90,7 +91,8 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   if (!(status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
   const GeoExportOptions geo_options = geoExportOptions(args);
-  OutputDir out(*out_dir);  // writable, and an earlier run's outputs removed, before any work
+  deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
+  OutputDir out(*out_dir);             // writable, and an earlier run's outputs removed, before any work
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma odometry", !quiet);
   installStopHandlers();
@@ -115,14 +117,13 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   }
   // The status's extra counters are read on this thread (node.poll() and node.status() run in the
   // loop below, between scans), so the map's host store can be asked without a lock.
-  std::size_t spilled_peak = 0;  // the most payload spilled at once, at the end of a scan
   node.setExtraStatus(
       [&] {
         const auto& host = suma.map().hostStore();
         std::vector<std::pair<std::string, std::int64_t>> c = {
             {"spill_file_bytes", static_cast<std::int64_t>(host.spillFileBytes())},
             {"spilled_bytes", static_cast<std::int64_t>(host.spilledBytes())},
-            {"spilled_peak_bytes", static_cast<std::int64_t>(spilled_peak)},
+            {"spilled_peak_bytes", static_cast<std::int64_t>(host.spilledPeakBytes())},
             {"spill_free_bytes", static_cast<std::int64_t>(host.spillFileFreeBytes())}};
         if (remote) {
           const auto s = remote->stats();
@@ -183,7 +184,6 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
-      spilled_peak = std::max(spilled_peak, suma.map().hostStore().spilledBytes());
       node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
       stats.write(r);
       summarize(summary, r);
