@@ -18,6 +18,7 @@
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/lazy_load_path.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
+#include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CObservationGPS.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/obs/CObservationRotatingScan.h>
@@ -102,6 +103,61 @@ class CountingInput {
   bool gz_error = false;
 };
 
+/// MRPT's archive over the counted input, reading a top-level object as `ReadObject()` does, except
+/// a CActionCollection: MRPT 2.5.8's `CActionCollection::serializeFrom` dereferences a null pointer
+/// when an action reads back as no CAction (a corrupt file: SIGSEGV, the rawlog fuzzer's finding,
+/// tests/fuzz/regressions/fuzz_rawlog/action_collection_null_action_segv). suma uses no actions:
+/// here the collection's count and its actions are read one by one (the layout of MRPT's version 0:
+/// a uint32 count, then each action as an object), one that is null or no CAction is refused, and
+/// an empty collection is returned. Files of MRPT's old format (no version byte) take MRPT's path.
+class RawlogArchive : public mrpt::serialization::CArchiveStreamBase<CountingInput> {
+ public:
+  using mrpt::serialization::CArchiveStreamBase<CountingInput>::CArchiveStreamBase;
+
+  CSerializable::Ptr readTopLevel() {
+    std::string name;
+    bool old_format = false;
+    std::int8_t version = -1;
+    internal_ReadObjectHeader(name, old_format, version);
+    // MRPT 2 writes the namespace ("mrpt::obs::CActionCollection"), older files the bare name.
+    if ((name == "CActionCollection" || name == "mrpt::obs::CActionCollection") && !old_format)
+      return readActions(version);
+    CSerializable::Ptr obj;
+    if (name != "nullptr") {
+      const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
+      if (id == nullptr)
+        throw std::runtime_error("stored object has class '" + name + "', which is not registered");
+      obj = mrpt::ptr_cast<CSerializable>::from(id->createObject());
+    }
+    internal_ReadObject(obj.get(), name, old_format, version);  // reads the end flag too
+    return obj;
+  }
+
+ private:
+  CSerializable::Ptr readActions(std::int8_t version) {
+    if (version != 0) {
+      throw std::runtime_error("a CActionCollection of version " + std::to_string(version) +
+                               " (MRPT writes version 0)");
+    }
+    std::uint32_t n = 0;
+    *this >> n;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const CSerializable::Ptr a = ReadObject();
+      if (!std::dynamic_pointer_cast<mrpt::obs::CAction>(a)) {
+        throw std::runtime_error(
+            "action " + std::to_string(i) + " of a CActionCollection is " +
+            (a ? std::string("a ") + a->GetRuntimeClass()->className : std::string("null")) +
+            ", not an action");
+      }
+    }
+    std::uint8_t end = 0;
+    if (ReadBuffer(&end, 1) != 1 || end != 0x88) {
+      throw std::runtime_error("a CActionCollection without its end-of-object flag");
+    }
+    return std::make_shared<mrpt::obs::CActionCollection>();
+  }
+};
+
 /// Reads the top-level objects of a rawlog one by one.
 class RawlogReader {
  public:
@@ -122,7 +178,7 @@ class RawlogReader {
   CSerializable::Ptr next(std::int64_t frame) {
     const std::uint64_t start = in_.bytes;
     try {
-      CSerializable::Ptr obj = archive_.ReadObject();
+      CSerializable::Ptr obj = archive_.readTopLevel();
       ++objects_;
       return obj;
     } catch (const mrpt::serialization::CExceptionEOF&) {
@@ -169,7 +225,7 @@ class RawlogReader {
 
   std::string path_;
   CountingInput in_;
-  mrpt::serialization::CArchiveStreamBase<CountingInput> archive_{in_};
+  RawlogArchive archive_{in_};
   std::uint64_t objects_ = 0;
 };
 
