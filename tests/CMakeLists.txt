@@ -56,7 +56,9 @@ suma_add_test(test_preprocess
   LIBS suma::preprocess suma::sim suma::io)
 suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
 suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp io/test_gnss_csv.cpp LIBS suma::io)
-suma_add_test(test_rawlog SOURCES io/test_rawlog.cpp LIBS suma::io)
+# MRPT itself too: a test writes a rawlog with actions, as MRPT's own tools do.
+find_package(MRPT 2.5 REQUIRED COMPONENTS obs)
+suma_add_test(test_rawlog SOURCES io/test_rawlog.cpp LIBS suma::io mrpt::obs)
 suma_add_test(test_eval SOURCES eval/test_eval.cpp eval/test_trajectory_io.cpp LIBS suma::eval suma::io)
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/evo.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)

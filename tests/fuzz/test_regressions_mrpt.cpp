@@ -14,31 +14,44 @@
 TEST(FuzzRegressionsMrpt, RawlogReaderSurvivesEveryKeptInput) {
   g_live = 0;
   g_machine_refuses_large = true;
-  EXPECT_GE(replay("fuzz_rawlog", "regressions", suma::fuzz::fuzzRawlogInput), 7u);
+  EXPECT_GE(replay("fuzz_rawlog", "regressions", suma::fuzz::fuzzRawlogInput), 8u);
   g_machine_refuses_large = false;
   EXPECT_GE(replayDir("/usr/share/mrpt/datasets", suma::fuzz::fuzzRawlogInput, ".rawlog"), 13u);
 }
 
-// The 10-minute run's finding: a CActionCollection holding an observation where an action belongs
-// made MRPT 2.5.8 dereference a null pointer (SIGSEGV in suma run). The file is refused instead,
-// naming the object and what it holds; the kept input replays above.
-TEST(FuzzRegressionsMrpt, ActionCollectionWithoutAnActionIsRefusedNotACrash) {
-  const fs::path kept =
-      fs::path(SUMA_FUZZ_DIR) / "regressions" / "fuzz_rawlog" / "action_collection_null_action_segv";
-  const std::string path = (fs::temp_directory_path() / "suma_action_collection_null_action.rawlog").string();
+namespace {
+
+/// suma run's way into a rawlog (openSource) on a kept input: refused with an InputError naming the
+/// copy, or opened; never a crash (each input crashed suma before its fix). Returns the error.
+std::string openKept(const std::string& name) {
+  const fs::path kept = fs::path(SUMA_FUZZ_DIR) / "regressions" / "fuzz_rawlog" / name;
+  const std::string path = (fs::temp_directory_path() / ("suma_kept_" + name + ".rawlog")).string();
   fs::copy_file(kept, path, fs::copy_options::overwrite_existing);
+  std::string what;
   try {
     suma::io::openSource(path);
-    ADD_FAILURE() << "the corrupt rawlog was accepted";
   } catch (const suma::InputError& e) {
-    const std::string what = e.what();
+    what = e.what();
     EXPECT_NE(what.find(path), std::string::npos) << what;
-    EXPECT_NE(what.find("cannot read rawlog object 1"), std::string::npos) << what;
-    EXPECT_NE(what.find("of a CActionCollection is a mrpt::obs::CObservationRotatingScan, not an action"),
-              std::string::npos)
-        << what;
   }
   fs::remove(path);
+  return what;
+}
+
+}  // namespace
+
+// The 10-minute runs' findings (decisions 103, 105): MRPT 2.5.8 dereferenced a null pointer inside
+// a CActionCollection, SIGSEGV in suma run: an observation where an action belongs (the
+// collection's own loop), and a CActionRobotMovement2D whose pose PDF reads back as no PDF (its
+// deep-copying pointer's assignment). suma passes over a collection's bytes without MRPT's
+// readers: the first file is still corrupt further on and refused, naming the object; the second
+// reads whole and is refused for what it is, a rawlog without LiDAR.
+TEST(FuzzRegressionsMrpt, ActionCollectionsWithCorruptActionsAreNoCrash) {
+  const std::string first = openKept("action_collection_null_action_segv");
+  EXPECT_NE(first.find("cannot read rawlog object"), std::string::npos) << first;
+  const std::string second = openKept("action_robot_movement_2d_null_pdf_segv");
+  EXPECT_NE(second.find("no LiDAR observations"), std::string::npos) << second;
+  EXPECT_NE(second.find("CActionCollection x14"), std::string::npos) << second;
 }
 
 // The NMEA fuzzer's kept inputs, and its seeds: the real logs of the captures (nmea-fuzzy-cases.log

@@ -9,6 +9,13 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CActionRobotMovement3D.h>
+#include <mrpt/poses/CPosePDFGaussian.h>
+#include <mrpt/serialization/CArchive.h>
 
 #include "suma/core/errors.hpp"
 #include "suma/core/sensor_fit.hpp"
@@ -280,6 +287,57 @@ TEST(RawlogRoundTrip, SyntheticScansAreBitIdenticalInEveryForm) {
       ASSERT_EQ(labelled.size(), 5u);
       EXPECT_EQ(labelled[0].sensor_label, "gnss");
     }
+  }
+}
+
+// The actions-observations form of MRPT's own tools: a CActionCollection before each sensory frame.
+// suma passes over the collections' bytes without MRPT's readers (decision 105): every scan must
+// still come back bit-identical, after collections of odometry actions (a pose PDF rebuilt from the
+// increment), of a 2D action that stores its PDF as a nested object, of a 3D action, and empty ones.
+TEST(RawlogRoundTrip, ActionsBetweenSensoryFramesArePassedOver) {
+  const SyntheticSource src(6, "velo_top", 3);
+  RawlogWriteOptions opts;
+  opts.sensory_frames = true;
+  opts.compression_level = 0;
+  const std::string frames = tmpFile("frames_only.rawlog");
+  writeRawlog(src, frames, opts);
+  for (const int level : {0, 6}) {
+    const std::string path = tmpFile("with_actions_" + std::to_string(level) + ".rawlog");
+    {
+      mrpt::io::CFileGZInputStream in(frames);
+      auto from = mrpt::serialization::archiveFrom(in);
+      mrpt::io::CFileGZOutputStream out;
+      ASSERT_TRUE(out.open(path, level));
+      auto to = mrpt::serialization::archiveFrom(out);
+      for (int k = 0;; ++k) {
+        mrpt::serialization::CSerializable::Ptr obj;
+        try {
+          obj = from.ReadObject();
+        } catch (const mrpt::serialization::CExceptionEOF&) {
+          break;
+        }
+        mrpt::obs::CActionCollection actions;
+        if (k % 4 != 3) {
+          mrpt::obs::CActionRobotMovement2D odometry;
+          odometry.computeFromOdometry(mrpt::poses::CPose2D(0.5 * k, 0.1, 0.01 * k), {});
+          actions.insert(odometry);
+        }
+        if (k % 2 == 1) {
+          mrpt::obs::CActionRobotMovement2D matched;  // its PDF stored as an object inside it
+          matched.estimationMethod = mrpt::obs::CActionRobotMovement2D::emScan2DMatching;
+          matched.poseChange = mrpt::poses::CPosePDF::Ptr(
+              std::make_shared<mrpt::poses::CPosePDFGaussian>(mrpt::poses::CPose2D(1.0, 2.0, 0.3)));
+          actions.insert(matched);
+          mrpt::obs::CActionRobotMovement3D motion;
+          actions.insert(motion);
+        }
+        to << actions << *obj;
+      }
+    }
+    const auto back = openSource(path);
+    EXPECT_EQ(back->sensorLabel(), "velo_top");
+    expectSameScans(src, *back);
+    expectSameGnss(src.gnss(), back->gnss());
   }
 }
 

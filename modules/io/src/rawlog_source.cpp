@@ -81,81 +81,188 @@ std::string mrptMessage(const std::exception& e) {
 }
 
 /// A CFileGZInputStream that counts the decompressed bytes, keeps their CRC-32 and turns gzread's
-/// error return (-1, which MRPT passes on as SIZE_MAX) into a flag.
+/// error return (-1, which MRPT passes on as SIZE_MAX) into a flag. Bytes handed back with unread()
+/// are served again before the file's (the reader's look-ahead past a CActionCollection); `bytes`
+/// and `crc` count the file's bytes once each, position() is where the next Read() starts.
 class CountingInput {
  public:
   std::size_t Read(void* buf, std::size_t n) {
-    const std::size_t got = file.Read(buf, n);
-    if (got > n) {
+    auto* out = static_cast<std::uint8_t*>(buf);
+    const std::size_t back = std::min(n, pushback_.size() - pushback_at_);
+    std::memcpy(out, pushback_.data() + pushback_at_, back);
+    pushback_at_ += back;
+    if (pushback_at_ == pushback_.size()) {
+      pushback_.clear();
+      pushback_at_ = 0;
+    }
+    if (back == n) return n;
+    const std::size_t got = file.Read(out + back, n - back);
+    if (got > n - back) {
       gz_error = true;
-      return 0;
+      return back;
     }
     bytes += got;
-    crc = suma::crc32(static_cast<const std::uint8_t*>(buf), got, crc);
-    return got;
+    crc = suma::crc32(out + back, got, crc);
+    return back + got;
   }
   std::size_t Write(const void*, std::size_t) { return 0; }
   std::string getStreamDescription() const { return file.getStreamDescription(); }
+  /// Hands `n` bytes back: the next Read() returns them first.
+  void unread(const std::uint8_t* p, std::size_t n) {
+    pushback_.erase(pushback_.begin(), pushback_.begin() + static_cast<std::ptrdiff_t>(pushback_at_));
+    pushback_at_ = 0;
+    pushback_.insert(pushback_.begin(), p, p + n);
+  }
+  std::uint64_t position() const { return bytes - (pushback_.size() - pushback_at_); }
 
   mrpt::io::CFileGZInputStream file;
   std::uint64_t bytes = 0;
   std::uint32_t crc = 0;
   bool gz_error = false;
+
+ private:
+  std::vector<std::uint8_t> pushback_;
+  std::size_t pushback_at_ = 0;
 };
 
+/// Whether a class may stand at the top level of a rawlog right after a CActionCollection: a
+/// sensory frame, the next collection, or an observation (never one of the poses and PDFs that
+/// actions hold inside them).
+bool followsActions(const std::string& name) {
+  const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
+  if (id == nullptr) return false;
+  return id == CLASS_ID(mrpt::obs::CSensoryFrame) || id == CLASS_ID(mrpt::obs::CActionCollection) ||
+         id->derivedFrom(CLASS_ID(CObservation));
+}
+
 /// MRPT's archive over the counted input, reading a top-level object as `ReadObject()` does, except
-/// a CActionCollection: MRPT 2.5.8's `CActionCollection::serializeFrom` dereferences a null pointer
-/// when an action reads back as no CAction (a corrupt file: SIGSEGV, the rawlog fuzzer's finding,
-/// tests/fuzz/regressions/fuzz_rawlog/action_collection_null_action_segv). suma uses no actions:
-/// here the collection's count and its actions are read one by one (the layout of MRPT's version 0:
-/// a uint32 count, then each action as an object), one that is null or no CAction is refused, and
-/// an empty collection is returned. Files of MRPT's old format (no version byte) take MRPT's path.
+/// where MRPT 2.5.8's own readers crash on corrupt data (the rawlog fuzzer's findings, each input
+/// kept under tests/fuzz/regressions/fuzz_rawlog/; decisions 103 and 105):
+/// - A CActionCollection is passed over, not parsed. Its actions' readers dereference a null
+///   pointer when a nested object reads back as the wrong class (the collection's own loop over
+///   its actions; CActionRobotMovement2D's pose PDF, assigned through a deep-copying pointer), and
+///   MRPT's format has no object lengths, so nothing inside can be skipped either. suma uses no
+///   actions: the collection's bytes are read up to the first end-of-object flag (0x88; none in
+///   MRPT's pre-0.5.5 format) that is followed by the header of an object that may follow it (a
+///   CSensoryFrame, a CActionCollection or an observation, by MRPT's class registry); that header
+///   is handed back to the stream, and an empty collection stands for it. A collection that ends
+///   the file ends with its flag.
+/// - A CSensoryFrame (versions 0-2, MRPT's layout: [uint32 ID if < 2] [timestamp if 0] uint32
+///   count, then each observation as an object) is read here: MRPT's reader writes the version 0
+///   timestamp through each observation pointer, null for a "nullptr" or non-observation object;
+///   here such an object is refused with its index and class.
+/// - A top-level "nullptr" object is refused: MRPT returns a null pointer for it, which the reader
+///   would take for the end of the file (every object after it silently dropped).
 class RawlogArchive : public mrpt::serialization::CArchiveStreamBase<CountingInput> {
  public:
-  using mrpt::serialization::CArchiveStreamBase<CountingInput>::CArchiveStreamBase;
+  explicit RawlogArchive(CountingInput& in) : CArchiveStreamBase<CountingInput>(in), in_(in) {}
 
   CSerializable::Ptr readTopLevel() {
     std::string name;
     bool old_format = false;
     std::int8_t version = -1;
     internal_ReadObjectHeader(name, old_format, version);
-    // MRPT 2 writes the namespace ("mrpt::obs::CActionCollection"), older files the bare name.
-    if ((name == "CActionCollection" || name == "mrpt::obs::CActionCollection") && !old_format)
-      return readActions(version);
-    CSerializable::Ptr obj;
-    if (name != "nullptr") {
-      const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
-      if (id == nullptr)
-        throw std::runtime_error("stored object has class '" + name + "', which is not registered");
-      obj = mrpt::ptr_cast<CSerializable>::from(id->createObject());
-    }
+    if (name == "nullptr") throw std::runtime_error("a null object (\"nullptr\") at the top level");
+    const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
+    if (id == nullptr)
+      throw std::runtime_error("stored object has class '" + name + "', which is not registered");
+    if (id == CLASS_ID(mrpt::obs::CActionCollection)) return skipActions(old_format);
+    if (id == CLASS_ID(mrpt::obs::CSensoryFrame)) return readSensoryFrame(old_format, version);
+    CSerializable::Ptr obj = mrpt::ptr_cast<CSerializable>::from(id->createObject());
     internal_ReadObject(obj.get(), name, old_format, version);  // reads the end flag too
     return obj;
   }
 
  private:
-  CSerializable::Ptr readActions(std::int8_t version) {
-    if (version != 0) {
-      throw std::runtime_error("a CActionCollection of version " + std::to_string(version) +
-                               " (MRPT writes version 0)");
+  static constexpr std::uint8_t kEndFlag = 0x88;
+  static constexpr std::size_t kMaxActionBytes = std::size_t{64} << 20;
+
+  /// Where at `at` in buf an object header that may follow a collection starts: 1 (it does),
+  /// 0 (it does not), -1 (buf ends before the header could be judged).
+  static int headerFollows(const std::vector<std::uint8_t>& buf, std::size_t at) {
+    if (at >= buf.size()) return -1;
+    const std::uint8_t first = buf[at];
+    std::size_t len = first & 0x7F, name_at = at + 1;
+    if ((first & 0x80) == 0) {  // MRPT's old format: a little-endian uint32 length
+      if (at + 4 > buf.size()) return -1;
+      if (buf[at + 1] != 0 || buf[at + 2] != 0 || buf[at + 3] != 0) return 0;
+      name_at = at + 4;
     }
+    if (len == 0 || len > 120) return 0;
+    if (name_at + len > buf.size()) return -1;
+    const std::string name(buf.begin() + static_cast<std::ptrdiff_t>(name_at),
+                           buf.begin() + static_cast<std::ptrdiff_t>(name_at + len));
+    return followsActions(name) ? 1 : 0;
+  }
+
+  CSerializable::Ptr skipActions(bool old_format) {
+    std::vector<std::uint8_t> buf;
+    std::size_t at = 0;  // positions before it are no boundary
+    bool eof = false;
+    for (;;) {
+      for (; at < buf.size(); ++at) {
+        std::size_t header = at;
+        if (!old_format) {
+          if (buf[at] != kEndFlag) continue;
+          header = at + 1;
+        }
+        const int follows = headerFollows(buf, header);
+        if (follows == 1) {
+          in_.unread(buf.data() + header, buf.size() - header);
+          return std::make_shared<mrpt::obs::CActionCollection>();
+        }
+        if (follows == -1 && !eof) break;  // more bytes needed to judge
+      }
+      if (eof) {
+        if (!buf.empty() && (old_format || buf.back() == kEndFlag))
+          return std::make_shared<mrpt::obs::CActionCollection>();  // the file's last object
+        throw mrpt::serialization::CExceptionEOF(
+            "a CActionCollection without its end before the end of the file");
+      }
+      if (buf.size() > kMaxActionBytes)
+        throw std::runtime_error("a CActionCollection with no object after it in its first 64 MiB");
+      std::uint8_t chunk[4096];
+      const std::size_t got = in_.Read(chunk, sizeof chunk);
+      if (got == 0) eof = true;
+      buf.insert(buf.end(), chunk, chunk + got);
+    }
+  }
+
+  CSerializable::Ptr readSensoryFrame(bool old_format, std::int8_t version) {
+    if (version < 0 || version > 2) {
+      throw std::runtime_error("a CSensoryFrame of version " + std::to_string(version) +
+                               " (MRPT writes 0 to 2)");
+    }
+    if (version < 2) {
+      std::uint32_t id = 0;
+      *this >> id;
+    }
+    std::uint64_t stamp = 0;
+    if (version == 0) *this >> stamp;
     std::uint32_t n = 0;
     *this >> n;
-    for (std::uint32_t i = 0; i < n; ++i) {
+    auto sf = std::make_shared<mrpt::obs::CSensoryFrame>();
+    for (std::uint32_t i = 0; i < n; ++i) {  // no resize to the stated count: a corrupt n reads to the end
       const CSerializable::Ptr a = ReadObject();
-      if (!std::dynamic_pointer_cast<mrpt::obs::CAction>(a)) {
+      auto obs = std::dynamic_pointer_cast<CObservation>(a);
+      if (!obs) {
         throw std::runtime_error(
-            "action " + std::to_string(i) + " of a CActionCollection is " +
+            "observation " + std::to_string(i) + " of a CSensoryFrame is " +
             (a ? std::string("a ") + a->GetRuntimeClass()->className : std::string("null")) +
-            ", not an action");
+            ", not an observation");
       }
+      if (version == 0) obs->timestamp = mrpt::Clock::time_point(mrpt::Clock::duration(stamp));
+      sf->insert(obs);
     }
-    std::uint8_t end = 0;
-    if (ReadBuffer(&end, 1) != 1 || end != 0x88) {
-      throw std::runtime_error("a CActionCollection without its end-of-object flag");
+    if (!old_format) {
+      std::uint8_t end = 0;
+      if (ReadBuffer(&end, 1) != 1 || end != kEndFlag)
+        throw std::runtime_error("a CSensoryFrame without its end-of-object flag");
     }
-    return std::make_shared<mrpt::obs::CActionCollection>();
+    return sf;
   }
+
+  CountingInput& in_;
 };
 
 /// Reads the top-level objects of a rawlog one by one.
@@ -176,13 +283,13 @@ class RawlogReader {
 
   /// The next object, or nullptr at the end of the file. `frame` names the scan in errors.
   CSerializable::Ptr next(std::int64_t frame) {
-    const std::uint64_t start = in_.bytes;
+    const std::uint64_t start = in_.position();
     try {
       CSerializable::Ptr obj = archive_.readTopLevel();
       ++objects_;
       return obj;
     } catch (const mrpt::serialization::CExceptionEOF&) {
-      if (!in_.gz_error && in_.bytes == start) return nullptr;  // clean end between objects
+      if (!in_.gz_error && in_.position() == start) return nullptr;  // clean end between objects
       fail(frame, "the file ends inside it");
     } catch (const std::bad_alloc&) {
       fail(frame, "it states a size larger than this machine can allocate (std::bad_alloc)");
@@ -219,7 +326,7 @@ class RawlogReader {
   [[noreturn]] void fail(std::int64_t frame, const std::string& why) const {
     throw InputError(path_, frame,
                      "cannot read rawlog object " + std::to_string(objects_) + " (decompressed byte " +
-                         std::to_string(in_.bytes) + "): " + (in_.gz_error ? "gzip data error" : why) +
+                         std::to_string(in_.position()) + "): " + (in_.gz_error ? "gzip data error" : why) +
                          ". The file is truncated or corrupt: copy or download it again");
   }
 
