@@ -26,41 +26,88 @@ while pos < len(data):
 w, h, depth, ctype = ihdr[:4]
 ch = {0: 1, 2: 3}[ctype]
 raw = zlib.decompress(idat)
-rows = [raw[y*(w*ch+1)+1:(y+1)*(w*ch+1)] for y in range(h)]
-assert all(raw[y*(w*ch+1)] == 0 for y in range(h)), 'filter'
+stride = w * ch
+rows, prev = [], bytearray(stride)
+for y in range(h):
+    f = raw[y*(stride+1)]
+    assert f in (0, 1, 2, 3, 4), 'filter type'
+    line = bytearray(raw[y*(stride+1)+1:(y+1)*(stride+1)])
+    for i in range(stride):
+        a = line[i-ch] if i >= ch else 0
+        b = prev[i]
+        c = prev[i-ch] if i >= ch else 0
+        p = a + b - c
+        pr = [0, a, b, (a + b) >> 1, a if abs(p-a) <= abs(p-b) and abs(p-a) <= abs(p-c) else b if abs(p-b) <= abs(p-c) else c][f]
+        line[i] = (line[i] + pr) & 255
+    rows.append(bytes(line))
+    prev = line
 sys.stdout.write('%d %d %d %s' % (w, h, ch, b''.join(rows).hex()))
 )";
+
+/// Runs the decoder on `png` and returns "w h ch hex-pixels".
+std::string decode(const std::string& png) {
+  const auto dir = std::filesystem::temp_directory_path() / "suma_test_png";
+  const std::string py = (dir / "decode.py").string();
+  std::ofstream(py) << kDecoder;
+  FILE* p = popen(("python3 " + py + " " + png).c_str(), "r");
+  if (p == nullptr) return "popen failed";
+  std::string out;
+  char buf[65536];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  if (pclose(p) != 0) return "decoder failed: " + out;
+  return out;
+}
+
+std::string hex(const std::vector<std::uint8_t>& px) {
+  static const char* d = "0123456789abcdef";
+  std::string s;
+  for (std::uint8_t v : px) s += {d[v >> 4], d[v & 15]};
+  return s;
+}
+
 }  // namespace
 
 TEST(Png, IndependentDecoderReadsBackThePixels) {
   const auto dir = std::filesystem::temp_directory_path() / "suma_test_png";
   std::filesystem::create_directories(dir);
-  const std::string png = (dir / "rgb.png").string(), py = (dir / "decode.py").string();
-  std::ofstream(py) << kDecoder;
+  const std::string png = (dir / "rgb.png").string();
   const std::vector<std::uint8_t> px = {255, 0, 0, 0, 255, 0, 0, 0, 255, 10, 20, 30, 40, 50, 60, 70, 80, 90};
   writePng(png, 3, 2, 3, px);
-  FILE* p = popen(("python3 " + py + " " + png).c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  char buf[256] = {};
-  const std::size_t n = fread(buf, 1, sizeof(buf) - 1, p);
-  ASSERT_EQ(pclose(p), 0) << "decoder failed: " << std::string(buf, n);
-  EXPECT_EQ(std::string(buf, n), "3 2 3 ff000000ff000000ff0a141e28323c46505a");
+  EXPECT_EQ(decode(png), "3 2 3 ff000000ff000000ff0a141e28323c46505a");
 }
 
-TEST(Png, LargeImageSpansSeveralDeflateBlocks) {
-  // 900 x 100 grey = 90,100 bytes of scanlines: more than one 65,535-byte stored block.
-  const auto path = std::filesystem::temp_directory_path() / "suma_test_png" / "big.png";
+// A map picture: large uniform areas, gradients, noise. Every filter type the writer chooses must
+// decode to the pixels, and the uniform areas must compress (report.html embeds these pictures).
+TEST(Png, FilteredAndCompressedImageDecodesExactly) {
+  const auto path = std::filesystem::temp_directory_path() / "suma_test_png" / "map.png";
   std::filesystem::create_directories(path.parent_path());
-  std::vector<std::uint8_t> px(std::size_t{900} * 100);
-  for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(i * 7);
-  writePng(path.string(), 900, 100, 1, px);
-  const std::string cmd =
-      "python3 -c \"import zlib,sys; d=open(sys.argv[1],'rb').read(); "
-      "i=d.index(b'IDAT'); n=int.from_bytes(d[i-4:i],'big'); "
-      "r=zlib.decompress(d[i+4:i+4+n]); sys.exit(0 if len(r)==100*901 and r[1:4]==bytes([0,7,14]) else "
-      "1)\" " +
-      path.string();
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const int w = 300, h = 200;
+  std::vector<std::uint8_t> px(std::size_t{w} * h * 3, 255);
+  std::uint32_t seed = 1;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = &px[3 * (std::size_t{static_cast<std::size_t>(y)} * w + x)];
+      if (y > 150) {  // noise: Paeth / None rows
+        seed = seed * 1664525u + 1013904223u;
+        p[0] = static_cast<std::uint8_t>(seed >> 24);
+        p[1] = static_cast<std::uint8_t>(seed >> 16);
+        p[2] = static_cast<std::uint8_t>(seed >> 8);
+      } else if (y > 100) {  // horizontal gradient: Sub rows
+        p[0] = static_cast<std::uint8_t>(x);
+        p[1] = static_cast<std::uint8_t>(2 * x);
+        p[2] = 40;
+      } else if ((x - 150) * (x - 150) + (y - 50) * (y - 50) < 900) {  // a disc on white: Up rows
+        p[0] = 200;
+        p[1] = 30;
+        p[2] = static_cast<std::uint8_t>(y);
+      }
+    }
+  }
+  writePng(path.string(), w, h, 3, px);
+  EXPECT_EQ(decode(path.string()), "300 200 3 " + hex(px));
+  // The white and gradient rows (three quarters of the image) compress to almost nothing: the
+  // file is well under half of the raw pixels (the noise alone is a quarter).
+  EXPECT_LT(std::filesystem::file_size(path), px.size() / 2);
 }
 
 TEST(Png, RejectsWrongSizes) {

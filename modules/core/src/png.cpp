@@ -1,6 +1,9 @@
 #include "suma/core/png.hpp"
 
+#include <cstdlib>
 #include <fstream>
+
+#include <zlib.h>
 
 #include "suma/core/crc32.hpp"
 #include "suma/core/errors.hpp"
@@ -21,28 +24,54 @@ void putChunk(std::vector<std::uint8_t>& out, const char* type, const std::vecto
   putU32(out, crc32(typed.data(), typed.size()));
 }
 
-// zlib stream of stored (uncompressed) deflate blocks.
-std::vector<std::uint8_t> zlibStored(const std::vector<std::uint8_t>& raw) {
-  std::vector<std::uint8_t> z = {0x78, 0x01};
-  std::size_t pos = 0;
-  do {
-    const std::size_t len = std::min<std::size_t>(65535, raw.size() - pos);
-    const bool last = pos + len == raw.size();
-    z.push_back(last ? 1 : 0);
-    z.push_back(static_cast<std::uint8_t>(len & 0xFF));
-    z.push_back(static_cast<std::uint8_t>(len >> 8));
-    z.push_back(static_cast<std::uint8_t>(~len & 0xFF));
-    z.push_back(static_cast<std::uint8_t>((~len >> 8) & 0xFF));
-    z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(pos),
-             raw.begin() + static_cast<std::ptrdiff_t>(pos + len));
-    pos += len;
-  } while (pos < raw.size());
-  std::uint32_t a = 1, b = 0;
-  for (std::uint8_t c : raw) {
-    a = (a + c) % 65521u;
-    b = (b + a) % 65521u;
+/// Paeth's predictor (PNG filter type 4).
+std::uint8_t paeth(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  return static_cast<std::uint8_t>(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+}
+
+/// The scanlines, each filtered with the PNG filter (None, Sub, Up or Paeth) whose output has the
+/// least sum of absolute values as signed bytes (libpng's heuristic), the filter byte before it.
+std::vector<std::uint8_t> filteredScanlines(int width, int height, int channels,
+                                            const std::vector<std::uint8_t>& pixels) {
+  const std::size_t stride = static_cast<std::size_t>(width) * channels;
+  const auto bpp = static_cast<std::size_t>(channels);
+  std::vector<std::uint8_t> out;
+  out.reserve((stride + 1) * height);
+  std::vector<std::uint8_t> zero(stride, 0), candidate(stride);
+  std::vector<std::uint8_t> best(stride);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* row = pixels.data() + static_cast<std::size_t>(y) * stride;
+    const std::uint8_t* up = y > 0 ? row - stride : zero.data();
+    std::uint64_t best_cost = ~std::uint64_t{0};
+    std::uint8_t best_type = 0;
+    for (std::uint8_t type : {0, 1, 2, 4}) {
+      std::uint64_t cost = 0;
+      for (std::size_t i = 0; i < stride; ++i) {
+        const int a = i >= bpp ? row[i - bpp] : 0, b = up[i], c = i >= bpp ? up[i - bpp] : 0;
+        const int pred = type == 0 ? 0 : type == 1 ? a : type == 2 ? b : paeth(a, b, c);
+        candidate[i] = static_cast<std::uint8_t>(row[i] - pred);
+        cost += static_cast<std::uint64_t>(std::abs(static_cast<int>(static_cast<std::int8_t>(candidate[i]))));
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_type = type;
+        best.swap(candidate);
+      }
+    }
+    out.push_back(best_type);
+    out.insert(out.end(), best.begin(), best.end());
   }
-  putU32(z, (b << 16) | a);
+  return out;
+}
+
+/// The zlib stream of `raw` (deflate, level 6).
+std::vector<std::uint8_t> zlibDeflate(const std::vector<std::uint8_t>& raw, const std::string& path) {
+  uLongf size = compressBound(static_cast<uLong>(raw.size()));
+  std::vector<std::uint8_t> z(size);
+  if (compress2(z.data(), &size, raw.data(), static_cast<uLong>(raw.size()), 6) != Z_OK)
+    throw Error("writePng(" + path + "): zlib could not compress the image");
+  z.resize(size);
   return z;
 }
 
@@ -54,21 +83,13 @@ void writePng(const std::string& path, int width, int height, int channels,
       pixels.size() != static_cast<std::size_t>(width) * height * channels) {
     throw Error("writePng(" + path + "): bad image size or channel count");
   }
-  std::vector<std::uint8_t> raw;
-  const std::size_t stride = static_cast<std::size_t>(width) * channels;
-  raw.reserve((stride + 1) * height);
-  for (int y = 0; y < height; ++y) {
-    raw.push_back(0);  // filter: none
-    raw.insert(raw.end(), pixels.begin() + static_cast<std::ptrdiff_t>(y * stride),
-               pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * stride));
-  }
   std::vector<std::uint8_t> ihdr;
   putU32(ihdr, static_cast<std::uint32_t>(width));
   putU32(ihdr, static_cast<std::uint32_t>(height));
   ihdr.insert(ihdr.end(), {8, static_cast<std::uint8_t>(channels == 3 ? 2 : 0), 0, 0, 0});
   std::vector<std::uint8_t> file = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   putChunk(file, "IHDR", ihdr);
-  putChunk(file, "IDAT", zlibStored(raw));
+  putChunk(file, "IDAT", zlibDeflate(filteredScanlines(width, height, channels, pixels), path));
   putChunk(file, "IEND", {});
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));

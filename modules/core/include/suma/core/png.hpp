@@ -1,6 +1,6 @@
 #pragma once
-// A small PNG writer (8-bit grey or RGB, uncompressed deflate blocks): no image library needed for
-// range images and trajectory plots.
+// A small PNG writer (8-bit grey or RGB; each row filtered as libpng would choose, then zlib's
+// deflate): no image library needed for range images, map pictures and plots.
 #include <cstdint>
 #include <string>
 #include <vector>
