@@ -37,7 +37,9 @@ for y in range(h):
         b = prev[i]
         c = prev[i-ch] if i >= ch else 0
         p = a + b - c
-        pr = [0, a, b, (a + b) >> 1, a if abs(p-a) <= abs(p-b) and abs(p-a) <= abs(p-c) else b if abs(p-b) <= abs(p-c) else c][f]
+        pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+        paeth = a if pa <= pb and pa <= pc else b if pb <= pc else c
+        pr = [0, a, b, (a + b) >> 1, paeth][f]
         line[i] = (line[i] + pr) & 255
     rows.append(bytes(line))
     prev = line

@@ -51,7 +51,8 @@ std::vector<std::uint8_t> filteredScanlines(int width, int height, int channels,
         const int a = i >= bpp ? row[i - bpp] : 0, b = up[i], c = i >= bpp ? up[i - bpp] : 0;
         const int pred = type == 0 ? 0 : type == 1 ? a : type == 2 ? b : paeth(a, b, c);
         candidate[i] = static_cast<std::uint8_t>(row[i] - pred);
-        cost += static_cast<std::uint64_t>(std::abs(static_cast<int>(static_cast<std::int8_t>(candidate[i]))));
+        const auto v = static_cast<std::int8_t>(candidate[i]);
+        cost += static_cast<std::uint64_t>(std::abs(static_cast<int>(v)));
       }
       if (cost < best_cost) {
         best_cost = cost;
