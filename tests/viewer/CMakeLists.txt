@@ -3,7 +3,7 @@ set(SUMA_BIN $<TARGET_FILE:suma>)
 set(VIEW_BIN $<TARGET_FILE:suma-view>)
 set(_vdir ${CMAKE_CURRENT_BINARY_DIR}/drive)
 
-suma_add_test(test_viewer SOURCES test_viewer.cpp LIBS suma::viewer suma::eval)
+suma_add_test(test_viewer SOURCES test_viewer.cpp LIBS suma::viewer suma::eval suma::ipc)
 
 # A short simulated drive (20 VLP-16 scans, ~5 s) run once for the tests below.
 add_test(NAME viewer.sim_run
@@ -74,7 +74,7 @@ add_test(NAME viewer.live_from_lcm_log
          COMMAND sh -c "$<TARGET_FILE:write_pose_log> ${_vdir}/run ${_vdir}/stream.lcmlog && \
 xvfb-run -a ${VIEW_BIN} live --lcm 'file://${_vdir}/stream.lcmlog?speed=0' --run ${_vdir}/run --keys cq 2>&1")
 set_tests_properties(viewer.live_from_lcm_log PROPERTIES FIXTURES_REQUIRED viewer_run TIMEOUT 120
-  PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 7 map messages \\(1400 points\\), 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
+  PASS_REGULAR_EXPRESSION "suma-view live: [1-9][0-9]* frames drawn, 20 poses, 1 corrections \\(revision 1\\), 7 map messages \\(1400 points\\), 2 loop edges, 2 status messages, 0 bad messages, 1 keys, closed \\(quit key\\)"
   FAIL_REGULAR_EXPRESSION "[Ee]xception|error")
 
 # suma run --view: the viewer fed over udpm (in a private network namespace) under Xvfb; the poses

@@ -1,19 +1,101 @@
 // The viewer's pieces without a display: the camera's projection, report.json's loop events, the
-// PLY reader's errors, the HTML report's embedding.
+// PLY reader's errors, the HTML report's embedding, the live feed's state from a recorded stream.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "suma/core/errors.hpp"
 #include "suma/eval/report_html.hpp"
+#include "suma/ipc/graph_codec.hpp"
+#include "suma/viewer/live_feed.hpp"
 #include "suma/viewer/run_data.hpp"
 #include "suma/viewer/scene_style.hpp"
 #include "suma/viewer/view_camera.hpp"
 
 namespace suma::viewer {
 namespace {
+
+template <class T>
+void logEvent(lcm::LogFile& log, const char* channel, std::int64_t utime, const T& msg) {
+  std::vector<char> buf(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  lcm::LogEvent ev{};
+  ev.timestamp = utime;
+  ev.channel = channel;
+  ev.datalen = static_cast<std::int32_t>(buf.size());
+  ev.data = buf.data();
+  ASSERT_EQ(log.writeEvent(&ev), 0);
+}
+
+// The live feed on a recorded stream (lcm::LogFile, as lcm-logger writes): loop edges become the
+// window's loop marks between the poses they join, each once although resent, odometry edges and
+// undecodable messages do not; the newest map message is the current scan.
+TEST(LiveFeed, LoopEdgesAndTheCurrentScanOfAStream) {
+  const auto path = std::filesystem::temp_directory_path() / "suma_test_viewer_live.lcmlog";
+  {
+    lcm::LogFile log(path.string(), "w");
+    ASSERT_TRUE(log.good());
+    for (std::int64_t id = 0; id < 6; ++id) {
+      pose_t p{};
+      p.utime = 1000 + id;
+      p.scan_id = id;
+      p.frame = "world";
+      p.child_frame = "velodyne";
+      p.position[0] = 2.0 * static_cast<double>(id);
+      p.orientation[0] = 1;
+      logEvent(log, ipc::kPoseChannel, p.utime, p);
+    }
+    const auto edge = [&](std::int64_t seq, std::int64_t from, std::int64_t to, std::int8_t kind) {
+      pose_graph_edge_t e{};
+      e.seq = seq;
+      e.from_id = from;
+      e.to_id = to;
+      e.kind = kind;
+      e.rotation[0] = 1;
+      e.from_pose[3] = 1;
+      logEvent(log, ipc::kEdgeChannel, 2000 + seq, e);
+    };
+    edge(0, 0, 1, pose_graph_edge_t::ODOMETRY);
+    edge(5, 1, 5, pose_graph_edge_t::LOOP);
+    edge(5, 1, 5, pose_graph_edge_t::LOOP);  // a resend
+    edge(6, 4, 0, pose_graph_edge_t::LOOP);
+    edge(7, 2, 9, pose_graph_edge_t::LOOP);  // scan 9 not heard: no mark yet
+    edge(8, 1, 2, 7);                        // no such kind: a bad message
+    for (std::int64_t id : {1, 4}) {
+      map_points_t m{};
+      m.scan_id = id;
+      m.xyz = {1.0f * static_cast<float>(id), 2, 3, 4, 5, 6};
+      m.num_values = 6;
+      m.total_points = 2;
+      logEvent(log, ipc::kMapPointsChannel, 3000 + id, m);
+    }
+  }
+  LiveFeed feed("file://" + path.string() + "?speed=0");
+  for (int k = 0; k < 1000 && !feed.ended(); ++k) feed.poll(50);
+  const LiveState st = feed.state();
+  EXPECT_EQ(st.poses, 6u);
+  EXPECT_EQ(st.bad_messages, 1u);
+  ASSERT_EQ(st.loops.size(), 3u);
+  EXPECT_EQ(st.loops[0], (std::pair<std::int64_t, std::int64_t>{1, 5}));
+  EXPECT_EQ(st.current_scan_id, 4);
+  ASSERT_EQ(st.current_scan.size(), 2u);
+  EXPECT_FLOAT_EQ(st.current_scan[0].x(), 4.0f);
+  RunData run;
+  liveToRun(st, run);
+  ASSERT_EQ(run.trajectory.size(), 6u);
+  EXPECT_DOUBLE_EQ(run.trajectory[5].x(), 10.0);
+  ASSERT_EQ(run.loops.size(), 2u);  // 2 -> 9 waits for scan 9
+  EXPECT_EQ(run.loops[0].scan, 5u);
+  EXPECT_EQ(run.loops[0].candidate, 1u);
+  EXPECT_TRUE(run.loops[0].confirmed);
+  EXPECT_EQ(run.loops[1].scan, 4u);
+  EXPECT_EQ(run.loops[1].candidate, 0u);
+  EXPECT_EQ(run.current_scan.size(), 2u);
+  std::filesystem::remove(path);
+}
 
 TEST(ViewCamera, TargetAtTheCentreAndZUp) {
   ViewCamera c;

@@ -1,7 +1,8 @@
 // Writes an LCM log (lcm::LogFile, what lcm-logger writes) of a deployment's viewer-facing stream
 // from a finished run: a pose_t per pose of poses_kitti.txt at 10 Hz, an odometry status_t every
-// 10 scans, a map_points_t every 3 scans, and one corrected_poses_t (revision 1) at the end. The viewer's
-// live test replays it. Usage: write_pose_log RUN_DIR LOG
+// 10 scans, a map_points_t every 3 scans, the edge stream's edges (an odometry edge per scan; two
+// loop edges, 12 -> 2 and 18 -> 6, the first sent twice as a resend would), and one corrected_poses_t
+// (revision 1) at the end. The viewer's live test replays it. Usage: write_pose_log RUN_DIR LOG
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -67,6 +68,24 @@ int main(int argc, char** argv) {
         }
         m.num_values = static_cast<std::int32_t>(m.xyz.size());
         write(log, suma::ipc::kMapPointsChannel, utime, m);
+      }
+      if (i > 0) {  // the edge stream: this scan's odometry edge, and the loops at 12 and 18
+        const auto edge = [&](std::int64_t seq, std::int64_t from, std::int64_t to, std::int8_t kind) {
+          suma::pose_graph_edge_t e{};
+          e.utime = utime;
+          e.seq = seq;
+          e.from_id = from;
+          e.to_id = to;
+          e.kind = kind;
+          e.rotation[0] = 1;
+          e.from_pose[3] = 1;
+          write(log, suma::ipc::kEdgeChannel, utime, e);
+        };
+        const auto n = static_cast<std::int64_t>(i);
+        edge(n - 1 + (n > 12) + (n > 18), n - 1, n, suma::pose_graph_edge_t::ODOMETRY);
+        if (n == 12) edge(12, 2, 12, suma::pose_graph_edge_t::LOOP);
+        if (n == 13) edge(12, 2, 12, suma::pose_graph_edge_t::LOOP);  // resent: the same seq
+        if (n == 18) edge(19, 6, 18, suma::pose_graph_edge_t::LOOP);
       }
       if (i % 10 == 9) {
         suma::status_t s{};

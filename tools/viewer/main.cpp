@@ -159,8 +159,9 @@ int cmdLive(const std::vector<std::string>& argv) {
   const viewer::LiveState st = feed.state();
   std::cout << "suma-view live: " << r.frames << " frames drawn, " << st.poses << " poses, " << st.corrections
             << " corrections (revision " << st.revision << "), " << st.map_messages << " map messages ("
-            << st.map_points.size() << " points), " << st.statuses << " status messages, " << st.bad_messages
-            << " bad messages, " << r.keys << " keys, closed (" << r.reason << ")\n";
+            << st.map_points.size() << " points), " << st.loops.size() << " loop edges, " << st.statuses
+            << " status messages, " << st.bad_messages << " bad messages, " << r.keys << " keys, closed ("
+            << r.reason << ")\n";
   std::cout.flush();
   std::fflush(nullptr);
   std::_Exit(0);  // as in show (decision 71)

@@ -1,7 +1,10 @@
 #include "suma/viewer/live_feed.hpp"
 
+#include <algorithm>
 #include <deque>
+#include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -17,6 +20,7 @@ struct LiveFeed::Impl {
   mutable std::mutex mutex;
   LiveState state;
   std::deque<std::int64_t> utimes;
+  std::set<std::int64_t> edge_seqs;  // loop edges seen (the odometry resends unacknowledged ones)
 
   void onPose(const lcm::ReceiveBuffer* buf, const std::string& channel) {
     const auto msg = ipc::decode<pose_t>(buf->data, buf->data_size);
@@ -62,6 +66,10 @@ struct LiveFeed::Impl {
       return;
     }
     ++state.map_messages;
+    state.current_scan.clear();
+    state.current_scan_id = msg->scan_id;
+    for (std::size_t i = 0; i + 2 < msg->xyz.size(); i += 3)
+      state.current_scan.emplace_back(msg->xyz[i], msg->xyz[i + 1], msg->xyz[i + 2]);
     for (std::size_t i = 0; i + 2 < msg->xyz.size(); i += 3) {
       state.map_points.emplace_back(msg->xyz[i], msg->xyz[i + 1], msg->xyz[i + 2]);
       state.map_scans.push_back(static_cast<std::uint32_t>(msg->scan_id));
@@ -70,6 +78,22 @@ struct LiveFeed::Impl {
       const auto drop = static_cast<std::ptrdiff_t>(state.map_points.size() - max_map_points);
       state.map_points.erase(state.map_points.begin(), state.map_points.begin() + drop);
       state.map_scans.erase(state.map_scans.begin(), state.map_scans.begin() + drop);
+    }
+  }
+
+  void onEdge(const lcm::ReceiveBuffer* buf, const std::string& channel) {
+    const auto msg = ipc::decode<pose_graph_edge_t>(buf->data, buf->data_size);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!msg) {
+      ++state.bad_messages;
+      return;
+    }
+    try {
+      const ipc::WireEdge w = ipc::fromMessage(*msg, channel);
+      if (w.edge.kind != PoseGraphEdge::Kind::Loop || !edge_seqs.insert(w.seq).second) return;
+      state.loops.emplace_back(w.edge.from, w.edge.to);
+    } catch (const InputError&) {
+      ++state.bad_messages;
     }
   }
 
@@ -98,6 +122,7 @@ LiveFeed::LiveFeed(const std::string& url, std::size_t max_map_points)
   impl_->lcm.subscribe(ipc::kStatusChannel, &Impl::onStatus, impl_.get());
   impl_->lcm.subscribe(ipc::kCorrectionsChannel, &Impl::onCorrections, impl_.get());
   impl_->lcm.subscribe(ipc::kMapPointsChannel, &Impl::onMapPoints, impl_.get());
+  impl_->lcm.subscribe(ipc::kEdgeChannel, &Impl::onEdge, impl_.get());
 }
 
 LiveFeed::~LiveFeed() = default;
@@ -112,6 +137,44 @@ bool LiveFeed::poll(int timeout_ms) {
 LiveState LiveFeed::state() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->state;
+}
+
+namespace {
+
+/// pose_t.status (0 tracking, 1 degenerate, 2 lost, 3 frame-to-frame) as the run's status.
+ScanStatus liveStatus(int s) {
+  switch (s) {
+    case 1:
+      return ScanStatus::Degenerate;
+    case 2:
+      return ScanStatus::Lost;
+    case 3:
+      return ScanStatus::FrameToFrame;
+    default:
+      return ScanStatus::Tracking;
+  }
+}
+
+}  // namespace
+
+void liveToRun(const LiveState& live, RunData& run) {
+  run.trajectory.clear();
+  run.status.clear();
+  run.loops.clear();
+  std::unordered_map<std::int64_t, std::size_t> index;  // scan id -> place in the trajectory
+  for (const auto& [id, p] : live.positions) {
+    index.emplace(id, run.trajectory.size());
+    run.trajectory.push_back(p);
+    const auto it = live.status.find(id);
+    run.status.push_back(liveStatus(it == live.status.end() ? 0 : it->second));
+  }
+  for (const auto& [from, to] : live.loops) {
+    const auto a = index.find(from), b = index.find(to);
+    if (a == index.end() || b == index.end()) continue;  // a pose not heard yet: drawn when it comes
+    // The loop closer's edge runs from the old scan to the new one; the marks say new -> candidate.
+    run.loops.push_back({std::max(a->second, b->second), std::min(a->second, b->second), true});
+  }
+  run.current_scan = live.current_scan;
 }
 
 }  // namespace suma::viewer

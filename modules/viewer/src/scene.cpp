@@ -111,6 +111,15 @@ mrpt::opengl::CSetOfObjects::Ptr overlays(const RunData& run, const SceneOptions
     }
     if (!gt->empty()) set->insert(gt);
   }
+  if (!run.current_scan.empty()) {  // live: the newest scan's points, over the map
+    auto scan = mrpt::opengl::CPointCloudColoured::Create();
+    scan->setPointSize(options.map_point_size + 2.0f);
+    scan->reserve(run.current_scan.size());
+    for (const Eigen::Vector3f& p : run.current_scan)
+      scan->push_back(p.x(), p.y(), p.z(), unit(kCurrentScanColour[0]), unit(kCurrentScanColour[1]),
+                      unit(kCurrentScanColour[2]));
+    set->insert(scan);
+  }
   if (options.last_scan >= 0 && n > 0) {  // the newest scan shown (replay, follow): a large white dot
     auto now = mrpt::opengl::CPointCloudColoured::Create();
     now->setPointSize(3.0f * options.trajectory_point_size);

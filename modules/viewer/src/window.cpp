@@ -65,35 +65,6 @@ const char* keyHelp() {
          "q  quit (also Esc, closing the window, SIGTERM)\n";
 }
 
-namespace {
-
-/// pose_t.status (0 tracking, 1 degenerate, 2 lost, 3 frame-to-frame) as the run's status.
-ScanStatus liveStatus(int s) {
-  switch (s) {
-    case 1:
-      return ScanStatus::Degenerate;
-    case 2:
-      return ScanStatus::Lost;
-    case 3:
-      return ScanStatus::FrameToFrame;
-    default:
-      return ScanStatus::Tracking;
-  }
-}
-
-/// The live state as the run the window draws (positions in scan-id order).
-void takeLive(const LiveState& live, RunData& run) {
-  run.trajectory.clear();
-  run.status.clear();
-  for (const auto& [id, p] : live.positions) {
-    run.trajectory.push_back(p);
-    const auto it = live.status.find(id);
-    run.status.push_back(liveStatus(it == live.status.end() ? 0 : it->second));
-  }
-}
-
-}  // namespace
-
 WindowResult runWindow(RunData run, const WindowOptions& o, const std::atomic<bool>& stop,
                        void (*log)(const std::string&)) {
   std::atomic<std::size_t> frames{0};
@@ -249,7 +220,7 @@ WindowResult runWindow(RunData run, const WindowOptions& o, const std::atomic<bo
       for (int k = 0; k < 50 && o.live->poll(k ? 0 : 20); ++k) got = true;
       if (got) {
         const LiveState live = o.live->state();
-        takeLive(live, run);
+        liveToRun(live, run);
         result.live_poses = live.poses;
         std::ostringstream line;
         line.precision(3);

@@ -1,8 +1,9 @@
 #pragma once
 // The live side of the viewer: a deployment's LCM messages (docs/deployment.md) gathered into what
 // the window draws. Subscribes the odometry's poses (SUMA_ODOMETRY_POSE), every process's status
-// (SUMA_STATUS), the optimiser's corrections (SUMA_GRAPH_POSES) and the odometry's decimated map
-// stream (SUMA_MAP_POINTS); it only listens, it never
+// (SUMA_STATUS), the optimiser's corrections (SUMA_GRAPH_POSES), the odometry's decimated map
+// stream (SUMA_MAP_POINTS) and the loop edges of the edge stream (SUMA_GRAPH_EDGE, the loop closer's
+// confirmed loops as the odometry sends them to the graph); it only listens, it never
 // publishes, so it cannot change the deployment. Works on any LCM URL, a `file://` log included
 // (a recorded stream, replayed). No MRPT here.
 #include <cstdint>
@@ -10,9 +11,12 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "suma/viewer/run_data.hpp"
 
 namespace suma::viewer {
 
@@ -26,7 +30,17 @@ struct LiveState {
   std::vector<Eigen::Vector3f> map_points;  ///< the map stream (SUMA_MAP_POINTS), the newest kept
   std::vector<std::uint32_t> map_scans;     ///< the scan id of each map point
   std::size_t map_messages = 0;
+  /// The newest map_points_t's points (the current scan, decimated), highlighted in the window.
+  std::vector<Eigen::Vector3f> current_scan;
+  std::int64_t current_scan_id = -1;
+  /// Loop edges (from scan id, to scan id) in the order they came, each once (resends dropped).
+  std::vector<std::pair<std::int64_t, std::int64_t>> loops;
 };
+
+/// What the window draws of the live state: the trajectory in scan-id order with its status, the
+/// loop edges between the poses they join (confirmed: only confirmed loops become edges), the
+/// current scan. The map is the caller's (it is rebuilt at most once a second).
+void liveToRun(const LiveState& live, RunData& run);
 
 class LiveFeed {
  public:

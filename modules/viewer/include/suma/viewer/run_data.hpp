@@ -37,7 +37,8 @@ struct RunData {
   std::vector<Eigen::Vector3d> ground_truth;  ///< the first ground_truth_*.txt, SE(3)-aligned; may be empty
   std::string ground_truth_name;
   std::vector<LoopMark> loops;
-  std::vector<ScanStatus> status;  ///< per scan; empty without stats.csv
+  std::vector<ScanStatus> status;             ///< per scan; empty without stats.csv
+  std::vector<Eigen::Vector3f> current_scan;  ///< live: the newest scan's streamed points; empty offline
 };
 
 /// Reads `dir`. map.ply and poses_kitti.txt are required (InputError naming the file otherwise);
