@@ -89,11 +89,13 @@ class CountingInput {
   std::size_t Read(void* buf, std::size_t n) {
     auto* out = static_cast<std::uint8_t*>(buf);
     const std::size_t back = std::min(n, pushback_.size() - pushback_at_);
-    std::memcpy(out, pushback_.data() + pushback_at_, back);
-    pushback_at_ += back;
-    if (pushback_at_ == pushback_.size()) {
-      pushback_.clear();
-      pushback_at_ = 0;
+    if (back > 0) {  // (memcpy from an empty vector's null data() is undefined, even of 0 bytes)
+      std::memcpy(out, pushback_.data() + pushback_at_, back);
+      pushback_at_ += back;
+      if (pushback_at_ == pushback_.size()) {
+        pushback_.clear();
+        pushback_at_ = 0;
+      }
     }
     if (back == n) return n;
     const std::size_t got = file.Read(out + back, n - back);
