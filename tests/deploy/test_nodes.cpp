@@ -306,6 +306,32 @@ namespace {
 
 // The map stream for viewers: after a scan's pose, at most one map_points_t per period (scan time),
 // at most max points, in the map frame at the scan's pose; off with 0 points.
+// map_points_t reaches every viewer from the network: its two stated lengths are checked against
+// the bytes before lcm-gen's decoder sizes its arrays (a 40-byte packet stating 2^31 - 1 values
+// made the viewer allocate and zero 8 GB: there was no check for this type).
+TEST(DeployNodes, MapPointsDecodeChecksBothLengthsFirst) {
+  Scan scan;
+  scan.points = {{1, 0, 0, 0}, {0, 1, 0, 0}};
+  const map_points_t m = ipc::mapPointsMessage({{4, 5, 6}, {7, 8, 9}}, 3, 100, 10, &scan);
+  EXPECT_EQ(m.num_values, 6);
+  EXPECT_EQ(m.num_scan_values, 6);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const auto back = ipc::decode<map_points_t>(bytes.data(), bytes.size());
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->xyz[3], 7.0f);
+  EXPECT_EQ(back->scan_xyz[4], 1.0f);
+  EXPECT_FALSE(ipc::decode<map_points_t>(bytes.data(), bytes.size() - 1));   // truncated
+  for (const std::size_t at : {std::size_t{28}, std::size_t{32 + 4 * 6}}) {  // num_values, num_scan_values
+    std::vector<std::uint8_t> huge = bytes;                                  // LCM is big-endian: 2^31 - 1
+    huge[at] = 0x7f;
+    huge[at + 1] = huge[at + 2] = huge[at + 3] = 0xff;
+    EXPECT_FALSE(ipc::decode<map_points_t>(huge.data(), huge.size())) << at;
+    huge[at] = 0x80;  // negative
+    EXPECT_FALSE(ipc::decode<map_points_t>(huge.data(), huge.size())) << at;
+  }
+}
+
 TEST(DeployNodes, MapStreamIsDecimatedRateLimitedAndInTheMapFrame) {
   lcm::LCM bus("memq://");
   std::vector<map_points_t> got;
@@ -347,6 +373,32 @@ TEST(DeployNodes, MapStreamIsDecimatedRateLimitedAndInTheMapFrame) {
   EXPECT_NEAR(got[0].xyz[1], 20.0f, 1e-4);
   EXPECT_NEAR(got[0].xyz[2], 30.0f, 1e-4);
   EXPECT_NEAR(got[0].xyz[4], 20.0f + 0.01f, 1e-4);  // the second point sent is point 10
+  // With a map source (suma odometry: the surfels the map gained), its points travel, decimated, as
+  // they are (already in the map frame), once per due message.
+  int calls = 0;
+  oo.map_source = [&] {
+    ++calls;
+    std::vector<Eigen::Vector3f> gained;
+    for (int i = 0; i < 5000; ++i) gained.emplace_back(static_cast<float>(i), -1.0f, 2.0f);
+    return gained;
+  };
+  OdometryNode sourced(bus, oo);
+  got.clear();
+  for (int k = 0; k < 4; ++k) {  // 0.0 .. 0.3 s: due at 0.0 and 0.3
+    in.seq = k;
+    in.utime = 5'000'000 + k * 100'000;
+    sourced.done(in, T, 0);
+    while (bus.handleTimeout(0) > 0) {
+    }
+  }
+  EXPECT_EQ(calls, 2);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].total_points, 5000);
+  EXPECT_EQ(got[0].num_values, 3 * 1000);
+  EXPECT_EQ(got[0].xyz[0], 0.0f);
+  EXPECT_EQ(got[0].xyz[1], -1.0f);
+  EXPECT_EQ(got[0].xyz[3], 5.0f);  // every 5th
+  oo.map_source = nullptr;
   oo.map_stream_max_points = 0;
   OdometryNode quiet(bus, oo);
   got.clear();

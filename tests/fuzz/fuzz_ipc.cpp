@@ -65,6 +65,9 @@ void writeSeeds(const std::string& dir) {
   writeSeed(dir, 6, scan_end_t{});
   writeSeed(dir, 7, status_t{});
   writeSeed(dir, 8, gnss_t{});
+  Scan few;
+  few.points.push_back({1.0f, 2.0f, 3.0f, 0.5f});
+  writeSeed(dir, 9, ipc::mapPointsMessage({{4.0f, 5.0f, 6.0f}}, 7, 100, 10, &few));
 }
 
 }  // namespace
@@ -81,7 +84,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const std::uint8_t* m = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 9) {
+  switch (data[0] % 10) {
     case 0:
       check<scan_t>(m, n);
       break;
@@ -106,8 +109,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 7:
       check<status_t>(m, n);
       break;
-    default:
+    case 8:
       check<gnss_t>(m, n);
+      break;
+    default:
+      check<map_points_t>(m, n);
       break;
   }
   return 0;

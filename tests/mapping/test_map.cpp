@@ -152,6 +152,41 @@ TEST_F(GpuTest, StaticSceneIsConfirmedNotDuplicated) {
   }
 }
 
+// The viewers' map stream (decision 106): after each scan, createdSince(first scan not sent yet)
+// returns the map-frame centres of exactly the live surfels created since, compactions between
+// calls included, and none of those from before; the new ones are the slots at the end, so a tail
+// of the scan's creation count holds them all.
+TEST_F(GpuTest, CreatedSinceGivesEachNewSurfelOnce) {
+  MapConfig config;
+  config.compact_every = 3;
+  MapFixture f(ctx(), config);
+  const auto scene = sim::AnalyticScene::courtyard();
+  std::uint32_t from = 0;
+  std::size_t compactions = 0;
+  for (int k = 0; k < 8; ++k) {
+    const UpdateStats c = f.compact();
+    compactions += c.compacted;
+    const UpdateStats u = f.update(scene, at(1.5 * k, 0.2 * k, 0.05 * k));
+    // The scan's new surfels are the last u.created slots: a tail of exactly that finds them all.
+    const std::vector<Eigen::Vector3f> got = f.map.createdSince(from, u.created);
+    // The expected: every live surfel created at `from` or later, moved by its pose.
+    std::vector<Eigen::Vector3f> want;
+    for (const GpuSurfel& s : f.map.downloadGpu()) {
+      if (s.created < from) continue;
+      want.push_back(
+          (f.map.pose(s.pose_id) * Eigen::Vector3d(s.position.x, s.position.y, s.position.z)).cast<float>());
+    }
+    ASSERT_EQ(got.size(), want.size()) << "scan " << k;
+    ASSERT_GT(got.size(), 0u) << "scan " << k << ": a moving sensor adds surfels";
+    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_LT((got[i] - want[i]).norm(), 1e-5f) << k << " " << i;
+    from = f.map.numPoses();
+    EXPECT_TRUE(f.map.createdSince(from, 1u << 20).empty()) << "nothing created since scan " << k;
+  }
+  EXPECT_GE(compactions, 2u);
+  // A short tail sees only the newest slots.
+  EXPECT_LE(f.map.createdSince(0, 100).size(), 100u);
+}
+
 TEST_F(GpuTest, MovingObjectIsRemovedStaticOnesStay) {
   MapConfig config;
   config.compact_every = 2;

@@ -31,7 +31,7 @@ ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_
 
 ViewStream::~ViewStream() = default;
 
-void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r) {
+void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r, const mapping::SurfelMap& map) {
   const auto utime = static_cast<std::int64_t>(r.timestamp_s * 1e6);
   pose_t p;
   p.utime = utime;
@@ -44,9 +44,12 @@ void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r) {
   for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
   p.status = deploy::poseStatusCode(r.status);
   lcm_->publish(ipc::kPoseChannel, &p);
+  map_tail_ += r.surfels_created + r.surfels_returned;  // the slots appended since the last message
   if (last_map_s_ && r.timestamp_s - *last_map_s_ < 0.25 && r.timestamp_s >= *last_map_s_) return;
   last_map_s_ = r.timestamp_s;
-  const map_points_t m = ipc::mapPointsMessage(scan, r.T_world_sensor, r.index, utime, 3000);
+  const map_points_t m =
+      ipc::mapPointsMessage(map.createdSince(map_from_scan_, 1u << 17), r.index, utime, 3000);
+  map_from_scan_ = map.numPoses();
   lcm_->publish(ipc::kMapPointsChannel, &m);
 }
 

@@ -230,15 +230,21 @@ void OdometryNode::done(const IncomingScan& in, const Eigen::Isometry3d& T, int 
 void OdometryNode::publishMapPoints(const IncomingScan& in, const Eigen::Isometry3d& T) {
   const std::size_t max_points = options_.map_stream_max_points;
   const std::size_t n = in.scan.points.size();
-  if (max_points == 0 || n == 0) return;
+  if (max_points == 0 || (n == 0 && !options_.map_source)) return;
   const auto period_us = static_cast<std::int64_t>(options_.map_stream_period_s * 1e6);
   if (last_map_utime_ && in.utime - *last_map_utime_ < period_us && in.utime >= *last_map_utime_) return;
   last_map_utime_ = in.utime;
+  const auto t0 = Clock::now();
   // every k-th point: a few thousand transforms and a 36 kB message, after the pose went out
-  const map_points_t m = ipc::mapPointsMessage(in.scan, T, in.seq, in.utime, max_points);
+  const map_points_t m = options_.map_source
+                             ? ipc::mapPointsMessage(options_.map_source(), in.seq, in.utime, max_points,
+                                                     &in.scan, T, options_.map_stream_max_scan_points)
+                             : ipc::mapPointsMessage(in.scan, T, in.seq, in.utime, max_points);
   lcm_.publish(ipc::kMapPointsChannel, &m);
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.map_messages;
+  stats_.map_stream_ms += ms;
 }
 
 bool OdometryNode::endedLocked() const {
@@ -322,6 +328,8 @@ status_t OdometryNode::statusLocked() const {
       {"invalid_messages", static_cast<std::int64_t>(stats_.invalid_messages)},
       {"gnss_received", static_cast<std::int64_t>(stats_.gnss_received)},
       {"gnss_invalid", static_cast<std::int64_t>(stats_.gnss_invalid)},
+      {"map_messages", static_cast<std::int64_t>(stats_.map_messages)},
+      {"map_stream_us", static_cast<std::int64_t>(stats_.map_stream_ms * 1000.0)},
       {"stream_restarts", static_cast<std::int64_t>(stats_.stream_restarts)},
       {"since_last_scan_ms",
        static_cast<std::int64_t>(

@@ -123,6 +123,16 @@ bool plausible<status_t>(const void* data, std::size_t size) {
   return skipString() && at == size;
 }
 
+template <>
+bool plausible<map_points_t>(const void* data, std::size_t size) {
+  // hash(8) utime(8) scan_id(8) total_points(4) num_values(4) xyz(4v) num_scan_values(4) scan_xyz(4s)
+  const std::int64_t v = peekInt32(data, size, 28);
+  if (v < 0 || 32 + 4 * static_cast<std::size_t>(v) + 4 > size) return false;
+  const std::size_t at = 32 + 4 * static_cast<std::size_t>(v);
+  const std::int64_t n = peekInt32(data, size, at);
+  return n >= 0 && at + 4 + 4 * static_cast<std::size_t>(n) == size;
+}
+
 }  // namespace
 
 void poseToArray(const Eigen::Isometry3d& T, double* out) {
@@ -249,7 +259,7 @@ std::optional<T> decode(const void* data, std::size_t size) {
 
 map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T, std::int64_t scan_id,
                               std::int64_t utime, std::size_t max_points) {
-  map_points_t m;
+  map_points_t m{};
   m.utime = utime;
   m.scan_id = scan_id;
   const std::vector<Point>& pts = scan.points;
@@ -264,6 +274,29 @@ map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T, std:
     const Eigen::Vector3f w = R * Eigen::Vector3f(pts[i].x, pts[i].y, pts[i].z) + t;
     m.xyz.insert(m.xyz.end(), {w.x(), w.y(), w.z()});
   }
+  m.num_values = static_cast<std::int32_t>(m.xyz.size());
+  return m;
+}
+
+map_points_t mapPointsMessage(const std::vector<Eigen::Vector3f>& world, std::int64_t scan_id,
+                              std::int64_t utime, std::size_t max_points, const Scan* scan,
+                              const Eigen::Isometry3d& T_world_sensor, std::size_t max_scan_points) {
+  map_points_t m{};
+  if (scan != nullptr) {  // the current scan, decimated, at its pose
+    const map_points_t s = mapPointsMessage(*scan, T_world_sensor, scan_id, utime, max_scan_points);
+    m.scan_xyz = s.xyz;
+    m.num_scan_values = s.num_values;
+  }
+  m.utime = utime;
+  m.scan_id = scan_id;
+  const std::size_t n = world.size();
+  m.total_points =
+      static_cast<std::int32_t>(std::min<std::size_t>(n, std::numeric_limits<std::int32_t>::max()));
+  const std::size_t stride =
+      max_points == 0 ? n + 1 : std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+  m.xyz.reserve(3 * (n / stride + 1));
+  for (std::size_t i = 0; i < n && max_points > 0; i += stride)
+    m.xyz.insert(m.xyz.end(), {world[i].x(), world[i].y(), world[i].z()});
   m.num_values = static_cast<std::int32_t>(m.xyz.size());
   return m;
 }

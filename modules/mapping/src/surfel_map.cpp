@@ -130,6 +130,22 @@ void SurfelMap::forEachLiveOnGpu(const std::function<void(const GpuSurfel*, std:
   }
 }
 
+std::vector<Eigen::Vector3f> SurfelMap::createdSince(std::uint32_t first_scan,
+                                                     std::uint32_t tail_slots) const {
+  std::vector<Eigen::Vector3f> out;
+  const std::uint32_t n = std::min(tail_slots, count_);
+  if (n == 0) return out;
+  std::vector<GpuSurfel> tail(n);
+  surfels().download(tail.data(), VkDeviceSize(n) * sizeof(GpuSurfel),
+                     VkDeviceSize(count_ - n) * sizeof(GpuSurfel));
+  for (const GpuSurfel& s : tail) {
+    if (!(s.flags & SUMA_SURFEL_ALIVE) || s.created < first_scan || s.pose_id >= poses_.size()) continue;
+    const Eigen::Vector3d p(s.position.x, s.position.y, s.position.z);
+    out.push_back((poses_[s.pose_id] * p).cast<float>());
+  }
+  return out;
+}
+
 void SurfelMap::forEachLive(const std::function<void(const GpuSurfel*, std::size_t)>& visit) const {
   forEachLiveOnGpu(visit);
   host_.forEach([&](std::uint32_t, const GpuSurfel* s, std::size_t n) { visit(s, n); });

@@ -61,15 +61,18 @@ struct LiveFeed::Impl {
   void onMapPoints(const lcm::ReceiveBuffer* buf, const std::string&) {
     const auto msg = ipc::decode<map_points_t>(buf->data, buf->data_size);
     std::lock_guard<std::mutex> lock(mutex);
-    if (!msg || msg->num_values % 3 != 0) {
+    if (!msg || msg->num_values % 3 != 0 || msg->num_scan_values % 3 != 0) {
       ++state.bad_messages;
       return;
     }
     ++state.map_messages;
+    // The current scan: its own points where the producer sends them (suma odometry, suma run
+    // --view), else the message's points (a producer that sends the scan as the map points).
     state.current_scan.clear();
     state.current_scan_id = msg->scan_id;
-    for (std::size_t i = 0; i + 2 < msg->xyz.size(); i += 3)
-      state.current_scan.emplace_back(msg->xyz[i], msg->xyz[i + 1], msg->xyz[i + 2]);
+    const std::vector<float>& scan = msg->scan_xyz.empty() ? msg->xyz : msg->scan_xyz;
+    for (std::size_t i = 0; i + 2 < scan.size(); i += 3)
+      state.current_scan.emplace_back(scan[i], scan[i + 1], scan[i + 2]);
     for (std::size_t i = 0; i + 2 < msg->xyz.size(); i += 3) {
       state.map_points.emplace_back(msg->xyz[i], msg->xyz[i + 1], msg->xyz[i + 2]);
       state.map_scans.push_back(static_cast<std::uint32_t>(msg->scan_id));

@@ -60,6 +60,13 @@ struct OdometryNodeOptions {
   /// (scan time), each at most max_points points of the scan in the map frame; 0 points: none.
   double map_stream_period_s = 0.25;
   std::size_t map_stream_max_points = 3000;
+  /// Where the map stream's points come from when a message is due (called on done()'s thread,
+  /// after the pose went out): the map-frame points the map gained since the previous call (suma
+  /// odometry: the surfels created since, SurfelMap::createdSince). Unset: the scan's own points
+  /// at its pose.
+  std::function<std::vector<Eigen::Vector3f>()> map_source;
+  /// With a map source, the scan's own points travel too (the viewers' current scan), at most this many.
+  std::size_t map_stream_max_scan_points = 2000;
   /// Called once per kind of bad message (and for other first-time warnings), from the handler thread.
   std::function<void(const std::string&)> on_warning;
   /// Test hook: called for every valid scan received; true drops it (as a lost packet).
@@ -72,6 +79,7 @@ struct OdometryNodeStats {
   std::uint64_t scans_received = 0;    ///< scan_t decoded and valid (duplicates included)
   std::uint64_t scans_processed = 0;   ///< done() calls
   std::uint64_t map_messages = 0;      ///< map_points_t published
+  double map_stream_ms = 0.0;          ///< building them (map_source, decimation, encoding), summed
   std::uint64_t scans_dropped = 0;     ///< live: superseded by a newer scan before processing
   std::uint64_t scans_lost = 0;        ///< live: seqs that never arrived (gaps, and those before the first)
   std::uint64_t scans_duplicate = 0;   ///< seq already done or waiting (a resend)

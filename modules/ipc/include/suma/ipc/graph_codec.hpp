@@ -67,6 +67,13 @@ void poseToArray(const Eigen::Isometry3d& T, double* out7);
 /// that at most max_points travel (lcmtypes/map_points_t.lcm; the odometry's map stream).
 map_points_t mapPointsMessage(const Scan& scan, const Eigen::Isometry3d& T_world_sensor, std::int64_t scan_id,
                               std::int64_t utime, std::size_t max_points);
+/// map_points_t of points already in the map frame (the surfels a map gained), every k-th so that at
+/// most max_points travel; total_points = world.size(). With `scan`, its points at T_world_sensor
+/// as the message's current scan (scan_xyz), at most max_scan_points of them.
+map_points_t mapPointsMessage(const std::vector<Eigen::Vector3f>& world, std::int64_t scan_id,
+                              std::int64_t utime, std::size_t max_points, const Scan* scan = nullptr,
+                              const Eigen::Isometry3d& T_world_sensor = Eigen::Isometry3d::Identity(),
+                              std::size_t max_scan_points = 2000);
 Eigen::Isometry3d poseFromArray(const double* in7);
 
 /// Decodes `size` bytes as an LCM message of type T: nullopt when the bytes are not exactly one

@@ -73,6 +73,12 @@ class SurfelMap {
   std::vector<GpuSurfel> download() const;
   /// The live surfels on the GPU only, in slot order.
   std::vector<GpuSurfel> downloadGpu() const;
+  /// The centres, in the map frame at the current poses, of the live surfels created at scan
+  /// `first_scan` or later, among the last `tail_slots` slots in use: a viewer's stream of what the
+  /// map gained (new surfels are appended behind the slots in use, and compaction keeps their
+  /// order; surfels returned from the host are older and filtered out). One download of at most
+  /// tail_slots x 48 bytes (a copy where the buffer is mapped, as on lavapipe).
+  std::vector<Eigen::Vector3f> createdSince(std::uint32_t first_scan, std::uint32_t tail_slots) const;
 
  private:
   // The count of slots in use and the double buffer follow what the GPU passes wrote, which only

@@ -19,7 +19,7 @@ inline constexpr Rgb kTrajectoryColour = {230, 20, 20};      ///< the estimate: 
 inline constexpr Rgb kGroundTruthColour = {40, 200, 60};     ///< green
 inline constexpr Rgb kLoopConfirmedColour = {20, 110, 255};  ///< confirmed loop edges: blue
 inline constexpr Rgb kLoopRejectedColour = {255, 150, 0};    ///< rejected candidates: orange
-inline constexpr Rgb kCurrentScanColour = {255, 220, 0};     ///< live: the newest scan's points, yellow
+inline constexpr Rgb kCurrentScanColour = {255, 255, 255};   ///< live: the newest scan's points, white
 inline constexpr Rgb kBackground = {250, 250, 250};
 
 /// Per-scan status marks on the trajectory (tracking scans get none).
