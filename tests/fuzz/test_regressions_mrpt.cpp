@@ -14,7 +14,7 @@
 TEST(FuzzRegressionsMrpt, RawlogReaderSurvivesEveryKeptInput) {
   g_live = 0;
   g_machine_refuses_large = true;
-  EXPECT_GE(replay("fuzz_rawlog", "regressions", suma::fuzz::fuzzRawlogInput), 8u);
+  EXPECT_GE(replay("fuzz_rawlog", "regressions", suma::fuzz::fuzzRawlogInput), 9u);
   g_machine_refuses_large = false;
   EXPECT_GE(replayDir("/usr/share/mrpt/datasets", suma::fuzz::fuzzRawlogInput, ".rawlog"), 13u);
 }
@@ -40,18 +40,22 @@ std::string openKept(const std::string& name) {
 
 }  // namespace
 
-// The 10-minute runs' findings (decisions 103, 105): MRPT 2.5.8 dereferenced a null pointer inside
-// a CActionCollection, SIGSEGV in suma run: an observation where an action belongs (the
-// collection's own loop), and a CActionRobotMovement2D whose pose PDF reads back as no PDF (its
-// deep-copying pointer's assignment). suma passes over a collection's bytes without MRPT's
-// readers: the first file is still corrupt further on and refused, naming the object; the second
-// reads whole and is refused for what it is, a rawlog without LiDAR.
-TEST(FuzzRegressionsMrpt, ActionCollectionsWithCorruptActionsAreNoCrash) {
-  const std::string first = openKept("action_collection_null_action_segv");
-  EXPECT_NE(first.find("cannot read rawlog object"), std::string::npos) << first;
-  const std::string second = openKept("action_robot_movement_2d_null_pdf_segv");
-  EXPECT_NE(second.find("no LiDAR observations"), std::string::npos) << second;
-  EXPECT_NE(second.find("CActionCollection x14"), std::string::npos) << second;
+// The 10-minute runs' findings (decisions 103, 105): MRPT 2.5.8's readers of objects suma never
+// uses crashed suma run: a null dereference inside a CActionCollection (an observation where an
+// action belongs; a CActionRobotMovement2D whose pose PDF reads back as no PDF), and a 4 KB file
+// whose CObservationBeaconRanges grew a deque past 2 GB. suma passes over such objects without
+// MRPT's readers: each file now reads whole and is refused for what it is, a rawlog without LiDAR.
+TEST(FuzzRegressionsMrpt, CorruptObjectsSumaDoesNotUseAreNoCrash) {
+  for (const char* name : {"action_collection_null_action_segv", "action_robot_movement_2d_null_pdf_segv",
+                           "beacon_ranges_stated_deque_2GB"}) {
+    const std::string what = openKept(name);
+    EXPECT_NE(what.find("no LiDAR observations"), std::string::npos) << name << ": " << what;
+    EXPECT_NE(what.find("CActionCollection x"), std::string::npos) << name << ": " << what;
+  }
+  EXPECT_NE(openKept("action_robot_movement_2d_null_pdf_segv").find("CActionCollection x14"),
+            std::string::npos);
+  EXPECT_NE(openKept("beacon_ranges_stated_deque_2GB").find("CObservationBeaconRanges x3"),
+            std::string::npos);
 }
 
 // The NMEA fuzzer's kept inputs, and its seeds: the real logs of the captures (nmea-fuzzy-cases.log

@@ -127,28 +127,38 @@ class CountingInput {
   std::size_t pushback_at_ = 0;
 };
 
-/// Whether a class may stand at the top level of a rawlog right after a CActionCollection: a
-/// sensory frame, the next collection, or an observation (never one of the poses and PDFs that
-/// actions hold inside them).
-bool followsActions(const std::string& name) {
+/// Whether a class may stand right after an object in a rawlog: a sensory frame, an action
+/// collection or an observation (never one of the poses, PDFs, images or maps that objects nest).
+bool startsAnObject(const std::string& name) {
   const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
   if (id == nullptr) return false;
   return id == CLASS_ID(mrpt::obs::CSensoryFrame) || id == CLASS_ID(mrpt::obs::CActionCollection) ||
          id->derivedFrom(CLASS_ID(CObservation));
 }
 
-/// MRPT's archive over the counted input, reading a top-level object as `ReadObject()` does, except
-/// where MRPT 2.5.8's own readers crash on corrupt data (the rawlog fuzzer's findings, each input
-/// kept under tests/fuzz/regressions/fuzz_rawlog/; decisions 103 and 105):
-/// - A CActionCollection is passed over, not parsed. Its actions' readers dereference a null
-///   pointer when a nested object reads back as the wrong class (the collection's own loop over
-///   its actions; CActionRobotMovement2D's pose PDF, assigned through a deep-copying pointer), and
-///   MRPT's format has no object lengths, so nothing inside can be skipped either. suma uses no
-///   actions: the collection's bytes are read up to the first end-of-object flag (0x88; none in
-///   MRPT's pre-0.5.5 format) that is followed by the header of an object that may follow it (a
-///   CSensoryFrame, a CActionCollection or an observation, by MRPT's class registry); that header
-///   is handed back to the stream, and an empty collection stands for it. A collection that ends
-///   the file ends with its flag.
+/// The classes suma reads: the LiDAR observations and the GNSS one. Every other object is passed
+/// over without MRPT's reader (RawlogArchive).
+bool readBySuma(const mrpt::rtti::TRuntimeClassId* id) {
+  return id == CLASS_ID(mrpt::obs::CObservationPointCloud) ||
+         id == CLASS_ID(mrpt::obs::CObservationVelodyneScan) ||
+         id == CLASS_ID(mrpt::obs::CObservationRotatingScan) || id == CLASS_ID(mrpt::obs::CObservationGPS);
+}
+
+/// MRPT's archive over the counted input, reading a top-level object as `ReadObject()` does for the
+/// classes suma uses, and nothing more: MRPT 2.5.8's own readers crash or run out of memory on
+/// corrupt data of classes suma never looks at (the rawlog fuzzer's findings, each input kept under
+/// tests/fuzz/regressions/fuzz_rawlog/; decisions 103 and 105):
+/// - Any object but a LiDAR or GNSS observation (a CActionCollection, a 2D scan, an image, beacon
+///   ranges, ...) is passed over, not parsed. Its readers dereference null when a nested object
+///   reads back as the wrong class (a collection's actions, CActionRobotMovement2D's pose PDF), or
+///   grow a container to a stated count (CObservationBeaconRanges: 2 GB of deque from a 4 KB file),
+///   and MRPT's format has no object lengths, so nothing can be skipped by size either. The
+///   object's bytes are read up to the first end-of-object flag (0x88; none in MRPT's pre-0.5.5
+///   format) that is followed by the header of an object that may follow it (a CSensoryFrame, a
+///   CActionCollection or an observation, by MRPT's class registry; inside a sensory frame also the
+///   frame's own flag, then such a header or the end of the file); what follows the flag goes back
+///   to the stream, and a default object of the class stands for it (its class is all the index
+///   counts). An object that ends the file ends with its flag.
 /// - A CSensoryFrame (versions 0-2, MRPT's layout: [uint32 ID if < 2] [timestamp if 0] uint32
 ///   count, then each observation as an object) is read here: MRPT's reader writes the version 0
 ///   timestamp through each observation pointer, null for a "nullptr" or non-observation object;
@@ -165,22 +175,37 @@ class RawlogArchive : public mrpt::serialization::CArchiveStreamBase<CountingInp
     std::int8_t version = -1;
     internal_ReadObjectHeader(name, old_format, version);
     if (name == "nullptr") throw std::runtime_error("a null object (\"nullptr\") at the top level");
-    const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
-    if (id == nullptr)
-      throw std::runtime_error("stored object has class '" + name + "', which is not registered");
-    if (id == CLASS_ID(mrpt::obs::CActionCollection)) return skipActions(old_format);
+    const mrpt::rtti::TRuntimeClassId* id = registered(name);
     if (id == CLASS_ID(mrpt::obs::CSensoryFrame)) return readSensoryFrame(old_format, version);
-    CSerializable::Ptr obj = mrpt::ptr_cast<CSerializable>::from(id->createObject());
-    internal_ReadObject(obj.get(), name, old_format, version);  // reads the end flag too
-    return obj;
+    return readObject(id, name, old_format, version, false);
   }
 
  private:
   static constexpr std::uint8_t kEndFlag = 0x88;
-  static constexpr std::size_t kMaxActionBytes = std::size_t{64} << 20;
+  static constexpr std::size_t kMaxPassOverBytes = std::size_t{64} << 20;
 
-  /// Where at `at` in buf an object header that may follow a collection starts: 1 (it does),
-  /// 0 (it does not), -1 (buf ends before the header could be judged).
+  static const mrpt::rtti::TRuntimeClassId* registered(const std::string& name) {
+    const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
+    if (id == nullptr)
+      throw std::runtime_error("stored object has class '" + name + "', which is not registered");
+    return id;
+  }
+
+  /// The object whose header was just read: MRPT's reader for the classes suma uses, else passed over.
+  CSerializable::Ptr readObject(const mrpt::rtti::TRuntimeClassId* id, const std::string& name,
+                                bool old_format, std::int8_t version, bool in_frame) {
+    CSerializable::Ptr obj = mrpt::ptr_cast<CSerializable>::from(id->createObject());
+    if (!obj) throw std::runtime_error("stored object has class '" + name + "', which is not serializable");
+    if (readBySuma(id)) {
+      internal_ReadObject(obj.get(), name, old_format, version);  // reads the end flag too
+    } else {
+      passOver(name, old_format, in_frame);
+    }
+    return obj;
+  }
+
+  /// Where at `at` in buf an object header that may follow an object starts: 1 (it does), 0 (it
+  /// does not), -1 (buf ends before the header could be judged).
   static int headerFollows(const std::vector<std::uint8_t>& buf, std::size_t at) {
     if (at >= buf.size()) return -1;
     const std::uint8_t first = buf[at];
@@ -194,35 +219,46 @@ class RawlogArchive : public mrpt::serialization::CArchiveStreamBase<CountingInp
     if (name_at + len > buf.size()) return -1;
     const std::string name(buf.begin() + static_cast<std::ptrdiff_t>(name_at),
                            buf.begin() + static_cast<std::ptrdiff_t>(name_at + len));
-    return followsActions(name) ? 1 : 0;
+    return startsAnObject(name) ? 1 : 0;
   }
 
-  CSerializable::Ptr skipActions(bool old_format) {
+  /// Whether the object ends at `at` (its end flag there, new format; the next header there, old
+  /// format): 1, 0, or -1 when buf ends before it can be judged. `eof`: nothing comes after buf.
+  static int endsAt(const std::vector<std::uint8_t>& buf, std::size_t at, bool old_format, bool in_frame,
+                    bool eof) {
+    if (old_format) return at == 0 ? 0 : headerFollows(buf, at);
+    if (buf[at] != kEndFlag) return 0;
+    // A header at `from`, where the end of the file means none can come.
+    const auto header = [&](std::size_t from) {
+      if (from == buf.size()) return eof ? 1 : -1;  // the flag ends the file
+      const int h = headerFollows(buf, from);
+      return h == -1 && eof ? 0 : h;
+    };
+    const int next = header(at + 1);
+    if (next != 0 || !in_frame || buf[at + 1] != kEndFlag) return next;
+    return header(at + 2);  // in a sensory frame, its own flag may follow: then a header or the end
+  }
+
+  void passOver(const std::string& name, bool old_format, bool in_frame) {
     std::vector<std::uint8_t> buf;
-    std::size_t at = 0;  // positions before it are no boundary
+    std::size_t at = 0;  // positions before it are no end
     bool eof = false;
     for (;;) {
       for (; at < buf.size(); ++at) {
-        std::size_t header = at;
-        if (!old_format) {
-          if (buf[at] != kEndFlag) continue;
-          header = at + 1;
+        const int ends = endsAt(buf, at, old_format, in_frame, eof);
+        if (ends == 1) {
+          const std::size_t next = old_format ? at : at + 1;  // what follows the object goes back
+          if (next < buf.size()) in_.unread(buf.data() + next, buf.size() - next);
+          return;
         }
-        const int follows = headerFollows(buf, header);
-        if (follows == 1) {
-          in_.unread(buf.data() + header, buf.size() - header);
-          return std::make_shared<mrpt::obs::CActionCollection>();
-        }
-        if (follows == -1 && !eof) break;  // more bytes needed to judge
+        if (ends == -1 && !eof) break;  // more bytes needed to judge
       }
       if (eof) {
-        if (!buf.empty() && (old_format || buf.back() == kEndFlag))
-          return std::make_shared<mrpt::obs::CActionCollection>();  // the file's last object
-        throw mrpt::serialization::CExceptionEOF(
-            "a CActionCollection without its end before the end of the file");
+        if (old_format && !buf.empty()) return;  // the file's last object
+        throw mrpt::serialization::CExceptionEOF("a " + name + " without its end before the end of the file");
       }
-      if (buf.size() > kMaxActionBytes)
-        throw std::runtime_error("a CActionCollection with no object after it in its first 64 MiB");
+      if (buf.size() > kMaxPassOverBytes)
+        throw std::runtime_error("a " + name + " with no object after it in its first 64 MiB");
       std::uint8_t chunk[4096];
       const std::size_t got = in_.Read(chunk, sizeof chunk);
       if (got == 0) eof = true;
@@ -245,14 +281,16 @@ class RawlogArchive : public mrpt::serialization::CArchiveStreamBase<CountingInp
     *this >> n;
     auto sf = std::make_shared<mrpt::obs::CSensoryFrame>();
     for (std::uint32_t i = 0; i < n; ++i) {  // no resize to the stated count: a corrupt n reads to the end
-      const CSerializable::Ptr a = ReadObject();
-      auto obs = std::dynamic_pointer_cast<CObservation>(a);
-      if (!obs) {
-        throw std::runtime_error(
-            "observation " + std::to_string(i) + " of a CSensoryFrame is " +
-            (a ? std::string("a ") + a->GetRuntimeClass()->className : std::string("null")) +
-            ", not an observation");
+      std::string name;
+      bool old = false;
+      std::int8_t v = -1;
+      internal_ReadObjectHeader(name, old, v);
+      const mrpt::rtti::TRuntimeClassId* id = name == "nullptr" ? nullptr : registered(name);
+      if (id == nullptr || !id->derivedFrom(CLASS_ID(CObservation))) {
+        throw std::runtime_error("observation " + std::to_string(i) + " of a CSensoryFrame is " +
+                                 (id ? "a " + name : std::string("null")) + ", not an observation");
       }
+      auto obs = std::dynamic_pointer_cast<CObservation>(readObject(id, name, old, v, true));
       if (version == 0) obs->timestamp = mrpt::Clock::time_point(mrpt::Clock::duration(stamp));
       sf->insert(obs);
     }
