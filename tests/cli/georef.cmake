@@ -106,3 +106,18 @@ set_tests_properties(georef.online_factors_and_no_gnss_factors PROPERTIES ENVIRO
 add_test(NAME georef.run_bad_gnss_factors_value COMMAND sh -c "${SUMA_BIN} run /nonexistent --out /tmp/x --gnss-factors maybe 2>&1; test $? -eq 2")
 set_tests_properties(georef.run_bad_gnss_factors_value PROPERTIES
   PASS_REGULAR_EXPRESSION "--gnss-factors expects online, auto, on or off, got 'maybe'")
+
+# The viewer on a georeferenced run's map.las (decision 107): the LAS map (UTM) with the UTM poses,
+# every surfel of map.ply, the trajectory where the UTM poses project (the picture check of the
+# viewer's tests, on poses_utm_tum.txt less the origin the camera file names).
+add_test(NAME georef.viewer_map_las_0048
+         COMMAND ${SUMA_NEEDS_DATA} ${_geo_drive} sh -c "\
+$<TARGET_FILE:suma-view> render ${_geo_run} --map las --out ${_geo_run}/las_view.png > ${_geo_run}/las_view.log && \
+$<TARGET_FILE:suma-view> render ${_geo_run} --map ply --out ${_geo_run}/ply_view.png > ${_geo_run}/ply_view.log && \
+cat ${_geo_run}/las_view.log ${_geo_run}/ply_view.log && \
+las=$(sed -n 's/.* of \\([0-9]*\\) surfels of map.las.*/\\1/p' ${_geo_run}/las_view.log) && \
+ply=$(sed -n 's/.* of \\([0-9]*\\) surfels of map.ply.*/\\1/p' ${_geo_run}/ply_view.log) && \
+test -n \"$las\" && test \"$las\" = \"$ply\" && \
+${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/check_picture.py ${_geo_run} ${_geo_run}/las_view.png && echo viewer-las-ok")
+set_tests_properties(georef.viewer_map_las_0048 PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED georef0048
+  PASS_REGULAR_EXPRESSION "frame UTM less.*picture-ok.*viewer-las-ok")

@@ -4,7 +4,9 @@ Projects every pose of poses_kitti.txt with the camera of map_view.json (gluLook
 written out here independently of the viewer) and asserts: the picture is not empty (a good share
 of pixels differ from the background); near most projected poses there is a pixel of the
 trajectory's colour; far from the trajectory that colour is (almost) absent, so the check cannot pass
-on a picture that is red everywhere. Usage: check_picture.py RUN_DIR
+on a picture that is red everywhere. Usage: check_picture.py RUN_DIR [PICTURE.png]: the camera is
+the picture's .json beside it; a picture of map.las (its "map_file") is checked against the run's
+UTM poses (poses_utm_tum.txt) less the camera's "origin".
 """
 import json
 import math
@@ -44,8 +46,9 @@ def project(cam, p):
 
 def main():
     run = sys.argv[1]
-    cam = json.load(open(os.path.join(run, "map_view.json")))
-    w, h, ch, rows = read_png(os.path.join(run, "map_view.png"))
+    picture = sys.argv[2] if len(sys.argv) > 2 else os.path.join(run, "map_view.png")
+    cam = json.load(open(os.path.splitext(picture)[0] + ".json"))
+    w, h, ch, rows = read_png(picture)
     assert (w, h) == (cam["width"], cam["height"]), "picture %dx%d, camera %dx%d" % (w, h, cam["width"], cam["height"])
     px = lambda x, y: rows[y][x * ch:x * ch + 3]  # noqa: E731
     drawn = sum(1 for y in range(0, h, 2) for x in range(0, w, 2) if tuple(px(x, y)) != BACKGROUND)
@@ -54,9 +57,18 @@ def main():
     assert share > 0.05, "the picture is (nearly) empty"
 
     poses = []
-    for line in open(os.path.join(run, "poses_kitti.txt")):
-        v = [float(t) for t in line.split()]
-        poses.append((v[3], v[7], v[11]))
+    if cam.get("map_file", "map.ply") == "map.las":
+        o = cam["origin"]
+        for line in open(os.path.join(run, "poses_utm_tum.txt")):
+            if line.startswith("#") or not line.strip():
+                continue
+            v = [float(t) for t in line.split()]
+            poses.append((v[1] - o[0], v[2] - o[1], v[3] - o[2]))
+        print("map.las: %d UTM poses less the origin %s" % (len(poses), o))
+    else:
+        for line in open(os.path.join(run, "poses_kitti.txt")):
+            v = [float(t) for t in line.split()]
+            poses.append((v[3], v[7], v[11]))
     pixels = [q for q in (project(cam, p) for p in poses) if q and 3 <= q[0] < w - 3 and 3 <= q[1] < h - 3]
     assert len(pixels) >= 0.9 * len(poses), "%d of %d poses project into the picture" % (len(pixels), len(poses))
     hits = 0

@@ -1,6 +1,7 @@
 // The viewer's pieces without a display: the camera's projection, report.json's loop events, the
 // PLY reader's errors, the HTML report's embedding, the live feed's state from a recorded stream.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -95,6 +96,77 @@ TEST(LiveFeed, LoopEdgesAndTheCurrentScanOfAStream) {
   EXPECT_EQ(run.loops[1].candidate, 0u);
   EXPECT_EQ(run.current_scan.size(), 2u);
   std::filesystem::remove(path);
+}
+
+/// A minimal LAS 1.4 file of point format 6 (30-byte records): the header fields the reader uses.
+std::string lasBytes(std::uint64_t stated, std::size_t written, std::uint8_t format_byte = 6) {
+  std::string h(375, '\0');
+  const auto put = [&](std::size_t at, const auto& v) { std::memcpy(&h[at], &v, sizeof v); };
+  h.replace(0, 4, "LASF");
+  h[24] = 1;
+  h[25] = 4;
+  put(94, std::uint16_t{375});
+  put(96, std::uint32_t{375});
+  h[104] = static_cast<char>(format_byte);
+  put(105, std::uint16_t{30});
+  for (int k = 0; k < 3; ++k) {
+    put(131 + 8 * k, 0.001);
+    put(155 + 8 * k, 1000.0 * (k + 1));
+    put(179 + 16 * k, 1000.0 * (k + 1) + 10.5);  // max
+    put(187 + 16 * k, 1000.0 * (k + 1) - 3.25);  // min
+  }
+  put(247, stated);
+  for (std::size_t i = 0; i < written; ++i) {
+    std::string r(30, '\0');
+    const std::int32_t q[3] = {static_cast<std::int32_t>(1000 * i), -500, 250};
+    std::memcpy(&r[0], q, 12);
+    const auto source = static_cast<std::uint16_t>(7 + i);
+    std::memcpy(&r[20], &source, 2);
+    h += r;
+  }
+  return h;
+}
+
+// map.las of any LAS writer: points less the origin, the point source ID as the scan; a clear
+// error naming the file for what is no LAS, LAZ, or a count the file cannot hold.
+TEST(RunData, LasMapIsReadOrRefusedByName) {
+  const auto dir = std::filesystem::temp_directory_path() / "suma_test_viewer_las";
+  std::filesystem::create_directories(dir);
+  const auto las = dir / "map.las";
+  std::ofstream(las, std::ios::binary) << lasBytes(3, 3);
+  const Eigen::Vector3d origin = lasOrigin(las);
+  EXPECT_EQ(origin, Eigen::Vector3d(996, 1996, 2996));  // floor of the minimum corner
+  const MapPoints m = readLasMap(las, 0, origin);
+  ASSERT_EQ(m.xyz.size(), 3u);
+  EXPECT_NEAR(m.xyz[1].x(), 1000 + 1.0 - 996, 1e-4);
+  EXPECT_NEAR(m.xyz[1].y(), 2000 - 0.5 - 1996, 1e-4);
+  EXPECT_NEAR(m.xyz[1].z(), 3000 + 0.25 - 2996, 1e-4);
+  EXPECT_EQ(m.created_scan[2], 9u);
+  EXPECT_EQ(m.normal[0], Eigen::Vector3f::UnitZ());      // not suma's file: no normals
+  EXPECT_EQ(readLasMap(las, 2, origin).xyz.size(), 2u);  // every k-th
+  const auto refused = [&](const std::string& bytes, const std::string& why) {
+    std::ofstream(las, std::ios::binary | std::ios::trunc) << bytes;
+    try {
+      readLasMap(las, 0, origin);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(las.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  refused(lasBytes(4, 3), "states 4 points, more than the file holds");
+  refused(lasBytes(3, 3, 0x86), "compressed (LAZ)");
+  refused("LASX" + lasBytes(3, 3).substr(4), "not a LAS file");
+  refused(lasBytes(3, 3).substr(0, 200), "the LAS header is cut short");
+  // A run with map.las but no UTM poses: the missing file is named.
+  std::ofstream(las, std::ios::binary | std::ios::trunc) << lasBytes(3, 3);
+  try {
+    loadRun(dir, 1000, MapFile::Auto);
+    ADD_FAILURE() << "no poses_utm_tum.txt, accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("poses_utm_tum.txt"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ViewCamera, TargetAtTheCentreAndZUp) {

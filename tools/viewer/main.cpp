@@ -30,6 +30,8 @@ commands:
       --azimuth DEG      default -60 (0 looks along -x, 90 along -y)
       --elevation DEG    default 35
       --colour MODE      height (default), normal, age
+      --map FILE         ply (map.ply, map frame, poses_kitti.txt) or las (map.las in UTM, with
+                         poses_utm_tum.txt: a georeferenced run); default map.ply where the run has one
 
   show RUN_DIR     the run in an MRPT window (needs a display; under no X server: xvfb-run -a):
                    the same colours, an overlay with scans, loops, lost scans and the keys
@@ -39,6 +41,7 @@ commands:
       --max-points N     map points drawn (every k-th surfel; default 600000: llvmpipe draws
                          about that many at a few frames per second)
       --size WxH         default 1280x800
+      --map FILE         ply or las, as for render
 
   live             a deployment over LCM, as it runs (docs/deployment.md): the odometry's poses,
                    the optimiser's corrections, the odometry's status and its decimated map stream
@@ -64,9 +67,17 @@ void parseSize(const std::string& size, int& w, int& h) {
 
 void usage() { std::cout << kUsage << suma::viewer::keyHelp(); }
 
+suma::viewer::MapFile mapFile(const suma::cli::Args& args) {
+  const std::string m = args.value("--map", "auto");
+  if (m == "ply") return suma::viewer::MapFile::Ply;
+  if (m == "las") return suma::viewer::MapFile::Las;
+  if (m != "auto") throw suma::cli::UsageError("option --map expects ply or las");
+  return suma::viewer::MapFile::Auto;
+}
+
 int cmdShow(const std::vector<std::string>& argv) {
   using namespace suma;
-  cli::Args args(argv, {"--keys", "--close-after", "--size", "--replay-hz", "--max-points"},
+  cli::Args args(argv, {"--keys", "--close-after", "--size", "--replay-hz", "--max-points", "--map"},
                  {"--help", "--replay"});
   if (args.flag("--help")) {
     usage();
@@ -81,7 +92,8 @@ int cmdShow(const std::vector<std::string>& argv) {
   o.replay_hz = args.doubleValue("--replay-hz", 20.0);
   const int max_points = args.intValue("--max-points", 600000);
   if (max_points < 1000) throw cli::UsageError("option --max-points expects at least 1000");
-  const viewer::RunData run = viewer::loadRun(args.positionals()[0], static_cast<std::size_t>(max_points));
+  const viewer::RunData run =
+      viewer::loadRun(args.positionals()[0], static_cast<std::size_t>(max_points), mapFile(args));
   std::signal(SIGTERM, onSignal);
   std::signal(SIGINT, onSignal);
   const viewer::WindowResult r = viewer::runWindow(run, o, g_stop, logLine);
@@ -97,7 +109,7 @@ int cmdShow(const std::vector<std::string>& argv) {
 
 int cmdRender(const std::vector<std::string>& argv) {
   using namespace suma;
-  cli::Args args(argv, {"--out", "--camera-json", "--size", "--azimuth", "--elevation", "--colour"},
+  cli::Args args(argv, {"--out", "--camera-json", "--size", "--azimuth", "--elevation", "--colour", "--map"},
                  {"--help"});
   if (args.flag("--help")) {
     usage();
@@ -114,7 +126,7 @@ int cmdRender(const std::vector<std::string>& argv) {
     o.scene.colouring = viewer::MapColouring::Age;
   else if (colour != "height")
     throw cli::UsageError("option --colour expects height, normal or age");
-  const viewer::RunData run = viewer::loadRun(dir);
+  const viewer::RunData run = viewer::loadRun(dir, 2'000'000, mapFile(args));
   viewer::ViewCamera cam =
       viewer::fitCamera(run.trajectory, static_cast<double>(o.width) / o.height, 15.0,
                         args.doubleValue("--azimuth", -60.0), args.doubleValue("--elevation", 35.0));
@@ -126,8 +138,9 @@ int cmdRender(const std::vector<std::string>& argv) {
   const viewer::Picture pic = viewer::renderPicture(run, o, png);
   viewer::writeCameraJson(json, pic);
   std::cout << "suma-view render: " << png.string() << " (" << pic.width << "x" << pic.height << ", "
-            << run.map.xyz.size() << " of " << run.map.total << " surfels, " << run.trajectory.size()
-            << " poses), camera in " << json.string() << "\n";
+            << run.map.xyz.size() << " of " << run.map.total << " surfels of " << run.map_file << ", "
+            << run.trajectory.size() << " poses, frame " << run.frame << "), camera in " << json.string()
+            << "\n";
   return 0;
 }
 

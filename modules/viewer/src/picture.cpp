@@ -16,6 +16,8 @@ Picture renderPicture(const RunData& run, const PictureOptions& options, const s
   Picture pic;
   pic.width = options.width;
   pic.height = options.height;
+  pic.map_file = run.map_file;
+  pic.origin = run.origin;
   pic.camera = options.camera
                    ? *options.camera
                    : fitCamera(run.trajectory, static_cast<double>(options.width) / options.height);
@@ -51,6 +53,7 @@ void writeCameraJson(const std::filesystem::path& path, const Picture& p) {
       << ",\n  \"azimuth_deg\": " << jsonNumber(c.azimuth_deg, 9)
       << ",\n  \"elevation_deg\": " << jsonNumber(c.elevation_deg, 9)
       << ",\n  \"fov_deg\": " << jsonNumber(c.fov_deg, 9) << ",\n  \"eye\": " << vec(e)
+      << ",\n  \"map_file\": " << jsonString(p.map_file) << ",\n  \"origin\": " << vec(p.origin)
       << ",\n  \"up\": [0, 0, 1],\n  \"convention\": \"gluLookAt(eye, target, up) then "
          "gluPerspective(fov_deg "
          "vertical, width / height); pixel row 0 at the top\"\n}\n";
