@@ -184,7 +184,7 @@ LasHeader readLasHeader(std::ifstream& in, const fs::path& path) {
   if (l.format > 10) throw bad("point format " + std::to_string(l.format));
   l.record = le<std::uint16_t>(h + 105);
   l.count = le<std::uint32_t>(h + 107);
-  for (int k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < 3; ++k) {
     l.scale[k] = le<double>(h + 131 + 8 * k);
     l.offset[k] = le<double>(h + 155 + 8 * k);
     l.max[k] = le<double>(h + 179 + 16 * k);
@@ -238,7 +238,8 @@ MapPoints readLasMap(const fs::path& path, std::size_t max_points, const Eigen::
       if (i % stride != 0) continue;
       const char* r = buf.data() + k * l.record;
       Eigen::Vector3d p;
-      for (int a = 0; a < 3; ++a) p[a] = le<std::int32_t>(r + 4 * a) * l.scale[a] + l.offset[a] - origin[a];
+      for (Eigen::Index a = 0; a < 3; ++a)
+        p[a] = le<std::int32_t>(r + 4 * a) * l.scale[a] + l.offset[a] - origin[a];
       m.xyz.push_back(p.cast<float>());
       Eigen::Vector3f nrm = Eigen::Vector3f::UnitZ();
       if (suma) nrm = Eigen::Vector3f(le<float>(r + 44), le<float>(r + 48), le<float>(r + 52));
