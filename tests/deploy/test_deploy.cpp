@@ -257,6 +257,176 @@ TEST(GraphCodec, StringLengthsAreCheckedBeforeTheGeneratedDecoder) {
   EXPECT_FALSE(ipc::decode<pose_t>(found.data() + 1, found.size() - 1));
 }
 
+namespace {
+
+GnssFix testFix(double t, double lat, double lon) {
+  GnssFix f;
+  f.timestamp_s = t;
+  f.latitude_deg = lat;
+  f.longitude_deg = lon;
+  f.altitude_m = 110.5;
+  f.horizontal_accuracy_m = 0.3;
+  f.vertical_accuracy_m = 0.6;
+  f.quality = gnss_quality::kGps;
+  f.num_satellites = 9;
+  f.hdop = 0.9;
+  return f;
+}
+
+std::vector<std::uint8_t> encoded(const pose_graph_edge_t& m) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+void putInt32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k)
+    b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (24 - 8 * k));
+}
+
+// hash(8) utime seq from_id to_id kind translation rotation information from_pose from_time_s to_time_s.
+constexpr std::size_t kNumFixesAt = 8 + 4 * 8 + 1 + 3 * 8 + 4 * 8 + 36 * 8 + 7 * 8 + 2 * 8;
+
+}  // namespace
+
+TEST(GraphCodec, EdgeWithFixesAndCalibrationRoundTrips) {
+  ipc::WireEdge w;
+  w.seq = 9;
+  w.edge.from = 3;
+  w.edge.to = 4;
+  w.edge.T_from_to = step(2);
+  w.from_time_s = 1317019200.25;
+  w.to_time_s = 1317019200.35;
+  w.fixes = {testFix(1317019200.3, 49.01, 8.41), testFix(1317019200.4, 49.0101, 8.4102)};
+  w.fixes[1].roll_rad = 0.01;
+  w.fixes[1].pitch_rad = -0.02;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-0.3, 0.1, 0.9);
+  w.T_sensor_gnss = T;
+  const pose_graph_edge_t m = ipc::toMessage(w);
+  EXPECT_EQ(m.num_fixes, 2);
+  const std::vector<std::uint8_t> bytes = encoded(m);
+  const auto back = ipc::decode<pose_graph_edge_t>(bytes.data(), bytes.size());
+  ASSERT_TRUE(back);
+  const ipc::WireEdge r = ipc::fromMessage(*back);
+  EXPECT_FALSE(r.fixes_only);
+  expectSameEdge(r.edge, w.edge, 1e-15);
+  EXPECT_EQ(r.from_time_s, w.from_time_s);
+  EXPECT_EQ(r.to_time_s, w.to_time_s);
+  ASSERT_EQ(r.fixes.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(r.fixes[k].timestamp_s, w.fixes[k].timestamp_s, 1e-6);  // microseconds on the wire
+    EXPECT_EQ(r.fixes[k].latitude_deg, w.fixes[k].latitude_deg);
+    EXPECT_EQ(r.fixes[k].longitude_deg, w.fixes[k].longitude_deg);
+    EXPECT_EQ(r.fixes[k].altitude_m, w.fixes[k].altitude_m);
+    EXPECT_NEAR(r.fixes[k].horizontal_accuracy_m, 0.3, 1e-12);
+    EXPECT_NEAR(r.fixes[k].vertical_accuracy_m, 0.6, 1e-12);
+    EXPECT_EQ(r.fixes[k].quality, gnss_quality::kGps);
+    EXPECT_EQ(r.fixes[k].num_satellites, 9);
+  }
+  EXPECT_EQ(r.fixes[1].roll_rad, 0.01);
+  EXPECT_EQ(r.fixes[1].pitch_rad, -0.02);
+  ASSERT_TRUE(r.T_sensor_gnss.has_value());
+  EXPECT_LE((r.T_sensor_gnss->matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+  // Without fixes the prefix is fixed: num_fixes where the byte walk expects it, nothing after.
+  ipc::WireEdge none;
+  const std::vector<std::uint8_t> plain = encoded(ipc::toMessage(none));
+  EXPECT_EQ(plain.size(), kNumFixesAt + 4);
+  const auto p = ipc::decode<pose_graph_edge_t>(plain.data(), plain.size());
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(ipc::fromMessage(*p).fixes.empty());
+  EXPECT_FALSE(ipc::fromMessage(*p).T_sensor_gnss.has_value());
+}
+
+TEST(GraphCodec, FixesEntryRoundTrips) {
+  ipc::WireEdge w;
+  w.seq = 120;
+  w.fixes_only = true;
+  w.fixes = {testFix(100.0, 49.0, 8.4)};
+  const pose_graph_edge_t m = ipc::toMessage(w);
+  EXPECT_EQ(m.kind, pose_graph_edge_t::FIXES);
+  const std::vector<std::uint8_t> bytes = encoded(m);
+  const ipc::WireEdge r = ipc::fromMessage(*ipc::decode<pose_graph_edge_t>(bytes.data(), bytes.size()));
+  EXPECT_TRUE(r.fixes_only);
+  EXPECT_EQ(r.seq, 120);
+  ASSERT_EQ(r.fixes.size(), 1u);
+  EXPECT_FALSE(r.T_sensor_gnss.has_value());
+  ipc::WireEdge empty;
+  empty.fixes_only = true;
+  EXPECT_TRUE(ipc::fromMessage(ipc::toMessage(empty)).fixes_only);
+}
+
+TEST(GraphCodec, InvalidFixesAndTimesAreInputErrors) {
+  ipc::WireEdge w;
+  w.seq = 5;
+  w.fixes = {testFix(10.0, 49.0, 8.4)};
+  const pose_graph_edge_t good = ipc::toMessage(w);
+  auto expectBad = [](const pose_graph_edge_t& m, const char* what) {
+    try {
+      ipc::fromMessage(m);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), ipc::kEdgeChannel) << what;
+      EXPECT_EQ(e.frame(), 5) << what;
+    }
+  };
+  pose_graph_edge_t m = good;
+  m.from_time_s = NAN;
+  expectBad(m, "NaN time");
+  m = good;
+  m.to_time_s = INFINITY;
+  expectBad(m, "infinite time");
+  m = good;
+  m.num_fixes = -1;
+  expectBad(m, "negative num_fixes");
+  m = good;
+  m.num_fixes = 2;
+  expectBad(m, "num_fixes above the fixes");
+  m = good;
+  m.fixes[0].latitude_deg = 91.0;
+  expectBad(m, "latitude out of range");
+  m = good;
+  m.fixes[0].has_sensor_from_gnss = 1;
+  for (double& v : m.fixes[0].sensor_from_gnss) v = 2.0;
+  expectBad(m, "a calibration that is not rigid");
+  EXPECT_NO_THROW(ipc::fromMessage(good));
+}
+
+TEST(GraphCodec, EdgeDecodeWalksTheFixesBeforeTheDecoderAllocates) {
+  ipc::WireEdge w;
+  w.fixes = {testFix(10.0, 49.0, 8.4), testFix(11.0, 49.0, 8.4)};
+  const std::vector<std::uint8_t> bytes = encoded(ipc::toMessage(w));
+  ASSERT_TRUE(ipc::decode<pose_graph_edge_t>(bytes.data(), bytes.size()));
+  for (std::size_t cut = 1; cut < bytes.size() - kNumFixesAt; cut += 7)  // truncated anywhere in the fixes
+    EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(bytes.data(), bytes.size() - cut)) << cut;
+  std::vector<std::uint8_t> longer = bytes;  // a byte after the last fix
+  longer.push_back(0);
+  EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(longer.data(), longer.size()));
+  // num_fixes = 2^31 - 1 in a short message: refused by the walk, before lcm-gen's resize (which
+  // would allocate 2^31 gnss_t, hundreds of GB).
+  std::vector<std::uint8_t> huge(bytes.begin(), bytes.begin() + static_cast<long>(kNumFixesAt + 4));
+  putInt32(huge, kNumFixesAt, 0x7fffffffu);
+  EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(huge.data(), huge.size()));
+  std::vector<std::uint8_t> negative = bytes;
+  putInt32(negative, kNumFixesAt, 0xffffffffu);
+  EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(negative.data(), negative.size()));
+  // The first nested gnss_t's sensor string (after its utime) with a negative, zero or too large
+  // length: lcm-gen's decoder would compute length - 1 (undefined for INT_MIN).
+  const std::size_t sensor_at = kNumFixesAt + 4 + 8;
+  for (const std::uint32_t len : {0x80000000u, 0xffffffffu, 0u, 0x7fffffffu}) {
+    std::vector<std::uint8_t> bad = bytes;
+    putInt32(bad, sensor_at, len);
+    EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(bad.data(), bad.size())) << len;
+  }
+  // The second fix's string too.
+  const std::size_t second_at = sensor_at + 4 + std::string("gnss").size() + 1 + 223 + 8;
+  std::vector<std::uint8_t> bad = bytes;
+  ASSERT_EQ(bad[second_at + 3], 5u) << "the second fix's sensor length (\"gnss\" and its NUL)";
+  putInt32(bad, second_at, 0x80000000u);
+  EXPECT_FALSE(ipc::decode<pose_graph_edge_t>(bad.data(), bad.size()));
+}
+
 TEST(GraphNode, AllEdgesArriveAreJournaledAndAcknowledged) {
   const std::string journal = tempJournal("all");
   lcm::LCM bus("memq://");

@@ -54,6 +54,20 @@ void writeSeeds(const std::string& dir) {
   e.seq = 4;
   e.edge.from = 1;
   e.edge.to = 2;
+  e.from_time_s = 12.4;
+  e.to_time_s = 12.5;
+  // Two GNSS fixes with the antenna calibration (decision 104): the nested gnss_t, its string.
+  GnssFix f;
+  f.timestamp_s = 12.45;
+  f.latitude_deg = 49.01;
+  f.longitude_deg = 8.41;
+  f.altitude_m = 112.0;
+  f.horizontal_accuracy_m = 0.5;
+  f.vertical_accuracy_m = 1.0;
+  f.quality = gnss_quality::kGps;
+  e.fixes = {f, f};
+  e.fixes[1].timestamp_s = 12.5;
+  e.T_sensor_gnss = Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.0, 0.8));
   writeSeed(dir, 1, ipc::toMessage(e));
   ipc::Corrections c;
   c.revision = 2;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "suma/core/errors.hpp"
+#include "suma/ipc/gnss_codec.hpp"
 
 namespace suma::ipc {
 
@@ -98,6 +99,33 @@ bool plausible<scan_end_t>(const void* data, std::size_t size) {
   return stringsFit(data, size, 16, 1);  // hash(8) utime(8) sensor last_seq num_scans
 }
 
+// pose_graph_edge_t: hash(8) utime seq from_id to_id (4 x 8) kind(1) translation(24) rotation(32)
+// information(288) from_pose(56) from_time_s to_time_s (2 x 8), then num_fixes(4) and the fixes.
+constexpr std::size_t kEdgeFixedBytes = 8 + 4 * 8 + 1 + 3 * 8 + 4 * 8 + 36 * 8 + 7 * 8 + 2 * 8;
+// A nested gnss_t (encoded without its hash): utime(8) sensor(4+n) latitude longitude altitude
+// (3 x 8) fix_quality(1) fix_mode num_satellites (2 x 2) hdop(8) position_covariance(72)
+// covariance_type(1) roll pitch (2 x 8) has_sensor_from_gnss(1) sensor_from_gnss(96).
+constexpr std::size_t kGnssAfterSensorBytes = 3 * 8 + 1 + 2 * 2 + 8 + 9 * 8 + 1 + 2 * 8 + 1 + 12 * 8;
+
+template <>
+bool plausible<pose_graph_edge_t>(const void* data, std::size_t size) {
+  // lcm-gen's decoder resizes `fixes` to num_fixes before it reads them, and a nested string's
+  // negative length is the same undefined behaviour as pose_t's: walk the bytes first.
+  const std::int64_t n = peekInt32(data, size, kEdgeFixedBytes);
+  std::size_t at = kEdgeFixedBytes + 4;
+  // Each fix takes at least 8 + 4 + 1 + kGnssAfterSensorBytes bytes.
+  if (n < 0 || at > size || static_cast<std::size_t>(n) > (size - at) / (13 + kGnssAfterSensorBytes))
+    return false;
+  for (std::int64_t k = 0; k < n; ++k) {
+    at += 8;  // utime
+    const std::int64_t len = peekInt32(data, size, at);
+    if (len < 1 || at + 4 + static_cast<std::size_t>(len) > size) return false;
+    at += 4 + static_cast<std::size_t>(len) + kGnssAfterSensorBytes;
+    if (at > size) return false;
+  }
+  return at == size;
+}
+
 template <>
 bool plausible<status_t>(const void* data, std::size_t size) {
   // hash(8) utime(8) process(4+n) pid(4) revision(8) lag_s(8) queue_depth(4) num_counters(4)
@@ -158,6 +186,15 @@ pose_graph_edge_t toMessage(const WireEdge& w) {
     for (int c = 0; c < 6; ++c) m.information[6 * r + c] = w.edge.information(r, c);
   }
   poseToArray(w.T_world_from, m.from_pose);
+  m.from_time_s = w.from_time_s;
+  m.to_time_s = w.to_time_s;
+  if (w.fixes_only) {
+    m.kind = pose_graph_edge_t::FIXES;
+    m.from_id = m.to_id = 0;
+  }
+  m.num_fixes = static_cast<std::int32_t>(w.fixes.size());
+  m.fixes.reserve(w.fixes.size());
+  for (const GnssFix& f : w.fixes) m.fixes.push_back(toMessage(f, "gnss", w.T_sensor_gnss));
   return m;
 }
 
@@ -169,12 +206,17 @@ WireEdge fromMessage(const pose_graph_edge_t& m, const std::string& channel) {
   if (!validId(m.from_id) || !validId(m.to_id)) {
     throw bad("ids " + std::to_string(m.from_id) + " -> " + std::to_string(m.to_id) + " are not scan ids");
   }
-  if (m.kind != pose_graph_edge_t::ODOMETRY && m.kind != pose_graph_edge_t::LOOP) {
+  if (m.kind != pose_graph_edge_t::ODOMETRY && m.kind != pose_graph_edge_t::LOOP &&
+      m.kind != pose_graph_edge_t::FIXES) {
     throw bad("has unknown kind " + std::to_string(m.kind));
   }
   if (!finite(m.translation, 3) || !finite(m.rotation, 4) || !finite(m.information, 36) ||
-      !finite(m.from_pose, 7)) {
+      !finite(m.from_pose, 7) || !std::isfinite(m.from_time_s) || !std::isfinite(m.to_time_s)) {
     throw bad("has non-finite values");
+  }
+  if (m.num_fixes < 0 || static_cast<std::size_t>(m.num_fixes) != m.fixes.size()) {
+    throw bad("num_fixes " + std::to_string(m.num_fixes) + " disagrees with its " +
+              std::to_string(m.fixes.size()) + " fixes");
   }
   if (!unitQuaternion(m.rotation) || !unitQuaternion(m.from_pose + 3)) throw bad("has a non-unit quaternion");
   WireEdge w;
@@ -191,6 +233,18 @@ WireEdge fromMessage(const pose_graph_edge_t& m, const std::string& channel) {
     for (int c = 0; c < 6; ++c) w.edge.information(r, c) = m.information[6 * r + c];
   }
   w.T_world_from = poseFromArray(m.from_pose);
+  w.from_time_s = m.from_time_s;
+  w.to_time_s = m.to_time_s;
+  w.fixes_only = m.kind == pose_graph_edge_t::FIXES;
+  w.fixes.reserve(m.fixes.size());
+  for (std::size_t k = 0; k < m.fixes.size(); ++k) {
+    try {
+      w.fixes.push_back(fromMessage(m.fixes[k], channel));
+    } catch (const InputError& e) {
+      throw bad("fix " + std::to_string(k) + ": " + e.what());
+    }
+    if (!w.T_sensor_gnss) w.T_sensor_gnss = sensorFromGnss(m.fixes[k]);
+  }
   return w;
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include "suma/core/gnss.hpp"
 #include "suma/core/pose_graph_edge.hpp"
 #include "suma/core/scan.hpp"
 #include "suma/corrected_poses_t.hpp"
@@ -34,18 +35,28 @@ inline constexpr const char* kStatusChannel = "SUMA_STATUS";
 inline constexpr const char* kGnssChannel = "SUMA_GNSS";
 inline constexpr const char* kMapPointsChannel = "SUMA_MAP_POINTS";
 
-/// An edge as it travels: the edge, its place in the stream, and the sender's estimate of its
-/// `from` pose (the optimiser's anchor for the first pose of its graph).
+/// An edge as it travels: the edge, its place in the stream, the sender's estimate of its `from`
+/// pose (the optimiser's anchor for the first pose of its graph), the scans' times, and the GNSS
+/// fixes the optimiser adds before the edge (lcmtypes/pose_graph_edge_t.lcm, decision 104).
 struct WireEdge {
   std::int64_t seq = 0;
   std::int64_t utime = 0;
   PoseGraphEdge edge;
   Eigen::Isometry3d T_world_from = Eigen::Isometry3d::Identity();
+  double from_time_s = 0.0;
+  double to_time_s = 0.0;
+  std::vector<GnssFix> fixes;
+  /// The antenna calibration, carried by every fix (sensor_from_gnss); nullopt: unknown, or no fixes.
+  std::optional<Eigen::Isometry3d> T_sensor_gnss;
+  /// A FIXES entry: no edge (`edge` unused), the last fixes of a run; the optimiser updates its GNSS
+  /// factors at once and publishes the result.
+  bool fixes_only = false;
 };
 
 pose_graph_edge_t toMessage(const WireEdge& edge);
 /// Throws InputError(channel, seq, ...) when the message cannot be an edge: negative seq, ids outside
-/// 0..2^32-1, unknown kind, non-finite numbers, a quaternion that is not of unit length (1e-6).
+/// 0..2^32-1, unknown kind, non-finite numbers or times, a quaternion that is not of unit length
+/// (1e-6), num_fixes negative or not the fixes' count, a fix no receiver could send (gnss_codec).
 WireEdge fromMessage(const pose_graph_edge_t& msg, const std::string& channel = kEdgeChannel);
 
 /// Corrected poses of a graph revision.
