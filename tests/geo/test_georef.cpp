@@ -291,6 +291,19 @@ TEST(GnssFactors, BendADriftingTrajectoryOntoTheFixes) {
   EXPECT_EQ(bent.corrections.size(), drifted.size());
 }
 
+TEST(OnlineGnssFactors, ALateFixGoesInItsPlace) {
+  // Over the deployment a lossless resend reaches the graph after later fixes (decision 104).
+  OnlineGnssFactors online;
+  for (const double t : {1.0, 2.0, 4.0, 3.0, 0.5, 4.0}) {
+    GnssFix f;
+    f.timestamp_s = t;
+    online.addFix(f);
+  }
+  std::vector<double> times;
+  for (const GnssFix& f : online.fixesSoFar()) times.push_back(f.timestamp_s);
+  EXPECT_EQ(times, (std::vector<double>{0.5, 1.0, 2.0, 3.0, 4.0, 4.0}));
+}
+
 TEST(UtmWkt, NamesTheZoneAndRefusesUps) {
   EXPECT_NE(utmWkt(32, true).find("AUTHORITY[\"EPSG\",\"32632\"]]"), std::string::npos);
   EXPECT_NE(utmWkt(56, false).find("PARAMETER[\"central_meridian\",153]"), std::string::npos);

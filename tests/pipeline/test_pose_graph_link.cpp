@@ -248,4 +248,51 @@ TEST(OptimiserLinkGnss, WithoutFixesTheGnssLinkChangesNothing) {
   EXPECT_EQ(link.optimiser().stats().requests, 0u);
 }
 
+// The graph process's mode (decision 104): it cannot know whether fixes will come.
+TEST(OptimiserLinkGnss, FromTheFirstFixIsTheGnssLinkOnceAFixCame) {
+  OptimiserLinkOptions o;
+  o.gnss = true;
+  OptimiserLink always(o);
+  OptimiserLinkOptions f;
+  f.gnss_from_first_fix = true;
+  OptimiserLink from_first(f);
+  EXPECT_FALSE(from_first.gnssActive());
+  const OnlineDrive a = driveOnline(always, true), b = driveOnline(from_first, true);
+  EXPECT_TRUE(from_first.gnssActive());
+  // The first fix comes after scan 0, before any edge: the same calls, the same poses, bit for bit.
+  ASSERT_EQ(a.final_poses.size(), b.final_poses.size());
+  for (std::size_t i = 0; i < a.final_poses.size(); ++i)
+    EXPECT_EQ(a.final_poses[i].matrix(), b.final_poses[i].matrix()) << i;
+  EXPECT_EQ(a.stats.updates, b.stats.updates);
+  EXPECT_EQ(a.stats.priors, b.stats.priors);
+  EXPECT_EQ(a.stats.first_scan, b.stats.first_scan);
+}
+
+TEST(OptimiserLinkGnss, FromTheFirstFixWithoutFixesIsThePlainLink) {
+  OptimiserLinkOptions f;
+  f.gnss_from_first_fix = true;
+  OptimiserLink from_first(f);
+  OptimiserLink plain;
+  const auto run = [](OptimiserLink& link) {
+    // A chain with a loop from its end to its start: optimised at once, as without GNSS.
+    const OnlineDrive d = driveOnline(link, false);
+    PoseGraphEdge loop;
+    loop.kind = PoseGraphEdge::Kind::Loop;
+    loop.from = 0;
+    loop.to = 40;
+    loop.T_from_to = arcAt(0).inverse() * arcAt(40);
+    loop.information = Matrix6d::Identity() * 1e4;
+    link.addEdge(loop);
+    EXPECT_EQ(link.optimiser().stats().requests, 1u) << "the loop asks for an optimisation at once";
+    link.waitIdle();
+    return link.takeCorrections();
+  };
+  const auto a = run(from_first), b = run(plain);
+  EXPECT_FALSE(from_first.gnssActive());
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].second.matrix(), b[i].second.matrix()) << i;
+  EXPECT_FALSE(from_first.gnssStats().first_scan.has_value());
+}
+
 }  // namespace suma::pipeline

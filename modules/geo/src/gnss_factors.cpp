@@ -87,6 +87,12 @@ std::vector<char> locallyConsistentFixes(const Georeference& g, const GeorefOpti
   return out;
 }
 
+void OnlineGnssFactors::addFix(const GnssFix& fix) {
+  const auto later = std::upper_bound(fixes_.begin(), fixes_.end(), fix.timestamp_s,
+                                      [](double t, const GnssFix& f) { return t < f.timestamp_s; });
+  fixes_.insert(later, fix);
+}
+
 std::optional<std::vector<graph::PositionPrior>> OnlineGnssFactors::priors(const Trajectory& poses) {
   if (fixes_.empty() || poses.size() < 2) {
     refusal_ = fixes_.empty() ? "no fixes yet" : "fewer than 2 scans";

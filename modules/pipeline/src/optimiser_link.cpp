@@ -9,7 +9,9 @@ namespace suma::pipeline {
 
 OptimiserLink::OptimiserLink(const OptimiserLinkOptions& options)
     : options_(options), optimiser_(options.optimise) {
-  if (options_.gnss) gnss_ = std::make_unique<geo::OnlineGnssFactors>(options_.gnss_options);
+  if (options_.gnss || options_.gnss_from_first_fix)
+    gnss_ = std::make_unique<geo::OnlineGnssFactors>(options_.gnss_options);
+  gnss_active_ = options_.gnss;
 }
 
 void OptimiserLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T_world_scan) {
@@ -27,8 +29,19 @@ void OptimiserLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::I
 
 void OptimiserLink::addFix(const GnssFix& fix) {
   if (!gnss_) return;
+  if (!gnss_active_) {
+    // From here on the deterministic schedule: a loop optimisation in flight is taken at the first
+    // update, the updates are counted from this fix.
+    gnss_active_ = true;
+    since_update_ = 0;
+  }
   gnss_->addFix(fix);
   ++gnss_stats_.fixes;
+}
+
+void OptimiserLink::setGnssCalibration(const Eigen::Isometry3d& T_sensor_gnss) {
+  options_.gnss_options.georef.T_sensor_gnss = T_sensor_gnss;
+  if (gnss_) gnss_->setSensorFromGnss(T_sensor_gnss);
 }
 
 void OptimiserLink::takeFromOptimiser() {
@@ -43,7 +56,7 @@ void OptimiserLink::takeFromOptimiser() {
 }
 
 void OptimiserLink::updateGnss() {
-  if (!gnss_) return;
+  if (!gnss_active_) return;
   const auto t0 = std::chrono::steady_clock::now();
   since_update_ = 0;
   // Deterministic schedule (decision 86): the previous optimisation's result is taken here, on the
@@ -136,10 +149,10 @@ void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
   optimiser_.addEdge(e);
   // After the scan's odometry edge (never between a pose and its edge: a snapshot would hold a
   // pose that nothing constrains).
-  if (gnss_ && odometry && ++since_update_ >= options_.gnss_every_scans) updateGnss();
+  if (gnss_active_ && odometry && ++since_update_ >= options_.gnss_every_scans) updateGnss();
   if (edge.kind == PoseGraphEdge::Kind::Loop) {
     ++loop_edges_;
-    if (gnss_) {
+    if (gnss_active_) {
       loop_pending_ = true;  // optimised at the next GNSS update (deterministic schedule)
     } else {
       optimiser_.requestOptimisation();
@@ -148,14 +161,23 @@ void OptimiserLink::addEdge(const PoseGraphEdge& edge) {
 }
 
 std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> OptimiserLink::takeCorrections() {
-  if (!gnss_) return optimiser_.takeCorrections();
+  if (!gnss_active_) {
+    std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> c = optimiser_.takeCorrections();
+    if (gnss_) {  // tracking for a later first fix: the trajectory copy follows the caller's
+      for (const auto& [id, T] : c) {
+        const auto it = index_.find(id);
+        if (it != index_.end()) trajectory_[it->second].T_world_sensor = T;
+      }
+    }
+    return c;
+  }
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> out;
   out.swap(pending_);
   return out;
 }
 
 void OptimiserLink::waitIdle() {
-  if (!gnss_) {
+  if (!gnss_active_) {
     optimiser_.waitIdle();
     return;
   }

@@ -68,7 +68,13 @@ struct OnlineGnssOptions {
 class OnlineGnssFactors {
  public:
   explicit OnlineGnssFactors(const OnlineGnssOptions& options = {}) : options_(options) {}
-  void addFix(const GnssFix& fix) { fixes_.push_back(fix); }
+  /// Kept in time order: a fix older than the last (a late resend over the deployment) goes in its
+  /// place; in order, as in process, this is a push_back.
+  void addFix(const GnssFix& fix);
+  /// The receiver's frame in the sensor frame (options.georef.T_sensor_gnss), from the next update.
+  void setSensorFromGnss(const Eigen::Isometry3d& T_sensor_gnss) {
+    options_.georef.T_sensor_gnss = T_sensor_gnss;
+  }
   std::size_t fixes() const { return fixes_.size(); }
   const std::vector<GnssFix>& fixesSoFar() const { return fixes_; }
   /// The priors for `poses` (the current map-frame trajectory), or nullopt while the frame cannot

@@ -28,6 +28,12 @@ struct OptimiserLinkOptions {
   /// GNSS position factors in this graph (docs/georeferencing.md, decisions 84-88): fixes given to
   /// addFix() become position priors once the map-to-ENU frame can be estimated.
   bool gnss = false;
+  /// GNSS factors from the first addFix() on (the graph process, which cannot know whether fixes will
+  /// come: decision 104). Until then the link tracks the trajectory (times, poses, dead reckoning) but
+  /// behaves as without GNSS (loops optimised at once, corrections as the optimiser publishes them),
+  /// so a deployment without fixes is the one of before; from the first fix on as `gnss` (the
+  /// updates counted from there). Ignored with `gnss`.
+  bool gnss_from_first_fix = false;
   geo::OnlineGnssOptions gnss_options;
   /// With GNSS factors, how far the odometry is trusted against the fixes (decision 85): its
   /// random-walk standard deviation per scan and axis. Until the fixes show that it drifts (the rigid
@@ -63,9 +69,16 @@ class OptimiserLink : public PoseGraphLink {
   explicit OptimiserLink(const OptimiserLinkOptions& options = {});
 
   void addPose(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T_world_scan) override;
-  /// A GNSS fix (in time order; with options.gnss off it is ignored). It enters the graph at the
-  /// next update (every gnss_every_scans odometry edges, and updateGnss()).
+  /// A GNSS fix (with options.gnss and gnss_from_first_fix off it is ignored; one out of time order,
+  /// a late resend, is put in its place). It enters the graph at the next update (every
+  /// gnss_every_scans odometry edges, and updateGnss()). With gnss_from_first_fix the first one
+  /// switches the GNSS factors on.
   void addFix(const GnssFix& fix);
+  /// The receiver's frame in the sensor frame, for the fixes (the graph process learns it from the
+  /// first fix's message); replaces options.gnss_options.georef.T_sensor_gnss.
+  void setGnssCalibration(const Eigen::Isometry3d& T_sensor_gnss);
+  /// Whether GNSS factors are on: options.gnss, or gnss_from_first_fix once a fix came.
+  bool gnssActive() const { return gnss_active_; }
   /// Waits for the optimisation in progress and holds its result for the next takeCorrections(),
   /// estimates the frame from the fixes so far and the corrected poses, replaces the priors and
   /// asks for an optimisation of this state (none while the frame cannot be estimated and no loop
@@ -99,7 +112,8 @@ class OptimiserLink : public PoseGraphLink {
   Trajectory dead_reckoning_;  // the odometry edges composed: what the drift test judges
   bool drift_ = false;
   std::unordered_map<std::uint32_t, std::size_t> index_;
-  std::unique_ptr<geo::OnlineGnssFactors> gnss_;
+  std::unique_ptr<geo::OnlineGnssFactors> gnss_;  // set: the trajectory is tracked
+  bool gnss_active_ = false;                      // the GNSS factors' schedule is on
   OnlineGnssStats gnss_stats_;
   std::uint32_t since_update_ = 0;
   bool loop_pending_ = false;  // GNSS: a loop edge waits for the next update's optimisation
