@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <thread>
 
 #include <unistd.h>
@@ -17,7 +18,9 @@
 #include "suma/deploy/edge_journal.hpp"
 #include "suma/deploy/graph_node.hpp"
 #include "suma/deploy/lcm_graph_link.hpp"
+#include "suma/geo/geodesy.hpp"
 #include "suma/ipc/graph_codec.hpp"
+#include "suma/pipeline/optimiser_link.hpp"
 
 namespace suma::deploy {
 
@@ -714,6 +717,262 @@ TEST(LcmGraphLink, StaleCorrectionsAreIgnoredAndNewPosesAreCarried) {
   EXPECT_NEAR(got[4].second.translation().y(), 2.0, 1e-12);
   EXPECT_EQ(link.stats().corrections_stale, 2u);
   EXPECT_EQ(link.stats().corrections_applied, 2u);
+}
+
+namespace {
+
+// The online GNSS drive of tests/pipeline (OptimiserLinkGnss): 250 m on a 60 m radius, 1 m and 0.1 s
+// per scan, odometry with a 0.3 mrad heading bias (9 m off at the end), fixes with 0.3 m noise and
+// every 25th 18 m off (multipath), here through the deployment: LcmGraphLink -> GraphNode.
+constexpr double kT0 = 1317019200.0;  // epoch seconds: the fixes' utime rounding is exercised
+
+Eigen::Isometry3d arcAt(int i) {
+  const double a = i / 60.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(60.0 * std::sin(a), 60.0 * (1.0 - std::cos(a)), 0.0);
+  return T;
+}
+
+struct GnssDrive {
+  std::vector<Eigen::Isometry3d> truth, dead_reckoning;
+  std::vector<PoseGraphEdge> edges;                             // edges[i - 1]: i - 1 -> i
+  std::vector<GnssFix> fixes;                                   // fixes[i]: at scan i's time
+  Eigen::Isometry3d T_enu_map = Eigen::Isometry3d::Identity();  // the truth's
+};
+
+GnssDrive makeGnssDrive(int n) {
+  const geo::LocalFrame enu(geo::Geodetic{49.0, 8.4, 110.0});
+  Eigen::Isometry3d T_enu_map = Eigen::Isometry3d::Identity();
+  T_enu_map.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T_enu_map.translation() = Eigen::Vector3d(30.0, -20.0, 1.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const Eigen::Isometry3d bias(Eigen::AngleAxisd(0.0003, Eigen::Vector3d::UnitZ()));
+  Matrix6d icp = Matrix6d::Zero();
+  icp.diagonal() << 4e4, 2e4, 8e4, 9e6, 6e6, 3e6;
+  GnssDrive d;
+  d.T_enu_map = T_enu_map;
+  for (int i = 0; i < n; ++i) {
+    d.truth.push_back(arcAt(i));
+    if (i == 0) {
+      d.dead_reckoning.push_back(arcAt(0));
+    } else {
+      PoseGraphEdge e;
+      e.from = static_cast<std::uint32_t>(i - 1);
+      e.to = static_cast<std::uint32_t>(i);
+      e.T_from_to = arcAt(i - 1).inverse() * arcAt(i) * bias;
+      e.information = icp;
+      d.edges.push_back(e);
+      d.dead_reckoning.push_back(orthonormalised(d.dead_reckoning.back() * e.T_from_to));
+    }
+    Eigen::Vector3d p =
+        T_enu_map * d.truth.back().translation() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (i % 25 == 12) p += Eigen::Vector3d(15.0, -10.0, 0.0);
+    const geo::Geodetic g = enu.toWgs84(p);
+    GnssFix f;
+    f.timestamp_s = kT0 + 0.1 * i;
+    f.latitude_deg = g.latitude_deg;
+    f.longitude_deg = g.longitude_deg;
+    f.altitude_m = g.altitude_m;
+    f.horizontal_accuracy_m = 0.3;
+    f.vertical_accuracy_m = 0.3;
+    f.quality = gnss_quality::kGps;
+    d.fixes.push_back(f);
+  }
+  return d;
+}
+
+/// The odometry's side as suma odometry drives it: per scan the corrections taken, the pose, its
+/// edge, then the fixes whose time the scan reached (they ride on the next edge); at the end the
+/// FIXES entry, answered. Returns the entry's seq.
+std::int64_t feedGnss(lcm::LCM& bus, GraphNode& node, LcmGraphLink& link, const GnssDrive& d, bool fixes) {
+  std::vector<Eigen::Isometry3d> cur;
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    for (const auto& [id, T] : link.takeCorrections()) cur[id] = T;
+    cur.push_back(i == 0 ? d.dead_reckoning[0] : orthonormalised(cur.back() * d.edges[i - 1].T_from_to));
+    link.addPose(static_cast<std::uint32_t>(i), kT0 + 0.1 * static_cast<double>(i), cur.back());
+    if (i > 0) link.addEdge(d.edges[i - 1]);
+    if (fixes) link.addFixes({d.fixes[i]}, std::nullopt);
+    pump(bus, &node, &link);
+  }
+  const std::int64_t seq = link.sendFixes();
+  pump(bus, &node, &link);
+  return seq;
+}
+
+/// What the node does with its link, replayed on an in-process OptimiserLink(gnss = true) from the
+/// journaled (decoded) edges: fixes before each edge, the poses chained in the link's corrected
+/// frame, corrections taken after each edge, the FIXES entry's update.
+std::vector<Eigen::Isometry3d> inProcess(const std::vector<ipc::WireEdge>& edges, bool gnss) {
+  pipeline::OptimiserLinkOptions o;
+  o.gnss = gnss;
+  pipeline::OptimiserLink ref(o);
+  std::vector<Eigen::Isometry3d> est;
+  const auto take = [&] {
+    for (const auto& [id, T] : ref.takeCorrections()) est[id] = T;
+  };
+  for (const ipc::WireEdge& w : edges) {
+    for (const GnssFix& f : w.fixes) ref.addFix(f);
+    if (w.fixes_only) {
+      if (gnss) {
+        ref.updateGnss();
+      } else {
+        ref.requestOptimisation();
+      }
+      ref.waitIdle();
+      take();
+      continue;
+    }
+    if (est.empty()) {
+      est.push_back(orthonormalised(w.T_world_from));
+      ref.addPose(w.edge.from, w.from_time_s, est.back());
+    }
+    if (w.edge.to == est.size()) {
+      est.push_back(orthonormalised(est[w.edge.from] * w.edge.T_from_to));
+      ref.addPose(w.edge.to, w.to_time_s, est.back());
+    }
+    ref.addEdge(w.edge);
+    if (gnss) take();
+  }
+  return est;
+}
+
+double maxError(const std::vector<Eigen::Isometry3d>& a, const std::vector<Eigen::Isometry3d>& truth) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    e = std::max(e, (a[i].translation() - truth[i].translation()).norm());
+  return e;
+}
+
+/// The largest horizontal error on the Earth, as tests/pipeline's OptimiserLinkGnss measures it: the
+/// online estimate's ENU against the truth's, both re-centred on their first scan.
+double maxEnuError(const std::vector<Eigen::Isometry3d>& a, const GnssDrive& d, const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d e0 = T * a[0].translation(), t0 = d.T_enu_map * d.truth[0].translation();
+  double e = 0.0;
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    const Eigen::Vector3d p = T * a[i].translation() - e0, q = d.T_enu_map * d.truth[i].translation() - t0;
+    e = std::max(e, (p - q).head<2>().norm());
+  }
+  return e;
+}
+
+std::int64_t counter(const status_t& s, const std::string& name) {
+  for (int i = 0; i < s.num_counters; ++i) {
+    if (s.counter_names[i] == name) return s.counter_values[i];
+  }
+  ADD_FAILURE() << "no counter " << name;
+  return -1;
+}
+
+}  // namespace
+
+TEST(GraphNodeGnss, FixesInTheEdgeStreamBendTheChainAsInProcess) {
+  const std::string journal = tempJournal("gnss");
+  lcm::LCM bus("memq://");
+  const GnssDrive d = makeGnssDrive(250);
+  LcmGraphLink link(bus);
+  GraphNode node(bus, nodeOptions(journal));
+  const std::int64_t fixes_seq = feedGnss(bus, node, link, d, true);
+  EXPECT_EQ(fixes_seq, 249);  // 249 edges, then the entry
+  EXPECT_GE(link.correctionsEdgeSeq(), fixes_seq) << "the FIXES entry is answered";
+  EXPECT_EQ(link.unacknowledged(), 0u);
+  EXPECT_EQ(link.stats().fixes_sent, 250u);
+  std::vector<Eigen::Isometry3d> got(d.truth.size());
+  for (const auto& [id, T] : link.takeCorrections()) got[id] = T;
+  const auto g = node.gnssGeoreference();
+  ASSERT_TRUE(g.has_value());
+  const double odometry = maxError(d.dead_reckoning, d.truth), bent = maxEnuError(got, d, g->T_enu_map);
+  EXPECT_GT(odometry, 5.0);
+  // Measured 5.58 -> 0.554 m, as in process (tests/pipeline, OptimiserLinkGnss: the same 0.554 m).
+  EXPECT_LT(bent, 0.6) << "odometry alone " << odometry << " m, bent " << bent << " m";
+  const status_t s = node.status();
+  EXPECT_EQ(counter(s, "gnss_active"), 1);
+  EXPECT_EQ(counter(s, "gnss_fixes"), 250);
+  EXPECT_GT(counter(s, "gnss_updates"), 10);
+  EXPECT_EQ(counter(s, "gnss_gated_out"), 10) << "the 10 multipath fixes";
+  EXPECT_GE(counter(s, "gnss_priors"), 235);
+  EXPECT_EQ(counter(s, "gnss_fixes_entries"), 1);
+  EXPECT_EQ(counter(s, "gnss_odometry_sigma_um"), 20000) << "the biased odometry found drifting";
+  // The same calls in process give the same poses: the schedule does not depend on the threads.
+  const std::vector<ipc::WireEdge> edges = node.edges();
+  ASSERT_EQ(edges.size(), 250u);
+  EXPECT_TRUE(edges.back().fixes_only);
+  EXPECT_NEAR(edges[5].from_time_s, kT0 + 0.5, 1e-9);
+  EXPECT_NEAR(edges[5].to_time_s, kT0 + 0.6, 1e-9);
+  const std::vector<Eigen::Isometry3d> ref = inProcess(edges, true);
+  const auto poses = node.poses();
+  ASSERT_EQ(poses.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    worst = std::max(worst, (poses[k].second.matrix() - ref[k].matrix()).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (got[k].matrix() - ref[k].matrix()).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-9);
+  fs::remove(journal);
+}
+
+TEST(GraphNodeGnss, WithoutFixesTheNodeOptimisesAsBefore) {
+  const std::string journal = tempJournal("gnss_none");
+  lcm::LCM bus("memq://");
+  const Drive d = makeDrive(40, true);
+  LcmGraphLink link(bus);
+  GraphNode node(bus, nodeOptions(journal));
+  feed(link, d);
+  pump(bus, &node, &link);
+  node.finish();
+  pump(bus, &node, &link);
+  const auto got = link.takeCorrections();
+  EXPECT_EQ(counter(node.status(), "gnss_active"), 0);
+  EXPECT_EQ(counter(node.status(), "gnss_fixes"), 0);
+  EXPECT_EQ(link.stats().fixes_sent, 0u);
+  // A plain in-process link (no GNSS options) fed the same edges, one more optimisation at the end.
+  std::vector<ipc::WireEdge> edges = node.edges();
+  ipc::WireEdge end;
+  end.fixes_only = true;
+  edges.push_back(end);
+  const std::vector<Eigen::Isometry3d> ref = inProcess(edges, false);
+  ASSERT_EQ(got.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < ref.size(); ++k)
+    worst = std::max(worst, (got[k].second.matrix() - ref[k].matrix()).cwiseAbs().maxCoeff());
+  EXPECT_LE(worst, 1e-6);  // the loop's optimisation and the last one may coalesce: converged alike
+  EXPECT_GT((got.back().second.translation() - d.poses.back().translation()).norm(), 0.05)
+      << "the loop moved it";
+  fs::remove(journal);
+}
+
+TEST(GraphNodeGnss, RestartReplaysTheFixesToTheSameGraph) {
+  const std::string journal = tempJournal("gnss_restart");
+  lcm::LCM bus("memq://");
+  const GnssDrive d = makeGnssDrive(120);
+  LcmGraphLink link(bus);
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> first;
+  std::int64_t revision_a = 0, fixes_seq = 0;
+  {
+    GraphNode a(bus, nodeOptions(journal));
+    fixes_seq = feedGnss(bus, a, link, d, true);
+    first = a.poses();
+    revision_a = a.revision();
+    EXPECT_GT(counter(a.status(), "gnss_updates"), 3);
+  }
+  GraphNode b(bus, nodeOptions(journal));
+  EXPECT_EQ(b.stats().edges_replayed, static_cast<std::uint64_t>(fixes_seq + 1));
+  EXPECT_EQ(counter(b.status(), "gnss_fixes"), 120);
+  EXPECT_EQ(counter(b.status(), "gnss_fixes_entries"), 1);
+  const auto second = b.poses();
+  ASSERT_EQ(second.size(), first.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].first, second[k].first);
+    worst = std::max(worst, (first[k].second.matrix() - second[k].second.matrix()).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-9) << "the replay took another path";
+  // It answers with the replay's last result (the FIXES entry's), above the old revision.
+  pump(bus, &b, &link);
+  EXPECT_GT(b.revision(), revision_a);
+  EXPECT_GE(link.correctionsEdgeSeq(), fixes_seq);
+  fs::remove(journal);
 }
 
 }  // namespace suma::deploy

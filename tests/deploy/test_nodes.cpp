@@ -16,6 +16,7 @@
 #include "suma/deploy/driver_node.hpp"
 #include "suma/deploy/odometry_node.hpp"
 #include "suma/io/scan_source.hpp"
+#include "suma/ipc/gnss_codec.hpp"
 #include "suma/ipc/graph_codec.hpp"
 #include "suma/ipc/scan_codec.hpp"
 #include "test_data.hpp"
@@ -357,4 +358,37 @@ TEST(DeployNodes, MapStreamIsDecimatedRateLimitedAndInTheMapFrame) {
 }
 
 }  // namespace
+// The fixes the odometry forwards to the graph process (decision 104): each once, in time order, a
+// late one with the next call.
+TEST(DeployNodes, FixesAreTakenOnceUpToAScanTimeAndLateOnesWithTheNext) {
+  lcm::LCM bus("memq://");
+  OdometryNode node(bus, OdometryNodeOptions{});
+  const auto publish = [&](double t) {
+    GnssFix f;
+    f.timestamp_s = t;
+    f.latitude_deg = 49.0;
+    f.longitude_deg = 8.4;
+    f.quality = gnss_quality::kGps;
+    const gnss_t m = ipc::toMessage(f, "gps");
+    bus.publish(ipc::kGnssChannel, &m);
+    while (bus.handleTimeout(0) > 0) {
+    }
+  };
+  const auto times = [](const std::vector<GnssFix>& fixes) {  // in milliseconds (microseconds on the wire)
+    std::vector<long long> t;
+    for (const GnssFix& f : fixes) t.push_back(std::llround(f.timestamp_s * 1e3));
+    return t;
+  };
+  for (const double t : {10.0, 10.1, 10.3}) publish(t);
+  EXPECT_EQ(times(node.takeFixesUpTo(10.15)), (std::vector<long long>{10000, 10100}));
+  EXPECT_TRUE(node.takeFixesUpTo(10.15).empty());
+  publish(10.05);  // a resend of one lost live: its time has passed, it goes with the next scan
+  publish(10.1);   // a repeat of one taken: not again
+  EXPECT_EQ(times(node.takeFixesUpTo(10.2)), (std::vector<long long>{10050}));
+  publish(10.4);
+  EXPECT_EQ(times(node.takeAllFixes()), (std::vector<long long>{10300, 10400}));
+  EXPECT_TRUE(node.takeAllFixes().empty());
+  EXPECT_EQ(node.gnssFixes().size(), 5u);  // the georeferencing keeps them all
+}
+
 }  // namespace suma::deploy

@@ -1,5 +1,6 @@
 #include "suma/deploy/graph_node.hpp"
 
+#include <cmath>
 #include <cstring>
 
 #include <unistd.h>
@@ -24,7 +25,9 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 GraphNode::GraphNode(lcm::LCM& lcm, const GraphNodeOptions& options) : lcm_(lcm), options_(options) {
   if (options.journal_path.empty()) throw ConfigError("graph node: a journal file is required");
   if (!lcm.good()) throw Error("graph node: the LCM instance is not usable (bad URL or no multicast route?)");
-  link_ = std::make_unique<pipeline::OptimiserLink>(options.optimiser);
+  pipeline::OptimiserLinkOptions lo = options.optimiser;
+  lo.gnss_from_first_fix = true;  // whether fixes come is the odometry's to know: the first one says
+  link_ = std::make_unique<pipeline::OptimiserLink>(lo);
   std::lock_guard<std::mutex> lock(mutex_);
   journal_ = std::make_unique<EdgeJournal>(
       options.journal_path, [this](std::uint8_t type, const std::vector<std::uint8_t>& payload) {
@@ -52,7 +55,9 @@ GraphNode::GraphNode(lcm::LCM& lcm, const GraphNodeOptions& options) : lcm_(lcm)
     errorLocked("journal " + options_.journal_path + ": dropped a torn last record (" +
                 std::to_string(journal_->replay().torn_bytes) + " bytes)");
   }
-  if (next_seq_ > 0) link_->requestOptimisation();  // a restart answers with the whole graph
+  // A restart answers with the whole graph; with GNSS factors the replay's last update answers (held_),
+  // and an optimisation here would change what the next update takes (the schedule of decision 86).
+  if (next_seq_ > 0 && !link_->gnssActive()) link_->requestOptimisation();
   sub_ = lcm_.subscribe(ipc::kEdgeChannel, &GraphNode::onEdge, this);
   publishAckLocked(true);
   last_status_ = Clock::now();
@@ -64,8 +69,8 @@ GraphNode::~GraphNode() {
 
 void GraphNode::errorLocked(const std::string& what) { last_error_ = what; }
 
-void GraphNode::setPoseLocked(std::uint32_t id, const Eigen::Isometry3d& T) {
-  link_->addPose(id, 0.0, T);
+void GraphNode::setPoseLocked(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T) {
+  link_->addPose(id, timestamp_s, T);
   const auto it = index_.find(id);
   if (it != index_.end()) {
     estimates_[it->second] = T;
@@ -76,10 +81,39 @@ void GraphNode::setPoseLocked(std::uint32_t id, const Eigen::Isometry3d& T) {
   estimates_.push_back(T);
 }
 
+void GraphNode::holdCorrectionsLocked(bool force) {
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> c = link_->takeCorrections();
+  if (c.empty() && force && held_.empty()) {
+    for (std::size_t k = 0; k < order_.size(); ++k) c.emplace_back(order_[k], estimates_[k]);
+  }
+  if (c.empty()) return;
+  for (const auto& [id, T] : c) estimates_[index_.at(id)] = T;
+  held_ = std::move(c);  // every pose: replaces what was not published yet
+}
+
 void GraphNode::applyLocked(const ipc::WireEdge& w) {
   const PoseGraphEdge& e = w.edge;
   try {
-    if (order_.empty() && index_.count(e.from) == 0) setPoseLocked(e.from, orthonormalised(w.T_world_from));
+    // The fixes first: the in-process pipeline hands them to its graph between scans, before the
+    // next scan's edge.
+    if (w.T_sensor_gnss && !calibrated_) {
+      link_->setGnssCalibration(*w.T_sensor_gnss);
+      calibrated_ = true;
+    }
+    for (const GnssFix& f : w.fixes) link_->addFix(f);
+    if (w.fixes_only) {
+      ++stats_.fixes_entries;
+      if (link_->gnssActive()) {
+        link_->updateGnss();  // the last fixes in, as suma run's end does
+      } else {
+        link_->requestOptimisation();  // no fixes at all: still an answer over everything
+      }
+      link_->waitIdle();
+      holdCorrectionsLocked(true);
+      return;
+    }
+    if (order_.empty() && index_.count(e.from) == 0)
+      setPoseLocked(e.from, w.from_time_s, orthonormalised(w.T_world_from));
     const auto from = index_.find(e.from);
     if (from == index_.end()) {
       throw Error("edge " + std::to_string(w.seq) + " starts at unknown pose " + std::to_string(e.from));
@@ -88,9 +122,12 @@ void GraphNode::applyLocked(const ipc::WireEdge& w) {
       if (e.kind != PoseGraphEdge::Kind::Odometry) {
         throw Error("loop edge " + std::to_string(w.seq) + " reaches unknown pose " + std::to_string(e.to));
       }
-      setPoseLocked(e.to, orthonormalised(estimates_[from->second] * e.T_from_to));
+      setPoseLocked(e.to, w.to_time_s, orthonormalised(estimates_[from->second] * e.T_from_to));
     }
     link_->addEdge(e);
+    // With GNSS factors the link hands out corrections only at its updates: taken at once, so the
+    // next pose is chained in the same frame in every run and in a replay.
+    if (link_->gnssActive()) holdCorrectionsLocked(false);
   } catch (const Error& err) {
     ++stats_.edges_rejected;
     errorLocked(std::string("graph refused an edge: ") + err.what());
@@ -165,6 +202,7 @@ void GraphNode::onEdge(const lcm::ReceiveBuffer* rbuf, const std::string& channe
   stats_.edges_journaled += batch.size();
   lag_s_ = static_cast<double>(nowUtime() - batch.back().utime) * 1e-6;
   publishAckLocked(false);
+  if (!held_.empty()) publishCorrectionsLocked();  // edge_seq: this batch's last (a FIXES entry's answer)
 }
 
 void GraphNode::publishAckLocked(bool resend) {
@@ -189,6 +227,8 @@ bool GraphNode::publishCorrectionsLocked() {
     errorLocked(std::string("optimisation failed: ") + err.what());
     return false;
   }
+  if (poses.empty()) poses.swap(held_);
+  held_.clear();
   if (poses.empty()) return false;
   for (const auto& [id, T] : poses) estimates_[index_.at(id)] = T;
   const std::int64_t revision = revision_ + 1;
@@ -287,6 +327,11 @@ std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> GraphNode::poses() cons
   return out;
 }
 
+std::optional<geo::Georeference> GraphNode::gnssGeoreference() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return link_->gnssGeoreference();
+}
+
 status_t GraphNode::status() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return statusLocked();
@@ -319,6 +364,24 @@ status_t GraphNode::statusLocked() const {
   for (const auto& [name, value] : counters) {
     s.counter_names.emplace_back(name);
     s.counter_values.push_back(static_cast<std::int64_t>(value));
+  }
+  // The online GNSS factors (decision 104): what suma run's summary line says, as counters.
+  const pipeline::OnlineGnssStats g = link_->gnssStats();
+  const std::pair<const char*, std::int64_t> gnss[] = {
+      {"gnss_active", link_->gnssActive() ? 1 : 0},
+      {"gnss_fixes", static_cast<std::int64_t>(g.fixes)},
+      {"gnss_updates", static_cast<std::int64_t>(g.updates)},
+      {"gnss_priors", static_cast<std::int64_t>(g.priors)},
+      {"gnss_gated_out", static_cast<std::int64_t>(g.gated_out)},
+      {"gnss_downweighted", static_cast<std::int64_t>(g.downweighted)},
+      {"gnss_first_scan", g.first_scan ? static_cast<std::int64_t>(*g.first_scan) : -1},
+      {"gnss_drift_scan", g.drift_scan ? static_cast<std::int64_t>(*g.drift_scan) : -1},
+      {"gnss_odometry_sigma_um", static_cast<std::int64_t>(std::llround(g.odometry_sigma_m * 1e6))},
+      {"gnss_fixes_entries", static_cast<std::int64_t>(stats_.fixes_entries)},
+  };
+  for (const auto& [name, value] : gnss) {
+    s.counter_names.emplace_back(name);
+    s.counter_values.push_back(value);
   }
   std::vector<std::pair<std::string, std::int64_t>> resources;
   appendResourceCounters(resources);  // rss_kib, open_fds, threads: a leak shows over hours

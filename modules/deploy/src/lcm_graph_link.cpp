@@ -33,10 +33,12 @@ void LcmGraphLink::addPose(std::uint32_t id, double timestamp_s, const Eigen::Is
   const auto it = index_.find(id);
   if (it != index_.end()) {
     estimates_[it->second] = T;
+    times_[it->second] = timestamp_s;
   } else {
     index_.emplace(id, order_.size());
     order_.push_back(id);
     estimates_.push_back(T);
+    times_.push_back(timestamp_s);
   }
   if (!options_.publish_poses) return;
   pose_t p;
@@ -63,7 +65,35 @@ void LcmGraphLink::addEdge(const PoseGraphEdge& edge) {
     ++stats_.loop_edges_sent;
   }
   const auto from = index_.find(edge.from);
-  if (from != index_.end()) w.T_world_from = estimates_[from->second];
+  if (from != index_.end()) {
+    w.T_world_from = estimates_[from->second];
+    w.from_time_s = times_[from->second];
+  }
+  if (const auto to = index_.find(edge.to); to != index_.end()) w.to_time_s = times_[to->second];
+  sendLocked(w);
+}
+
+void LcmGraphLink::addFixes(const std::vector<GnssFix>& fixes, const std::optional<Eigen::Isometry3d>& T) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queued_fixes_.insert(queued_fixes_.end(), fixes.begin(), fixes.end());
+  if (T) T_sensor_gnss_ = T;
+}
+
+std::int64_t LcmGraphLink::sendFixes() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ipc::WireEdge w;
+  w.seq = next_seq_++;
+  w.utime = nowUtime();
+  w.fixes_only = true;
+  sendLocked(w);
+  return w.seq;
+}
+
+void LcmGraphLink::sendLocked(ipc::WireEdge& w) {
+  w.fixes = std::move(queued_fixes_);
+  queued_fixes_.clear();
+  w.T_sensor_gnss = T_sensor_gnss_;
+  stats_.fixes_sent += w.fixes.size();
   const pose_graph_edge_t msg = ipc::toMessage(w);
   Pending p;
   p.bytes.resize(static_cast<std::size_t>(msg.getEncodedSize()));

@@ -1,6 +1,7 @@
 #include "suma/deploy/odometry_node.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include <unistd.h>
 
@@ -165,7 +166,8 @@ void OdometryNode::onGnss(const lcm::ReceiveBuffer* rbuf, const std::string& cha
   }
   if (options_.drop_gnss && options_.drop_gnss(msg->utime)) return;
   try {
-    fixes_[msg->utime] = ipc::fromMessage(*msg, channel);
+    const GnssFix& f = fixes_[msg->utime] = ipc::fromMessage(*msg, channel);
+    if (taken_.count(msg->utime) == 0) untaken_[msg->utime] = f;
     if (const auto T = ipc::sensorFromGnss(*msg)) T_sensor_gnss_ = *T;
   } catch (const InputError& e) {
     ++stats_.gnss_invalid;
@@ -183,6 +185,22 @@ std::vector<GnssFix> OdometryNode::gnssFixes() const {
   out.reserve(fixes_.size());
   for (const auto& [utime, fix] : fixes_) out.push_back(fix);
   return out;
+}
+
+std::vector<GnssFix> OdometryNode::takeFixesUpTo(double t_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<GnssFix> out;
+  // By utime, so in time order: a late fix is at the front and goes with the first call after it.
+  while (!untaken_.empty() && untaken_.begin()->second.timestamp_s <= t_s) {
+    out.push_back(untaken_.begin()->second);
+    taken_.insert(untaken_.begin()->first);
+    untaken_.erase(untaken_.begin());
+  }
+  return out;
+}
+
+std::vector<GnssFix> OdometryNode::takeAllFixes() {
+  return takeFixesUpTo(std::numeric_limits<double>::infinity());
 }
 
 std::optional<Eigen::Isometry3d> OdometryNode::gnssCalibration() const {

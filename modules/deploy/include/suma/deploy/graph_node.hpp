@@ -15,6 +15,14 @@
 // own frame (which changes when it takes an optimisation's result), so that the odometry's late
 // application of corrections can never mix two frames in the graph.
 //
+// GNSS (decision 104): an edge's fixes are added to the link before the edge (the calibration from
+// the first fix that carries one), the poses with their scan times; the link switches its GNSS
+// factors on at the first fix (gnss_from_first_fix), so a run without fixes is optimised as before.
+// From then on the node takes the link's corrections right after each edge (the link hands them out
+// only at its updates), so that the poses it chains, and a journal's replay, are the same whatever
+// the threads' timing. A FIXES entry: its fixes in, an update at once, that optimisation waited
+// for and published (edge_seq >= the entry's seq: the odometry's end waits for it).
+//
 // Start: the journal is replayed (a torn last record dropped and counted), and the node announces
 // what it has (edge_ack_t with resend = 1), so the sender resends the rest.
 //
@@ -25,6 +33,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -64,6 +73,7 @@ struct GraphNodeStats {
   std::uint64_t corrections_published = 0;
   std::uint64_t journal_torn_records = 0;  ///< dropped at the journal's end on start
   std::uint64_t journal_torn_bytes = 0;
+  std::uint64_t fixes_entries = 0;  ///< FIXES entries applied (replayed ones included)
 };
 
 class GraphNode {
@@ -91,6 +101,8 @@ class GraphNode {
   std::size_t numPoses() const;
   /// The node's current estimates (its own frame), in insertion order.
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> poses() const;
+  /// The online GNSS factors' estimate of the map-to-ENU frame (of the last update), if any.
+  std::optional<geo::Georeference> gnssGeoreference() const;
   /// The status message the node would publish now.
   status_t status() const;
 
@@ -98,7 +110,10 @@ class GraphNode {
   enum Record : std::uint8_t { kEdgeRecord = 1, kRevisionRecord = 2 };
   void onEdge(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void applyLocked(const ipc::WireEdge& w);
-  void setPoseLocked(std::uint32_t id, const Eigen::Isometry3d& T);
+  void setPoseLocked(std::uint32_t id, double timestamp_s, const Eigen::Isometry3d& T);
+  /// Takes the link's corrections into the estimates and holds them for the next publication;
+  /// `force`: the current estimates when the link has none (a FIXES entry is always answered).
+  void holdCorrectionsLocked(bool force);
   bool publishCorrectionsLocked();
   void publishAckLocked(bool resend);
   status_t statusLocked() const;
@@ -116,6 +131,8 @@ class GraphNode {
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;
+  std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> held_;  // taken from the link, not published
+  bool calibrated_ = false;  // the GNSS calibration was given to the link
   GraphNodeStats stats_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{}, last_resend_request_{};

@@ -12,6 +12,11 @@
 // the later ones it cannot know yet are carried along rigidly with its last one, and every pose
 // is returned, so the caller's frame changes exactly there, as with the in-process link.
 //
+// GNSS (decision 104): addFixes() queues fixes that ride on the next edge sent (the optimiser adds
+// them before that edge, as the in-process pipeline hands fixes to its graph between scans);
+// sendFixes() sends the rest in a FIXES entry at the end of a run. Every edge carries the scan
+// times of its poses (addPose's), which the optimiser pairs with the fixes.
+//
 // Threads: the pipeline calls addPose/addEdge/takeCorrections/poll, the LCM handlers run in the
 // thread that calls lcm.handle*(); one mutex.
 #include <chrono>
@@ -45,6 +50,7 @@ struct LcmGraphLinkStats {
   std::uint64_t edges_sent = 0;  ///< first sends (dropped ones included)
   std::uint64_t loop_edges_sent = 0;
   std::uint64_t edges_resent = 0;
+  std::uint64_t fixes_sent = 0;  ///< GNSS fixes carried by edges and FIXES entries (first sends)
   std::uint64_t edges_dropped_by_hook = 0;
   std::int64_t acked_seq = -1;        ///< highest acknowledged
   std::uint64_t resend_requests = 0;  ///< acknowledgements with resend = 1 received
@@ -68,6 +74,12 @@ class LcmGraphLink : public pipeline::PoseGraphLink {
   void addEdge(const PoseGraphEdge& edge) override;
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> takeCorrections() override;
 
+  /// GNSS fixes for the optimiser, with the antenna calibration (nullopt: unknown); they ride on the
+  /// next edge sent.
+  void addFixes(const std::vector<GnssFix>& fixes, const std::optional<Eigen::Isometry3d>& T_sensor_gnss);
+  /// Sends a FIXES entry with the fixes queued (none: an empty one) and returns its seq: the end of a
+  /// run, which then waits until correctionsEdgeSeq() reaches it (the optimiser's answer).
+  std::int64_t sendFixes();
   /// Resends unacknowledged edges that waited resend_timeout_s. Returns how many it resent.
   std::size_t poll();
   std::size_t unacknowledged() const;
@@ -86,6 +98,7 @@ class LcmGraphLink : public pipeline::PoseGraphLink {
   void onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onCorrections(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   std::size_t resendLocked(bool all);
+  void sendLocked(ipc::WireEdge& w);
 
   lcm::LCM& lcm_;
   LcmGraphLinkOptions options_;
@@ -96,6 +109,9 @@ class LcmGraphLink : public pipeline::PoseGraphLink {
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::vector<std::uint32_t> order_;
   std::vector<Eigen::Isometry3d> estimates_;
+  std::vector<double> times_;          // addPose's timestamp_s, per pose
+  std::vector<GnssFix> queued_fixes_;  // for the next edge
+  std::optional<Eigen::Isometry3d> T_sensor_gnss_;
   std::optional<ipc::Corrections> latest_;  // newest received, not taken yet
   std::int64_t received_revision_ = 0;
   std::int64_t last_loop_seq_ = -1;

@@ -129,6 +129,13 @@ class OdometryNode {
   /// for the georeferenced outputs; and the calibration they carried (the latest), nullopt where none.
   std::vector<GnssFix> gnssFixes() const;
   std::optional<Eigen::Isometry3d> gnssCalibration() const;
+  /// For the graph process's online GNSS factors (decision 104): the fixes received and not taken
+  /// yet whose time is <= t_s, in time order, and from then on taken. A fix that arrives after its
+  /// time passed (a lossless resend) is taken by the next call; a repeat of a utime already taken is
+  /// not taken again. O(fixes taken).
+  std::vector<GnssFix> takeFixesUpTo(double t_s);
+  /// Every fix not taken yet (the end of a run).
+  std::vector<GnssFix> takeAllFixes();
   status_t status() const;
   std::string lastError() const;
 
@@ -156,8 +163,10 @@ class OdometryNode {
   std::int64_t newest_utime_ = 0;
   std::set<std::string> warned_;
   OdometryNodeStats stats_;
-  std::map<std::int64_t, GnssFix> fixes_;  // by utime
-  std::int64_t end_num_fixes_ = 0;         // the end's num_fixes: lossless waits for them
+  std::map<std::int64_t, GnssFix> fixes_;    // by utime
+  std::map<std::int64_t, GnssFix> untaken_;  // by utime: received, not taken by takeFixesUpTo
+  std::set<std::int64_t> taken_;             // utimes taken
+  std::int64_t end_num_fixes_ = 0;           // the end's num_fixes: lossless waits for them
   std::optional<Eigen::Isometry3d> T_sensor_gnss_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{};
