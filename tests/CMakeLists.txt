@@ -101,6 +101,10 @@ suma_add_test(test_loop_deployment SOURCES deploy/test_loop_deployment.cpp LIBS 
               TIMEOUT 1800)
 target_compile_definitions(test_loop_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_loop_deployment suma)
+# Online GNSS factors in `suma graph` (decision 104): the deployment against `suma run` online.
+suma_add_test(test_gnss_deployment SOURCES deploy/test_gnss_deployment.cpp LIBS suma::io TIMEOUT 300)
+target_compile_definitions(test_gnss_deployment PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
+add_dependencies(test_gnss_deployment suma)
 # Live sensors through MRPT's drivers (modules/hwdrivers) on the real captures; the live driver
 # (suma driver -> suma-hwdriver) over UDP and udpm in a private network namespace.
 suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_nmea.cpp hwdrivers/test_sim_pcap.cpp

@@ -1,5 +1,6 @@
-// The deployment against `suma run` (issue 15's equivalence; suma run with --gnss-factors auto, the
-// deployment's post-run GNSS factors: the online ones are in-process only, decision 87): `suma driver
+// The deployment against `suma run` (issue 15's equivalence; both with --gnss-factors auto, the
+// post-run GNSS factors: the online ones across the deployment are test_gnss_deployment's, decision
+// 104; with loops on the odometry would otherwise default to online): `suma driver
 // --lossless` and `suma odometry --lossless` as real processes over udpm inside a private network namespace,
 // loops off, on KITTI raw drives 0048 and 0052: the poses file and the map are byte-identical to `suma run`'s
 // on the same drive; the TUM poses differ only in timestamps below a microsecond (scan_t.utime is
@@ -296,9 +297,9 @@ TEST(DeploymentEquivalence, FivePercentPacketLoss) {
   // Live, loops on, the graph as a process: scans lost are counted, every edge reaches the graph.
   const pid_t graph =
       spawn({SUMA_BIN, "graph", "--lcm", kUrl, "--journal", (work / "g.jnl").string()}, work / "graph.log");
-  odometry =
-      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "live").string(), "--graph-timeout", "60"},
-            work / "live.log");
+  odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "live").string(), "--graph-timeout",
+                    "60", "--gnss-factors", "auto"},
+                   work / "live.log");
   std::this_thread::sleep_for(std::chrono::seconds(2));  // live: scans before it listens are lost
   driver = spawn({SUMA_BIN, "driver", d52, "--lcm", kUrl, "--rate", "1"}, work / "driver_live.log");
   ASSERT_EQ(waitExit(driver, 600), 0) << suma::test::readWholeFile(work / "driver_live.log");
@@ -478,7 +479,9 @@ TEST(DeploymentEquivalence, ThreeHostsOnABridgeWithTtl1GiveSumaRunsPoses) {
   const pid_t graph =
       spawnOn("gph", {"graph", "--lcm", url, "--journal", (work / "g.jnl").string()}, work / "graph.log");
   const pid_t odometry = spawnOn(
-      "odo", {"odometry", "--lcm", url, "--out", (work / "o").string(), "--lossless"}, work / "odometry.log");
+      "odo",
+      {"odometry", "--lcm", url, "--out", (work / "o").string(), "--lossless", "--gnss-factors", "auto"},
+      work / "odometry.log");
   const pid_t driver = spawnOn("drv", {"driver", d48, "--lcm", url, "--lossless"}, work / "driver.log");
   ASSERT_EQ(waitExit(driver, 600), 0) << suma::test::readWholeFile(work / "driver.log");
   ASSERT_EQ(waitExit(odometry, 120), 0) << suma::test::readWholeFile(work / "odometry.log");

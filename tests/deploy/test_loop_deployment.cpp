@@ -3,7 +3,8 @@
 // scans at 12 m/s: one lap and 100 scans of it again). The graph process is killed with SIGKILL in
 // the middle of the loop closures (once it holds 260 edges: the revisit starts at ~230) and the
 // supervisor restarts it. The deployment closes the same loops as `suma run`, its ATE is within 10 %
-// of `suma run`'s, and no edge is lost (the graph holds every edge the odometry sent).
+// of `suma run`'s, and no edge is lost (the graph holds every edge the odometry sent). Both with
+// --gnss-factors auto (the post-run GNSS factors; online across the deployment: test_gnss_deployment).
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -79,7 +80,7 @@ TEST(LoopDeployment, GraphKilledDuringTheLoopsIsRestartedAndNothingIsLost) {
       << "processes:\n"
       << "  - {name: graph, args: [graph, --journal, " << (work / "g.jnl").string() << "], daemon: true}\n"
       << "  - {name: odometry, args: [odometry, --out, " << (work / "o").string()
-      << ", --lossless, --graph-timeout, 60], restart: false}\n"
+      << ", --lossless, --graph-timeout, 60, --gnss-factors, auto], restart: false}\n"
       << "  - {name: driver, args: [driver, " << seq << ", --lossless], restart: false}\n";
   }
   lcm::LCM bus(kUrl);

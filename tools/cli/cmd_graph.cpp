@@ -1,4 +1,5 @@
 // suma graph: the pose-graph optimiser as a process of the live deployment (deploy::GraphNode).
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +25,13 @@ acknowledges it (SUMA_GRAPH_ACK), optimises with CHOLMOD on its own thread (an o
 loop edge, as `suma run` does in process) and publishes the corrected poses (SUMA_GRAPH_POSES)
 with a revision that increases strictly, across restarts too. A status (SUMA_STATUS) every second.
 
+GNSS fixes (from `suma odometry` with --gnss-factors online, its default with loops on) travel
+inside the edge stream and are journaled with it: from the first fix on the graph holds online GNSS
+position factors as `suma run` does in process (the map-to-ENU frame estimated every 10 odometry
+edges, the gated fixes as position priors; docs/georeferencing.md). Without fixes it optimises as
+before. The status counts them: gnss_fixes, gnss_updates, gnss_priors, gnss_gated_out,
+gnss_downweighted, gnss_first_scan, gnss_drift_scan, gnss_odometry_sigma_um.
+
 Restarted after a crash (kill -9 included), it rebuilds its graph from FILE (a torn last record
 is dropped and counted), announces the last edge it holds, and the odometry resends the rest. A
 new odometry run needs a new (or deleted) journal.
@@ -33,6 +41,9 @@ new odometry run needs a new (or deleted) journal.
                    udpm needs a multicast route, e.g. `ip route add 224.0.0.0/4 dev lo` on one host
   --edge-sigma M   standard deviation of an edge's best-determined direction (default 0.02 m,
                    as `suma run`)
+  --gnss-odometry-sigma M  online GNSS factors: trust the odometry at this random-walk sigma per
+                   scan (default: 0.002 m until the fixes show drift, then the edges' 0.02 m; as
+                   suma run)
   --status-period S  seconds between two status_t and repeated acknowledgements (default 1)
   --quiet          no start and stop lines on stderr
 
@@ -45,7 +56,8 @@ extern "C" void onSignal(int) { g_stop = 1; }
 }  // namespace
 
 int cmdGraph(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--journal", "--lcm", "--edge-sigma", "--status-period"}, {"--help", "--quiet"});
+  const Args args(argv, {"--journal", "--lcm", "--edge-sigma", "--gnss-odometry-sigma", "--status-period"},
+                  {"--help", "--quiet"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -60,6 +72,12 @@ int cmdGraph(const std::vector<std::string>& argv) {
   }
   options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
   if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
+  if (args.value("--gnss-odometry-sigma")) {
+    const double v = args.doubleValue("--gnss-odometry-sigma", 0.0);
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
+    options.optimiser.gnss_odometry_sigma_m = v;
+  }
   options.status_period_s = args.doubleValue("--status-period", options.status_period_s);
   if (!(options.status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
@@ -94,7 +112,14 @@ int cmdGraph(const std::vector<std::string>& argv) {
     const auto s = node.stats();
     std::cerr << "suma graph: stopped: " << (node.ackedSeq() + 1) << " edges held, " << s.edges_journaled
               << " journaled in this run, revision " << node.revision() << ", " << s.decode_errors
-              << " undecodable messages\n";
+              << " undecodable messages";
+    const pipeline::OnlineGnssStats g = node.gnssStats();
+    if (g.fixes > 0) {
+      std::cerr << "; online GNSS factors: " << g.priors << " of " << g.fixes << " fixes as position priors, "
+                << g.updates << " updates, " << g.gated_out << " gated out, " << g.downweighted
+                << " down-weighted, odometry trusted at " << g.odometry_sigma_m << " m";
+    }
+    std::cerr << "\n";
   }
   return 0;
 }

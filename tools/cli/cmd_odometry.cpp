@@ -60,8 +60,15 @@ Live (default): when it falls behind, it processes the newest scan and drops the
   --graph-timeout S  at the end, wait at most S seconds for the graph's acknowledgements and last
                      corrections (default 30)
   --sensor S / --config FILE / --no-loops / --device D / --validation: as suma run
-  --geo-origin LAT,LON,ALT / --lever-arm X,Y,Z / --gnss-factors auto|on|off / --no-gnss-factors:
-                     the georeferencing's options, as suma run
+  --geo-origin LAT,LON,ALT / --lever-arm X,Y,Z: the georeferencing's options, as suma run
+  --gnss-factors online|auto|on|off / --no-gnss-factors
+                     online (default with loops on): the fixes go to the pose graph with the edges
+                     (`suma graph`, or the local graph with --graph local) and become position priors
+                     there as in suma run's online mode (from the first fix; the end sends the last
+                     ones and waits, bounded by --graph-timeout, for that optimisation); the post-run
+                     step then only places the bent trajectory. auto / on / off (= --no-gnss-factors):
+                     no fixes to the graph, the post-run GNSS factors of suma run's auto / on / off.
+                     With --no-loops there is no graph: online is auto
   --status-period S  seconds between two status_t (default 1)
   --quiet            no start and stop lines on stderr
 )";
@@ -90,7 +97,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   const double status_period_s = args.doubleValue("--status-period", 1.0);
   if (!(status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
-  const GeoExportOptions geo_options = geoExportOptions(args);
+  GeoExportOptions geo_options = geoExportOptions(args, true);
   deploy::useFixedMallocThresholds();  // a long-running process: freed big blocks go back (decision 100)
   OutputDir out(*out_dir);             // writable, and an earlier run's outputs removed, before any work
 
@@ -106,8 +113,16 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   pipeline::SumaPipeline suma(ctx, config);
   std::unique_ptr<pipeline::OptimiserLink> local;
   std::unique_ptr<deploy::LcmGraphLink> remote;
+  // Online GNSS factors (decision 104): the fixes go to the graph, which switches them on at the first.
+  const bool online_gnss =
+      geo_options.gnss_factors == GeoExportOptions::Factors::Online && config.loops.enabled;
+  if (geo_options.gnss_factors == GeoExportOptions::Factors::Online && !online_gnss)
+    geo_options.gnss_factors = GeoExportOptions::Factors::Auto;  // no graph to bend in: as before
   if (config.loops.enabled && graph_where == "local") {
-    local = std::make_unique<pipeline::OptimiserLink>();
+    pipeline::OptimiserLinkOptions lo;
+    lo.gnss_from_first_fix = online_gnss;
+    lo.gnss_options.georef.origin = geo_options.origin;
+    local = std::make_unique<pipeline::OptimiserLink>(lo);
     suma.setPoseGraphLink(local.get());
   } else if (config.loops.enabled) {
     deploy::LcmGraphLinkOptions lo;
@@ -156,6 +171,29 @@ int cmdOdometry(const std::vector<std::string>& argv) {
               << (config.loops.enabled ? "on (graph " + graph_where + ")" : std::string("off")) << ", on "
               << ctx.info().name << "; waiting for scans on SUMA_SCAN\n";
   }
+  // The calibration the fixes carried, the lever arm overridden by --lever-arm as suma run does.
+  const auto calibration = [&]() -> std::optional<Eigen::Isometry3d> {
+    std::optional<Eigen::Isometry3d> T = node.gnssCalibration();
+    if (geo_options.lever_arm) {
+      if (!T) T = Eigen::Isometry3d::Identity();
+      T->translation() = *geo_options.lever_arm;
+    }
+    return T;
+  };
+  std::size_t fixes_forwarded = 0;
+  bool local_calibrated = false;
+  const auto forward = [&](const std::vector<GnssFix>& fixes) {
+    if (fixes.empty()) return;
+    fixes_forwarded += fixes.size();
+    if (remote) remote->addFixes(fixes, calibration());
+    if (local) {
+      if (!local_calibrated) {
+        if (const auto T = calibration()) local->setGnssCalibration(*T);
+        local_calibrated = true;
+      }
+      for (const GnssFix& f : fixes) local->addFix(f);
+    }
+  };
   RunSummary summary;
   summary.input = "LCM " + args.value("--lcm", std::string("(default URL)")) + " SUMA_SCAN";
   summary.device = ctx.info().name;
@@ -185,6 +223,9 @@ int cmdOdometry(const std::vector<std::string>& argv) {
       }
       fit.after(r, in->seq);
       node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
+      // As suma run hands fixes to its graph: those whose time this scan reached, after the scan;
+      // over LCM they ride on the next edge.
+      if (online_gnss) forward(node.takeFixesUpTo(r.timestamp_s));
       stats.write(r);
       summarize(summary, r);
       capacity.check(summary, r);
@@ -193,19 +234,26 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   }
   summary.stop_signal = stopSignal();  // a stop signal is this process's ordinary end: exit status 0
   summary.scans_in_input = node.stats().scans_received;
-  // The end: the graph process has every edge and has answered the last loop.
+  // The end: the last fixes to the graph (a FIXES entry over LCM: the graph updates its GNSS factors
+  // and answers), as suma run's last updateGnss().
+  if (online_gnss) forward(node.takeAllFixes());
+  std::int64_t answer_seq = remote ? remote->lastLoopSeq() : -1;
+  if (remote && fixes_forwarded > 0) answer_seq = remote->sendFixes();
+  if (local && fixes_forwarded > 0) local->updateGnss();
+  // The graph process has every edge and has answered the last loop (and the FIXES entry).
   if (remote) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(graph_timeout_s);
     while (std::chrono::steady_clock::now() < until &&
-           (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < remote->lastLoopSeq())) {
+           (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < answer_seq)) {
       remote->poll();
       node.poll();
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    if (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < remote->lastLoopSeq()) {
-      warn(summary, std::to_string(remote->unacknowledged()) +
-                        " edges unacknowledged / last loop unanswered by the graph process after " +
-                        std::to_string(graph_timeout_s) + " s (is suma graph running?)");
+    if (remote->unacknowledged() > 0 || remote->correctionsEdgeSeq() < answer_seq) {
+      warn(summary, std::to_string(remote->unacknowledged()) + " edges unacknowledged / last " +
+                        (fixes_forwarded > 0 ? "FIXES entry" : "loop") +
+                        " unanswered by the graph process after " + std::to_string(graph_timeout_s) +
+                        " s (is suma graph running?)");
     }
   }
   const Trajectory trajectory = suma.finish(local.get());
@@ -213,6 +261,12 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   summary.loops_enabled = config.loops.enabled;
   summary.loops = suma.loopEvents();
   if (local) summarizeOptimiser(summary, *local);
+  if (online_gnss) {
+    geo_options.online_summary =
+        local ? describeOnlineGnss(local->gnssStats())
+              : "online GNSS factors in the graph process: " + std::to_string(fixes_forwarded) +
+                    " fixes forwarded; suma graph's status counts priors, updates, gated fixes";
+  }
   if (remote) {
     summary.loop_edges = remote->stats().loop_edges_sent;
     summary.optimisations = remote->stats().corrections_applied;  // the graph process's, as applied here

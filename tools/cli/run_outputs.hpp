@@ -86,6 +86,8 @@ class CapacityWarnings {
 
 /// The in-process optimiser's figures for the report.
 void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph);
+/// georef.json's reason and the summary's line for online GNSS factors (cmd_run.cpp).
+std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s);
 /// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
 /// and report.json; `after_map` (suma run: the georeferenced outputs) runs once map.ply is written,
 /// before report.json.

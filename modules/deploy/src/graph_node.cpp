@@ -327,6 +327,11 @@ std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> GraphNode::poses() cons
   return out;
 }
 
+pipeline::OnlineGnssStats GraphNode::gnssStats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return link_->gnssStats();
+}
+
 std::optional<geo::Georeference> GraphNode::gnssGeoreference() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return link_->gnssGeoreference();

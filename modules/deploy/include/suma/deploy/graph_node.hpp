@@ -101,6 +101,8 @@ class GraphNode {
   std::size_t numPoses() const;
   /// The node's current estimates (its own frame), in insertion order.
   std::vector<std::pair<std::uint32_t, Eigen::Isometry3d>> poses() const;
+  /// What the online GNSS factors did (all zero while no fix came).
+  pipeline::OnlineGnssStats gnssStats() const;
   /// The online GNSS factors' estimate of the map-to-ENU frame (of the last update), if any.
   std::optional<geo::Georeference> gnssGeoreference() const;
   /// The status message the node would publish now.
