@@ -270,17 +270,19 @@ bool GraphNode::poll() {
 }
 
 void GraphNode::finish() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    link_->requestOptimisation();
-  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  link_->requestOptimisation();
+  // Without GNSS factors the wait is the optimiser's alone: no lock, the handlers go on meanwhile.
+  // With them waitIdle() takes the result into the link's state, which the handlers change too.
+  if (!link_->gnssActive()) lock.unlock();
+  std::string failed;
   try {
-    link_->waitIdle();  // no lock: the handlers go on meanwhile
+    link_->waitIdle();
   } catch (const Error& err) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    errorLocked(std::string("optimisation failed: ") + err.what());
+    failed = std::string("optimisation failed: ") + err.what();
   }
-  std::lock_guard<std::mutex> lock(mutex_);
+  if (!lock.owns_lock()) lock.lock();
+  if (!failed.empty()) errorLocked(failed);
   publishCorrectionsLocked();
 }
 

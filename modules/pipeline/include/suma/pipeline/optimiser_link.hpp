@@ -3,6 +3,7 @@
 // loop edge asks for an optimisation on the optimiser's thread; tracking never waits for it.
 // A process boundary goes here later: the same calls become pose_graph_edge_t out and
 // corrected_poses_t in over LCM.
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -113,7 +114,9 @@ class OptimiserLink : public PoseGraphLink {
   bool drift_ = false;
   std::unordered_map<std::uint32_t, std::size_t> index_;
   std::unique_ptr<geo::OnlineGnssFactors> gnss_;  // set: the trajectory is tracked
-  bool gnss_active_ = false;                      // the GNSS factors' schedule is on
+  // The GNSS factors' schedule is on. Atomic: the graph process waits for the optimiser without its
+  // lock while no fix came (waitIdle reads it), and a handler's first addFix may set it meanwhile.
+  std::atomic<bool> gnss_active_{false};
   OnlineGnssStats gnss_stats_;
   std::uint32_t since_update_ = 0;
   bool loop_pending_ = false;  // GNSS: a loop edge waits for the next update's optimisation
