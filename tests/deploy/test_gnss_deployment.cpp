@@ -5,7 +5,8 @@
 // in process; the odometry's georef.json says online, and its residual against the fixes and its
 // poses are `suma run`'s within what the processes' timing allows: the odometry applies the graph's
 // corrections when they arrive, `suma run` at the next scan (measured: poses within 2.0 mm,
-// residual RMS within 0.01 mm).
+// residual RMS within 0.01 mm). The same with `--graph local` (the odometry's in-process link:
+// measured 3.9 mm; the fixes cross as gnss_t, microsecond times and accuracies from a variance).
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -39,27 +40,52 @@ double jsonNumber(const std::string& json, const std::string& key) {
   return at == std::string::npos ? NAN : std::atof(json.c_str() + at + k.size());
 }
 
-}  // namespace
-
-TEST(GnssDeployment, GraphProcessBendsTheDriveAsSumaRunOnline) {
+/// A private network namespace, the simulated drive and `suma run` on it (online GNSS factors, its
+/// default); false (with the reason in `why`) where the namespace is refused.
+bool prepare(const fs::path& work, std::string& why) {
   if (::unshare(CLONE_NEWNET) != 0 ||
       std::system("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo") !=
           0) {
-    const char* why = "a private network namespace with loopback multicast is not available here";
-    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
-    GTEST_SKIP() << why;
+    why = "a private network namespace with loopback multicast is not available here";
+    return false;
   }
-  const fs::path work = fs::temp_directory_path() / ("suma_gnss_deployment_" + std::to_string(::getpid()));
   fs::remove_all(work);
   fs::create_directories(work);
   const std::string bin = SUMA_BIN;
-  ASSERT_EQ(run(bin + " sim --out " + (work / "sim").string() +
+  EXPECT_EQ(run(bin + " sim --out " + (work / "sim").string() +
                     " --scans 150 --speed 12 --gnss-noise 1.5 --gnss-bias 0 --gnss-outliers 0.05",
                 work / "sim.log"),
             0);
-  const std::string seq = (work / "sim" / "sequences" / "00").string();
-  ASSERT_EQ(run(bin + " run " + seq + " --out " + (work / "run").string(), work / "run.log"), 0)
+  EXPECT_EQ(
+      run(bin + " run " + (work / "sim" / "sequences" / "00").string() + " --out " + (work / "run").string(),
+          work / "run.log"),
+      0)
       << suma::test::readWholeFile(work / "run.log");
+  return true;
+}
+
+double maxPoseDistance(const fs::path& a_file, const fs::path& b_file) {
+  const auto a = suma::io::readKittiPoses(a_file.string());
+  const auto b = suma::io::readKittiPoses(b_file.string());
+  EXPECT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    worst = std::max(worst, (a[i].T_world_sensor.translation() - b[i].T_world_sensor.translation()).norm());
+  return worst;
+}
+
+}  // namespace
+
+TEST(GnssDeployment, GraphProcessBendsTheDriveAsSumaRunOnline) {
+  const fs::path work = fs::temp_directory_path() / ("suma_gnss_deployment_" + std::to_string(::getpid()));
+  std::string why;
+  if (!prepare(work, why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why;
+  }
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const std::string bin = SUMA_BIN;
+  const std::string seq = (work / "sim" / "sequences" / "00").string();
   {
     std::ofstream y(work / "deploy.yaml");
     y << "lcm: \"" << kUrl << "\"\nrestart: {max_restarts: 3, backoff_initial_s: 0.5, backoff_max_s: 2}\n"
@@ -88,13 +114,40 @@ TEST(GnssDeployment, GraphProcessBendsTheDriveAsSumaRunOnline) {
   std::printf("online GNSS factors: horizontal residual RMS suma run %.5f m, deployment %.5f m\n", rms_run,
               rms_dep);
   EXPECT_NEAR(rms_dep, rms_run, 0.02);
-  const auto a = suma::io::readKittiPoses((work / "run" / "poses_kitti.txt").string());
-  const auto b = suma::io::readKittiPoses((work / "o" / "poses_kitti.txt").string());
-  ASSERT_EQ(a.size(), b.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    worst = std::max(worst, (a[i].T_world_sensor.translation() - b[i].T_world_sensor.translation()).norm());
+  const double worst = maxPoseDistance(work / "run" / "poses_kitti.txt", work / "o" / "poses_kitti.txt");
   std::printf("poses: deployment vs suma run at most %.4f m apart\n", worst);
+  EXPECT_LT(worst, 0.05);
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+TEST(GnssDeployment, LocalGraphTakesTheFixesAsSumaRunOnline) {
+  const fs::path work = fs::temp_directory_path() / ("suma_gnss_local_" + std::to_string(::getpid()));
+  std::string why;
+  if (!prepare(work, why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why;
+  }
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const std::string bin = SUMA_BIN;
+  const std::string seq = (work / "sim" / "sequences" / "00").string();
+  // --graph local: the same fixes to the odometry's in-process link (no graph process).
+  {
+    std::ofstream y(work / "local.yaml");
+    y << "lcm: \"" << kUrl << "\"\nprocesses:\n"
+      << "  - {name: odometry, args: [odometry, --out, " << (work / "l").string()
+      << ", --lossless, --graph, local], restart: false}\n"
+      << "  - {name: driver, args: [driver, " << seq << ", --lossless], restart: false}\n";
+  }
+  ASSERT_EQ(run(bin + " up " + (work / "local.yaml").string(), work / "up.log"), 0)
+      << suma::test::readWholeFile(work / "up.log");
+  const std::string geo_run = suma::test::readWholeFile(work / "run" / "georef.json");
+  const std::string geo_local = suma::test::readWholeFile(work / "l" / "georef.json");
+  EXPECT_NE(geo_local.find("\"online\": true"), std::string::npos) << geo_local;
+  EXPECT_NE(geo_local.find("fixes as position priors in the pose graph"), std::string::npos) << geo_local;
+  EXPECT_NEAR(jsonNumber(geo_local, "residual_horizontal_rms_m"),
+              jsonNumber(geo_run, "residual_horizontal_rms_m"), 0.02);
+  const double worst = maxPoseDistance(work / "run" / "poses_kitti.txt", work / "l" / "poses_kitti.txt");
+  std::printf("poses: --graph local vs suma run at most %.4f m apart\n", worst);
   EXPECT_LT(worst, 0.05);
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
