@@ -4,9 +4,9 @@
 // fixes travel inside the edge stream to `suma graph`, which bends the trajectory as `suma run` does
 // in process; the odometry's georef.json says online, and its residual against the fixes and its
 // poses are `suma run`'s within what the processes' timing allows: the odometry applies the graph's
-// corrections when they arrive, `suma run` at the next scan (measured: poses within 2.0 mm,
+// corrections when they arrive, `suma run` at the next scan (measured: poses within 1.8-3.8 mm,
 // residual RMS within 0.01 mm). The same with `--graph local` (the odometry's in-process link:
-// measured 3.9 mm; the fixes cross as gnss_t, microsecond times and accuracies from a variance).
+// measured 2.3-3.9 mm; the fixes cross as gnss_t, microsecond times and accuracies from a variance).
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
