@@ -55,6 +55,9 @@ deployment:
   --active-area-m R     map.active_area_radius_m (default: the configuration's, 150 m)
   --offload-every N     map.offload_every_scans (default: the configuration's, 50)
   --no-loops            loop closure off (no graph process)
+  --gnss-factors MODE   the odometry's --gnss-factors (default auto: the post-run step; the
+                        memory verdicts, decision 102, were set without online GNSS factors in the
+                        graph; online adds the fixes and their priors to it: docs/reliability.md)
   --interval S          sampling period, seconds (default 5)
   --window N            the driver's --window (default 4)
   --status-period S     every process's --status-period (default 1 s)
@@ -73,7 +76,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 self=$root/tools/soak.sh
 drive="" sim_dir="" scans=0 sim_scans=0 out="" suma="" sensor=kitti_hdl64 capacity=2750000
 host_mib=48 active_m="" offload_every="" status_period=1 loops=1 interval=5 window=4 netns=1 analyse="" rss_tol=0.05
-spill_slack_mib=0 graph_bpp=8192
+spill_slack_mib=0 graph_bpp=8192 gnss_factors=auto
 url="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 inside=0
 args=("$@")
@@ -93,6 +96,7 @@ while [ $# -gt 0 ]; do
     --offload-every) offload_every=$2; shift ;;
     --status-period) status_period=$2; shift ;;
     --no-loops) loops=0 ;;
+    --gnss-factors) gnss_factors=$2; shift ;;
     --interval) interval=$2; shift ;;
     --window) window=$2; shift ;;
     --no-netns) netns=0 ;;
@@ -485,7 +489,7 @@ if [ "$loops" = 1 ]; then
   loop_args=()
 fi
 TMPDIR=$out/tmp "$suma" odometry --lossless --lcm "$url" --out "$out/run" --sensor "$sensor" --status-period "$status_period" \
-  --config "$out/soak.yaml" "${loop_args[@]}" > "$out/odometry.log" 2>&1 &
+  --config "$out/soak.yaml" --gnss-factors "$gnss_factors" "${loop_args[@]}" > "$out/odometry.log" 2>&1 &
 odo_pid=$!
 pids+=("$odo_pid")
 "$suma" driver "$seq_dir" --lossless --window "$window" --status-period "$status_period" --lcm "$url" --max-scans "$total" \
