@@ -99,8 +99,9 @@ void expectSameGeoreference(const std::string& name, const fs::path& ref, const 
     EXPECT_EQ(off, 0u) << name << ": " << off << " numbers of " << f << " differ by more than 0.1 mm";
   }
   ASSERT_EQ(fs::exists(ref / "map.las"), fs::exists(odo / "map.las")) << name;
-  if (fs::exists(ref / "map.las"))
+  if (fs::exists(ref / "map.las")) {
     EXPECT_EQ(fs::file_size(ref / "map.las"), fs::file_size(odo / "map.las")) << name << ": map.las";
+  }
 }
 
 /// Enters a private network namespace with loopback multicast; skips (locally) or fails (CI).

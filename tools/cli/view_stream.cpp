@@ -47,9 +47,10 @@ void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r, const 
   map_tail_ += r.surfels_created + r.surfels_returned;  // the slots appended since the last message
   if (last_map_s_ && r.timestamp_s - *last_map_s_ < 0.25 && r.timestamp_s >= *last_map_s_) return;
   last_map_s_ = r.timestamp_s;
-  const map_points_t m =
-      ipc::mapPointsMessage(map.createdSince(map_from_scan_, 1u << 17), r.index, utime, 3000);
+  const map_points_t m = ipc::mapPointsMessage(map.createdSince(map_from_scan_, map_tail_), r.index, utime,
+                                               3000, &scan, r.T_world_sensor);
   map_from_scan_ = map.numPoses();
+  map_tail_ = 0;
   lcm_->publish(ipc::kMapPointsChannel, &m);
 }
 
