@@ -106,7 +106,7 @@ add_dependencies(test_loop_deployment suma)
 # Live sensors through MRPT's drivers (modules/hwdrivers) on the real captures; the live driver
 # (suma driver -> suma-hwdriver) over UDP and udpm in a private network namespace.
 suma_add_test(test_hwdrivers SOURCES hwdrivers/test_velodyne.cpp hwdrivers/test_nmea.cpp hwdrivers/test_sim_pcap.cpp
-              LIBS suma::hwdrivers suma::geo suma::io TIMEOUT 120)
+              LIBS suma::hwdrivers suma::geo suma::io suma::sim TIMEOUT 120)
 target_compile_definitions(test_hwdrivers PRIVATE SUMA_BIN="$<TARGET_FILE:suma>")
 add_dependencies(test_hwdrivers suma)
 suma_add_test(test_live_driver SOURCES hwdrivers/test_live_driver.cpp LIBS suma::ipc suma::io suma::eval util

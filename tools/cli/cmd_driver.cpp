@@ -68,7 +68,8 @@ beside suma, so that suma itself does not load MRPT's ~330 driver libraries); no
                          parse (empty fields), status V, quality 0 / 6 / 7 (geo's screening)
   MRPT 2.5.8 decodes the first of the two firing sequences of each block only: a VLP-16 rotation has
   ~900 columns of 0.4 deg (run suma odometry --config docs/sensor-vlp16-mrpt.yaml), an HDL-32E its
-  lasers 0-15; its UDP loop takes ~1000 packets/s (a VLP-16's 754; not an HDL-32E's 1808).
+  lasers 0-15, an HDL-64E its lasers 0-15 and 32-47; its UDP loop takes ~1000 packets/s (a VLP-16's
+  754; not an HDL-32E's 1808 nor an HDL-64E's ~3480: read those from a pcap).
   A Velodyne and an NMEA receiver may run together. The first rotation is dropped when it is partial
   (listening began mid-rotation); the last, unfinished one of a capture too. A first rotation and any
   without a GPS time are stamped with the host's clock on arrival (MRPT).

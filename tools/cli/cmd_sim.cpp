@@ -57,11 +57,15 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
   --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
                    suma convert would: every scan and every GNSS fix
-  --pcap FILE      also write what a VLP-16 puts on the wire (--sensor vlp16): a pcap of its UDP
-                   data packets (port 2368, 75 per sweep) and, before each sweep, a position packet
-                   (port 8308) with the simulated fix as $GPRMC (status V in outages); the capture's
-                   clock is the simulation's time + 2020-01-01 00:00:00 UTC. Read it with
-                   suma driver --velodyne-pcap FILE, or replay it onto UDP (docs/simulator.md)
+  --pcap FILE      also write what a VLP-16 (--sensor vlp16) or an HDL-64E (--sensor kitti_hdl64)
+                   puts on the wire: a pcap of its UDP data packets (port 2368; per sweep 75 of the
+                   VLP-16, 348 of the HDL-64E) and, before each sweep, a position packet (port 8308)
+                   with the simulated fix as $GPRMC (status V in outages); the capture's clock is
+                   the simulation's time + 2020-01-01 00:00:00 UTC. The HDL-64E's laser elevations
+                   go to FILE.db.xml (a Velodyne calibration file). Read it with suma driver
+                   --velodyne-pcap FILE (HDL-64E: --velodyne-model HDL64 --velodyne-calibration
+                   FILE.db.xml; MRPT 2.5.8 decodes 32 of its 64 lasers), or replay it onto UDP
+                   (docs/simulator.md)
   --gnss-noise M   white GNSS noise per fix, 1-sigma horizontal (vertical 1.5x), m (default 0.3)
   --gnss-bias M    slowly wandering bias (Gauss-Markov, 60 s), 1-sigma, m (default 1)
   --gnss-outage S  one outage in the middle third of the drive, s (default 15)
@@ -174,8 +178,10 @@ SimOptions simOptions(const Args& args) {
                      ": the name must contain .rawlog (how suma and MRPT know rawlogs)");
   }
   o.pcap = args.value("--pcap");
-  if (o.pcap && o.model.name != "vlp16")
-    throw UsageError("--pcap writes VLP-16 packets: it needs --sensor vlp16");
+  if (o.pcap && !sim::VelodynePcapWriter::modelOf(o.model)) {
+    throw UsageError("--pcap writes VLP-16 or HDL-64E packets: it needs --sensor vlp16 or kitti_hdl64, not " +
+                     o.model.name);
+  }
   o.distortion = args.flag("--motion-distortion");
   o.gnss.seed = o.seed;
   o.gnss.white_sigma_m = args.doubleValue("--gnss-noise", o.gnss.white_sigma_m);
@@ -236,7 +242,7 @@ struct DriveResult {
 /// Casts and writes every scan of the drive (with a progress bar on a terminal).
 DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const sim::Scene& scene,
                           const sim::MovingVehicles& vehicles, const sim::KittiDatasetWriter& writer,
-                          const std::vector<GnssFix>& fixes, sim::Vlp16PcapWriter* pcap) {
+                          const std::vector<GnssFix>& fixes, sim::VelodynePcapWriter* pcap) {
   sim::ScanOptions so;
   so.seed = o.seed;
   so.threads = o.threads;
@@ -320,8 +326,11 @@ int cmdSim(const std::vector<std::string>& argv) {
   std::cout << std::endl;
 
   const sim::KittiDatasetWriter writer(o.out_dir);
-  std::optional<sim::Vlp16PcapWriter> pcap;
-  if (o.pcap) pcap.emplace(*o.pcap, o.model);
+  std::optional<sim::VelodynePcapWriter> pcap;
+  if (o.pcap) {
+    pcap.emplace(*o.pcap, o.model);
+    if (pcap->model() == sim::VelodynePcapWriter::Model::kHdl64) pcap->writeCalibration(*o.pcap + ".db.xml");
+  }
   const DriveResult drive = simulateDrive(o, poses, scene, vehicles, writer, fixes, pcap ? &*pcap : nullptr);
   writer.finish(poses, fixes);
   writeOutliers();
@@ -330,8 +339,11 @@ int cmdSim(const std::vector<std::string>& argv) {
             << drive.points / std::max<std::size_t>(1, poses.size()) << " points per scan, " << o.threads
             << " threads\n  sequence in " << writer.sequenceDir() << "\n";
   if (pcap) {
-    std::cout << "  pcap " << *o.pcap << " (" << pcap->dataPackets() << " VLP-16 data packets, "
-              << pcap->positionPackets() << " position packets)\n";
+    std::cout << "  pcap " << *o.pcap << " (" << pcap->dataPackets() << " " << pcap->modelName()
+              << " data packets, " << pcap->positionPackets() << " position packets)\n";
+    if (pcap->model() == sim::VelodynePcapWriter::Model::kHdl64)
+      std::cout << "  calibration " << *o.pcap
+                << ".db.xml (suma driver --velodyne-model HDL64 --velodyne-calibration)\n";
   }
   if (o.rawlog) {
     writer.writeRawlog(*o.rawlog, fixes);
