@@ -337,3 +337,60 @@ TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollo
   EXPECT_LT(ate2, std::max(0.05, 2.0 * ate_run));
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }
+
+// The simulated HDL-64E (suma sim --pcap, decision 108) through MRPT's pcap reader as an HDL64 with
+// the capture's db.xml, lossless into the odometry with docs/sensor-hdl64-mrpt.yaml: MRPT 2.5.8
+// decodes 32 of the 64 lasers (every other beam of the simulated fan), and the odometry follows the
+// ground truth on them. Over UDP an HDL-64E's ~3480 packets/s are beyond MRPT's loop (~1000/s):
+// only the pcap reader here.
+TEST(LiveDriver, SimulatedHdl64CaptureThroughMrptsPcapReaderAndOdometryFollowsTheGroundTruth) {
+  std::string why;
+  if (!suma::test::enterLoopbackNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the live driver test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_live_sim64_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string pcap = (work / "drive.pcap").string();
+  constexpr int kScans = 40;  // 4 s, 32 m of the block route
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "sim", "--out", (work / "sim").string(), "--sensor", "kitti_hdl64",
+                            "--scans", std::to_string(kScans), "--pcap", pcap},
+                           work / "sim.log"),
+                     120),
+            0)
+      << suma::test::readWholeFile(work / "sim.log");
+  ASSERT_EQ(
+      waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out", (work / "run").string(),
+                      "--sensor", "kitti_hdl64", "--no-loops", "--gnss-factors", "off"},
+                     work / "run.log"),
+               300),
+      0)
+      << suma::test::readWholeFile(work / "run.log");
+  const pid_t odometry =
+      spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "o").string(), "--config",
+             std::string(SUMA_SOURCE_DIR) + "/docs/sensor-hdl64-mrpt.yaml", "--no-loops", "--lossless"},
+            work / "odometry.log");
+  const pid_t driver =
+      spawn({SUMA_BIN, "driver", "--velodyne-pcap", pcap, "--velodyne-model", "HDL64",
+             "--velodyne-calibration", pcap + ".db.xml", "--rate", "0", "--lossless", "--lcm", kUrl},
+            work / "driver.log");
+  ASSERT_EQ(waitExit(driver, 120), 0) << suma::test::readWholeFile(work / "driver.log");
+  ASSERT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / "odometry.log");
+  const std::string log = suma::test::readWholeFile(work / "driver.log");
+  EXPECT_NE(log.find("39 scans published"), std::string::npos) << log;           // the last rotation stays
+  EXPECT_NE(log.find("velodyne_data_packets 13572"), std::string::npos) << log;  // 39 x 348
+  const auto est = suma::io::readKittiPoses((work / "o" / "poses_kitti.txt").string());
+  const auto gt_all = suma::io::readKittiPoses((work / "run" / "ground_truth_kitti_poses.txt").string());
+  ASSERT_EQ(est.size(), static_cast<std::size_t>(kScans - 1));
+  ASSERT_EQ(gt_all.size(), static_cast<std::size_t>(kScans));
+  const suma::Trajectory gt(gt_all.begin(), gt_all.begin() + kScans - 1);
+  const double ate = suma::eval::computeAte(est, gt).rmse_m;
+  const double ate_run =
+      suma::eval::computeAte(suma::io::readKittiPoses((work / "run" / "poses_kitti.txt").string()), gt_all)
+          .rmse_m;
+  std::cout << "simulated HDL-64E capture through MRPT (32 of 64 lasers), lossless: " << est.size()
+            << " poses, ATE " << ate << " m (suma run on the simulated 64-beam scans: " << ate_run << " m)\n";
+  EXPECT_LT(ate, std::max(0.05, 2.0 * ate_run));
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
