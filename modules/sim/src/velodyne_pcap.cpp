@@ -47,6 +47,25 @@ std::string nmeaAngle(double deg, int degree_digits) {
   return buf;
 }
 
+struct CivilDate {
+  int year, month, day;
+};
+
+/// The UTC date of `secs` since 1970 (H. Hinnant's civil_from_days).
+CivilDate civilDate(long long secs) {
+  const long long z = secs / 86400 + 719468;
+  const long long era = z / 146097;
+  const long long doe = z - era * 146097;
+  const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const long long mp = (5 * doy + 2) / 153;
+  CivilDate c;
+  c.day = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
+  c.month = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
+  c.year = static_cast<int>(yoe + era * 400 + (c.month <= 2 ? 1 : 0));
+  return c;
+}
+
 std::string withChecksum(const std::string& body) {
   unsigned x = 0;
   for (const char c : body) x ^= static_cast<unsigned char>(c);
@@ -157,40 +176,29 @@ void VelodynePcapWriter::writeSweep(const Scan& scan, double t_start_s, const st
 
 void VelodynePcapWriter::writePosition(double t_start_s, const std::optional<GnssFix>& fix) {
   // Position packet: $GPRMC at the sweep's start.
-  {
-    const double t = kEpochUtc + t_start_s;
-    const auto secs = static_cast<long long>(std::floor(t));
-    const int day_s = static_cast<int>(secs % 86400);
-    const double frac = t - static_cast<double>(secs);
-    // civil date of the day (H. Hinnant's civil_from_days)
-    long long z = secs / 86400 + 719468;
-    const long long era = z / 146097;
-    const long long doe = z - era * 146097;
-    const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-    const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    const long long mp = (5 * doy + 2) / 153;
-    const int d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-    const int m = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-    const int y = static_cast<int>(yoe + era * 400 + (m <= 2 ? 1 : 0));
-    char hms[32], date[16];
-    std::snprintf(hms, sizeof(hms), "%02d%02d%05.2f", day_s / 3600, day_s / 60 % 60, day_s % 60 + frac);
-    std::snprintf(date, sizeof(date), "%02d%02d%02d", d, m, y % 100);
-    std::string body = std::string("GPRMC,") + hms;
-    if (fix) {
-      body += ",A," + nmeaAngle(fix->latitude_deg, 2) + (fix->latitude_deg < 0 ? ",S," : ",N,") +
-              nmeaAngle(fix->longitude_deg, 3) + (fix->longitude_deg < 0 ? ",W," : ",E,") + "0.0,0.0," +
-              date + ",,,A";
-    } else {
-      body += ",V,,,,,,," + std::string(date) + ",,,N";
-    }
-    const std::string sentence = withChecksum(body);
-    std::array<std::uint8_t, kPositionSize> p{};
-    put32(p.data() + 198, usPastHour(t));
-    p[202] = 2;  // PPS locked
-    std::memcpy(p.data() + 206, sentence.data(), std::min<std::size_t>(sentence.size(), kPositionSize - 206));
-    writeRecord(t_start_s, 8308, p.data(), p.size());
-    ++position_packets_;
+  const double t = kEpochUtc + t_start_s;
+  const auto secs = static_cast<long long>(std::floor(t));
+  const int day_s = static_cast<int>(secs % 86400);
+  const double frac = t - static_cast<double>(secs);
+  const CivilDate c = civilDate(secs);
+  char hms[32], date[16];
+  std::snprintf(hms, sizeof(hms), "%02d%02d%05.2f", day_s / 3600, day_s / 60 % 60, day_s % 60 + frac);
+  std::snprintf(date, sizeof(date), "%02d%02d%02d", c.day, c.month, c.year % 100);
+  std::string body = std::string("GPRMC,") + hms;
+  if (fix) {
+    body += ",A," + nmeaAngle(fix->latitude_deg, 2) + (fix->latitude_deg < 0 ? ",S," : ",N,") +
+            nmeaAngle(fix->longitude_deg, 3) + (fix->longitude_deg < 0 ? ",W," : ",E,") + "0.0,0.0," + date +
+            ",,,A";
+  } else {
+    body += ",V,,,,,,," + std::string(date) + ",,,N";
   }
+  const std::string sentence = withChecksum(body);
+  std::array<std::uint8_t, kPositionSize> p{};
+  put32(p.data() + 198, usPastHour(t));
+  p[202] = 2;  // PPS locked
+  std::memcpy(p.data() + 206, sentence.data(), std::min<std::size_t>(sentence.size(), kPositionSize - 206));
+  writeRecord(t_start_s, 8308, p.data(), p.size());
+  ++position_packets_;
 }
 
 void VelodynePcapWriter::writeVlp16Data(const Scan& scan, double t_start_s) {
@@ -292,22 +300,14 @@ void VelodynePcapWriter::writeHdl64Data(const Scan& scan, double t_start_s, bool
     put32(pkt.data() + 1200, usPastHour(kEpochUtc + t));
     // Status type and value (S3): the UTC time and date, then the GPS status, one per packet.
     const auto secs = static_cast<long long>(std::floor(kEpochUtc + t));
-    long long z = secs / 86400 + 719468;  // civil date (H. Hinnant's civil_from_days)
-    const long long era = z / 146097;
-    const long long doe = z - era * 146097;
-    const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-    const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    const long long mp = (5 * doy + 2) / 153;
-    const int day = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-    const int month = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-    const int year = static_cast<int>(yoe + era * 400 + (month <= 2 ? 1 : 0));
+    const CivilDate c = civilDate(secs);
     const int day_s = static_cast<int>(secs % 86400);
     const std::array<std::pair<char, int>, 7> status = {{{'H', day_s / 3600},
                                                          {'M', day_s / 60 % 60},
                                                          {'S', day_s % 60},
-                                                         {'D', day},
-                                                         {'N', month},
-                                                         {'Y', year % 100},
+                                                         {'D', c.day},
+                                                         {'N', c.month},
+                                                         {'Y', c.year % 100},
                                                          {'G', gps_valid ? 'A' : 'V'}}};
     const auto& [type, value] = status[data_packets_ % status.size()];
     pkt[1204] = static_cast<std::uint8_t>(type);
