@@ -64,8 +64,9 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
                    the simulation's time + 2020-01-01 00:00:00 UTC. The HDL-64E's laser elevations
                    go to FILE.db.xml (a Velodyne calibration file). Read it with suma driver
                    --velodyne-pcap FILE (HDL-64E: --velodyne-model HDL64 --velodyne-calibration
-                   FILE.db.xml; MRPT 2.5.8 decodes 32 of its 64 lasers), or replay it onto UDP
-                   (docs/simulator.md)
+                   FILE.db.xml; MRPT 2.5.8 decodes 32 of its 64 lasers), or replay a VLP-16 one
+                   onto UDP (MRPT's UDP loop takes ~1000 packets/s: not an HDL-64E's ~3480;
+                   docs/simulator.md)
   --gnss-noise M   white GNSS noise per fix, 1-sigma horizontal (vertical 1.5x), m (default 0.3)
   --gnss-bias M    slowly wandering bias (Gauss-Markov, 60 s), 1-sigma, m (default 1)
   --gnss-outage S  one outage in the middle third of the drive, s (default 15)
