@@ -178,8 +178,11 @@ TEST(SimPcap, SimulatedHdl64DriveReadBackByMrptGivesTheDecodedHalfOfTheScans) {
   }
   ASSERT_EQ(read.size(), 2u);  // the last sweep stays unread (MRPT returns it when the next one starts)
   EXPECT_EQ(fixes.size(), 3u);
-  for (const auto& [name, value] : source.counters())
-    if (name == "data_packets") EXPECT_EQ(value, 2 * 348);  // 2083 columns, 6 per packet
+  for (const auto& [name, value] : source.counters()) {
+    if (name == "data_packets") {
+      EXPECT_EQ(value, 2 * 348);  // 2083 columns, 6 per packet
+    }
+  }
 
   const std::vector<double> elev = suma::sim::LidarModel::preset("kitti_hdl64").elevations_deg;
   const double step = 360.0 / 2083.0;
