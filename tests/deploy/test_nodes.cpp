@@ -124,6 +124,70 @@ TEST(DeployNodes, LosslessDeliversEveryScanInOrderAndTheEnd) {
   EXPECT_TRUE(node.ended());
 }
 
+// Lossless: a driver restarted while the odometry goes on (the first one died after 8 scans, without
+// an end) resumes after the scans the odometry acknowledges: each seq reaches the odometry once, in
+// order and bit-identical to the source, the fixes up to there go out again (kept once per utime),
+// and the end holds. Without resume (--no-resume) the new driver sends everything again and the
+// odometry drops the first 8 as duplicates (decision 109).
+TEST(DeployNodes, LosslessDriverRestartedResumesAfterWhatTheOdometryHolds) {
+  SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
+  const auto source = io::openSource(drive);
+  ASSERT_GT(source->size(), 10u);
+  for (const bool resume : {true, false}) {
+    lcm::LCM bus("memq://");
+    OdometryNodeOptions oo;
+    oo.lossless = true;
+    oo.status_period_s = 0.2;  // its acknowledgement, repeated: what a restarted driver hears
+    OdometryNode node(bus, oo);
+    Handler handler(bus);
+    Consumer c;
+    std::thread consumer([&] { c.run(node); });
+    // The first driver: 8 scans and the fixes up to them, then gone (no end).
+    const auto fixes = source->gnss();
+    std::size_t sent_fixes = 0;
+    for (std::int64_t i = 0; i < 8; ++i) {
+      const Scan scan = source->read(static_cast<std::size_t>(i));
+      for (; sent_fixes < fixes.size() && fixes[sent_fixes].timestamp_s <= scan.timestamp_s; ++sent_fixes) {
+        const gnss_t g = ipc::toMessage(fixes[sent_fixes], "gps");
+        bus.publish(ipc::kGnssChannel, &g);
+      }
+      const scan_t m = ipc::toMessage(scan, i, source->sensorLabel());
+      bus.publish(ipc::kScanChannel, &m);
+    }
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (node.stats().acked_seq < 7 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(node.stats().acked_seq, 7);
+    DriverNodeOptions dopt;
+    dopt.lossless = true;
+    dopt.window = 3;
+    if (!resume) dopt.resume_wait_s = 0.0;
+    DriverNode driver(bus, dopt);
+    driver.run(*source);
+    consumer.join();
+    const auto d = driver.stats();
+    const auto s = node.stats();
+    EXPECT_TRUE(d.end_acknowledged) << driver.lastError();
+    EXPECT_TRUE(node.ended());
+    ASSERT_EQ(c.seqs.size(), source->size());
+    for (std::size_t i = 0; i < c.seqs.size(); ++i) {
+      EXPECT_EQ(c.seqs[i], static_cast<std::int64_t>(i));
+      EXPECT_TRUE(samePoints(c.scans[i], source->read(i))) << "scan " << i;
+    }
+    EXPECT_EQ(s.scans_processed, source->size());
+    EXPECT_EQ(node.gnssFixes().size(), fixes.size());
+    if (resume) {
+      EXPECT_EQ(d.scans_resumed, 8u);
+      EXPECT_EQ(d.scans_published, source->size() - 8);
+      EXPECT_EQ(s.scans_duplicate, 0u);
+    } else {
+      EXPECT_EQ(d.scans_resumed, 0u);
+      EXPECT_EQ(d.scans_published, source->size());
+      EXPECT_GE(s.scans_duplicate, 8u);
+    }
+  }
+}
+
 // Lossless: GNSS fixes lost on the way are sent again at the end (they are not acknowledged one by
 // one): the odometry ends only with every fix the end announced, each once.
 TEST(DeployNodes, LosslessEndsOnlyWithEveryFixResendingLostOnes) {

@@ -39,6 +39,9 @@ answers, at most --end-timeout seconds).
                          for the odometry (run it with --lossless too) and resends what it has not
                          acknowledged after --resend-timeout: an offline replay that loses nothing
   --window N             scans in flight in --lossless mode (default 4)
+  --no-resume            --lossless: start at the first scan even when the odometry already holds
+                         some (by default a restarted driver waits up to 1.5 s for the odometry's
+                         acknowledgement and goes on after the scans it holds: docs/deployment.md)
   --resend-timeout S     --lossless: resend when the acknowledgement has not moved for S (default 2)
   --end-timeout S        how long to repeat the end of the stream without an answer (default 30)
   --max-scans N          publish at most N scans
@@ -110,10 +113,11 @@ bool wantsLiveSource(const std::vector<std::string>& argv) {
 int cmdDriver(const std::vector<std::string>& argv) {
   if (wantsLiveSource(argv) && std::find(argv.begin(), argv.end(), "--help") == argv.end())
     execHwDriver(argv);
-  const Args args(argv,
-                  {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans",
-                   "--sensor-label", "--status-period"},
-                  {"--lossless", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
+  const Args args(
+      argv,
+      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label",
+       "--status-period"},
+      {"--lossless", "--no-resume", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -126,6 +130,8 @@ int cmdDriver(const std::vector<std::string>& argv) {
   o.lossless = args.flag("--lossless");
   if (o.lossless && args.value("--rate")) throw UsageError("--rate and --lossless exclude each other");
   if (!o.lossless && args.value("--window")) throw UsageError("--window needs --lossless");
+  if (!o.lossless && args.flag("--no-resume")) throw UsageError("--no-resume needs --lossless");
+  if (args.flag("--no-resume")) o.resume_wait_s = 0.0;
   o.rate = args.doubleValue("--rate", 1.0);
   if (o.rate < 0.0) throw UsageError("--rate must be >= 0");
   const int window = args.intValue("--window", 4);
@@ -175,6 +181,10 @@ int cmdDriver(const std::vector<std::string>& argv) {
   handler.join();
   const auto s = node.stats();
   if (!quiet) {
+    if (s.scans_resumed > 0) {
+      std::cerr << "suma driver: resumed: the odometry held scans 0.." << s.scans_resumed - 1
+                << " already (not sent again)\n";
+    }
     std::cerr << "suma driver: " << s.scans_published << " scans published (" << s.scans_resent << " resent, "
               << s.scans_unreadable << " unreadable), " << s.gnss_published
               << " GNSS fixes, acknowledged up to " << s.acked_seq << ", end "

@@ -106,8 +106,13 @@ void DriverNode::onAck(const lcm::ReceiveBuffer* rbuf, const std::string& channe
   if (m->acked_seq > stats_.acked_seq) {
     stats_.acked_seq = m->acked_seq;
     last_progress_ = Clock::now();
-    while (!in_flight_.empty() && in_flight_.front().seq <= m->acked_seq) in_flight_.pop_front();
   }
+  // Not only when the acknowledgement moves: an odometry that held these seqs before this driver
+  // sent them (a restarted driver without resume) acknowledges them with the same acked_seq, and
+  // they would wait in flight for ever (resent every resend_timeout_s).
+  const std::size_t before = in_flight_.size();
+  while (!in_flight_.empty() && in_flight_.front().seq <= m->acked_seq) in_flight_.pop_front();
+  if (in_flight_.size() != before) last_progress_ = Clock::now();
   odometry_fixes_ = std::max(odometry_fixes_, m->fixes_received);
   if (m->end_of_stream == 1) stats_.end_acknowledged = true;
   cv_.notify_all();
@@ -148,15 +153,16 @@ void DriverNode::run(const io::ScanSource& source) {
     const gnss_t g = publishFix(fixes[next_fix], T_sensor_gnss);
     if (options_.lossless) sent.push_back(g);
   };
-  io::Prefetcher prefetch(source, 4, 0, n);
+  const std::size_t first = options_.lossless ? resumeAfter(n) : 0;
+  io::Prefetcher prefetch(source, 4, first, n);
   const auto start = Clock::now();
   const double t0 = n > 0 ? source.timestamp(0) : 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     last_progress_ = start;
   }
-  std::int64_t last_seq = -1;
-  for (std::size_t i = 0; i < n && !stop_; ++i) {
+  std::int64_t last_seq = static_cast<std::int64_t>(first) - 1;
+  for (std::size_t i = first; i < n && !stop_; ++i) {
     std::optional<io::Prefetcher::Item> item;
     try {
       item = prefetch.next();
@@ -195,6 +201,18 @@ void DriverNode::run(const io::ScanSource& source) {
   if (options_.lossless) waitForWindow(0);
   announceEnd(last_seq, sent);
   publishStatusIfDue(true);
+}
+
+std::size_t DriverNode::resumeAfter(std::size_t n) {
+  if (!(options_.resume_wait_s > 0.0) || n == 0) return 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait_for(lock, std::chrono::duration<double>(options_.resume_wait_s),
+               [&] { return stats_.acks_received > 0 || stop_; });
+  if (stats_.acked_seq < 0) return 0;  // a fresh odometry (or none yet): from the first scan
+  const std::size_t first = std::min(n, static_cast<std::size_t>(stats_.acked_seq) + 1);
+  next_seq_ = static_cast<std::int64_t>(first);
+  stats_.scans_resumed = first;
+  return first;
 }
 
 std::int64_t DriverNode::publishScan(const Scan& scan) {
@@ -365,6 +383,7 @@ status_t DriverNode::status() const {
       {"decode_errors", static_cast<std::int64_t>(stats_.decode_errors)},
       {"late_scans", static_cast<std::int64_t>(stats_.late_scans)},
       {"window_waits", static_cast<std::int64_t>(stats_.waits)},
+      {"scans_resumed", static_cast<std::int64_t>(stats_.scans_resumed)},
       {"end_acknowledged", stats_.end_acknowledged ? 1 : 0},
       {"gnss_rejected", static_cast<std::int64_t>(stats_.gnss_rejected)},
   };

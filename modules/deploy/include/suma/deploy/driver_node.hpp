@@ -17,6 +17,11 @@
 // Latency: the driver subscribes pose_t (SUMA_ODOMETRY_POSE) and keeps, per scan, the time from
 // its publish to the arrival of the pose with that scan_id (status: latency_p50_us, latency_p95_us).
 //
+// Resume (lossless, offline sources): a driver restarted while the odometry runs on learns from the
+// odometry's acknowledgement which scans it holds and goes on after them, with the same seqs (an
+// offline source gives the same scans in the same order); the fixes up to there go out again (the
+// odometry keeps one per utime), so that the end's fix count holds.
+//
 // The end: scan_end_t (last seq) every 0.2 s until the odometry answers end_of_stream = 1 or
 // end_timeout_s passes (lossless: counted from the last acknowledgement's progress).
 //
@@ -47,7 +52,12 @@ namespace suma::deploy {
 struct DriverNodeOptions {
   double rate = 1.0;  ///< multiple of the recording's rate; 0: as fast as possible (ignored when lossless)
   bool lossless = false;
-  std::size_t window = 4;         ///< lossless: scans in flight, unacknowledged
+  std::size_t window = 4;  ///< lossless: scans in flight, unacknowledged
+  /// Lossless, offline sources: before the first scan, wait at most this long for the odometry's
+  /// acknowledgement (it sends one every status period); when it already holds scans 0..N (a
+  /// restarted driver: the odometry went on), publish from N + 1 instead of sending N + 1 scans it
+  /// would drop as duplicates (decision 109). 0: never wait, start at 0.
+  double resume_wait_s = 1.5;
   double resend_timeout_s = 2.0;  ///< lossless: resend when the acknowledgement has not moved for this long
   double end_timeout_s = 30.0;    ///< how long to repeat scan_end_t without an answer
   std::size_t max_scans = 0;      ///< 0: all
@@ -93,6 +103,7 @@ struct DriverNodeStats {
   std::uint64_t decode_errors = 0;  ///< undecodable messages on SUMA_SCAN_ACK
   std::uint64_t late_scans = 0;     ///< rate mode: published more than 0.1 s after their due time
   std::uint64_t waits = 0;          ///< lossless: times the window was full
+  std::uint64_t scans_resumed = 0;  ///< lossless: scans the odometry held already at the start (not sent)
   std::int64_t acked_seq = -1;
   bool end_acknowledged = false;
   std::uint64_t bytes_published = 0;
@@ -138,6 +149,8 @@ class DriverNode {
   void publishStatusIfDue(bool force = false);
   /// Lossless: waits until fewer than `limit` scans are in flight, resending on timeout.
   bool waitForWindow(std::size_t limit);
+  /// Lossless: the first scan to publish, after those the odometry acknowledges already.
+  std::size_t resumeAfter(std::size_t n);
   /// scan_end_t until acknowledged; lossless: `fixes` (those published) again while the odometry
   /// holds fewer than were published.
   void announceEnd(std::int64_t last_seq, const std::vector<gnss_t>& fixes);
