@@ -122,6 +122,8 @@ suma_sim_usage_test(origin_bad "option --origin expects numbers separated by com
 # suma graph: the optimiser process (its behaviour: tests/deploy).
 add_test(NAME cli.graph_help COMMAND ${SUMA_BIN} graph --help)
 set_tests_properties(cli.graph_help PROPERTIES PASS_REGULAR_EXPRESSION "journal.*acknowledges")
+add_test(NAME cli.graph_bad_geo_origin COMMAND sh -c "${SUMA_BIN} graph --lcm memq:// --journal ${CMAKE_CURRENT_BINARY_DIR}/graph_origin/j --geo-origin 95,8,100 2>&1; test $? -eq 1")
+set_tests_properties(cli.graph_bad_geo_origin PROPERTIES PASS_REGULAR_EXPRESSION "latitude 95.* outside")
 add_test(NAME cli.graph_needs_journal COMMAND ${SUMA_BIN} graph --lcm memq://)
 set_tests_properties(cli.graph_needs_journal PROPERTIES WILL_FAIL TRUE)
 

@@ -12,6 +12,7 @@
 #include "suma/core/errors.hpp"
 #include "suma/deploy/graph_node.hpp"
 #include "suma/deploy/process_resources.hpp"
+#include "suma/geo/georef.hpp"
 
 namespace suma::cli {
 
@@ -44,6 +45,8 @@ new odometry run needs a new (or deleted) journal.
   --gnss-odometry-sigma M  online GNSS factors: trust the odometry at this random-walk sigma per
                    scan (default: 0.002 m until the fixes show drift, then the edges' 0.02 m; as
                    suma run)
+  --geo-origin LAT,LON,ALT  online GNSS factors: the ENU frame's origin (WGS84, ellipsoidal
+                   height), as given to suma odometry / suma run (default: the first usable fix)
   --status-period S  seconds between two status_t and repeated acknowledgements (default 1)
   --quiet          no start and stop lines on stderr
 
@@ -56,8 +59,10 @@ extern "C" void onSignal(int) { g_stop = 1; }
 }  // namespace
 
 int cmdGraph(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--journal", "--lcm", "--edge-sigma", "--gnss-odometry-sigma", "--status-period"},
-                  {"--help", "--quiet"});
+  const Args args(
+      argv,
+      {"--journal", "--lcm", "--edge-sigma", "--gnss-odometry-sigma", "--geo-origin", "--status-period"},
+      {"--help", "--quiet"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -78,6 +83,8 @@ int cmdGraph(const std::vector<std::string>& argv) {
       throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
     options.optimiser.gnss_odometry_sigma_m = v;
   }
+  if (const auto v = args.doubleList("--geo-origin", 3))
+    options.optimiser.gnss_options.georef.origin = geo::checkedOrigin((*v)[0], (*v)[1], (*v)[2]);
   options.status_period_s = args.doubleValue("--status-period", options.status_period_s);
   if (!(options.status_period_s > 0.0)) throw UsageError("--status-period must be positive");
   const bool quiet = args.flag("--quiet");
