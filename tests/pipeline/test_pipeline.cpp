@@ -91,6 +91,36 @@ TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
   }
 }
 
+// The viewers' map stream (decision 106): what takeNewSurfelCentres hands out, taken every third
+// scan of a drive with compactions, is every live surfel created since the previous take (the map's
+// own createdSince over all its slots), and an immediate second take is empty.
+TEST_F(GpuTest, NewSurfelCentresAreTheSurfelsCreatedSinceTheLastTake) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  const SensorGeometry g;
+  PipelineConfig config;
+  config.map.compact_every = 4;
+  SumaPipeline suma(ctx(), config);
+  std::uint32_t from = 0;
+  std::size_t taken = 0;
+  for (int i = 0; i < 12; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(-12.0 + 0.8 * i, -2.0, 1.73);
+    Scan scan = scene.renderPixelCentres(g, T, 120.0);
+    scan.timestamp_s = 0.1 * i;
+    suma.process(scan);
+    if (i % 3 != 2) continue;
+    const std::vector<Eigen::Vector3f> want = suma.map().createdSince(from, suma.map().size());
+    const std::vector<Eigen::Vector3f> got = suma.takeNewSurfelCentres();
+    ASSERT_EQ(got.size(), want.size()) << "scan " << i;
+    for (std::size_t k = 0; k < got.size(); ++k)
+      ASSERT_EQ(got[k], want[k]) << "scan " << i << " surfel " << k;
+    EXPECT_TRUE(suma.takeNewSurfelCentres().empty()) << "scan " << i;
+    from = suma.map().numPoses();
+    taken += got.size();
+  }
+  EXPECT_GT(taken, 1000u);
+}
+
 TEST_F(GpuTest, KittiDrive0048Accuracy) {
   // The SLAM without GNSS factors: 0048's OXTS fixes are also its ground truth (the references
   // below), so an accuracy with them in the graph would be circular. runDrive gives the link no fixes

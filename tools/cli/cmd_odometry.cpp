@@ -108,15 +108,9 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   no.status_period_s = status_period_s;
   no.on_warning = [](const std::string& w) { std::cerr << "suma odometry: warning: " << w << "\n"; };
   // The map stream for viewers: the surfels the map gained since the last message (decision 106).
-  // They lie in the slots appended since (each scan's returned, then created surfels: the tail).
-  const pipeline::SumaPipeline* pipe = nullptr;
-  std::uint32_t stream_from_scan = 0, stream_tail = 0;
+  pipeline::SumaPipeline* pipe = nullptr;
   no.map_source = [&]() -> std::vector<Eigen::Vector3f> {
-    if (pipe == nullptr) return {};
-    std::vector<Eigen::Vector3f> gained = pipe->map().createdSince(stream_from_scan, stream_tail);
-    stream_from_scan = pipe->map().numPoses();
-    stream_tail = 0;
-    return gained;
+    return pipe == nullptr ? std::vector<Eigen::Vector3f>{} : pipe->takeNewSurfelCentres();
   };
   deploy::OdometryNode node(*lcm, no);
 
@@ -234,7 +228,6 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
-      stream_tail += r.surfels_created + r.surfels_returned;
       node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
       // As suma run hands fixes to its graph: those whose time this scan reached, after the scan;
       // over LCM they ride on the next edge.

@@ -167,7 +167,7 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
       fit.before(item->scan, frame);  // a sensor that does not fit stops the run, --skip-bad-scans or not
       try {
         r = suma.process(item->scan);
-        if (view) view->publish(item->scan, r, suma.map());  // reads the result only: the poses cannot change
+        if (view) view->publish(item->scan, r, suma);  // reads the result only: the poses cannot change
       } catch (const InputError& e) {
         if (!o.skip_bad_scans) throw;
         warn(summary, std::string("skipped: ") + e.what());

@@ -31,7 +31,7 @@ ViewStream::ViewStream(const std::string& url, const std::filesystem::path& out_
 
 ViewStream::~ViewStream() = default;
 
-void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r, const mapping::SurfelMap& map) {
+void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r, pipeline::SumaPipeline& suma) {
   const auto utime = static_cast<std::int64_t>(r.timestamp_s * 1e6);
   pose_t p;
   p.utime = utime;
@@ -44,13 +44,10 @@ void ViewStream::publish(const Scan& scan, const pipeline::ScanResult& r, const 
   for (int i = 0; i < 4; ++i) p.orientation[i] = a[3 + i];
   p.status = deploy::poseStatusCode(r.status);
   lcm_->publish(ipc::kPoseChannel, &p);
-  map_tail_ += r.surfels_created + r.surfels_returned;  // the slots appended since the last message
   if (last_map_s_ && r.timestamp_s - *last_map_s_ < 0.25 && r.timestamp_s >= *last_map_s_) return;
   last_map_s_ = r.timestamp_s;
-  const map_points_t m = ipc::mapPointsMessage(map.createdSince(map_from_scan_, map_tail_), r.index, utime,
-                                               3000, &scan, r.T_world_sensor);
-  map_from_scan_ = map.numPoses();
-  map_tail_ = 0;
+  const map_points_t m =
+      ipc::mapPointsMessage(suma.takeNewSurfelCentres(), r.index, utime, 3000, &scan, r.T_world_sensor);
   lcm_->publish(ipc::kMapPointsChannel, &m);
 }
 

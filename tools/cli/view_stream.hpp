@@ -28,17 +28,15 @@ class ViewStream {
   ViewStream& operator=(const ViewStream&) = delete;
 
   /// pose_t of every scan; map_points_t every 0.25 s of scan time: at most 3000 of the surfels
-  /// `map` gained since the previous one (their centres, map frame; decision 106) and 2000 of the
-  /// scan's points at its pose.
-  void publish(const Scan& scan, const pipeline::ScanResult& r, const mapping::SurfelMap& map);
+  /// the map gained since the previous one (SumaPipeline::takeNewSurfelCentres; decision 106) and
+  /// 2000 of the scan's points at its pose.
+  void publish(const Scan& scan, const pipeline::ScanResult& r, pipeline::SumaPipeline& suma);
   pid_t viewerPid() const { return pid_; }
 
  private:
   std::unique_ptr<lcm::LCM> lcm_;
   pid_t pid_ = -1;
   std::optional<double> last_map_s_;
-  std::uint32_t map_from_scan_ = 0;  // the first scan whose surfels the next map message sends
-  std::uint32_t map_tail_ = 0;       // slots appended since the last map message
 };
 
 }  // namespace suma::cli

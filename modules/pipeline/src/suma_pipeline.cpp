@@ -140,6 +140,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.evict_before = update.stats.evict_before;
   r.surfels_host = update.stats.host_surfels;
   r.surfels_map_update = update.stats.surfels_before;
+  stream_tail_ += r.surfels_created + r.surfels_returned;
 
   const Eigen::Isometry3d increment =
       next_ > 0 ? orthonormalised(last_pose_.inverse() * T) : Eigen::Isometry3d::Identity();
@@ -150,6 +151,13 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   ++next_;
   r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+std::vector<Eigen::Vector3f> SumaPipeline::takeNewSurfelCentres() {
+  std::vector<Eigen::Vector3f> gained = map_.createdSince(stream_from_scan_, stream_tail_);
+  stream_from_scan_ = map_.numPoses();
+  stream_tail_ = 0;
+  return gained;
 }
 
 ScanResult SumaPipeline::skip(double timestamp_s) {

@@ -132,10 +132,16 @@ class SumaPipeline {
   const std::vector<loop::LoopEvent>& loopEvents() const;
 
   const mapping::SurfelMap& map() const { return map_; }
+  /// The map-frame centres of the surfels created since the previous call (the viewers' map
+  /// stream, decision 106): SurfelMap::createdSince over the slots appended since then (each
+  /// scan's returned, then created surfels). Reads the map only: the poses cannot change.
+  std::vector<Eigen::Vector3f> takeNewSurfelCentres();
   const PipelineConfig& config() const { return config_; }
   std::uint32_t scansProcessed() const { return next_; }
 
  private:
+  std::uint32_t stream_from_scan_ = 0;  // takeNewSurfelCentres: the first scan not sent yet
+  std::uint32_t stream_tail_ = 0;       // ... and the slots appended since
   void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const Matrix6d& information);
   void emitLoops(const std::vector<PoseGraphEdge>& edges);
   std::optional<MapStepResult> compactIfDue();
