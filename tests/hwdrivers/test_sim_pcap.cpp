@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include "netns.hpp"
 #include "suma/hwdrivers/velodyne_source.hpp"
 #include "suma/io/kitti_bin.hpp"
 #include "suma/sim/lidar_model.hpp"
@@ -43,6 +44,21 @@ Beam beamOf(const suma::Point& p) {
   return b;
 }
 
+/// Every rotation and fix MRPT's driver gives for the capture, until it is exhausted.
+void readCapture(suma::hwdrivers::VelodyneSource& source, std::vector<suma::Scan>& read,
+                 std::vector<suma::GnssFix>& fixes) {
+  std::vector<suma::io::LiveEvent> ev;
+  while (true) {
+    ev.clear();
+    const bool more = source.poll(ev);
+    for (auto& e : ev) {
+      if (e.kind == suma::io::LiveEvent::Kind::kScan) read.push_back(std::move(e.scan));
+      if (e.kind == suma::io::LiveEvent::Kind::kFix) fixes.push_back(e.fix);
+    }
+    if (!more) break;
+  }
+}
+
 }  // namespace
 
 TEST(SimPcap, SimulatedVlp16DriveReadBackByMrptMatchesTheSimulatedScans) {
@@ -59,16 +75,7 @@ TEST(SimPcap, SimulatedVlp16DriveReadBackByMrptMatchesTheSimulatedScans) {
   suma::hwdrivers::VelodyneSource source(o);
   std::vector<suma::Scan> read;
   std::vector<suma::GnssFix> fixes;
-  std::vector<suma::io::LiveEvent> ev;
-  while (true) {
-    ev.clear();
-    const bool more = source.poll(ev);
-    for (auto& e : ev) {
-      if (e.kind == suma::io::LiveEvent::Kind::kScan) read.push_back(std::move(e.scan));
-      if (e.kind == suma::io::LiveEvent::Kind::kFix) fixes.push_back(e.fix);
-    }
-    if (!more) break;
-  }
+  readCapture(source, read, fixes);
   // MRPT returns a rotation when the next one starts: the last sweep of a capture stays unread.
   ASSERT_EQ(read.size(), 5u);
   EXPECT_EQ(fixes.size(), 6u);
@@ -134,11 +141,6 @@ int hdl64Row(double el_deg, const std::vector<double>& elev) {
 /// row 2k of a bank its id k, row 2k+1 its id 16+k.
 int hdl64Laser(int row) { return row / 32 * 32 + row % 2 * 16 + row % 32 / 2; }
 
-std::string readAll(const fs::path& p) {
-  std::ifstream f(p);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
 }  // namespace
 
 // The HDL-64E (--sensor kitti_hdl64): its S2/S3 packets (upper and lower bank blocks) and a db.xml of
@@ -155,8 +157,9 @@ TEST(SimPcap, SimulatedHdl64DriveReadBackByMrptGivesTheDecodedHalfOfTheScans) {
                           (work.string() + ".log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   ASSERT_TRUE(fs::exists(work / "drive.pcap.db.xml"));
-  EXPECT_NE(readAll(work.string() + ".log").find("1044 HDL-64E data packets, 3 position packets"),
-            std::string::npos);
+  EXPECT_NE(
+      suma::test::readWholeFile(work.string() + ".log").find("1044 HDL-64E data packets, 3 position packets"),
+      std::string::npos);
 
   suma::hwdrivers::VelodyneOptions o;
   o.model = "HDL64";
@@ -166,16 +169,7 @@ TEST(SimPcap, SimulatedHdl64DriveReadBackByMrptGivesTheDecodedHalfOfTheScans) {
   suma::hwdrivers::VelodyneSource source(o);
   std::vector<suma::Scan> read;
   std::vector<suma::GnssFix> fixes;
-  std::vector<suma::io::LiveEvent> ev;
-  while (true) {
-    ev.clear();
-    const bool more = source.poll(ev);
-    for (auto& e : ev) {
-      if (e.kind == suma::io::LiveEvent::Kind::kScan) read.push_back(std::move(e.scan));
-      if (e.kind == suma::io::LiveEvent::Kind::kFix) fixes.push_back(e.fix);
-    }
-    if (!more) break;
-  }
+  readCapture(source, read, fixes);
   ASSERT_EQ(read.size(), 2u);  // the last sweep stays unread (MRPT returns it when the next one starts)
   EXPECT_EQ(fixes.size(), 3u);
   for (const auto& [name, value] : source.counters()) {
@@ -261,11 +255,11 @@ TEST(SimPcap, PcapOfASensorItCannotWriteIsAUsageError) {
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);  // usage
-  EXPECT_NE(
-      readAll(log).find("--pcap writes VLP-16 or HDL-64E packets: it needs --sensor vlp16 or kitti_hdl64, "
-                        "not os1_64"),
-      std::string::npos)
-      << readAll(log);
+  EXPECT_NE(suma::test::readWholeFile(log).find(
+                "--pcap writes VLP-16 or HDL-64E packets: it needs --sensor vlp16 or kitti_hdl64, "
+                "not os1_64"),
+            std::string::npos)
+      << suma::test::readWholeFile(log);
   EXPECT_FALSE(fs::exists(work / "drive.pcap"));
   fs::remove_all(work);
   fs::remove(log);

@@ -69,6 +69,7 @@ set_tests_properties(viewer.suma_view_runs_suma_view PROPERTIES FIXTURES_REQUIRE
 # poses) replayed into `suma-view live` under Xvfb: every pose received, frames drawn, a real key.
 add_executable(write_pose_log write_pose_log.cpp)
 target_link_libraries(write_pose_log PRIVATE suma::ipc suma::io)
+target_include_directories(write_pose_log PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 suma_set_warnings(write_pose_log)
 add_test(NAME viewer.live_from_lcm_log
          COMMAND sh -c "$<TARGET_FILE:write_pose_log> ${_vdir}/run ${_vdir}/stream.lcmlog && \

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "lcm_log_event.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/eval/report_html.hpp"
 #include "suma/ipc/graph_codec.hpp"
@@ -21,14 +22,7 @@ namespace {
 
 template <class T>
 void logEvent(lcm::LogFile& log, const char* channel, std::int64_t utime, const T& msg) {
-  std::vector<char> buf(static_cast<std::size_t>(msg.getEncodedSize()));
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  lcm::LogEvent ev{};
-  ev.timestamp = utime;
-  ev.channel = channel;
-  ev.datalen = static_cast<std::int32_t>(buf.size());
-  ev.data = buf.data();
-  ASSERT_EQ(log.writeEvent(&ev), 0);
+  ASSERT_TRUE(suma::test::writeLogEvent(log, channel, utime, msg));
 }
 
 // The live feed on a recorded stream (lcm::LogFile, as lcm-logger writes): loop edges become the

@@ -10,6 +10,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "lcm_log_event.hpp"
 #include "suma/io/trajectory_io.hpp"
 #include "suma/ipc/graph_codec.hpp"
 
@@ -17,14 +18,7 @@ namespace {
 
 template <class T>
 void write(lcm::LogFile& log, const char* channel, std::int64_t utime, const T& msg) {
-  std::vector<char> buf(static_cast<std::size_t>(msg.getEncodedSize()));
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  lcm::LogEvent ev{};
-  ev.timestamp = utime;
-  ev.channel = channel;
-  ev.datalen = static_cast<std::int32_t>(buf.size());
-  ev.data = buf.data();
-  if (log.writeEvent(&ev) != 0) throw std::runtime_error("cannot write the log");
+  if (!suma::test::writeLogEvent(log, channel, utime, msg)) throw std::runtime_error("cannot write the log");
 }
 
 }  // namespace
