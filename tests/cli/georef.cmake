@@ -84,18 +84,22 @@ set_tests_properties(georef.sim_drive_with_multipath PROPERTIES ENVIRONMENT "${_
   PASS_REGULAR_EXPRESSION "sim-truth-ok" SKIP_REGULAR_EXPRESSION "SKIPPED: "
   FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
 
-# Online GNSS factors (the default when the input has fixes; decisions 84-88) on a simulated drive:
-# they bend the poses (georef.json says "online": true; report.json names them), two runs give the
-# same poses (the deterministic schedule), and --no-gnss-factors gives exactly the poses of the same
-# input without its gnss.csv (a copy of the sequence without the file two levels above it).
+# Online GNSS factors (the default when the input has fixes; decisions 84-88, 110) on a simulated
+# drive: with its good odometry the default finds no drift and puts no prior in the graph (the
+# summary says so); forced in (--gnss-odometry-sigma) they bend the poses (georef.json says
+# "online": true; report.json names them), two runs give the same poses (the deterministic
+# schedule), and --no-gnss-factors gives exactly the poses of the same input without its gnss.csv
+# (a copy of the sequence without the file two levels above it).
 set(_geo_online ${CMAKE_CURRENT_BINARY_DIR}/georef_online)
 add_test(NAME georef.online_factors_and_no_gnss_factors
          COMMAND sh -c "rm -rf ${_geo_online} && ${SUMA_BIN} sim --out ${_geo_online}/sim --scans 150 --speed 12 --gnss-noise 1.5 --gnss-bias 0 --gnss-outliers 0.05 && \
 mkdir -p ${_geo_online}/nofix/sequences && cp -r ${_geo_online}/sim/sequences/00 ${_geo_online}/nofix/sequences/ && \
-${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online && \
-${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online2 && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/default && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online --gnss-odometry-sigma 0.02 && \
+${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/online2 --gnss-odometry-sigma 0.02 && \
 ${SUMA_BIN} run ${_geo_online}/sim/sequences/00 --out ${_geo_online}/off --no-gnss-factors && \
 ${SUMA_BIN} run ${_geo_online}/nofix/sequences/00 --out ${_geo_online}/nofix_run && \
+grep -q '.online.: true' ${_geo_online}/default/georef.json && grep -q 'online GNSS factors: no priors in the pose graph (frame from scan [0-9]*, [0-9]* updates.*no drift found' ${_geo_online}/default/report.json && \
 grep -q '.online.: true' ${_geo_online}/online/georef.json && grep -q 'online GNSS factors: [0-9]* of' ${_geo_online}/online/report.json && \
 cmp ${_geo_online}/online/poses_kitti.txt ${_geo_online}/online2/poses_kitti.txt && \
 cmp ${_geo_online}/off/poses_kitti.txt ${_geo_online}/nofix_run/poses_kitti.txt && \
@@ -103,6 +107,16 @@ cmp ${_geo_online}/off/poses_kitti.txt ${_geo_online}/nofix_run/poses_kitti.txt 
 test ! -e ${_geo_online}/nofix_run/georef.json && grep -q -e '--gnss-factors off' ${_geo_online}/off/georef.json && echo online-factors-ok")
 set_tests_properties(georef.online_factors_and_no_gnss_factors PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900
   PASS_REGULAR_EXPRESSION "online-factors-ok" FAIL_REGULAR_EXPRESSION "\\[vulkan (error|warning)\\]")
+# --gnss-odometry-sigma (decision 110): one parser for suma run, suma graph and suma odometry; a
+# non-positive value is a usage error (exit 2) naming the option, before anything starts.
+foreach(_cmd "run /nonexistent --out /tmp/suma_bad_sigma" "graph --journal /tmp/suma_bad_sigma.jnl"
+             "odometry --out /tmp/suma_bad_sigma")
+  string(REGEX MATCH "^[a-z]+" _name "${_cmd}")
+  add_test(NAME georef.${_name}_bad_gnss_odometry_sigma
+           COMMAND sh -c "${SUMA_BIN} ${_cmd} --gnss-odometry-sigma -1 2>&1; test $? -eq 2")
+  set_tests_properties(georef.${_name}_bad_gnss_odometry_sigma PROPERTIES
+    PASS_REGULAR_EXPRESSION "--gnss-odometry-sigma expects a positive number of metres")
+endforeach()
 add_test(NAME georef.run_bad_gnss_factors_value COMMAND sh -c "${SUMA_BIN} run /nonexistent --out /tmp/x --gnss-factors maybe 2>&1; test $? -eq 2")
 set_tests_properties(georef.run_bad_gnss_factors_value PROPERTIES
   PASS_REGULAR_EXPRESSION "--gnss-factors expects online, auto, on or off, got 'maybe'")

@@ -28,6 +28,10 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+// The drive's odometry is good, so by default no prior would enter (decision 110): the priors are
+// forced in, at the edges' sigma, in every graph compared here, to carry them through the deployment.
+const char* kSigma = " --gnss-odometry-sigma 0.02";
+const char* kSigmaYaml = " --gnss-odometry-sigma, \"0.02\"";
 
 int run(const std::string& cmd, const fs::path& log) {
   return std::system((cmd + " > " + log.string() + " 2>&1").c_str());
@@ -56,10 +60,10 @@ bool prepare(const fs::path& work, std::string& why) {
                     " --scans 150 --speed 12 --gnss-noise 1.5 --gnss-bias 0 --gnss-outliers 0.05",
                 work / "sim.log"),
             0);
-  EXPECT_EQ(
-      run(bin + " run " + (work / "sim" / "sequences" / "00").string() + " --out " + (work / "run").string(),
-          work / "run.log"),
-      0)
+  EXPECT_EQ(run(bin + " run " + (work / "sim" / "sequences" / "00").string() + " --out " +
+                    (work / "run").string() + kSigma,
+                work / "run.log"),
+            0)
       << suma::test::readWholeFile(work / "run.log");
   return true;
 }
@@ -90,7 +94,8 @@ TEST(GnssDeployment, GraphProcessBendsTheDriveAsSumaRunOnline) {
     std::ofstream y(work / "deploy.yaml");
     y << "lcm: \"" << kUrl << "\"\nrestart: {max_restarts: 3, backoff_initial_s: 0.5, backoff_max_s: 2}\n"
       << "processes:\n"
-      << "  - {name: graph, args: [graph, --journal, " << (work / "g.jnl").string() << "], daemon: true}\n"
+      << "  - {name: graph, args: [graph, --journal, " << (work / "g.jnl").string() << "," << kSigmaYaml
+      << "], daemon: true}\n"
       << "  - {name: odometry, args: [odometry, --out, " << (work / "o").string()
       << ", --lossless, --graph-timeout, 60], restart: false}\n"
       << "  - {name: driver, args: [driver, " << seq << ", --lossless], restart: false}\n";
@@ -135,7 +140,7 @@ TEST(GnssDeployment, LocalGraphTakesTheFixesAsSumaRunOnline) {
     std::ofstream y(work / "local.yaml");
     y << "lcm: \"" << kUrl << "\"\nprocesses:\n"
       << "  - {name: odometry, args: [odometry, --out, " << (work / "l").string()
-      << ", --lossless, --graph, local], restart: false}\n"
+      << ", --lossless, --graph, local," << kSigmaYaml << "], restart: false}\n"
       << "  - {name: driver, args: [driver, " << seq << ", --lossless], restart: false}\n";
   }
   ASSERT_EQ(run(bin + " up " + (work / "local.yaml").string(), work / "up.log"), 0)

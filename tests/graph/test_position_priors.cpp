@@ -82,6 +82,59 @@ TEST(PositionPriors, BendADriftingChainOntoTheFixes) {
   for (std::size_t k = 0; k < c.graph.positionPriors().size(); ++k) EXPECT_GT(c.graph.priorWeight(k), 0.5);
 }
 
+// Decision 110: priors whose frame is off from the chain's by a rigid move (the online frame estimated
+// on a drifted chain). With the lowest pose held the chain bends around it; re-anchored, it is moved
+// as a whole, and the lowest pose is given back where it was.
+TEST(PositionPriors, ReanchoredTheChainMovesAsAWholeAndTheLowestPoseStays) {
+  const int n = 101;
+  const Eigen::Vector3d lever(-0.8, 0.3, -0.8);
+  Eigen::Isometry3d frame_error = Eigen::Isometry3d::Identity();  // 2 m and 0.5 deg
+  frame_error.linear() = Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  frame_error.translation() = Eigen::Vector3d(2.0, -1.0, 0.3);
+  auto build = [&](PoseGraph& g) {
+    for (int i = 0; i < n; ++i) g.addPose(static_cast<std::uint32_t>(i), poseAt(i));
+    for (int i = 0; i + 1 < n; ++i) {
+      PoseGraphEdge e;
+      e.from = static_cast<std::uint32_t>(i);
+      e.to = static_cast<std::uint32_t>(i + 1);
+      e.T_from_to = poseAt(i).inverse() * poseAt(i + 1);  // exact
+      Vector6d d;
+      d << 1e4, 1e4, 1e4, 1e6, 1e6, 1e6;
+      e.information = d.asDiagonal();
+      g.addEdge(e);
+    }
+    for (int i = 0; i < n; i += 5) {
+      PositionPrior p;
+      p.id = static_cast<std::uint32_t>(i);
+      p.lever = lever;
+      p.position = frame_error * (poseAt(i) * lever);
+      p.information = Eigen::Matrix3d::Identity() / (0.5 * 0.5);
+      g.addPositionPrior(p);
+    }
+  };
+  PoseGraph held, reanchored;
+  build(held);
+  build(reanchored);
+  OptimiseOptions o;
+  const OptimiseResult rh = held.optimise(o);
+  o.reanchor_lowest = true;
+  const OptimiseResult rr = reanchored.optimise(o);
+  EXPECT_TRUE(rh.converged) << toString(rh.stop);
+  EXPECT_TRUE(rr.converged) << toString(rr.stop);
+  double bent = 0.0, shape = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const auto id = static_cast<std::uint32_t>(i);
+    bent = std::max(bent, (held.pose(id).translation() - poseAt(i).translation()).norm());
+    shape = std::max(shape, (reanchored.pose(id).translation() - poseAt(i).translation()).norm());
+  }
+  EXPECT_GT(bent, 0.5) << "held, the exact chain is deformed towards the moved priors";
+  EXPECT_LT(shape, 1e-6) << "re-anchored, the exact chain keeps its shape and its place";
+  EXPECT_TRUE(reanchored.pose(0).isApprox(poseAt(0), 1e-12));
+  // The optimum's cost is the moved chain's: every prior met (the frame error absorbed).
+  EXPECT_LT(rr.final_cost, 1e-6);
+  EXPECT_GT(rh.final_cost, 1.0);
+}
+
 // The online path (issue 16): the same priors handed to the background optimiser bend the chain it
 // holds; replacing them (each online GNSS estimate does) takes the old ones out.
 TEST(PositionPriors, TheBackgroundOptimiserBendsItsChainOntoReplacedPriors) {

@@ -106,17 +106,27 @@ struct OnlineDrive {
   std::size_t corrections_taken = 0;
 };
 
+/// A receiver's error beside its white noise: a horizontal Gauss-Markov bias (per axis sigma_m, time
+/// constant tau_s; sampled at 10 Hz like the fixes), as a consumer receiver's wander.
+struct ReceiverBias {
+  double sigma_m = 0.0, tau_s = 10.0;
+};
+
 /// Feeds the link as SumaPipeline does: each scan's pose continues from the corrected previous one
 /// by an odometry increment with a 0.3 mrad heading bias (9 m off after 250 m), its edge with an
-/// ICP-like information, and the fix of its time (0.3 m noise; every 25th fix 18 m off: multipath).
-OnlineDrive driveOnline(OptimiserLink& link, bool fixes, double bias_rad = 0.0003) {
+/// ICP-like information, and the fix of its time (0.3 m noise; every 25th fix 18 m off: multipath;
+/// with `receiver` a wandering bias too, the stated accuracy then their sum, as the simulator's).
+OnlineDrive driveOnline(OptimiserLink& link, bool fixes, double bias_rad = 0.0003,
+                        ReceiverBias receiver = {}) {
   const int n = 250;
   const geo::LocalFrame enu(geo::Geodetic{49.0, 8.4, 110.0});
   Eigen::Isometry3d T_enu_map = Eigen::Isometry3d::Identity();
   T_enu_map.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T_enu_map.translation() = Eigen::Vector3d(30.0, -20.0, 1.0);
   std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0.0, 0.3);
+  std::normal_distribution<double> noise(0.0, 0.3), unit(0.0, 1.0);
+  const double phi = std::exp(-0.1 / receiver.tau_s);
+  Eigen::Vector2d wander(receiver.sigma_m * unit(rng), receiver.sigma_m * unit(rng));
   const Eigen::Isometry3d bias(Eigen::AngleAxisd(bias_rad, Eigen::Vector3d::UnitZ()));
   Matrix6d icp = Matrix6d::Zero();
   icp.diagonal() << 4e4, 2e4, 8e4, 9e6, 6e6, 3e6;
@@ -143,13 +153,18 @@ OnlineDrive driveOnline(OptimiserLink& link, bool fixes, double bias_rad = 0.000
     Eigen::Vector3d p =
         T_enu_map * d.truth.back().translation() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     if (i % 25 == 12) p += Eigen::Vector3d(15.0, -10.0, 0.0);
+    if (receiver.sigma_m > 0.0) {
+      wander = phi * wander +
+               receiver.sigma_m * std::sqrt(1.0 - phi * phi) * Eigen::Vector2d(unit(rng), unit(rng));
+      p.head<2>() += wander;
+    }
     const geo::Geodetic g = enu.toWgs84(p);
     GnssFix f;
     f.timestamp_s = 0.1 * i;
     f.latitude_deg = g.latitude_deg;
     f.longitude_deg = g.longitude_deg;
     f.altitude_m = g.altitude_m;
-    f.horizontal_accuracy_m = 0.3;
+    f.horizontal_accuracy_m = std::hypot(0.3, receiver.sigma_m);
     f.vertical_accuracy_m = 0.3;
     f.quality = gnss_quality::kGps;
     link.addFix(f);
@@ -204,12 +219,15 @@ TEST(OptimiserLinkGnss, OnlinePriorsBendADriftedChainOntoTheFixes) {
   ASSERT_TRUE(d.stats.first_scan.has_value()) << d.stats.refusal;
   EXPECT_GE(*d.stats.first_scan, 9u);
   EXPECT_GT(d.stats.updates, 10u);
-  EXPECT_GT(d.corrections_taken, 5u) << "the corrections flow during the drive, through takeCorrections";
+  // The drift is found at scan 190 (the fixes cannot tell less from their own 0.3 m error); from
+  // then on the corrections flow during the drive, through takeCorrections.
+  ASSERT_TRUE(d.stats.priors_from_scan.has_value());
+  EXPECT_GE(d.corrections_taken, (250u - *d.stats.priors_from_scan) / 10u - 1u);  // the last at the end
   EXPECT_EQ(d.stats.gated_out, 10u) << "the 10 multipath fixes, and no good one";
   EXPECT_GE(d.stats.priors, 235u);
   EXPECT_LE(d.stats.priors, 240u);
   ASSERT_TRUE(d.georeference.has_value());
-  EXPECT_LT(maxEnuError(d), 0.6) << "odometry alone: " << maxError(odo);  // measured 5.58 -> 0.20 m
+  EXPECT_LT(maxEnuError(d), 0.6) << "odometry alone: " << maxError(odo);  // measured 5.58 -> 0.30 m
   // Only the frame's transform is unknown to the graph: the map frame stays the first scan's.
   EXPECT_LT(d.final_poses[0].translation().norm(), 1e-9);
   // The dead-reckoned chain fails the rigid fit: the odometry was loosened to its calibration.
@@ -217,25 +235,65 @@ TEST(OptimiserLinkGnss, OnlinePriorsBendADriftedChainOntoTheFixes) {
   EXPECT_DOUBLE_EQ(d.stats.odometry_sigma_m, o.edge_sigma_m);
 }
 
+/// The largest distance between the final poses of two runs of the same drive.
+double maxDifference(const OnlineDrive& a, const OnlineDrive& b) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < a.final_poses.size(); ++i)
+    e = std::max(e, (a.final_poses[i].translation() - b.final_poses[i].translation()).norm());
+  return e;
+}
+
 TEST(OptimiserLinkGnss, AGoodOdometryIsNotBentOntoNoisyFixes) {
-  // No drift: the rigid fit explains the fixes, the odometry keeps the good sigma and the graph
-  // moves the chain far less than the fixes' noise (0.3 m) would (decision 85).
+  // No drift: the rigid fit explains the fixes, so no prior enters the graph (decision 110) and the
+  // chain is the one of a run without GNSS factors, placed on the Earth by the online frame.
+  OptimiserLink without;
+  const OnlineDrive odo = driveOnline(without, true, 0.0);
   OptimiserLinkOptions o;
   o.gnss = true;
   OptimiserLink link(o);
   const OnlineDrive d = driveOnline(link, true, 0.0);
   ASSERT_TRUE(d.stats.first_scan.has_value()) << d.stats.refusal;
+  EXPECT_GT(d.stats.updates, 10u) << "the frame is estimated at every update";
   EXPECT_FALSE(d.stats.drift_scan.has_value()) << d.stats.drift_reason;
-  EXPECT_DOUBLE_EQ(d.stats.odometry_sigma_m, o.gnss_odometry_sigma_good_m);
+  EXPECT_EQ(d.stats.priors, 0u);
+  EXPECT_FALSE(d.stats.priors_from_scan.has_value());
+  EXPECT_EQ(d.corrections_taken, 0u);
+  EXPECT_EQ(maxDifference(d, odo), 0.0);
   ASSERT_TRUE(d.georeference.has_value());
-  const double tight = maxEnuError(d);
-  EXPECT_LT(tight, 0.15);  // measured 0.08 m; forced loose below: 0.26 m
-  // Forced to the loose sigma, the same drive follows the fixes' noise more.
+  const double rigid = maxEnuError(d);
+  EXPECT_LT(rigid, 0.15);  // measured 0.06 m; the old default (2 mm priors) 0.08 m, loose below 0.26 m
+  // Forced to the edges' sigma, the same drive follows the fixes' noise.
   o.gnss_odometry_sigma_m = o.edge_sigma_m;
   OptimiserLink loose(o);
   const OnlineDrive l = driveOnline(loose, true, 0.0);
   ASSERT_TRUE(l.georeference.has_value());
-  EXPECT_GT(maxEnuError(l), 2.0 * tight);
+  EXPECT_GT(l.stats.priors, 200u);
+  EXPECT_GT(maxEnuError(l), 2.0 * rigid);
+}
+
+TEST(OptimiserLinkGnss, AReceiversWanderingBiasDoesNotBendAGoodOdometry) {
+  // The KITTI 00 finding of issue 16: fixes with a 1 m Gauss-Markov bias (stating their summed
+  // accuracy, so the rigid fit's residual is within it) and a good odometry. Priors weighted as
+  // independent fixes would pull the chain onto the bias: the old default (2 mm per scan from the
+  // first estimate) does; the default waits for drift and keeps the chain.
+  const ReceiverBias receiver{1.0, 10.0};
+  OptimiserLink without;
+  const OnlineDrive odo = driveOnline(without, true, 0.0, receiver);
+  OptimiserLinkOptions o;
+  o.gnss = true;
+  OptimiserLink link(o);
+  const OnlineDrive d = driveOnline(link, true, 0.0, receiver);
+  ASSERT_TRUE(d.stats.first_scan.has_value()) << d.stats.refusal;
+  EXPECT_FALSE(d.stats.drift_scan.has_value()) << d.stats.drift_reason;
+  EXPECT_EQ(d.stats.priors, 0u);
+  EXPECT_EQ(maxDifference(d, odo), 0.0);
+  o.gnss_odometry_sigma_m = 0.002;
+  OptimiserLink old_default(o);
+  const OnlineDrive b = driveOnline(old_default, true, 0.0, receiver);
+  EXPECT_GT(b.stats.priors, 200u);
+  // The bent chain's shape is wrong by a good part of the bias; the default's is exact.
+  EXPECT_GT(maxError(b), 0.3) << "the old default follows the bias";
+  EXPECT_LT(maxError(d), 1e-9);
 }
 
 TEST(OptimiserLinkGnss, WithoutFixesTheGnssLinkChangesNothing) {

@@ -1,5 +1,4 @@
 // suma graph: the pose-graph optimiser as a process of the live deployment (deploy::GraphNode).
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +8,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "georef_export.hpp"
 #include "suma/core/errors.hpp"
 #include "suma/deploy/graph_node.hpp"
 #include "suma/deploy/process_resources.hpp"
@@ -42,9 +42,9 @@ new odometry run needs a new (or deleted) journal.
                    udpm needs a multicast route, e.g. `ip route add 224.0.0.0/4 dev lo` on one host
   --edge-sigma M   standard deviation of an edge's best-determined direction (default 0.02 m,
                    as `suma run`)
-  --gnss-odometry-sigma M  online GNSS factors: trust the odometry at this random-walk sigma per
-                   scan (default: 0.002 m until the fixes show drift, then the edges' 0.02 m; as
-                   suma run)
+  --gnss-odometry-sigma M  online GNSS factors: priors from the first frame estimate on, the odometry
+                   trusted at this random-walk sigma per scan (default: no priors until the fixes
+                   show drift, then the edges' 0.02 m; as suma run)
   --geo-origin LAT,LON,ALT  online GNSS factors: the ENU frame's origin (WGS84, ellipsoidal
                    height), as given to suma odometry / suma run (default: the first usable fix)
   --status-period S  seconds between two status_t and repeated acknowledgements (default 1)
@@ -77,12 +77,7 @@ int cmdGraph(const std::vector<std::string>& argv) {
   }
   options.optimiser.edge_sigma_m = args.doubleValue("--edge-sigma", options.optimiser.edge_sigma_m);
   if (!(options.optimiser.edge_sigma_m > 0.0)) throw UsageError("--edge-sigma must be positive");
-  if (args.value("--gnss-odometry-sigma")) {
-    const double v = args.doubleValue("--gnss-odometry-sigma", 0.0);
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
-    options.optimiser.gnss_odometry_sigma_m = v;
-  }
+  options.optimiser.gnss_odometry_sigma_m = gnssOdometrySigma(args);
   if (const auto v = args.doubleList("--geo-origin", 3))
     options.optimiser.gnss_options.georef.origin = geo::checkedOrigin((*v)[0], (*v)[1], (*v)[2]);
   options.status_period_s = args.doubleValue("--status-period", options.status_period_s);
@@ -124,7 +119,10 @@ int cmdGraph(const std::vector<std::string>& argv) {
     if (g.fixes > 0) {
       std::cerr << "; online GNSS factors: " << g.priors << " of " << g.fixes << " fixes as position priors, "
                 << g.updates << " updates, " << g.gated_out << " gated out, " << g.downweighted
-                << " down-weighted, odometry trusted at " << g.odometry_sigma_m << " m";
+                << " down-weighted";
+      if (g.priors > 0) std::cerr << ", odometry trusted at " << g.odometry_sigma_m << " m";
+      if (g.priors == 0 && g.updates > 0)
+        std::cerr << " (no drift found: the rigid transform explains the fixes)";
     }
     std::cerr << "\n";
   }

@@ -69,6 +69,7 @@ Live (default): when it falls behind, it processes the newest scan and drops the
                      step then only places the bent trajectory. auto / on / off (= --no-gnss-factors):
                      no fixes to the graph, the post-run GNSS factors of suma run's auto / on / off.
                      With --no-loops there is no graph: online is auto
+  --gnss-odometry-sigma M  with --graph local: as suma run (for `suma graph`, give it to suma graph)
   --status-period S  seconds between two status_t (default 1)
   --quiet            no start and stop lines on stderr
 )";
@@ -76,10 +77,11 @@ Live (default): when it falls behind, it processes the newest scan and drops the
 }  // namespace
 
 int cmdOdometry(const std::vector<std::string>& argv) {
-  const Args args(argv,
-                  {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device",
-                   "--geo-origin", "--lever-arm", "--gnss-factors", "--status-period"},
-                  {"--lossless", "--no-loops", "--validation", "--quiet", "--no-gnss-factors", "--help"});
+  const Args args(
+      argv,
+      {"--out", "--lcm", "--graph", "--graph-timeout", "--sensor", "--config", "--device", "--geo-origin",
+       "--lever-arm", "--gnss-factors", "--gnss-odometry-sigma", "--status-period"},
+      {"--lossless", "--no-loops", "--validation", "--quiet", "--no-gnss-factors", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -128,6 +130,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
     pipeline::OptimiserLinkOptions lo;
     lo.gnss_from_first_fix = online_gnss;
     lo.gnss_options.georef.origin = geo_options.origin;
+    lo.gnss_odometry_sigma_m = geo_options.odometry_sigma_m;
     local = std::make_unique<pipeline::OptimiserLink>(lo);
     suma.setPoseGraphLink(local.get());
   } else if (config.loops.enabled) {

@@ -99,9 +99,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
                                (docs/georeferencing.md); auto / on: after the run instead (auto when
                                the rigid transform does not explain them; suma export --help); off
                                (= --no-gnss-factors): none, the poses of a run without fixes
-  --gnss-odometry-sigma M      online GNSS factors: trust the odometry at this random-walk sigma per
-                               scan (default: 0.002 m until the fixes show drift, then 0.02 m;
-                               decision 85)
+  --gnss-odometry-sigma M      online GNSS factors: priors from the first frame estimate on, the
+                               odometry trusted at this random-walk sigma per scan (default: no
+                               priors until the fixes show drift, then 0.02 m; decisions 85, 110)
   --device D / --validation    Vulkan device and validation layer (see suma info --help)
 )";
 
@@ -208,11 +208,15 @@ std::string msText(double ms) {
 /// georef.json's reason and the summary's line for online GNSS factors.
 std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s) {
   if (!s.first_scan) return "online GNSS factors: none (the frame could not be estimated: " + s.refusal + ")";
+  const std::string frame = "frame from scan " + std::to_string(*s.first_scan) + ", " +
+                            std::to_string(s.updates) + " updates, " + std::to_string(s.gated_out) +
+                            " gated out";
+  if (s.priors == 0)
+    return "online GNSS factors: no priors in the pose graph (" + frame +
+           "; the rigid transform explains the fixes: no drift found, decision 110)";
   return "online GNSS factors: " + std::to_string(s.priors) + " of " + std::to_string(s.fixes) +
-         " fixes as position priors in the pose graph (frame from scan " + std::to_string(*s.first_scan) +
-         ", " + std::to_string(s.updates) + " updates, " + std::to_string(s.gated_out) + " gated out, " +
-         std::to_string(s.downweighted) + " down-weighted; odometry trusted at " +
-         sigmaText(s.odometry_sigma_m) +
+         " fixes as position priors in the pose graph (" + frame + ", " + std::to_string(s.downweighted) +
+         " down-weighted; odometry trusted at " + sigmaText(s.odometry_sigma_m) +
          (s.drift_scan ? ", drift found at scan " + std::to_string(*s.drift_scan) + ": " + s.drift_reason
                        : "") +
          ")";
@@ -246,12 +250,7 @@ int cmdRun(const std::vector<std::string>& argv) {
     pipeline::OptimiserLinkOptions lo;
     if (online_gnss) {
       lo.gnss = true;
-      if (args.value("--gnss-odometry-sigma")) {
-        const double v = args.doubleValue("--gnss-odometry-sigma", 0.0);
-        if (!(v > 0.0) || !std::isfinite(v))
-          throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
-        lo.gnss_odometry_sigma_m = v;
-      }
+      lo.gnss_odometry_sigma_m = o.geo.odometry_sigma_m;
       lo.gnss_options.georef.origin = o.geo.origin;
       if (const auto& T = source->T_sensor_gnss()) lo.gnss_options.georef.T_sensor_gnss = *T;
       if (o.geo.lever_arm) lo.gnss_options.georef.T_sensor_gnss.translation() = *o.geo.lever_arm;

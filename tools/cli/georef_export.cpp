@@ -1,5 +1,6 @@
 #include "georef_export.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +49,14 @@ geo::ScanStatus readStatus(const std::string& path) {
 
 }  // namespace
 
+std::optional<double> gnssOdometrySigma(const Args& args) {
+  if (!args.value("--gnss-odometry-sigma")) return std::nullopt;
+  const double v = args.doubleValue("--gnss-odometry-sigma", 0.0);
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw UsageError("--gnss-odometry-sigma expects a positive number of metres");
+  return v;
+}
+
 GeoExportOptions geoExportOptions(const Args& args, bool online) {
   GeoExportOptions o;
   if (const auto v = args.doubleList("--geo-origin", 3))
@@ -69,6 +78,7 @@ GeoExportOptions geoExportOptions(const Args& args, bool online) {
                      "auto, on or off, got '" + f + "'");
   }
   if (args.flag("--no-gnss-factors")) o.gnss_factors = GeoExportOptions::Factors::Off;
+  if (online) o.odometry_sigma_m = gnssOdometrySigma(args);
   return o;
 }
 

@@ -23,12 +23,18 @@ struct GeoExportOptions {
   /// written trajectory is already bent and the export only places it rigidly (decision 86).
   enum class Factors { Auto, On, Off, Online } gnss_factors = Factors::Auto;
   std::string online_summary;  ///< Online: what the online factors did (georef.json's reason)
+  /// --gnss-odometry-sigma (online only; gnssOdometrySigma).
+  std::optional<double> odometry_sigma_m;
 };
 
 /// --geo-origin (range-checked), --lever-arm, --fixes, --gnss-factors, --no-gnss-factors;
 /// UsageError / ConfigError naming the option. `online`: `--gnss-factors online` is accepted and
-/// the default (suma run).
+/// the default (suma run), and --gnss-odometry-sigma is read.
 GeoExportOptions geoExportOptions(const Args& args, bool online = false);
+
+/// --gnss-odometry-sigma M (online GNSS factors: priors from the first estimate at this odometry
+/// sigma, decision 110), nullopt when not given; UsageError unless a positive finite number.
+std::optional<double> gnssOdometrySigma(const Args& args);
 
 struct GeoExportResult {
   geo::Georeference georeference;  ///< of the written trajectory (after the GNSS factors, if on)

@@ -463,7 +463,14 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   checkOptions(options);
   const Clock::time_point t_start = Clock::now();
   OptimiseResult res;
+  const bool reanchor = options.reanchor_lowest && hold_lowest_ && !priors_.empty() && !ids_.empty() &&
+                        std::none_of(fixed_.begin(), fixed_.end(), [](char f) { return f != 0; });
+  const std::size_t gauge =
+      reanchor ? static_cast<std::size_t>(std::min_element(ids_.begin(), ids_.end()) - ids_.begin()) : 0;
+  const Eigen::Isometry3d gauge_start = reanchor ? poses_[gauge] : Eigen::Isometry3d::Identity();
+  if (reanchor) hold_lowest_ = false;
   const std::vector<int> pose_var = variableIndices();
+  if (reanchor) hold_lowest_ = true;
   const bool free_pose = std::any_of(pose_var.begin(), pose_var.end(), [](int v) { return v >= 0; });
   res.initial_cost = evaluate(poses_, options, nullptr);
   if (!free_pose || (edges_.empty() && priors_.empty())) {
@@ -481,6 +488,12 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   res.final_cost = evaluate(poses_, options, &weights_);
   for (std::size_t k = 0; k < edges_.size(); ++k) {
     if (edges_[k].kind == PoseGraphEdge::Kind::Loop) res.loop_weights.push_back(weights_[k]);
+  }
+  if (reanchor) {
+    // Position priors and every edge are evaluated above in the optimised frame; the caller's frame
+    // is its lowest pose's (edges and loops do not see the rigid move).
+    const Eigen::Isometry3d move = gauge_start * poses_[gauge].inverse();
+    for (Eigen::Isometry3d& T : poses_) T = orthonormalised(move * T);
   }
   res.time_ms = msSince(t_start);
   if (options.verbose) {

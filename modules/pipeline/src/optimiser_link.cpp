@@ -84,36 +84,46 @@ void OptimiserLink::updateGnss() {
       gnss_stats_.drift_reason = "the odometry alone does not fit the fixes";
     }
   }
-  const double sigma = options_.gnss_odometry_sigma_m ? *options_.gnss_odometry_sigma_m
-                       : drift_                       ? options_.edge_sigma_m
-                                                      : options_.gnss_odometry_sigma_good_m;
-  gnss_stats_.odometry_sigma_m = sigma;
-  if (priors) {
-    // Edges calibrated at edge_sigma_m, odometry trusted at `sigma`: the priors' weight relative to
-    // them is (sigma / edge_sigma_m)^2, and the Cauchy width follows (the same problem as edges
-    // re-weighted, loops untouched).
-    const double w = (sigma / options_.edge_sigma_m) * (sigma / options_.edge_sigma_m);
-    for (graph::PositionPrior& p : *priors) p.information *= w;
-    graph::OptimiseOptions oo = options_.optimise;
-    oo.prior_cauchy_c = options_.optimise.prior_cauchy_c * std::sqrt(w);
-    optimiser_.setOptions(oo);
-  }
+  // Decision 110: without drift the rigid transform explains the fixes and priors could only add
+  // their errors (a receiver's wandering bias above all, which independent priors cannot express),
+  // so they wait for the drift test; from then on the odometry counts at the edges' calibration.
+  // A forced sigma applies them from the first estimate.
+  const bool apply = options_.gnss_odometry_sigma_m.has_value() || drift_;
+  const double sigma =
+      options_.gnss_odometry_sigma_m ? *options_.gnss_odometry_sigma_m : options_.edge_sigma_m;
   if (priors) {
     gnss_stats_.refusal.clear();
     ++gnss_stats_.updates;
     if (!gnss_stats_.first_scan) gnss_stats_.first_scan = static_cast<std::uint32_t>(trajectory_.size() - 1);
-    gnss_stats_.priors = priors->size();
     gnss_stats_.gated_out = gnss_->gatedOut();
-    optimiser_.setPositionPriors(std::move(*priors));
+    if (!apply) priors.reset();  // the frame is estimated, the graph stays as without GNSS
   } else {
     gnss_stats_.refusal = gnss_->lastRefusal();
   }
+  if (priors) setPriors(std::move(*priors), sigma);
   if (priors || loop_pending_) {
     loop_pending_ = false;
     optimiser_.requestOptimisationAndWaitForSnapshot();
   }
   gnss_stats_.update_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void OptimiserLink::setPriors(std::vector<graph::PositionPrior> priors, double sigma) {
+  // Edges calibrated at edge_sigma_m, odometry trusted at `sigma`: the priors' weight relative to
+  // them is (sigma / edge_sigma_m)^2, and the Cauchy width follows (the same problem as edges
+  // re-weighted, loops untouched).
+  const double w = (sigma / options_.edge_sigma_m) * (sigma / options_.edge_sigma_m);
+  for (graph::PositionPrior& p : priors) p.information *= w;
+  graph::OptimiseOptions oo = options_.optimise;
+  oo.prior_cauchy_c = options_.optimise.prior_cauchy_c * std::sqrt(w);
+  oo.reanchor_lowest = true;  // the priors' frame is re-estimated at each update: free in the graph
+  optimiser_.setOptions(oo);
+  gnss_stats_.odometry_sigma_m = sigma;
+  gnss_stats_.priors = priors.size();
+  if (!gnss_stats_.priors_from_scan)
+    gnss_stats_.priors_from_scan = static_cast<std::uint32_t>(trajectory_.size() - 1);
+  optimiser_.setPositionPriors(std::move(priors));
 }
 
 OnlineGnssStats OptimiserLink::gnssStats() const {

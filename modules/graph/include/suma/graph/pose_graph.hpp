@@ -57,6 +57,12 @@ struct OptimiseOptions {
   /// chi2: least squares) and narrows by this factor per accepted step down to dcs_phi (or
   /// cauchy_c^2). The stopping criteria apply once it has. <= 1: no annealing.
   double anneal_factor = 10.0;
+  /// With position priors: the lowest pose is free during the optimisation (the priors fix the
+  /// frame), and the result is then moved rigidly so that the lowest pose is where it started. The
+  /// optimum of a graph whose priors' frame is an unknown of its own (the priors' frame estimated
+  /// outside the graph, decision 110): the chain reaches the priors in one optimisation instead of
+  /// bending around a held first pose. No effect without priors or with setHoldLowest(false).
+  bool reanchor_lowest = false;
   bool verbose = false;  ///< one line per iteration on stderr
   /// When set and true, optimise() stops at the next iteration with the best estimate so far.
   const std::atomic<bool>* cancel = nullptr;

@@ -36,14 +36,14 @@ struct OptimiserLinkOptions {
   /// updates counted from there). Ignored with `gnss`.
   bool gnss_from_first_fix = false;
   geo::OnlineGnssOptions gnss_options;
-  /// With GNSS factors, how far the odometry is trusted against the fixes (decision 85): its
-  /// random-walk standard deviation per scan and axis. Until the fixes show that it drifts (the rigid
-  /// fit of the dead-reckoned chain fails geo::gnssFactorsNeeded: latched), the good odometry's
-  /// (0.002 m: measured on exact simulated data); from then on the edges' own calibration
-  /// (edge_sigma_m: KITTI's real drift). Applied by scaling the priors (information and Cauchy
-  /// width), so the edges, and so the loops' weights against them, stay as without GNSS.
-  double gnss_odometry_sigma_good_m = 0.002;
-  /// Set: this sigma always (no drift test).
+  /// With GNSS factors, the fixes enter the graph as priors only once they show that the odometry
+  /// drifts (decision 110: the rigid fit of the dead-reckoned chain fails geo::gnssFactorsNeeded;
+  /// latched); until then the frame is estimated at every update but the graph is as without GNSS
+  /// (the rigid transform places the trajectory). From then on the odometry is trusted at the
+  /// edges' own calibration (edge_sigma_m: KITTI's real drift; decision 85).
+  /// Set: priors from the first estimate on, the odometry trusted at this random-walk sigma per scan
+  /// and axis (no drift test). Applied by scaling the priors (information and Cauchy width), so the
+  /// edges, and so the loops' weights against them, stay as without GNSS.
   std::optional<double> gnss_odometry_sigma_m;
   /// With GNSS factors, the frame is re-estimated and the priors replaced every this many scans.
   std::uint32_t gnss_every_scans = 10;
@@ -52,15 +52,16 @@ struct OptimiserLinkOptions {
 /// What the online GNSS factors did (the run's report).
 struct OnlineGnssStats {
   std::size_t fixes = 0;                    ///< given to addFix
-  std::size_t updates = 0;                  ///< successful frame estimates (each replaced the priors)
-  std::size_t priors = 0;                   ///< in the graph after the last update
+  std::size_t updates = 0;                  ///< successful frame estimates
+  std::size_t priors = 0;                   ///< in the graph after the last update (0 before drift)
   std::size_t gated_out = 0;                ///< paired fixes the last update's gate left out
   std::size_t downweighted = 0;             ///< priors with a robust weight below 0.1 (last optimisation)
   std::optional<std::uint32_t> first_scan;  ///< the scan at which the frame was first estimated
   std::string refusal;                      ///< why the last update had no frame ("" when it had one)
   std::optional<std::uint32_t> drift_scan;  ///< the scan at which the odometry was found drifting
+  std::optional<std::uint32_t> priors_from_scan;  ///< the first update that put priors in the graph
   std::string drift_reason;
-  double odometry_sigma_m = 0.0;  ///< the odometry sigma of the last update
+  double odometry_sigma_m = 0.0;  ///< the odometry sigma of the priors (0 while there are none)
   double update_ms = 0.0;         ///< the updates' time on the tracking thread, summed (waits included)
   double wait_ms = 0.0;           ///< of which waiting for the optimisation in progress
 };
@@ -105,6 +106,8 @@ class OptimiserLink : public PoseGraphLink {
   static Matrix6d calibratedInformation(const Matrix6d& icp, double sigma_m);
 
  private:
+  void setPriors(std::vector<graph::PositionPrior> priors, double sigma);
+
   OptimiserLinkOptions options_;
   graph::BackgroundOptimiser optimiser_;
   std::size_t loop_edges_ = 0;
