@@ -184,11 +184,24 @@ std::size_t count(const DriveResult& d, LoopEvent::Kind k) {
   return n;
 }
 
+/// Decision 111: no scan pays for more than one old-map render and one alignment (a detection's
+/// guesses and its map-based criterion go to the following scans).
+void expectBoundedLoopScans(const DriveResult& d) {
+  for (const auto& e : d.events) {
+    EXPECT_LE(e.cost.renders, 1u) << "scan " << e.scan << " (" << e.stage << ")";
+    EXPECT_LE(e.cost.alignments, 1u) << "scan " << e.scan << " (" << e.stage << ")";
+    EXPECT_LE(e.cost.renders + e.cost.reused_views, 1u) << "scan " << e.scan;
+  }
+}
+
 void printEvents(const DriveResult& d) {
   for (const auto& e : d.events) {
-    std::printf("  scan %u candidate %u %s %s: inliers %.2f rms %.3f correction %.2f m %s\n", e.scan,
-                e.candidate, e.stage.c_str(), toString(e.kind), e.scores.inlier_ratio, e.scores.rms_m,
-                e.scores.correction_m, e.reason.c_str());
+    std::printf(
+        "  scan %u candidate %u %s %s (%s guess; %u render, %u reused, %u alignment): inliers %.2f rms "
+        "%.3f correction %.2f m %s\n",
+        e.scan, e.candidate, e.stage.c_str(), toString(e.kind), toString(e.scores.guess), e.cost.renders,
+        e.cost.reused_views, e.cost.alignments, e.scores.inlier_ratio, e.scores.rms_m, e.scores.correction_m,
+        e.reason.c_str());
   }
 }
 
@@ -205,6 +218,7 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
   std::printf("block drive: ATE odometry %.3f m, with loop closure %.3f m; %zu loop edges\n", ate_odometry,
               ate_slam, d.loop_edges.size());
   EXPECT_LT(ate_slam, 0.5 * ate_odometry);
+  expectBoundedLoopScans(d);
 }
 
 TEST_F(GpuTest, AliasingCityGivesNoFalseLoop) {
@@ -220,6 +234,7 @@ TEST_F(GpuTest, AliasingCityGivesNoFalseLoop) {
   EXPECT_GE(count(d, LoopEvent::Kind::Rejected) + count(d, LoopEvent::Kind::Confirmed), 3u)
       << "the drive must offer candidates, or the test tests nothing";
   expectTrueLoops(d, 0.3, 1.0);
+  expectBoundedLoopScans(d);
 }
 
 }  // namespace

@@ -42,7 +42,11 @@ void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
     << ", \"rms_m\": " << num(s.rms_m) << ", \"correction_m\": " << num(s.correction_m)
     << ", \"correction_deg\": " << num(s.correction_deg) << ", \"drift_budget_m\": " << num(s.drift_budget_m)
     << ", \"residual_ratio\": " << num(s.residual_ratio) << ", \"valid_ratio\": " << num(s.valid_ratio)
-    << ", \"outlier_ratio\": " << num(s.outlier_ratio) << "}}";
+    << ", \"outlier_ratio\": " << num(s.outlier_ratio) << "}"
+    << ",\n      \"gpu\": {\"alignments\": " << e.cost.alignments
+    << ", \"render_ms\": " << num(e.cost.render_ms) << ", \"align_ms\": " << num(e.cost.align_ms)
+    << ", \"check_ms\": " << num(e.cost.check_ms) << ", \"reused_views\": " << e.cost.reused_views
+    << ", \"render_slots\": " << e.cost.render_slots << "}}";
 }
 
 }  // namespace

@@ -79,9 +79,11 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const SensorGeometry& model_geom
 
 LoopOutput LoopCloser::process(const mapping::SurfelMap& map, const LoopInput& in) {
   LoopOutput out;
+  cost_ = {};
   search_.addScan(in.scan, in.step_m);
   if (!config_.enabled) return out;
   if (!in.tracked) {
+    searching_.reset();  // its next guess needs a tracked scan; the next search starts afresh
     if (pending_) {
       LoopEvent e;
       e.scan = in.scan;
@@ -95,6 +97,8 @@ LoopOutput LoopCloser::process(const mapping::SurfelMap& map, const LoopInput& i
   }
   if (pending_) {
     verify(map, in, out);
+  } else if (searching_) {
+    continueDetection(map, in, out);
   } else if (in.scan >= next_search_) {
     detect(map, in, out);
   }
@@ -103,6 +107,7 @@ LoopOutput LoopCloser::process(const mapping::SurfelMap& map, const LoopInput& i
 
 void LoopCloser::skip(std::uint32_t scan, double step_m) {
   search_.addScan(scan, step_m);
+  searching_.reset();
   if (!pending_) return;
   LoopEvent e;
   e.scan = scan;
@@ -123,8 +128,25 @@ void LoopCloser::renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3
     req.window_lo = candidate > w ? candidate - w : 0u;
     req.window_hi = candidate + w;  // cannot wrap: scan indices stay far below 2^32 - w
   }
-  out.gpu_ms +=
+  // The view holds exactly this request's surfels when it was rendered for the same pose and the
+  // same window of lifetimes (the inactive bound active_since - 1 clipped by it) and no pose was
+  // corrected since: inactive surfels are not updated, so a later guess of the same detection
+  // reuses it (decision 111). Compaction moving slots leaves the vertices and normals the alignment
+  // reads; a surfel that maintain or an offload removed in between stays in the view for that scan.
+  const std::uint32_t hi = active_since == 0 ? 0u : std::min(req.window_hi, active_since - 1);
+  if (old_view_key_ && old_view_key_->lo == req.window_lo && old_view_key_->hi == hi &&
+      old_view_key_->pose_revision == map.poseRevision() &&
+      old_view_key_->T_world_view.matrix() == T_world_view.matrix()) {
+    ++cost_.reused_views;
+    return;
+  }
+  const double ms =
       gpu::submitTimed(cmd_, timer_, "render_old", [&] { renderer_.record(cmd_, map, req, old_view_); });
+  out.gpu_ms += ms;
+  cost_.render_ms += ms;
+  cost_.render_slots += old_view_.blockList().slots(map.size());
+  ++cost_.renders;
+  old_view_key_ = OldViewKey{T_world_view, req.window_lo, hi, map.poseRevision()};
 }
 
 LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess,
@@ -132,6 +154,8 @@ LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isomet
   Alignment a;
   a.icp = icp_.solve(*in.data_vertices, *in.data_normals, old_view_.vertices, old_view_.normals, T_guess);
   out.gpu_ms += a.icp.gpu_ms;
+  ++cost_.alignments;
+  cost_.align_ms += a.icp.gpu_ms;
   a.scores.guess = guess;
   a.scores.iterations = a.icp.iterations;
   a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
@@ -182,6 +206,7 @@ std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput&
   const auto eq_comp = icp_.linearize(*in.data_vertices, *in.data_normals, composed_vertices_,
                                       composed_normals_, in.T_view_scan, &ms_composed);
   out.gpu_ms += ms_new + ms_composed;
+  cost_.check_ms += ms_new + ms_composed;
   if (eq_new.inliers < 1.0) return "";  // no new map to compare with (e.g. just after a lost track)
   const auto rms = [](const odometry::NormalEquations& e) {
     return std::sqrt(e.sq_error / std::max(e.inliers, 1.0));
@@ -201,57 +226,100 @@ std::string LoopCloser::mapCheck(const mapping::SurfelMap& map, const LoopInput&
   return "";
 }
 
+namespace {
+
+/// The detection's initial guesses, tried in this order, one per scan (decision 111): the odometry
+/// offset, its rotation only, and half its translation.
+constexpr Guess kGuesses[] = {Guess::Odometry, Guess::RotationOnly, Guess::HalfTranslation};
+
+Eigen::Isometry3d guessFrom(const Eigen::Isometry3d& offset, Guess g) {
+  Eigen::Isometry3d T = offset;
+  if (g == Guess::RotationOnly) T.translation().setZero();
+  if (g == Guess::HalfTranslation) T.translation() *= 0.5;
+  return T;
+}
+
+}  // namespace
+
 void LoopCloser::detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
   const Eigen::Isometry3d& T_world_scan = map.pose(in.scan);
   const auto candidate =
       search_.nearest(in.scan, T_world_scan.translation(),
                       [&](std::uint32_t id) -> const Eigen::Isometry3d& { return map.pose(id); });
   if (!candidate) return;
-  out.searched = true;
   next_search_ = in.scan + config_.search_every_scans;
-  const std::uint32_t c = *candidate;
-  renderOld(map, map.pose(c), c, in.active_since, out);
+  searching_ = Searching{*candidate, 0, std::nullopt, "no alignment"};
+  continueDetection(map, in, out);
+}
 
-  // Initial guesses: the odometry offset, its rotation only, and half its translation.
-  const Eigen::Isometry3d offset = map.pose(c).inverse() * T_world_scan;
-  Eigen::Isometry3d rotation_only = offset, half = offset;
-  rotation_only.translation().setZero();
-  half.translation() *= 0.5;
-  std::optional<Alignment> best;
-  std::string best_failure = "no alignment";
-  const std::pair<Eigen::Isometry3d, Guess> guesses[] = {
-      {offset, Guess::Odometry}, {rotation_only, Guess::RotationOnly}, {half, Guess::HalfTranslation}};
-  for (const auto& [T_guess, guess] : guesses) {
-    Alignment a = align(in, T_guess, guess, out);
-    setCorrection(map, c, in.scan, a);
-    const std::string failure = gateFailure(a);
-    const bool better =
-        !best || (failure.empty() && !best_failure.empty()) ||
-        (failure.empty() == best_failure.empty() && a.scores.inlier_ratio > best->scores.inlier_ratio);
-    if (better) {
-      best = a;
-      best_failure = failure;
-    }
-    if (failure.empty() && guess == Guess::Odometry)
-      break;  // the first guess is usually right: save the rest
+void LoopCloser::continueDetection(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
+  Searching& s = *searching_;
+  out.searched = true;
+  const std::uint32_t c = s.candidate;
+  if (s.checking) return checkHypothesis(map, in, out);
+  renderOld(map, map.pose(c), c, in.active_since, out);
+  // This scan's odometry offset to the candidate, as the guess asks for it: a guess left for a
+  // later scan starts from that scan's own offset.
+  const Guess guess = kGuesses[s.next_guess];
+  Alignment a = align(in, guessFrom(map.pose(c).inverse() * map.pose(in.scan), guess), guess, out);
+  setCorrection(map, c, in.scan, a);
+  const std::string failure = gateFailure(a);
+  const bool better =
+      !s.best || (failure.empty() && !s.best_failure.empty()) ||
+      (failure.empty() == s.best_failure.empty() && a.scores.inlier_ratio > s.best->scores.inlier_ratio);
+  if (better) {
+    s.best = a;
+    s.best_failure = failure;
+    s.best_scan = in.scan;
+  }
+  // A guess that passes is taken at once (the first usually does); otherwise the next guess waits
+  // for the next scan, so that no scan pays for three alignments.
+  if (!failure.empty() && ++s.next_guess < static_cast<int>(std::size(kGuesses))) return;
+  if (s.best_failure.empty()) {
+    s.checking = true;  // the map-based criterion on the next scan: one old-map render per scan
+    return;
   }
   LoopEvent e;
   e.scan = in.scan;
   e.candidate = c;
   e.stage = "detect";
-  e.T_candidate_scan = best->icp.T_model_data;
-  if (best_failure.empty()) best_failure = mapCheck(map, in, c, *best, out);
-  e.scores = best->scores;
-  e.reason = best_failure;
-  e.kind = best_failure.empty() ? LoopEvent::Kind::Hypothesis : LoopEvent::Kind::Rejected;
+  e.T_candidate_scan = s.best->icp.T_model_data;
+  e.scores = s.best->scores;
+  e.reason = s.best_failure;
+  e.kind = LoopEvent::Kind::Rejected;
+  e.cost = cost_;
   events_.push_back(e);
-  if (!best_failure.empty()) return;
-  Pending p;
-  p.candidate = c;
-  p.last_scan = in.scan;
-  p.T_candidate_last = best->icp.T_model_data;
-  p.edges.push_back(loopEdge(c, in.scan, best->icp));
-  pending_ = p;
+  searching_.reset();
+}
+
+void LoopCloser::checkHypothesis(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
+  Searching& s = *searching_;
+  const std::uint32_t c = s.candidate;
+  // The alignment of scan best_scan, carried to this scan by the odometry between them (one scan).
+  Alignment a = *s.best;
+  a.icp.T_model_data = s.best->icp.T_model_data * (map.pose(s.best_scan).inverse() * map.pose(in.scan));
+  const std::string failure = mapCheck(map, in, c, a, out);
+  LoopEvent e;
+  e.scan = in.scan;
+  e.candidate = c;
+  e.stage = "detect";
+  e.T_candidate_scan = a.icp.T_model_data;
+  e.scores = a.scores;
+  e.reason = failure;
+  e.kind = failure.empty() ? LoopEvent::Kind::Hypothesis : LoopEvent::Kind::Rejected;
+  e.cost = cost_;
+  events_.push_back(e);
+  if (failure.empty()) {
+    // The loop's first edge is the alignment itself (of its own scan); verification goes on from
+    // there, predicting by odometry as after any agreeing scan.
+    Pending p;
+    p.candidate = c;
+    p.last_scan = s.best_scan;
+    p.T_candidate_last = s.best->icp.T_model_data;
+    p.edges.push_back(loopEdge(c, s.best_scan, s.best->icp));
+    pending_ = p;
+  }
+  searching_.reset();
 }
 
 void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out) {
@@ -284,6 +352,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
   e.stage = "verify";
   e.T_candidate_scan = a.icp.T_model_data;
   e.scores = a.scores;
+  e.cost = cost_;
   if (!failure.empty()) {
     e.kind = LoopEvent::Kind::Rejected;
     e.reason = "verification failed after " + std::to_string(p.edges.size()) + " agreeing scans: " + failure;

@@ -39,6 +39,7 @@ SurfelMap::SurfelMap(const gpu::Context& ctx, const MapConfig& config)
 
 void SurfelMap::setPose(std::uint32_t id, const Eigen::Isometry3d& T_world_scan) {
   if (id >= poses_.size()) poses_.resize(id + 1, Eigen::Isometry3d::Identity());
+  if (id + 1 < poses_.size() && !poses_[id].isApprox(T_world_scan, 0.0)) ++pose_revision_;
   poses_[id] = T_world_scan;
 }
 

@@ -43,6 +43,18 @@ struct LoopScores {
   double outlier_ratio = 0.0;
 };
 
+/// The GPU work of one scan's loop step (detection or verification), for report.json: which part of
+/// a loop scan's time goes where (issue 14).
+struct LoopCost {
+  std::uint32_t alignments = 0;    ///< ICP alignments against the old map's view
+  std::uint32_t renders = 0;       ///< old-map views rendered
+  double render_ms = 0.0;          ///< old-map views rendered
+  double align_ms = 0.0;           ///< the alignments
+  double check_ms = 0.0;           ///< the map-based criterion's compose and linearisations
+  std::uint32_t reused_views = 0;  ///< old-map views reused instead of rendered (decision 111)
+  std::uint64_t render_slots = 0;  ///< surfel slots the renders dispatched
+};
+
 /// One decision, for report.json.
 struct LoopEvent {
   enum class Kind { Hypothesis, Confirmed, Rejected };
@@ -53,6 +65,7 @@ struct LoopEvent {
   Eigen::Isometry3d T_candidate_scan = Eigen::Isometry3d::Identity();
   LoopScores scores;
   std::uint32_t edges = 0;  ///< Confirmed: loop edges handed to the pose graph
+  LoopCost cost;            ///< this scan's loop work up to the decision
 };
 const char* toString(LoopEvent::Kind k);
 
@@ -96,6 +109,21 @@ class LoopCloser {
     odometry::IcpResult icp;
     LoopScores scores;
   };
+  /// A detection whose first guesses failed: the next one on the next scan (decision 111).
+  struct Searching {
+    std::uint32_t candidate = 0;
+    int next_guess = 0;             ///< index into the guesses
+    std::optional<Alignment> best;  ///< the best alignment so far (of an earlier scan, maybe)
+    std::string best_failure;
+    std::uint32_t best_scan = 0;  ///< the scan `best` aligned
+    bool checking = false;        ///< best passed its gates: the map-based criterion is next
+  };
+  /// What the old view was last rendered for: a request with the same key draws the same surfels.
+  struct OldViewKey {
+    Eigen::Isometry3d T_world_view;
+    std::uint32_t lo = 0, hi = 0;
+    std::uint64_t pose_revision = 0;  ///< SurfelMap::poseRevision
+  };
   struct Pending {
     std::uint32_t candidate = 0;
     std::uint32_t last_scan = 0;
@@ -104,6 +132,11 @@ class LoopCloser {
   };
 
   void detect(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
+  /// The next guess of the detection in progress (searching_), and its decision after the last.
+  void continueDetection(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
+  /// The map-based criterion for the alignment that passed its gates on the previous scan, and the
+  /// detection's decision.
+  void checkHypothesis(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   void verify(const mapping::SurfelMap& map, const LoopInput& in, LoopOutput& out);
   /// The old (inactive) map at T_world_view, as it was around scan `candidate`: the surfels alive
   /// within old_view_window_scans of it (docs/decisions.md 96).
@@ -129,6 +162,9 @@ class LoopCloser {
   gpu::CommandBuffer cmd_;
   gpu::GpuTimer timer_;
   std::optional<Pending> pending_;
+  std::optional<Searching> searching_;
+  std::optional<OldViewKey> old_view_key_;
+  LoopCost cost_;  ///< the current scan's, so far
   std::uint32_t next_search_ = 0;
   std::vector<LoopEvent> events_;
 };

@@ -37,6 +37,9 @@ class SurfelMap {
   const Eigen::Isometry3d& pose(std::uint32_t id) const { return poses_.at(id); }
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
   std::uint32_t numPoses() const { return static_cast<std::uint32_t>(poses_.size()); }
+  /// Counts the changes of a pose other than the newest (a correction): what a view rendered from
+  /// the poses can tell its staleness by.
+  std::uint64_t poseRevision() const { return pose_revision_; }
 
   gpu::Buffer& surfels() { return *surfels_[current_]; }
   const gpu::Buffer& surfels() const { return *surfels_[current_]; }
@@ -99,6 +102,7 @@ class SurfelMap {
   int current_ = 0;
   std::uint32_t count_ = 0;
   std::vector<Eigen::Isometry3d> poses_;
+  std::uint64_t pose_revision_ = 0;
   std::unique_ptr<gpu::Buffer> block_bounds_;
   std::unique_ptr<gpu::Buffer> block_oldest_;
   HostSurfelStore host_;
