@@ -163,6 +163,18 @@ LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isomet
   return a;
 }
 
+LoopEvent LoopCloser::event(std::uint32_t scan, std::uint32_t candidate, const char* stage,
+                            const Alignment& a) const {
+  LoopEvent e;
+  e.scan = scan;
+  e.candidate = candidate;
+  e.stage = stage;
+  e.T_candidate_scan = a.icp.T_model_data;
+  e.scores = a.scores;
+  e.cost = cost_;
+  return e;
+}
+
 void LoopCloser::setCorrection(const mapping::SurfelMap& map, std::uint32_t candidate, std::uint32_t scan,
                                Alignment& a) const {
   const Eigen::Isometry3d odometry_offset = map.pose(candidate).inverse() * map.pose(scan);
@@ -279,15 +291,9 @@ void LoopCloser::continueDetection(const mapping::SurfelMap& map, const LoopInpu
     s.checking = true;  // the map-based criterion on the next scan: one old-map render per scan
     return;
   }
-  LoopEvent e;
-  e.scan = in.scan;
-  e.candidate = c;
-  e.stage = "detect";
-  e.T_candidate_scan = s.best->icp.T_model_data;
-  e.scores = s.best->scores;
+  LoopEvent e = event(in.scan, c, "detect", *s.best);
   e.reason = s.best_failure;
   e.kind = LoopEvent::Kind::Rejected;
-  e.cost = cost_;
   events_.push_back(e);
   searching_.reset();
 }
@@ -299,15 +305,9 @@ void LoopCloser::checkHypothesis(const mapping::SurfelMap& map, const LoopInput&
   Alignment a = *s.best;
   a.icp.T_model_data = s.best->icp.T_model_data * (map.pose(s.best_scan).inverse() * map.pose(in.scan));
   const std::string failure = mapCheck(map, in, c, a, out);
-  LoopEvent e;
-  e.scan = in.scan;
-  e.candidate = c;
-  e.stage = "detect";
-  e.T_candidate_scan = a.icp.T_model_data;
-  e.scores = a.scores;
+  LoopEvent e = event(in.scan, c, "detect", a);
   e.reason = failure;
   e.kind = failure.empty() ? LoopEvent::Kind::Hypothesis : LoopEvent::Kind::Rejected;
-  e.cost = cost_;
   events_.push_back(e);
   if (failure.empty()) {
     // The loop's first edge is the alignment itself (of its own scan); verification goes on from
@@ -346,13 +346,7 @@ void LoopCloser::verify(const mapping::SurfelMap& map, const LoopInput& in, Loop
   if (failure.empty() && angleDeg(disagreement) > config_.verify_rotation_deg)
     failure = fmt("disagrees with the prediction by (deg)", angleDeg(disagreement), ">",
                   config_.verify_rotation_deg);
-  LoopEvent e;
-  e.scan = in.scan;
-  e.candidate = c;
-  e.stage = "verify";
-  e.T_candidate_scan = a.icp.T_model_data;
-  e.scores = a.scores;
-  e.cost = cost_;
+  LoopEvent e = event(in.scan, c, "verify", a);
   if (!failure.empty()) {
     e.kind = LoopEvent::Kind::Rejected;
     e.reason = "verification failed after " + std::to_string(p.edges.size()) + " agreeing scans: " + failure;

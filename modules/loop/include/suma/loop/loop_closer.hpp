@@ -143,6 +143,9 @@ class LoopCloser {
   void renderOld(const mapping::SurfelMap& map, const Eigen::Isometry3d& T_world_view,
                  std::uint32_t candidate, std::uint32_t active_since, LoopOutput& out);
   Alignment align(const LoopInput& in, const Eigen::Isometry3d& T_guess, Guess guess, LoopOutput& out);
+  /// The event of a decision on `scan` from alignment `a` (its transform, scores and this scan's
+  /// cost so far); the caller sets kind and reason.
+  LoopEvent event(std::uint32_t scan, std::uint32_t candidate, const char* stage, const Alignment& a) const;
   /// Why an alignment fails the per-alignment gates ("" when it passes).
   std::string gateFailure(const Alignment& a) const;
   /// Fills the map-based ratios; why they fail ("" when they pass).
