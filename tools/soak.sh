@@ -529,11 +529,13 @@ sample() {  # sample T NAME PID
     done
     spill_t=$(awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN {printf "%.3f", a - b}')
     maprss=$(awk -v want=$((capacity * 96)) "$maprss_awk" "/proc/$pid/smaps" 2> /dev/null || echo -1)
-    if [ -f "$out/run/stats.csv.tmp" ]; then
-      done=$(($(wc -l < "$out/run/stats.csv.tmp") - 1))
-    elif [ -f "$out/run/stats.csv" ]; then
-      done=$(($(wc -l < "$out/run/stats.csv") - 1))
-    fi
+    # The odometry renames stats.csv.tmp to stats.csv when it ends: either may vanish between the
+    # test and the read, so a failed read leaves -1 and the next name is tried.
+    for f in "$out/run/stats.csv.tmp" "$out/run/stats.csv"; do
+      link=$(wc -l < "$f" 2> /dev/null) || continue
+      done=$((link - 1))
+      break
+    done
   fi
   echo "$t,$name,$pid,$rss,$fds,$threads,$spill,$spill_t,$maprss,$done" >> "$out/samples.csv"
 }
