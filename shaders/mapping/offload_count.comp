@@ -1,7 +1,8 @@
 #version 460
-// Paper step 5f, offload part 1: per workgroup, the live surfels kept on the GPU and those moving to the host
-// (creating pose far from the sensor, not active). Both counts go through one prefix sum, packed
-// as kept | offloaded << 16 (at most SUMA_WG_1D = 256 each: no carry between the halves).
+// Paper step 5f, offload part 1 (in place, docs/decisions.md 112): per listed block, the live
+// surfels that move to the host (creating pose far from the sensor, not active), and how many of a
+// far pose stay (active ones). The blocks are those whose lifetimes [oldest, updated] meet a far
+// pose that may still hold surfels on the GPU: nothing else is read.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -15,15 +16,15 @@ layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { OffloadParams p; } pc;
 
 // Inputs as texels (texels.glsl).
-layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[]
-layout(binding = 1) uniform usamplerBuffer far;      // uint[] per pose
-layout(std430, binding = 2) writeonly buffer KeepCounts { uint keep_counts[]; };
-layout(std430, binding = 3) writeonly buffer FarCounts { uint far_counts[]; };
+layout(binding = 0) uniform usamplerBuffer surfels;     // Surfel[]
+layout(binding = 1) uniform usamplerBuffer far;         // uint[] per pose
+layout(binding = 2) uniform usamplerBuffer block_list;  // uint[]: the block of each workgroup
+layout(std430, binding = 3) writeonly buffer MoveCounts { uint move_counts[]; };
 // Live surfels of far poses that stay (still active): 0 means no far pose keeps a surfel on the GPU.
 layout(std430, binding = 4) buffer FarKept { uint far_kept; };
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint i = sumaTexelUint(block_list, gl_WorkGroupID.x) * SUMA_WG_1D + gl_LocalInvocationIndex;
   uint c = SUMA_OFFLOAD_DEAD;
   bool far_pose = false;
   if (i < pc.p.num_items) {
@@ -34,11 +35,7 @@ void main() {
   }
   uint kept_far = subgroupAdd(far_pose && c == SUMA_OFFLOAD_KEEP ? 1u : 0u);
   if (kept_far != 0u && subgroupElect()) atomicAdd(far_kept, kept_far);
-  uint packed = (c == SUMA_OFFLOAD_KEEP ? 1u : 0u) | (c == SUMA_OFFLOAD_MOVE ? 1u << 16 : 0u);
-  uint before = sumaExclusivePrefix(packed);
-  if (gl_LocalInvocationIndex == SUMA_WG_1D - 1) {
-    uint total = before + packed;
-    keep_counts[gl_WorkGroupID.x] = total & 0xFFFFu;
-    far_counts[gl_WorkGroupID.x] = total >> 16;
-  }
+  uint moved = c == SUMA_OFFLOAD_MOVE ? 1u : 0u;
+  uint before = sumaExclusivePrefix(moved);
+  if (gl_LocalInvocationIndex == SUMA_WG_1D - 1) move_counts[gl_WorkGroupID.x] = before + moved;
 }

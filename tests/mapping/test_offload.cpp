@@ -237,7 +237,9 @@ TEST_F(GpuTest, NegativeHostMemoryBudgetIsAConfigError) {
 }
 
 // OffloadPass on its own against offloadCpu on synthetic slots: every live/dead/far/active mix,
-// runs across workgroup borders, partial last workgroup, tiny counts; byte-identical arrays.
+// listed and unlisted blocks, a partial last block, tiny counts. The moved surfels and every slot
+// after the pass are byte-identical to the CPU's; a listed block's bounds are rebuilt exactly from
+// the surfels that stayed, an unlisted block's are not touched.
 TEST_F(GpuTest, OffloadPassMatchesCpu) {
   const std::uint32_t n = 70000, poses = 300;
   std::vector<GpuSurfel> slots(n);
@@ -257,37 +259,74 @@ TEST_F(GpuTest, OffloadPassMatchesCpu) {
   MapConfig config;
   config.capacity = n;
   SurfelMap map(ctx(), config);
-  map.surfels().uploadVector(slots);
   gpu::Buffer far_buffer(ctx(), VkDeviceSize{poses} * 4, gpu::MemoryUsage::HostUpload, "far");
   far_buffer.uploadVector(far);
-  const OffloadPass pass(ctx(), n);
-  UpdateBuffers work(ctx(), 1024, n);
+  const std::uint32_t all_blocks = (n + SUMA_WG_1D - 1) / SUMA_WG_1D;
+  OffloadPass pass(ctx(), all_blocks);
   gpu::CommandBuffer cmd(ctx());
+  const std::vector<std::uint32_t> marker(map.numBlocks(), 12345u);  // the bounds before each run
   std::size_t moved_total = 0;
   for (std::uint32_t count : {n, 256u * 37u + 5u, 256u, 255u, 1u, 0u}) {
     for (std::uint32_t active_since : {0u, 150u, 1000u}) {
-      SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since));
-      cmd.begin();
-      pass.record(cmd, map.surfels(), count, far_buffer, poses, active_since, map.spareSurfels(),
-                  map.blockBounds(), map.blockOldest(), work);
-      cmd.end();
-      cmd.submitAndWait();
-      const OffloadPass::Counts c = pass.counts(work, count);
-      const OffloadSplit cpu =
-          offloadCpu(std::vector<GpuSurfel>(slots.begin(), slots.begin() + count), far, active_since);
-      ASSERT_EQ(c.kept, cpu.kept.size());
-      ASSERT_EQ(c.moved, cpu.moved.size());
-      const std::vector<GpuSurfel> gpu = map.spareSurfels().downloadVector<GpuSurfel>(c.kept + c.moved);
-      EXPECT_TRUE(sameBytes(std::vector<GpuSurfel>(gpu.begin(), gpu.begin() + c.kept), cpu.kept));
-      EXPECT_TRUE(sameBytes(std::vector<GpuSurfel>(gpu.begin() + c.kept, gpu.end()), cpu.moved));
-      if (count == n && active_since == 1000u) {
-        EXPECT_GT(c.moved, n / 5);
-        EXPECT_GT(c.kept, n / 3);
+      for (const bool every_block : {true, false}) {
+        SCOPED_TRACE("count " + std::to_string(count) + " active_since " + std::to_string(active_since) +
+                     (every_block ? " every block" : " every third block"));
+        std::vector<std::uint32_t> blocks;
+        for (std::uint32_t b = 0; b * SUMA_WG_1D < count; ++b) {
+          if (every_block || b % 3 == 1 || (b + 1) * SUMA_WG_1D >= count) blocks.push_back(b);
+        }
+        map.surfels().uploadVector(slots);
+        map.blockBounds().uploadVector(marker);
+        map.blockOldest().uploadVector(marker);
+        cmd.begin();
+        pass.record(cmd, map.surfels(), count, blocks, far_buffer, poses, active_since, map.blockBounds(),
+                    map.blockOldest());
+        cmd.end();
+        cmd.submitAndWait();
+        std::vector<GpuSurfel> cpu_slots(slots.begin(), slots.begin() + count);
+        const std::vector<GpuSurfel> cpu_moved = offloadCpu(cpu_slots, blocks, far, active_since);
+        const OffloadPass::Counts c = pass.counts();
+        ASSERT_EQ(c.moved, cpu_moved.size());
+        EXPECT_TRUE(sameBytes(pass.moved(), cpu_moved));
+        EXPECT_TRUE(sameBytes(map.surfels().downloadVector<GpuSurfel>(count), cpu_slots));
+        std::uint32_t far_kept = 0;
+        for (const std::uint32_t b : blocks) {
+          for (std::uint32_t i = b * SUMA_WG_1D; i < std::min(count, (b + 1) * SUMA_WG_1D); ++i) {
+            const GpuSurfel& s = cpu_slots[i];
+            far_kept += (s.flags & SUMA_SURFEL_ALIVE) && s.pose_id < poses && far[s.pose_id] != 0;
+          }
+        }
+        EXPECT_EQ(c.far_kept, far_kept);
+        const auto bounds = map.blockBounds().downloadVector<std::uint32_t>(map.numBlocks());
+        const auto oldest = map.blockOldest().downloadVector<std::uint32_t>(map.numBlocks());
+        std::vector<char> listed(map.numBlocks(), 0);
+        for (const std::uint32_t b : blocks) listed[b] = 1;
+        for (std::uint32_t b = 0; b < map.numBlocks(); ++b) {
+          std::uint32_t hi = 0, lo = SUMA_BLOCK_EMPTY;
+          for (std::uint32_t i = b * SUMA_WG_1D; i < std::min(count, (b + 1) * SUMA_WG_1D); ++i) {
+            if (!(cpu_slots[i].flags & SUMA_SURFEL_ALIVE)) continue;
+            hi = std::max(hi, cpu_slots[i].updated);
+            lo = std::min(lo, cpu_slots[i].created);
+          }
+          ASSERT_EQ(bounds[b], listed[b] ? hi : 12345u) << "block " << b;
+          ASSERT_EQ(oldest[b], listed[b] ? lo : 12345u) << "block " << b;
+        }
+        if (count == n && active_since == 1000u && every_block) {
+          EXPECT_GT(c.moved, n / 5);
+          EXPECT_GT(n - c.moved, n / 3);
+        }
+        moved_total += c.moved;
       }
-      moved_total += c.moved;
     }
   }
   ::testing::Test::RecordProperty("moved_total", std::to_string(moved_total));
+  // A list longer than the pass takes is refused, not cut short.
+  OffloadPass small(ctx(), 2);
+  cmd.begin();
+  EXPECT_THROW(small.record(cmd, map.surfels(), n, {0, 1, 2}, far_buffer, poses, 0, map.blockBounds(),
+                            map.blockOldest()),
+               Error);
+  cmd.end();
 }
 
 // Within the area (the default 150 m), the offload compaction is the plain compaction: the same slots.
@@ -320,7 +359,7 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
   Drive d(ctx(), config), twin(ctx(), spilling);
   std::size_t peak_spilled = 0;
   const auto r = route();
-  std::uint32_t offloaded = 0, returned = 0;
+  std::uint32_t offloaded = 0, returned = 0, offloads_leaving_holes = 0, offloads_visiting_part = 0;
   std::vector<GpuSurfel> pose0_on_host;  // scan 0's surfels as they left the GPU
   std::size_t peak_host = 0;
   bool corrected = false;
@@ -335,7 +374,11 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
     twin.compact();
     if (c.compacted) {
       EXPECT_TRUE(nothing_lost) << "GPU + host live surfels changed in compaction";
-      EXPECT_EQ(d.map.size(), live_before - c.offloaded + c.returned) << "slots before " << slots_before;
+      EXPECT_EQ(d.map.liveOnGpu(), live_before - c.offloaded + c.returned) << "slots before " << slots_before;
+      // In place: the offload empties the slots it takes surfels from and moves nothing else, so
+      // unless a compaction needed the room, the emptied slots are still in use (decision 112).
+      if (c.offloaded > 0 && d.map.size() > d.map.liveOnGpu()) ++offloads_leaving_holes;
+      if (c.offloaded > 0 && c.compacted_slots < slots_before) ++offloads_visiting_part;
       EXPECT_EQ(c.host_surfels, d.map.offloaded());
       EXPECT_EQ(c.host_bytes, d.map.offloaded() * sizeof(GpuSurfel));
     }
@@ -392,6 +435,8 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
   std::cout << "offloaded " << offloaded << ", returned " << returned << ", peak host " << peak_host
             << ", host at the end " << d.map.offloaded() << ", GPU slots " << d.map.size() << "\n";
   ASSERT_FALSE(pose0_on_host.empty()) << "scan 0's surfels must leave the GPU";
+  EXPECT_GT(offloads_leaving_holes, 0u) << "every offload moved the surfels that stayed";
+  EXPECT_GT(offloads_visiting_part, 0u) << "every offload visited every slot";
   EXPECT_TRUE(corrected);
   EXPECT_GT(offloaded, 10000u);
   EXPECT_GT(returned, 10000u);

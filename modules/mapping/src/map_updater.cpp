@@ -37,7 +37,7 @@ MapUpdater::MapUpdater(const gpu::Context& ctx, const SensorGeometry& sensor, co
       maintain_(ctx),
       create_(ctx),
       compact_(ctx),
-      offload_(ctx, config.capacity),
+      offload_(ctx, std::min<std::uint32_t>(kOffloadMaxBlocks, config.capacity / SUMA_WG_1D + 1)),
       ctx_(&ctx),
       work_(ctx, pixels_, config.capacity) {
   const MapConstants k = mapConstants(config, sensor);
@@ -73,7 +73,9 @@ bool MapUpdater::compactionDue(const SurfelMap& map, std::uint32_t scan) const {
                        scan % config_.offload_every_scans == 0;
   // Compact before the update can run into capacity pressure (which evicts surfels).
   const bool nearly_full = map.size() + 4 * pixels_ > map.capacity();
-  return (periodic || offload || nearly_full) && (map.size() > 0 || (offload && map.offloaded() > 0));
+  // A capped offload goes on at the next scan (docs/decisions.md 112).
+  return (periodic || offload || nearly_full || offload_incomplete_) &&
+         (map.size() > 0 || (offload && map.offloaded() > 0));
 }
 
 bool MapUpdater::offloadUseful(const std::vector<std::uint32_t>& far) {
@@ -84,25 +86,79 @@ bool MapUpdater::offloadUseful(const std::vector<std::uint32_t>& far) {
   return false;
 }
 
+std::vector<std::uint32_t> MapUpdater::offloadBlocks(const SurfelMap& map, std::uint32_t active_since) const {
+  // A surfel moves when its pose (= its creating scan) is far and it is inactive: created <= updated
+  // < active_since. So a block can hold one only if a far pose that may still have surfels on the
+  // GPU lies in its lifetimes [oldest, min(updated, active_since - 1)] (the block bounds; unknown
+  // bounds cover everything). Prefix counts of those poses answer that per block in O(1).
+  std::vector<std::uint32_t> movable(far_.size() + 1, 0);
+  for (std::size_t k = 0; k < far_.size(); ++k) {
+    const bool m = far_[k] != 0u && k < may_hold_.size() && may_hold_[k] != 0 && k < active_since;
+    movable[k + 1] = movable[k] + (m ? 1u : 0u);
+  }
+  std::vector<std::uint32_t> blocks;
+  if (movable.back() == 0 || active_since == 0) return blocks;
+  const std::vector<std::uint32_t> updated = map.blockBoundsInUse();
+  const std::vector<std::uint32_t> oldest = map.blockOldestInUse();
+  const std::uint64_t last_pose = far_.size() - 1;
+  for (std::uint32_t b = 0; b < updated.size() && b < oldest.size(); ++b) {
+    if (oldest[b] == SUMA_BLOCK_EMPTY) continue;  // no live surfel written since the last rebuild
+    const std::uint64_t lo = oldest[b];
+    const std::uint64_t hi = std::min<std::uint64_t>({updated[b], active_since - 1u, last_pose});
+    if (lo > hi || movable[hi + 1] == movable[lo]) continue;
+    blocks.push_back(b);
+    if (blocks.size() == offload_.maxBlocks()) break;  // the rest at the next compaction
+  }
+  return blocks;
+}
+
+std::uint64_t MapUpdater::nearHostSurfels(const SurfelMap& map) const {
+  const HostSurfelStore& store = map.hostStore();
+  if (store.empty() || map.numPoses() == 0) return 0;
+  const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
+  std::uint64_t n = 0;
+  for (const std::uint32_t id : store.poseIds()) {
+    if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m))
+      n += store.groupSize(id);
+  }
+  return n;
+}
+
 void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan) {
   if (!compactionDue(map, scan)) return;
   compaction_pending_ = true;
   compaction_input_ = map.size();
   compaction_first_ = 0;
+  offload_slots_ = 0;
+  // Due only to go on with a capped offload: no plain compaction or return check unless room is needed.
+  const bool nearly_full = std::uint64_t{map.size()} + 4ull * pixels_ > map.capacity();
+  const bool continuing = !(config_.compact_every > 0 && scan % config_.compact_every == 0) &&
+                          !(config_.offload_every_scans > 0 && scan % config_.offload_every_scans == 0) &&
+                          !nearly_full;
+  // The offload leaves its surfels' slots empty (holes); a compaction from the lowest of them
+  // reclaims them when room is needed: the map nearly full, too many holes, or the old map near the
+  // sensor again that would not fit beside them (docs/decisions.md 112).
+  const std::uint64_t reserve = 8ull * pixels_;  // as returnToGpu keeps
+  bool reclaim = nearly_full || holes_ > map.capacity() / 8;
+  std::uint32_t hole_from = first_hole_;
   if (offloadEnabled() && map.numPoses() > 0) {
     // Far flags from the current poses (corrections count) against the sensor: the last scan's pose.
     const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
     far_ = farPoseFlags(map.poses(), sensor, config_.active_area_radius_m + config_.offload_hysteresis_m);
-    return_pending_ = true;  // the host store's groups near the sensor again come back at finish()
-    // The offload pass runs over every slot (a copy of the whole map); it is recorded every
-    // offload_every_scans scans (or while the map is over half full), and only when it can move
-    // something: when a far pose may still have surfels on the GPU (docs/decisions.md 55, 97).
-    // Otherwise it would equal the plain compaction below. Returns are checked at every compaction.
-    // A map more than half full offloads at every compaction, as before the period: the returning
-    // old map needs the room (a revisit brings back hundreds of thousands of surfels at once).
+    return_pending_ = !continuing;  // the host store's groups near the sensor again come back at finish()
+    // The offload visits only the blocks that can hold a movable surfel, and moves them out of
+    // their slots without moving the others (docs/decisions.md 55, 97, 112). It runs every
+    // offload_every_scans scans, at every compaction while the map is over half full (the
+    // returning old map needs the room), and until a capped list has been worked through.
     const bool offload_due = (config_.offload_every_scans > 0 && scan % config_.offload_every_scans == 0) ||
-                             2ull * map.size() > map.capacity();
-    if (offload_due && offloadUseful(far_)) {
+                             2ull * map.size() > map.capacity() || offload_incomplete_;
+    const std::uint32_t active_since = offloadActiveSince(scan);
+    std::vector<std::uint32_t> blocks;
+    if (offload_due && offloadUseful(far_)) blocks = offloadBlocks(map, active_since);
+    offload_incomplete_ = blocks.size() == offload_.maxBlocks();
+    offload_clears_ = !offload_incomplete_;
+    offload_active_since_ = active_since;
+    if (offload_due && !blocks.empty()) {
       if (far_.size() > far_capacity_ || !far_flags_) {
         far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
         while (far_capacity_ < far_.size()) far_capacity_ *= 2;
@@ -110,17 +166,30 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
                                                    gpu::MemoryUsage::HostUpload, "far poses");
       }
       far_flags_->upload(far_.data(), far_.size() * 4);
-      const std::uint32_t active_since = offloadActiveSince(scan);
-      offload_.record(cmd, map.surfels(), map.size(), *far_flags_, static_cast<std::uint32_t>(far_.size()),
-                      active_since, map.spareSurfels(), map.blockBounds(), map.blockOldest(), work_);
+      hole_from = std::min(hole_from, blocks.front() * SUMA_WG_1D);
+      offload_first_ = blocks.front() * SUMA_WG_1D;
+      offload_slots_ = static_cast<std::uint32_t>(blocks.size()) * SUMA_WG_1D;
+      offload_.record(cmd, map.surfels(), map.size(), std::move(blocks), *far_flags_,
+                      static_cast<std::uint32_t>(far_.size()), active_since, map.blockBounds(),
+                      map.blockOldest());
       offload_pending_ = true;
-      resetFirstDead(cmd);
-      return;
+      cmd.barrier();
+    } else if (offload_due && offloadUseful(far_) && offload_clears_) {
+      // Nothing movable on the GPU for the far poses before active_since: the same as an offload
+      // that moved nothing.
+      clearMayHold(active_since);
+    }
+    if (!reclaim && (holes_ > 0 || offload_pending_)) {
+      const std::uint64_t limit = map.capacity() > reserve ? map.capacity() - reserve : 0;
+      reclaim = std::uint64_t{map.size()} + nearHostSurfels(map) > limit;
     }
   }
   // Plain compaction from the block of the lowest removed slot on: the slots below hold live
-  // surfels only and stay where they are (docs/decisions.md 55).
-  const std::uint32_t first = std::min(dead_from_, map.size()) / SUMA_WG_1D * SUMA_WG_1D;
+  // surfels only (or the offload's holes, when no room is needed) and stay where they are
+  // (docs/decisions.md 55).
+  std::uint32_t first = continuing && !reclaim ? map.size() : std::min(dead_from_, map.size());
+  if (reclaim) first = std::min(first, hole_from);
+  first = first / SUMA_WG_1D * SUMA_WG_1D;
   if (first >= map.size()) {  // nothing removed since the last compaction
     compact_pending_ = false;
     return;
@@ -136,6 +205,14 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
              from);
   }
   resetFirstDead(cmd);
+}
+
+void MapUpdater::clearMayHold(std::uint32_t active_since) {
+  // Only poses before active_since: the surfels of a later far pose are all active, and those are
+  // in blocks the offload did not have to visit.
+  for (std::size_t k = 0; k < far_.size() && k < active_since; ++k) {
+    if (far_[k] != 0u) may_hold_[k] = 0;
+  }
 }
 
 void MapUpdater::resetFirstDead(gpu::CommandBuffer& cmd) {
@@ -250,35 +327,34 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
 UpdateStats MapUpdater::finish(SurfelMap& map) {
   UpdateStats stats = pending_;
   if (compaction_pending_ && offload_pending_) {
-    const OffloadPass::Counts c = offload_.counts(work_, compaction_input_);
-    map.swapAfterCompaction(c.kept);
-    if (c.moved > 0) {  // one download of the offloaded range, right after the kept surfels
-      std::vector<GpuSurfel> moved(c.moved);
-      map.surfels().download(moved.data(), moved.size() * sizeof(GpuSurfel),
-                             VkDeviceSize(c.kept) * sizeof(GpuSurfel));
-      map.hostStore().add(moved);
+    const OffloadPass::Counts c = offload_.counts();
+    if (c.moved > 0) {
+      map.hostStore().add(offload_.moved());
+      holes_ += c.moved;
+      first_hole_ = std::min(first_hole_, offload_first_);
     }
     // Far poses keep surfels on the GPU only where those were still active: when none was, no far
-    // pose holds any now, and the offload is not needed again until one does.
-    if (c.far_kept == 0) {
-      for (std::size_t k = 0; k < far_.size(); ++k) {
-        if (far_[k] != 0u) may_hold_[k] = 0;
-      }
-    }
+    // pose before active_since holds any now, and the offload is not needed again until one does.
+    if (c.far_kept == 0 && offload_clears_) clearMayHold(offload_active_since_);
     stats.offloaded = c.moved;
     offload_pending_ = false;
     stats.compacted = true;
-    stats.compacted_slots = compaction_input_;
-  } else if (compaction_pending_ && compact_pending_) {
+    stats.compacted_slots = offload_slots_;
+  }
+  if (compaction_pending_ && compact_pending_) {
     const std::uint32_t count = CompactPass::compactedCount(work_, compaction_input_, compaction_first_);
     if (compaction_first_ == 0) {
       map.swapAfterCompaction(count);
     } else {
       map.setSize(count);
     }
+    if (compaction_first_ <= first_hole_) {  // every hole was at or above the compaction's start
+      holes_ = 0;
+      first_hole_ = kNoHole;
+    }
     compact_pending_ = false;
     stats.compacted = true;
-    stats.compacted_slots = compaction_input_ - compaction_first_;
+    stats.compacted_slots += compaction_input_ - compaction_first_;
   }
   if (compaction_pending_ && return_pending_) {
     returnToGpu(map, stats);

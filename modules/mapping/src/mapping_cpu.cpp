@@ -510,15 +510,21 @@ std::vector<GpuSurfel> compactCpu(const std::vector<GpuSurfel>& slots) {
   return live;
 }
 
-OffloadSplit offloadCpu(const std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& far,
-                        std::uint32_t active_since) {
-  OffloadSplit out;
-  for (const GpuSurfel& s : slots) {
-    if (!(s.flags & SUMA_SURFEL_ALIVE)) continue;
-    const bool far_pose = s.pose_id < far.size() && far[s.pose_id] != 0;
-    (far_pose && s.updated < active_since ? out.moved : out.kept).push_back(s);
+std::vector<GpuSurfel> offloadCpu(std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& blocks,
+                                  const std::vector<std::uint32_t>& far, std::uint32_t active_since) {
+  std::vector<GpuSurfel> moved;
+  for (const std::uint32_t b : blocks) {
+    const std::size_t end = std::min<std::size_t>(slots.size(), (std::size_t{b} + 1) * SUMA_WG_1D);
+    for (std::size_t i = std::size_t{b} * SUMA_WG_1D; i < end; ++i) {
+      GpuSurfel& s = slots[i];
+      if (!(s.flags & SUMA_SURFEL_ALIVE)) continue;
+      const bool far_pose = s.pose_id < far.size() && far[s.pose_id] != 0;
+      if (!far_pose || s.updated >= active_since) continue;
+      moved.push_back(s);
+      s.flags = 0;
+    }
   }
-  return out;
+  return moved;
 }
 
 }  // namespace suma::mapping

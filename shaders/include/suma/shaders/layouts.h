@@ -157,12 +157,13 @@ struct ScanParams {
   uint first;      /* compaction: item i of the passes is slot first + i (0 elsewhere) */
 };
 
-/* Push constants of the offload partition (mapping/offload_count.comp, offload_scatter.comp): live
- * surfels whose creating pose is flagged far (far[pose_id] != 0) and that are inactive
- * (updated < active_since) move to the offload range after the kept ones; the rest are compacted. */
+/* Push constants of the in-place offload (mapping/offload_count.comp, offload_scatter.comp): of the
+ * listed blocks, live surfels whose creating pose is flagged far (far[pose_id] != 0) and that are
+ * inactive (updated < active_since) are copied to the moved range and removed from their slots;
+ * the others stay where they are (docs/decisions.md 112). */
 struct OffloadParams {
   uint num_items;    /* slots in use */
-  uint num_groups;   /* workgroups (SUMA_WG_1D slots each) */
+  uint num_groups;   /* workgroups = listed blocks (SUMA_WG_1D slots each) */
   uint active_since; /* surfels updated at or after this scan are active: never offloaded */
   uint num_poses;    /* entries of the far-flag buffer */
 };

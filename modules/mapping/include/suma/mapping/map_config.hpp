@@ -29,9 +29,9 @@ struct MapConfig {
   /// again. 0 disables offload (every surfel stays on the GPU, the oldest are evicted under pressure).
   double active_area_radius_m = 150.0;
   double offload_hysteresis_m = 10.0;  ///< no back-and-forth of poses on the border
-  /// Offload period (scans; at every compaction while the map is more than half full): the offload
-  /// pass copies the whole map, so it runs less often than compaction; returns are checked at every
-  /// compaction (decision 97).
+  /// Offload period (scans; at every compaction while the map is more than half full; decision 97):
+  /// the offload visits only the blocks that can hold a far surfel and leaves their slots empty
+  /// until a compaction needs the room (decision 112); returns are checked at every compaction.
   std::uint32_t offload_every_scans = 50;
   /// Host memory for the offloaded map: beyond it, the oldest scans' surfels go to a temporary
   /// spill file and are read back when they return or at export (docs/decisions.md 37). 0: no limit.

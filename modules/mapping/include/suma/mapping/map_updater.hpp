@@ -54,10 +54,12 @@ class MapUpdater {
 
   /// Records compaction when it is due (every config.compact_every scans, or when nearly full).
   /// Call at the start of a command buffer; finish() completes it. With an active area, the
-  /// compaction also moves inactive surfels created at poses farther than active_area_radius_m +
-  /// offload_hysteresis_m from the sensor (the pose of the last scan in `map`) behind the kept ones;
-  /// finish() downloads them (one range) into map.hostStore() and uploads host-held surfels whose
-  /// pose is within active_area_radius_m again (appended, by pose id, as far as capacity allows).
+  /// offload first takes the inactive surfels created at poses farther than active_area_radius_m +
+  /// offload_hysteresis_m from the sensor (the pose of the last scan in `map`) out of their slots,
+  /// visiting only the blocks that can hold one (OffloadPass; their slots stay empty until a
+  /// compaction that needs the room reclaims them); finish() downloads them (one range) into
+  /// map.hostStore() and uploads host-held surfels whose pose is within active_area_radius_m again
+  /// (appended, by pose id, as far as capacity allows).
   void recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint32_t scan);
 
   /// Records step 5 for scan `scan` (map.setPose(scan, ...) done) with the data maps in the sensor
@@ -100,6 +102,25 @@ class MapUpdater {
   /// of its surfels; 1 again when some return). The offload pass runs only for a far pose with 1.
   std::vector<char> may_hold_;
   bool offloadUseful(const std::vector<std::uint32_t>& far);
+  /// The blocks that may hold a surfel the offload moves (ascending, at most the pass's maximum).
+  std::vector<std::uint32_t> offloadBlocks(const SurfelMap& map, std::uint32_t active_since) const;
+  /// may_hold_ = 0 for the far poses before active_since (none of their surfels is on the GPU).
+  void clearMayHold(std::uint32_t active_since);
+  /// Host-held surfels whose pose is within the active area (what the next return brings back).
+  std::uint64_t nearHostSurfels(const SurfelMap& map) const;
+  static constexpr std::uint32_t kNoHole = 0xFFFFFFFFu;
+  /// Blocks one offload visits at most (262,144 slots, 12.6 MB of staging): a longer list goes on
+  /// at the next scans, so that no scan pays for a whole returning old map leaving at once.
+  static constexpr std::uint32_t kOffloadMaxBlocks = 1024;
+  /// Slots the offload emptied and no compaction has reclaimed yet (an upper bound), and the
+  /// lowest slot that may be one of them (docs/decisions.md 112).
+  std::uint64_t holes_ = 0;
+  std::uint32_t first_hole_ = kNoHole;
+  bool offload_incomplete_ = false;  ///< the last offload's list was capped: the rest at the next compaction
+  bool offload_clears_ = false;      ///< the pending offload listed every block it had to (not capped)
+  std::uint32_t offload_active_since_ = 0;
+  std::uint32_t offload_first_ = 0;  ///< first slot of the pending offload's first block
+  std::uint32_t offload_slots_ = 0;  ///< slots of the pending offload's blocks
   void returnToGpu(SurfelMap& map, UpdateStats& stats);
   void resetFirstDead(gpu::CommandBuffer& cmd);
   UpdateBuffers work_;

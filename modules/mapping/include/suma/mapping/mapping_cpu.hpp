@@ -110,14 +110,11 @@ CpuUpdateStats updateCpu(std::vector<GpuSurfel>& surfels, const std::vector<Eige
 /// Compaction: the live surfels of `slots`, order kept (CompactPass).
 std::vector<GpuSurfel> compactCpu(const std::vector<GpuSurfel>& slots);
 
-/// Compaction with the active area (OffloadPass): live surfels of `slots` whose pose is flagged in
-/// `far` (farPoseFlags) and that are inactive (updated < active_since) are `moved`, the other live
-/// ones `kept`, both in slot order. The GPU's new buffer is kept followed by moved.
-struct OffloadSplit {
-  std::vector<GpuSurfel> kept;
-  std::vector<GpuSurfel> moved;
-};
-OffloadSplit offloadCpu(const std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& far,
-                        std::uint32_t active_since);
+/// The active-area offload in place (OffloadPass): of the listed blocks (ascending) of `slots`, the
+/// live surfels whose pose is flagged in `far` (farPoseFlags) and that are inactive (updated <
+/// active_since) are returned in slot order and removed from `slots` (flags cleared); the other
+/// slots are not changed.
+std::vector<GpuSurfel> offloadCpu(std::vector<GpuSurfel>& slots, const std::vector<std::uint32_t>& blocks,
+                                  const std::vector<std::uint32_t>& far, std::uint32_t active_since);
 
 }  // namespace suma::mapping

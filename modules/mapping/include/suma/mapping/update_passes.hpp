@@ -119,31 +119,39 @@ class CompactPass {
   gpu::ComputePipeline scatter_;
 };
 
-/// Compaction with the active area (paper step 5, bounded memory): of src[0, count), the live
-/// surfels that are inactive (updated < active_since) and whose creating pose is flagged in
-/// `far_flags` (uint per pose id, != 0: far) go to dst[kept, kept + moved), the other live ones to
-/// dst[0, kept), both in slot order. After the submission: counts() reads kept and moved.
+/// The active-area offload, in place (paper step 5, bounded memory; docs/decisions.md 112): of the
+/// listed blocks of `surfels` (slots [0, count) in use), the live surfels that are inactive
+/// (updated < active_since) and whose creating pose is flagged in `far_flags` (uint per pose id,
+/// != 0: far) are copied in slot order to a host-readable range and removed from their slots (flags
+/// cleared, as maintain removes; compaction reclaims the slots). The other surfels stay where they
+/// are, and the listed blocks' bounds are rebuilt from them. At most max_blocks blocks per record
+/// (throws suma::Error beyond). After the submission: counts() and moved().
 class OffloadPass {
  public:
-  OffloadPass(const gpu::Context& ctx, std::uint32_t capacity);
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& src, std::uint32_t count,
-              const gpu::Buffer& far_flags, std::uint32_t num_poses, std::uint32_t active_since,
-              gpu::Buffer& dst, gpu::Buffer& block_bounds, gpu::Buffer& block_oldest,
-              UpdateBuffers& work) const;
+  OffloadPass(const gpu::Context& ctx, std::uint32_t max_blocks);
+  void record(gpu::CommandBuffer& cmd, gpu::Buffer& surfels, std::uint32_t count,
+              std::vector<std::uint32_t> blocks, const gpu::Buffer& far_flags, std::uint32_t num_poses,
+              std::uint32_t active_since, gpu::Buffer& block_bounds, gpu::Buffer& block_oldest);
   struct Counts {
-    std::uint32_t kept = 0;
     std::uint32_t moved = 0;
-    std::uint32_t far_kept = 0;  ///< live surfels of far poses that stayed (active ones)
+    std::uint32_t far_kept = 0;  ///< live surfels of far poses that stayed (active ones), listed blocks
   };
-  Counts counts(const UpdateBuffers& work, std::uint32_t count) const;
+  Counts counts() const;
+  /// The surfels the recorded offload moved, in slot order (call after the submission).
+  std::vector<shaders::glsl::Surfel> moved() const;
+  std::uint32_t maxBlocks() const { return max_blocks_; }
 
  private:
+  std::uint32_t max_blocks_;
+  std::uint32_t groups_ = 0;  ///< blocks of the last record
   gpu::ComputePipeline count_;
   GroupScan scan_;
   gpu::ComputePipeline scatter_;
-  mutable gpu::Buffer far_counts_;   ///< uint per workgroup: moved surfels
-  mutable gpu::Buffer far_offsets_;  ///< uint per workgroup + 1, host-readable
-  mutable gpu::Buffer far_kept_;     ///< uint, host-readable
+  BlockList blocks_;
+  gpu::Buffer move_counts_;  ///< uint per listed block: surfels moved
+  gpu::Buffer offsets_;      ///< uint per listed block + 1 (last: the total), host-readable
+  gpu::Buffer far_kept_;     ///< uint, host-readable
+  gpu::Buffer moved_;        ///< Surfel per listed slot at most, host-readable
 };
 
 }  // namespace suma::mapping
