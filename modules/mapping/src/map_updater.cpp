@@ -199,10 +199,17 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
   compact_.record(cmd, map.surfels(), map.size(), map.spareSurfels(), map.blockBounds(), map.blockOldest(),
                   work_, first);
   cmd.barrier();
-  if (first > 0) {  // the compacted tail back behind the slots that stayed
-    const VkDeviceSize from = VkDeviceSize(first) * sizeof(GpuSurfel);
-    cmd.copy(map.spareSurfels(), map.surfels(), VkDeviceSize(map.size() - first) * sizeof(GpuSurfel), from,
-             from);
+  // The compacted tail is in the spare buffer from `first` on. Copy the shorter part: the tail back
+  // behind the slots that stayed, or those slots over to the spare buffer, which then becomes the
+  // map (a reclaim of the offload's low holes compacts most of the map: copying it back was a
+  // second write of every surfel). The same slots either way.
+  compaction_swaps_ = 2ull * first <= map.size();
+  const VkDeviceSize bytes_below = VkDeviceSize(first) * sizeof(GpuSurfel);
+  if (compaction_swaps_) {
+    if (first > 0) cmd.copy(map.surfels(), map.spareSurfels(), bytes_below);
+  } else {
+    cmd.copy(map.spareSurfels(), map.surfels(), VkDeviceSize(map.size() - first) * sizeof(GpuSurfel),
+             bytes_below, bytes_below);
   }
   resetFirstDead(cmd);
 }
@@ -343,7 +350,7 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
   }
   if (compaction_pending_ && compact_pending_) {
     const std::uint32_t count = CompactPass::compactedCount(work_, compaction_input_, compaction_first_);
-    if (compaction_first_ == 0) {
+    if (compaction_swaps_) {
       map.swapAfterCompaction(count);
     } else {
       map.setSize(count);
