@@ -130,7 +130,7 @@ class MapUpdater {
   bool return_pending_ = false;      ///< host-held groups near the sensor come back at finish()
   std::uint32_t compaction_input_ = 0;
   std::uint32_t compaction_first_ = 0;  ///< first slot the plain compaction ran over
-  bool compaction_swaps_ = false;       ///< the compacted map is the spare buffer (slots below first copied over)
+  bool compaction_swaps_ = false;       ///< the spare buffer becomes the map (slots below first copied)
   /// Lowest slot that may hold a removed surfel (maintain's atomicMin, read at finish()): the
   /// compaction starts at its block. Removals happen in maintain only.
   std::uint32_t dead_from_ = 0;
