@@ -356,14 +356,17 @@ double PoseGraph::cost(const OptimiseOptions& options) const {
   return evaluate(poses_, options, nullptr);
 }
 
-std::vector<int> PoseGraph::variableIndices() const {
+std::size_t PoseGraph::lowestIndex() const {
+  return static_cast<std::size_t>(std::min_element(ids_.begin(), ids_.end()) - ids_.begin());
+}
+
+std::vector<int> PoseGraph::variableIndices(bool hold_lowest) const {
   std::vector<int> var(ids_.size(), -1);
   if (ids_.empty()) return var;
-  const std::size_t gauge =
-      static_cast<std::size_t>(std::min_element(ids_.begin(), ids_.end()) - ids_.begin());
+  const std::size_t gauge = lowestIndex();
   int next = 0;
   for (std::size_t i = 0; i < ids_.size(); ++i) {
-    if ((i != gauge || !hold_lowest_) && fixed_[i] == 0) var[i] = next++;
+    if ((i != gauge || !hold_lowest) && fixed_[i] == 0) var[i] = next++;
   }
   return var;
 }
@@ -465,12 +468,9 @@ OptimiseResult PoseGraph::optimise(const OptimiseOptions& options) {
   OptimiseResult res;
   const bool reanchor = options.reanchor_lowest && hold_lowest_ && !priors_.empty() && !ids_.empty() &&
                         std::none_of(fixed_.begin(), fixed_.end(), [](char f) { return f != 0; });
-  const std::size_t gauge =
-      reanchor ? static_cast<std::size_t>(std::min_element(ids_.begin(), ids_.end()) - ids_.begin()) : 0;
+  const std::size_t gauge = reanchor ? lowestIndex() : 0;
   const Eigen::Isometry3d gauge_start = reanchor ? poses_[gauge] : Eigen::Isometry3d::Identity();
-  if (reanchor) hold_lowest_ = false;
-  const std::vector<int> pose_var = variableIndices();
-  if (reanchor) hold_lowest_ = true;
+  const std::vector<int> pose_var = variableIndices(hold_lowest_ && !reanchor);
   const bool free_pose = std::any_of(pose_var.begin(), pose_var.end(), [](int v) { return v >= 0; });
   res.initial_cost = evaluate(poses_, options, nullptr);
   if (!free_pose || (edges_.empty() && priors_.empty())) {

@@ -112,15 +112,28 @@ std::vector<std::uint32_t> MapUpdater::offloadBlocks(const SurfelMap& map, std::
   return blocks;
 }
 
-std::uint64_t MapUpdater::nearHostSurfels(const SurfelMap& map) const {
+std::vector<std::uint32_t> MapUpdater::nearHostPoseIds(const SurfelMap& map) const {
+  std::vector<std::uint32_t> near;  // ascending pose id: a fixed order on the GPU
   const HostSurfelStore& store = map.hostStore();
-  if (store.empty() || map.numPoses() == 0) return 0;
+  if (store.empty() || map.numPoses() == 0) return near;
   const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
-  std::uint64_t n = 0;
   for (const std::uint32_t id : store.poseIds()) {
     if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m))
-      n += store.groupSize(id);
+      near.push_back(id);
   }
+  return near;
+}
+
+std::uint64_t MapUpdater::returnLimit(const SurfelMap& map) const {
+  // Room for the returning old map, leaving 8 scans of new surfels before capacity pressure (which
+  // starts at 2 scans of room) so that returns never cause evictions.
+  const std::uint64_t reserve = 8ull * pixels_;
+  return map.capacity() > reserve ? map.capacity() - reserve : 0;
+}
+
+std::uint64_t MapUpdater::nearHostSurfels(const SurfelMap& map) const {
+  std::uint64_t n = 0;
+  for (const std::uint32_t id : nearHostPoseIds(map)) n += map.hostStore().groupSize(id);
   return n;
 }
 
@@ -138,7 +151,6 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
   // The offload leaves its surfels' slots empty (holes); a compaction from the lowest of them
   // reclaims them when room is needed: the map nearly full, too many holes, or the old map near the
   // sensor again that would not fit beside them (docs/decisions.md 112).
-  const std::uint64_t reserve = 8ull * pixels_;  // as returnToGpu keeps
   bool reclaim = nearly_full || holes_ > map.capacity() / 8;
   std::uint32_t hole_from = first_hole_;
   if (offloadEnabled() && map.numPoses() > 0) {
@@ -153,12 +165,13 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
     const bool offload_due = (config_.offload_every_scans > 0 && scan % config_.offload_every_scans == 0) ||
                              2ull * map.size() > map.capacity() || offload_incomplete_;
     const std::uint32_t active_since = offloadActiveSince(scan);
+    const bool useful = offload_due && offloadUseful(far_);
     std::vector<std::uint32_t> blocks;
-    if (offload_due && offloadUseful(far_)) blocks = offloadBlocks(map, active_since);
+    if (useful) blocks = offloadBlocks(map, active_since);
     offload_incomplete_ = blocks.size() == offload_.maxBlocks();
     offload_clears_ = !offload_incomplete_;
     offload_active_since_ = active_since;
-    if (offload_due && !blocks.empty()) {
+    if (!blocks.empty()) {
       if (far_.size() > far_capacity_ || !far_flags_) {
         far_capacity_ = std::max<std::uint32_t>(1024, far_capacity_);
         while (far_capacity_ < far_.size()) far_capacity_ *= 2;
@@ -174,14 +187,13 @@ void MapUpdater::recordCompactionIfDue(gpu::CommandBuffer& cmd, SurfelMap& map, 
                       map.blockOldest());
       offload_pending_ = true;
       cmd.barrier();
-    } else if (offload_due && offloadUseful(far_) && offload_clears_) {
+    } else if (useful && offload_clears_) {
       // Nothing movable on the GPU for the far poses before active_since: the same as an offload
       // that moved nothing.
       clearMayHold(active_since);
     }
     if (!reclaim && (holes_ > 0 || offload_pending_)) {
-      const std::uint64_t limit = map.capacity() > reserve ? map.capacity() - reserve : 0;
-      reclaim = std::uint64_t{map.size()} + nearHostSurfels(map) > limit;
+      reclaim = std::uint64_t{map.size()} + nearHostSurfels(map) > returnLimit(map);
     }
   }
   // Plain compaction from the block of the lowest removed slot on: the slots below hold live
@@ -229,18 +241,10 @@ void MapUpdater::resetFirstDead(gpu::CommandBuffer& cmd) {
 
 void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
   HostSurfelStore& store = map.hostStore();
-  if (store.empty() || map.numPoses() == 0) return;
-  const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
-  // Room for the returning old map, leaving 8 scans of new surfels before capacity pressure (which
-  // starts at 2 scans of room) so that returns never cause evictions.
-  const std::uint64_t reserve = 8ull * pixels_;
-  const std::uint64_t limit = map.capacity() > reserve ? map.capacity() - reserve : 0;
+  const std::vector<std::uint32_t> near = nearHostPoseIds(map);
+  if (near.empty()) return;
+  const std::uint64_t limit = returnLimit(map);
   std::uint64_t room = limit > map.size() ? limit - map.size() : 0;
-  std::vector<std::uint32_t> near;  // ascending pose id: a fixed order on the GPU
-  for (const std::uint32_t id : store.poseIds()) {
-    if (id < map.numPoses() && withinRadius(map.pose(id), sensor, config_.active_area_radius_m))
-      near.push_back(id);
-  }
   std::vector<GpuSurfel> back;
   bool full = false;
   for (const std::uint32_t id : near) {

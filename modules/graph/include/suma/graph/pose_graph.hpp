@@ -172,7 +172,10 @@ class PoseGraph {
   struct Solver;
   class AnnealedKernel;
 
-  std::vector<int> variableIndices() const;
+  /// Index of the pose with the lowest id (ids_ not empty).
+  std::size_t lowestIndex() const;
+  /// Per pose, its variable's index in the solve, -1 when held (fixed, or the lowest with hold_lowest).
+  std::vector<int> variableIndices(bool hold_lowest) const;
   // The steps of optimise(): the kernel's initial widening, the Gauss-Newton system at the current
   // estimates (returns the annealed cost), the symbolic analysis when the structure is new, one
   // damped solve (false: not positive definite), the Levenberg-Marquardt iterations.

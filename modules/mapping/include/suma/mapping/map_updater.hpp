@@ -106,8 +106,13 @@ class MapUpdater {
   std::vector<std::uint32_t> offloadBlocks(const SurfelMap& map, std::uint32_t active_since) const;
   /// may_hold_ = 0 for the far poses before active_since (none of their surfels is on the GPU).
   void clearMayHold(std::uint32_t active_since);
-  /// Host-held surfels whose pose is within the active area (what the next return brings back).
+  /// Pose ids (ascending) of the host-held groups whose pose is within the active area of the
+  /// sensor (the last scan's pose): what a return brings back.
+  std::vector<std::uint32_t> nearHostPoseIds(const SurfelMap& map) const;
+  /// Their surfels.
   std::uint64_t nearHostSurfels(const SurfelMap& map) const;
+  /// Slots in use up to which returns fill the map (capacity less 8 scans of new surfels).
+  std::uint64_t returnLimit(const SurfelMap& map) const;
   static constexpr std::uint32_t kNoHole = 0xFFFFFFFFu;
   /// Blocks one offload visits at most (262,144 slots, 12.6 MB of staging): a longer list goes on
   /// at the next scans, so that no scan pays for a whole returning old map leaving at once.
