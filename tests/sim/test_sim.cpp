@@ -232,6 +232,53 @@ TEST(SimLidar, MotionDistortionShiftsTheEndOfTheSweep) {
   EXPECT_NEAR(columnSweepFraction(m, 3 * m.columns / 4), 0.25, 1e-3);
 }
 
+TEST(SimLidar, UnitErrorsCastOffTheTableAndPlaceOnIt) {
+  const Scene s = room();
+  LidarModel exact = LidarModel::preset("kitti_hdl64");
+  exact.range_noise_m = 0.0;
+  exact.dropout = 0.0;
+  LidarModel unit = exact, same = exact, other = exact;
+  drawUnitErrors(unit, {0.1, 0.05, 0.03}, 7);
+  drawUnitErrors(same, {0.1, 0.05, 0.03}, 7);
+  drawUnitErrors(other, {0.1, 0.05, 0.03}, 8);
+  ASSERT_EQ(unit.elevation_error_deg.size(), 64u);
+  EXPECT_EQ(unit.elevation_error_deg, same.elevation_error_deg);  // fixed per unit (seed)
+  EXPECT_EQ(unit.range_offset_m, same.range_offset_m);
+  EXPECT_NE(unit.elevation_error_deg, other.elevation_error_deg);
+  double sum_el = 0.0, sum_r = 0.0;
+  for (std::size_t b = 0; b < 64; ++b) {
+    sum_el += unit.elevation_error_deg[b] * unit.elevation_error_deg[b];
+    sum_r += unit.range_offset_m[b] * unit.range_offset_m[b];
+  }
+  EXPECT_NEAR(std::sqrt(sum_el / 64.0), 0.1, 0.04);  // 1-sigma sizes, 64 draws
+  EXPECT_NEAR(std::sqrt(sum_r / 64.0), 0.03, 0.012);
+
+  // Range offsets alone: the same rays, each range longer by its beam's offset.
+  LidarModel ranged = exact;
+  ranged.range_offset_m = unit.range_offset_m;
+  const Scan e = simulateScan(s, exact, Eigen::Isometry3d::Identity(), {});
+  const Scan r = simulateScan(s, ranged, Eigen::Isometry3d::Identity(), {});
+  ASSERT_EQ(e.points.size(), static_cast<std::size_t>(64 * exact.columns));
+  ASSERT_EQ(r.points.size(), e.points.size());
+  // Angles alone: every point lies on its beam's table direction, at another range than the exact
+  // sensor's where the true beam meets the room elsewhere (the floor and the walls are oblique).
+  LidarModel angled = exact;
+  angled.elevation_error_deg = unit.elevation_error_deg;
+  angled.azimuth_error_deg = unit.azimuth_error_deg;
+  const Scan a = simulateScan(s, angled, Eigen::Isometry3d::Identity(), {});
+  ASSERT_EQ(a.points.size(), e.points.size());
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < e.points.size(); ++i) {
+    const int beam = static_cast<int>(i) / exact.columns, col = static_cast<int>(i) % exact.columns;
+    const Eigen::Vector3d pe(e.points[i].x, e.points[i].y, e.points[i].z),
+        pr(r.points[i].x, r.points[i].y, r.points[i].z), pa(a.points[i].x, a.points[i].y, a.points[i].z);
+    ASSERT_NEAR(pr.norm() - pe.norm(), unit.range_offset_m[static_cast<std::size_t>(beam)], 1e-4) << i;
+    ASSERT_GT(pa.normalized().dot(beamDirection(exact, beam, col)), 1.0 - 1e-9) << i;
+    if (std::abs(pa.norm() - pe.norm()) > 1e-3) ++moved;
+  }
+  EXPECT_GT(moved, e.points.size() / 2);
+}
+
 TEST(SimVehicles, DeterministicAndDriving) {
   const CityOptions c = smallCity(4);
   CityOptions other = c;

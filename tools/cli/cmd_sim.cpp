@@ -55,6 +55,9 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
                    next one by its time in the sweep (starts facing forward, turns clockwise seen
                    from above, 0.1 s); off: every ray from the scan's pose
   --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
+  --beam-errors EL,AZ,R  the unit's calibration residuals, 1-sigma per beam: elevation and azimuth
+                   in degrees, range offset in metres (fixed per --seed; default 0,0,0)
+  --range-noise S[,K]  range noise, 1-sigma: S metres plus K per metre of range (default 0.02,0)
   --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
                    suma convert would: every scan and every GNSS fix
   --pcap FILE      also write what a VLP-16 (--sensor vlp16) or an HDL-64E (--sensor kitti_hdl64)
@@ -184,6 +187,18 @@ SimOptions simOptions(const Args& args) {
                      o.model.name);
   }
   o.distortion = args.flag("--motion-distortion");
+  if (const auto e = args.doubleList("--beam-errors", 3)) {
+    const sim::UnitErrorSizes sizes{(*e)[0], (*e)[1], (*e)[2]};
+    if (sizes.elevation_deg < 0.0 || sizes.azimuth_deg < 0.0 || sizes.range_offset_m < 0.0)
+      throw UsageError("--beam-errors EL,AZ,R are 1-sigma sizes: none may be negative");
+    sim::drawUnitErrors(o.model, sizes, o.seed);
+  }
+  if (const auto n = args.doubleList("--range-noise")) {
+    if (n->empty() || n->size() > 2 || (*n)[0] < 0.0 || (n->size() == 2 && (*n)[1] < 0.0))
+      throw UsageError("--range-noise expects S or S,K (metres, metres per metre), not negative");
+    o.model.range_noise_m = (*n)[0];
+    o.model.range_noise_per_m = n->size() == 2 ? (*n)[1] : 0.0;
+  }
   o.gnss.seed = o.seed;
   o.gnss.white_sigma_m = args.doubleValue("--gnss-noise", o.gnss.white_sigma_m);
   o.gnss.bias_sigma_m = args.doubleValue("--gnss-bias", o.gnss.bias_sigma_m);
@@ -284,9 +299,26 @@ DriveResult simulateDrive(const SimOptions& o, const Trajectory& poses, const si
 
 int cmdSim(const std::vector<std::string>& argv) {
   Args args(argv,
-            {"--out", "--route", "--scans", "--seed", "--sensor", "--speed", "--origin", "--threads",
-             "--block", "--street", "--moving-vehicles", "--rawlog", "--estimate-elevations", "--gnss-noise",
-             "--gnss-bias", "--gnss-outage", "--gnss-outliers", "--pcap"},
+            {"--out",
+             "--route",
+             "--scans",
+             "--seed",
+             "--sensor",
+             "--speed",
+             "--origin",
+             "--threads",
+             "--block",
+             "--street",
+             "--moving-vehicles",
+             "--rawlog",
+             "--estimate-elevations",
+             "--gnss-noise",
+             "--gnss-bias",
+             "--gnss-outage",
+             "--gnss-outliers",
+             "--pcap",
+             "--beam-errors",
+             "--range-noise"},
             {"--identical-blocks", "--motion-distortion", "--gnss-only", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;

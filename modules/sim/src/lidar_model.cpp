@@ -70,6 +70,21 @@ LidarModel LidarModel::preset(const std::string& name) {
   return m;
 }
 
+void drawUnitErrors(LidarModel& m, const UnitErrorSizes& sizes, std::uint64_t seed) {
+  std::mt19937_64 rng(mixHash(seed ^ 0x5eed0fca11b7a7e5ull));
+  std::normal_distribution<double> g(0.0, 1.0);
+  const std::size_t beams = m.elevations_deg.size();
+  m.elevation_error_deg.assign(beams, 0.0);
+  m.azimuth_error_deg.assign(beams, 0.0);
+  m.range_offset_m.assign(beams, 0.0);
+  // Three draws per beam in a fixed order, so one size never changes another's draws.
+  for (std::size_t b = 0; b < beams; ++b) {
+    m.elevation_error_deg[b] = sizes.elevation_deg * g(rng);
+    m.azimuth_error_deg[b] = sizes.azimuth_deg * g(rng);
+    m.range_offset_m[b] = sizes.range_offset_m * g(rng);
+  }
+}
+
 Eigen::Vector3d beamDirection(const LidarModel& m, int row, int col) {
   const double el = deg2rad(m.elevations_deg[static_cast<std::size_t>(row)]);
   const double az = deg2rad(180.0 - (col + 0.5) * m.azimuthStepDeg());
@@ -124,7 +139,18 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
     }
   }
 
+  auto beam_error = [&](const std::vector<double>& v, int r) {
+    return v.empty() ? 0.0 : v[static_cast<std::size_t>(r)];
+  };
   auto run_row = [&](int r) {
+    // The unit's residuals: the beam is cast where it really points, its point placed where the
+    // calibration (the table) says it points.
+    const double el_true =
+        deg2rad(m.elevations_deg[static_cast<std::size_t>(r)] + beam_error(m.elevation_error_deg, r));
+    const double az_error = deg2rad(beam_error(m.azimuth_error_deg, r));
+    const double range_offset = beam_error(m.range_offset_m, r);
+    const bool miscalibrated =
+        el_true != deg2rad(m.elevations_deg[static_cast<std::size_t>(r)]) || az_error != 0.0;
     std::mt19937_64 rng(mixHash(scan_key ^ static_cast<std::uint64_t>(r)));
     std::normal_distribution<double> noise(0.0, 1.0);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -135,8 +161,13 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
     for (int c = 0; c < m.columns; ++c) {
       const auto cu = static_cast<std::size_t>(c);
       const Eigen::Vector3d d_s = beamDirection(m, r, c);
+      Eigen::Vector3d d_cast = d_s;
+      if (miscalibrated) {
+        const double az = deg2rad(180.0 - (c + 0.5) * m.azimuthStepDeg()) + az_error;
+        d_cast = {std::cos(el_true) * std::cos(az), std::cos(el_true) * std::sin(az), std::sin(el_true)};
+      }
       const Eigen::Vector3d& from = distort ? col_origin[cu] : origin;
-      const Eigen::Vector3d d_w = distort ? Eigen::Vector3d(col_R[cu] * d_s) : Eigen::Vector3d(R * d_s);
+      const Eigen::Vector3d d_w = distort ? Eigen::Vector3d(col_R[cu] * d_cast) : Eigen::Vector3d(R * d_cast);
       const std::uint64_t key =
           mixHash(scan_key + static_cast<std::uint64_t>(r) * 1000003ull + static_cast<std::uint64_t>(c));
       // Draw both numbers for every ray, so one ray's outcome never shifts another's noise.
@@ -151,7 +182,7 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
         }
       }
       if (!hit || drop < m.dropout) continue;
-      const double range = hit->t + m.range_noise_m * n;
+      const double range = hit->t + range_offset + (m.range_noise_m + m.range_noise_per_m * hit->t) * n;
       if (range < m.min_range_m || range > m.max_range_m) continue;
       const double cos_inc = std::abs(hit->normal.dot(d_w));
       const double intensity =

@@ -19,8 +19,16 @@ struct LidarModel {
   int columns = 2083;                  ///< azimuth steps per revolution
   double min_range_m = 0.9;
   double max_range_m = 120.0;
-  double range_noise_m = 0.02;  ///< 1-sigma Gaussian range noise
-  double dropout = 0.01;        ///< probability that a return is lost
+  double range_noise_m = 0.02;     ///< 1-sigma Gaussian range noise
+  double dropout = 0.01;           ///< probability that a return is lost
+  double range_noise_per_m = 0.0;  ///< 1-sigma range noise added per metre of range
+  /// One unit's calibration residuals, one per beam (empty: none): the beam is cast at the table's
+  /// elevation plus elevation_error_deg and the azimuth plus azimuth_error_deg, and its range reads
+  /// range_offset_m long, while the point is placed along the table's direction (as the sensor's
+  /// calibration file, which is the table, places it). unitErrors() draws them.
+  std::vector<double> elevation_error_deg;
+  std::vector<double> azimuth_error_deg;
+  std::vector<double> range_offset_m;
 
   double azimuthStepDeg() const { return 360.0 / columns; }
 
@@ -28,6 +36,16 @@ struct LidarModel {
   static LidarModel preset(const std::string& name);
   static std::vector<std::string> presetNames();
 };
+
+/// The 1-sigma sizes of a unit's calibration residuals (docs/simulator.md, "Sensor errors").
+struct UnitErrorSizes {
+  double elevation_deg = 0.0;
+  double azimuth_deg = 0.0;
+  double range_offset_m = 0.0;
+};
+
+/// Draws one unit's per-beam residuals (Gaussian, fixed for a seed) into the model's vectors.
+void drawUnitErrors(LidarModel& model, const UnitErrorSizes& sizes, std::uint64_t seed);
 
 /// Direction (sensor frame: x forward, y left, z up) of beam `row` at column `col`. Column 0 looks
 /// backwards (azimuth +180 deg); columns turn clockwise seen from above.
