@@ -52,7 +52,7 @@ suma_add_test(test_config SOURCES config/test_sensor_yaml.cpp LIBS suma::config)
 suma_add_test(test_gpu SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_validation.cpp
               LIBS suma::gpu)
 suma_add_test(test_preprocess
-  SOURCES preprocess/test_synthetic.cpp preprocess/test_kitti.cpp preprocess/test_edge_cases.cpp
+  SOURCES preprocess/test_synthetic.cpp preprocess/test_kitti.cpp preprocess/test_edge_cases.cpp preprocess/test_deskew.cpp
   LIBS suma::preprocess suma::sim suma::io)
 suma_add_test(test_io SOURCES io/test_kitti_bin.cpp LIBS suma::io)
 suma_add_test(test_sources SOURCES io/test_kitti_sources.cpp io/test_gnss_csv.cpp LIBS suma::io)

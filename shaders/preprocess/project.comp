@@ -14,14 +14,16 @@ layout(local_size_x = SUMA_WG_1D) in;
 
 layout(push_constant) uniform Push { ProjectParams p; } pc;
 
-layout(binding = 0) uniform usamplerBuffer points;  // vec4[] as texels (texels.glsl)
-layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };  // cleared to ~0 before this pass
-layout(binding = 2) uniform usamplerBuffer key_texels;          // binding 1 again, read as texels
+layout(binding = 0) uniform usamplerBuffer points;                     // vec4[] as texels (texels.glsl)
+layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };          // cleared to ~0 before this pass
+layout(binding = 2) uniform usamplerBuffer key_texels;                 // binding 1 again, read as texels
+layout(std430, binding = 3) readonly buffer Times { float times[]; };  // per point, s after the scan
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.p.num_points) return;
-  vec3 q = sumaDeskew(sumaTexelVec4(points, i).xyz, pc.p.deskew_v, pc.p.deskew_w);
+  float t = pc.p.deskew_v.w == SUMA_DESKEW_TIMES ? times[i] : 0.0;
+  vec3 q = sumaDeskew(sumaTexelVec4(points, i).xyz, t, pc.p.deskew_v, pc.p.deskew_w);
   uvec2 px;
   float range_m;
   if (!sumaProject(q, pc.p.image, px, range_m)) return;

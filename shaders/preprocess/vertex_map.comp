@@ -17,6 +17,7 @@ layout(binding = 0) uniform usamplerBuffer points;  // vec4[]
 layout(binding = 1) uniform usamplerBuffer keys;    // uint64_t[]
 layout(std430, binding = 2) writeonly buffer Vertices { vec4 vertices[]; };
 layout(std430, binding = 3) writeonly buffer Indices { uint indices[]; };
+layout(std430, binding = 4) readonly buffer Times { float times[]; };  // per point, s after the scan
 
 void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
@@ -29,7 +30,8 @@ void main() {
     return;
   }
   uint idx = key.x;
-  vec3 q = sumaDeskew(sumaTexelVec4(points, idx).xyz, pc.p.deskew_v, pc.p.deskew_w);
+  float t = pc.p.deskew_v.w == SUMA_DESKEW_TIMES ? times[idx] : 0.0;
+  vec3 q = sumaDeskew(sumaTexelVec4(points, idx).xyz, t, pc.p.deskew_v, pc.p.deskew_w);
   vertices[pix] = vec4(q, uintBitsToFloat(key.y));
   indices[pix] = idx;
 }

@@ -41,6 +41,24 @@ void overlaySection(const YAML::Node& section, const std::string& name,
   }
 }
 
+/// odometry.deskew: off / on / auto (YAML's false and true are off and on).
+Setter deskewField(odometry::OdometryConfig::Deskew& target, const std::string& path) {
+  return [&target, path](const YAML::Node& n) {
+    using D = odometry::OdometryConfig::Deskew;
+    const auto v = n.as<std::string>();
+    if (v == "off" || v == "false") {
+      target = D::Off;
+    } else if (v == "on" || v == "true") {
+      target = D::On;
+    } else if (v == "auto") {
+      target = D::Auto;
+    } else {
+      throw ConfigError(path + ": odometry.deskew is off, on or auto, not '" + v + "' (line " +
+                        std::to_string(n.Mark().line + 1) + ")");
+    }
+  };
+}
+
 }  // namespace
 
 static void loadPipelineYamlUnchecked(const std::string& path, pipeline::PipelineConfig& c);
@@ -106,7 +124,7 @@ static void loadPipelineYamlUnchecked(const std::string& path, pipeline::Pipelin
                     {"fallback_rotation_rad", field(o.fallback_rotation_rad)},
                     {"min_inlier_ratio", field(o.min_inlier_ratio)},
                     {"degenerate_ratio", field(o.degenerate_ratio)},
-                    {"deskew", field(o.deskew)}},
+                    {"deskew", deskewField(o.deskew, path)}},
                    path);
   }
   auto& l = c.loops;

@@ -95,6 +95,8 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.index = next_;
   r.timestamp_s = scan.timestamp_s;
   timestamps_.push_back(scan.timestamp_s);
+  scan_interval_s_ = next_ > 0 ? scan.timestamp_s - last_scan_time_s_ : 0.0;
+  last_scan_time_s_ = scan.timestamp_s;
   applyCorrections();  // step 1
   if (const std::optional<MapStepResult> c = compactIfDue()) {
     r.gpu_ms.set(Stage::Compact, c->gpu_ms);
@@ -104,11 +106,28 @@ ScanResult SumaPipeline::process(const Scan& scan) {
     r.surfels_compact = c->stats.compacted_slots;
   }
 
-  double pre_ms = 0.0;  // step 2
-  for (const auto& [name, ms] : preprocess(scan).gpu_ms) pre_ms += ms;
-  r.gpu_ms.set(Stage::Preprocess, pre_ms);
+  // Step 2, deskewed by the predicted motion (the last one: constant velocity) where it applies.
+  const preprocess::Deskew predicted_deskew =
+      next_ >= 2 ? deskewFor(scan, last_increment_) : preprocess::Deskew{};
+  double pre_ms = 0.0;
+  for (const auto& [name, ms] : preprocess(scan, predicted_deskew).gpu_ms) pre_ms += ms;
 
-  const TrackResult tracked = next_ == 0 ? TrackResult{} : track();  // step 3
+  TrackResult tracked = next_ == 0 ? TrackResult{} : track();  // step 3
+  if (tracked.status == TrackingStatus::Lost && predicted_deskew.mode != preprocess::Deskew::Mode::Off) {
+    // A sweep deskewed by a wrong prediction (a sharp turn begins) can fail where the sweep as
+    // measured does not: align that, then deskew by what it found.
+    for (const auto& [name, ms] : preprocess(scan, preprocess::Deskew{}).gpu_ms) pre_ms += ms;
+    const double first_ms = tracked.render_ms + tracked.icp_ms;
+    tracked = track();
+    tracked.icp_ms += first_ms;
+  }
+  if (next_ > 0) pre_ms += redeskew(scan, tracked);
+  // A deskewed sweep is in the frame of its middle: so is its pose, and the time it is at.
+  if (deskew_applied_.mode != preprocess::Deskew::Mode::Off) {
+    r.timestamp_s += 0.5 * deskew_applied_.interval_s;
+    timestamps_.back() = r.timestamp_s;
+  }
+  r.gpu_ms.set(Stage::Preprocess, pre_ms);
   const Eigen::Isometry3d& T = tracked.T_world_sensor;
   r.T_world_sensor = T;
   r.status = tracked.status;
@@ -166,6 +185,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.timestamp_s = timestamp_s;
   r.status = TrackingStatus::Skipped;
   timestamps_.push_back(timestamp_s);
+  last_scan_time_s_ = timestamp_s;
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
@@ -242,16 +262,25 @@ std::optional<MapStepResult> SumaPipeline::compactIfDue() {
   return c;
 }
 
-preprocess::PreprocessTiming SumaPipeline::preprocess(const Scan& scan) {
+preprocess::Deskew SumaPipeline::deskewFor(const Scan& scan, const Eigen::Isometry3d& motion) const {
+  using Mode = odometry::OdometryConfig::Deskew;
   preprocess::Deskew deskew;
-  if (config_.odometry.deskew && next_ >= 2) {  // needs a velocity
-    const Eigen::AngleAxisd aa(last_increment_.linear());
-    deskew.enabled = true;
-    deskew.translation_m = last_increment_.translation();
-    deskew.rotation_rad = aa.axis() * aa.angle();
-  }
+  const bool has_times = !scan.time_offset_s.empty() && scan.time_offset_s.size() == scan.points.size();
+  const Mode mode = config_.odometry.deskew;
+  if (mode == Mode::Off || (mode == Mode::Auto && !has_times) || next_ < 1) return deskew;
+  const Eigen::AngleAxisd aa(motion.linear());
+  deskew.mode = has_times ? preprocess::Deskew::Mode::Times : preprocess::Deskew::Mode::Azimuth;
+  deskew.translation_m = motion.translation();
+  deskew.rotation_rad = aa.axis() * aa.angle();
+  // The motion spans the last scan interval; 0.1 s where the times do not say (equal times).
+  deskew.interval_s = scan_interval_s_ > 1e-4 ? scan_interval_s_ : 0.1;
+  return deskew;
+}
+
+preprocess::PreprocessTiming SumaPipeline::preprocess(const Scan& scan, const preprocess::Deskew& deskew) {
   preprocess::PreprocessTiming timing;
   preprocessor_.run(scan, &timing, deskew);
+  deskew_applied_ = deskew;
   return timing;
 }
 
@@ -304,6 +333,33 @@ TrackResult SumaPipeline::track() {
   t.T_view_scan = res.T_model_data;
   t.T_world_sensor = orthonormalised(last_pose_ * res.T_model_data);
   return t;
+}
+
+double SumaPipeline::redeskew(const Scan& scan, TrackResult& tracked) {
+  // The motion just tracked is a better guess of this sweep's than the one predicted before it (a
+  // turn begins): deskew again with it and align once more from the tracked pose, so that the pose
+  // and the map update see the same points (decision 113). The second scan had no motion to deskew
+  // with before; this is where it gets one.
+  if (tracked.status == TrackingStatus::Lost) return 0.0;
+  const preprocess::Deskew d =
+      deskewFor(scan, orthonormalised(last_pose_.inverse() * tracked.T_world_sensor));
+  if (d.mode == preprocess::Deskew::Mode::Off) return 0.0;
+  double ms = 0.0;
+  for (const auto& [name, pass_ms] : preprocess(scan, d).gpu_ms) ms += pass_ms;
+  const odometry::IcpResult res = icp_.solve(preprocessor_.vertexMap(), preprocessor_.normalMap(),
+                                             model_.vertices, model_.normals, tracked.T_view_scan);
+  tracked.icp_ms += res.gpu_ms;
+  if (res.status == odometry::IcpStatus::Lost ||
+      jumped(tracked.T_view_scan, res.T_model_data, config_.odometry))
+    return ms;  // keep the first alignment
+  tracked.icp_iterations += res.iterations;
+  tracked.information = res.information;
+  tracked.inliers = res.inliers;
+  tracked.valid_pixels = res.valid;
+  tracked.rms_residual_m = res.rms_residual_m;
+  tracked.T_view_scan = res.T_model_data;
+  tracked.T_world_sensor = orthonormalised(last_pose_ * res.T_model_data);
+  return ms;
 }
 
 MapStepResult SumaPipeline::updateMap() {

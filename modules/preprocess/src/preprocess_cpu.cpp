@@ -9,10 +9,15 @@
 
 namespace suma::preprocess {
 
-Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d) {
-  if (!d.enabled) return p;
+Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, float t, const Deskew& d) {
+  if (d.mode == Deskew::Mode::Off) return p;
   const Eigen::Vector3f v = d.translation_m.cast<float>(), w = d.rotation_rad.cast<float>();
-  const float s = -std::atan2(p.y(), p.x()) / (2.0f * 3.14159265358979323846f);
+  float s = t * static_cast<float>(1.0 / d.interval_s);
+  if (d.mode == Deskew::Mode::Azimuth) {
+    const float a = -std::atan2(p.y(), p.x()) / (2.0f * 3.14159265358979323846f);
+    s = a - std::floor(a);  // GLSL fract
+  }
+  s -= 0.5f;  // into the frame of the sweep's middle
   return p + s * (w.cross(p) + v);
 }
 
@@ -21,7 +26,8 @@ void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, cons
   std::vector<float> best(static_cast<std::size_t>(g.width) * g.height, INFINITY);
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const Point& pt = scan.points[i];
-    const Eigen::Vector3f q = deskewPoint({pt.x, pt.y, pt.z}, deskew);
+    const float t = deskew.mode == Deskew::Mode::Times ? scan.time_offset_s.at(i) : 0.0f;
+    const Eigen::Vector3f q = deskewPoint({pt.x, pt.y, pt.z}, t, deskew);
     const auto hit = gpu::projectPoint(q, g);
     if (!hit) continue;
     const std::size_t pix = out.pixel(hit->u, hit->v);

@@ -30,6 +30,8 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const SensorGeometry& geomet
   point_capacity_ = std::max<std::uint32_t>(initial_point_capacity, 1024);
   points_ = std::make_unique<gpu::Buffer>(ctx, point_capacity_ * sizeof(Point), gpu::MemoryUsage::HostUpload,
                                           "scan points");
+  times_ = std::make_unique<gpu::Buffer>(ctx, point_capacity_ * sizeof(float), gpu::MemoryUsage::HostUpload,
+                                         "scan point times");
 }
 
 void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew& deskew) {
@@ -40,13 +42,24 @@ void Preprocessor::run(const Scan& scan, PreprocessTiming* timing, const Deskew&
     while (point_capacity_ < n) point_capacity_ *= 2;
     points_ = std::make_unique<gpu::Buffer>(*ctx_, point_capacity_ * sizeof(Point),
                                             gpu::MemoryUsage::HostUpload, "scan points");
+    times_ = std::make_unique<gpu::Buffer>(*ctx_, point_capacity_ * sizeof(float),
+                                           gpu::MemoryUsage::HostUpload, "scan point times");
   }
   points_->upload(scan.points.data(), n * sizeof(Point));
+  if (deskew.mode == Deskew::Mode::Times) {
+    if (scan.time_offset_s.size() != scan.points.size()) {
+      throw Error("deskewing by per-point times needs one time per point (the scan has " +
+                  std::to_string(scan.time_offset_s.size()) + " for " + std::to_string(n) + " points)");
+    }
+    times_->upload(scan.time_offset_s.data(), n * sizeof(float));
+  }
 
   auto passes = gpu::submitTimed(cmd_, timer_, [&] {
-    timer_.scope(cmd_, "project", [&] { project_.record(cmd_, *points_, n, keys_, geometry_, deskew); });
-    timer_.scope(cmd_, "vertex_map",
-                 [&] { vertex_.record(cmd_, *points_, keys_, vertices_, indices_, geometry_, deskew); });
+    timer_.scope(cmd_, "project",
+                 [&] { project_.record(cmd_, *points_, *times_, n, keys_, geometry_, deskew); });
+    timer_.scope(cmd_, "vertex_map", [&] {
+      vertex_.record(cmd_, *points_, *times_, keys_, vertices_, indices_, geometry_, deskew);
+    });
     timer_.scope(cmd_, "normal_map", [&] { normal_.record(cmd_, vertices_, normals_, geometry_); });
   });
 

@@ -42,13 +42,19 @@ struct ImageGeometry {
 };
 
 /* Push constants of preprocess/project.comp and vertex_map.comp. Points are vec4 (x, y, z,
- * intensity) in the sensor frame. Deskewing (motion compensation within a sweep): a point at
- * azimuth yaw was measured s = yaw / 2 pi sweeps after the scan's reference time (counter-clockwise
- * rotation, forward at the reference: KITTI's convention), and is moved by exp(s xi) ~ (I + s [w]x, s v)
- * with xi = (v, w) the motion over one sweep (constant velocity). deskew_v.w = 1 enables it. */
+ * intensity) in the sensor frame, with a float time per point after the scan's time (a separate
+ * buffer). Deskewing (motion compensation within a sweep, decision 113): a point measured f sweeps
+ * after the scan's time is moved by exp(s xi) ~ (I + s [w]x, s v), s = f - 1/2, into the frame of
+ * the sweep's middle, with xi = (v, w) the sensor's motion over one scan interval (constant
+ * velocity). f is the point's time times 1 / interval (SUMA_DESKEW_TIMES), or from its azimuth
+ * (SUMA_DESKEW_AZIMUTH): the sweep starts facing forward at the scan's time and turns clockwise seen
+ * from above, f = the clockwise angle from forward / 2 pi. */
+#define SUMA_DESKEW_OFF 0.0
+#define SUMA_DESKEW_AZIMUTH 1.0
+#define SUMA_DESKEW_TIMES 2.0
 struct ProjectParams {
-  vec4 deskew_v; /* translation per sweep (m), w = enabled */
-  vec4 deskew_w; /* rotation vector per sweep (rad) */
+  vec4 deskew_v; /* translation per scan interval (m), w = SUMA_DESKEW_* mode */
+  vec4 deskew_w; /* rotation vector per scan interval (rad), w = 1 / interval (s^-1) */
   vec4 pad_a;
   vec4 pad_b;
   ImageGeometry image;

@@ -21,9 +21,9 @@ bool sumaProject(vec3 p, ImageGeometry g, out uvec2 pixel, out float range_m) {
 }
 
 // Motion compensation of one point (see ProjectParams): exp(s xi) p to first order in s.
-vec3 sumaDeskew(vec3 p, vec4 v, vec4 w) {
-  if (v.w == 0.0) return p;
-  float s = -atan(p.y, p.x) / (2.0 * SUMA_PI);
+vec3 sumaDeskew(vec3 p, float t, vec4 v, vec4 w) {
+  if (v.w == SUMA_DESKEW_OFF) return p;
+  float s = (v.w == SUMA_DESKEW_TIMES ? t * w.w : fract(-atan(p.y, p.x) / (2.0 * SUMA_PI))) - 0.5;
   return p + s * (cross(w.xyz, p) + v.xyz);
 }
 

@@ -145,8 +145,12 @@ class SumaPipeline {
   void emitToGraph(const ScanResult& r, const Eigen::Isometry3d& increment, const Matrix6d& information);
   void emitLoops(const std::vector<PoseGraphEdge>& edges);
   std::optional<MapStepResult> compactIfDue();
-  preprocess::PreprocessTiming preprocess(const Scan& scan);
+  /// The deskew of this scan (odometry.deskew) for `motion` over the last scan interval.
+  preprocess::Deskew deskewFor(const Scan& scan, const Eigen::Isometry3d& motion) const;
+  preprocess::PreprocessTiming preprocess(const Scan& scan, const preprocess::Deskew& deskew);
   TrackResult track();
+  /// Deskews again with the tracked motion and refines the alignment (GPU ms of the preprocessing).
+  double redeskew(const Scan& scan, TrackResult& tracked);
   loop::LoopOutput closeLoops(const Eigen::Isometry3d& T, const TrackResult& tracked);
   MapStepResult updateMap();
 
@@ -164,7 +168,10 @@ class SumaPipeline {
   std::uint32_t next_ = 0;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
-  std::vector<double> timestamps_;  ///< of every scan, for trajectory()
+  preprocess::Deskew deskew_applied_;  ///< how the vertex map of the last preprocess was deskewed
+  double last_scan_time_s_ = 0.0;      ///< the previous scan's time (not its pose's: decision 113)
+  double scan_interval_s_ = 0.0;       ///< this scan's time minus the previous one's
+  std::vector<double> timestamps_;     ///< of every pose (a deskewed sweep's middle), for trajectory()
   PoseGraphLink* link_ = nullptr;
 };
 

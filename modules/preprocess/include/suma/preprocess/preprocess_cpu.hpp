@@ -13,8 +13,9 @@
 
 namespace suma::preprocess {
 
-/// The deskewed point (same float formula as sumaDeskew in projection.glsl).
-Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, const Deskew& d);
+/// The deskewed point measured t seconds after the scan's time (same float formula as sumaDeskew in
+/// projection.glsl; t is read in Deskew::Mode::Times only).
+Eigen::Vector3f deskewPoint(const Eigen::Vector3f& p, float t, const Deskew& d);
 
 /// Vertex and index maps: nearest point per pixel, ties to the lower index.
 void projectCpu(const Scan& scan, const SensorGeometry& g, RangeImage& out, const Deskew& deskew = {});

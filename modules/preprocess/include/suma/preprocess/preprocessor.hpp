@@ -28,7 +28,8 @@ class Preprocessor {
   Preprocessor(const gpu::Context& ctx, const SensorGeometry& geometry,
                std::uint32_t initial_point_capacity = 131072);
 
-  /// Uploads the scan, runs projection, vertex map and normal map, and waits for the GPU.
+  /// Uploads the scan, runs projection, vertex map and normal map, and waits for the GPU. A deskew in
+  /// Times mode needs the scan's per-point times (one per point; else an Error).
   void run(const Scan& scan, PreprocessTiming* timing = nullptr, const Deskew& deskew = {});
   /// The maps of the last run, copied to the host.
   RangeImage download() const;
@@ -46,6 +47,7 @@ class Preprocessor {
   VertexMapPass vertex_;
   NormalMapPass normal_;
   std::unique_ptr<gpu::Buffer> points_;
+  std::unique_ptr<gpu::Buffer> times_;  ///< per-point times (Deskew::Mode::Times), same capacity
   std::uint32_t point_capacity_ = 0;
   gpu::Buffer keys_;
   gpu::Buffer vertices_;

@@ -15,9 +15,10 @@ class ProjectionPass {
   explicit ProjectionPass(const gpu::Context& ctx);
 
   /// Records: clear `keys` (W*H uint64) to ~0, barrier, project `num_points` vec4 points of `points`
-  /// after deskewing them.
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, std::uint32_t num_points, gpu::Buffer& keys,
-              const SensorGeometry& geometry, const Deskew& deskew = {}) const;
+  /// after deskewing them (`times`: one float per point, read in Deskew::Mode::Times only).
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& times,
+              std::uint32_t num_points, gpu::Buffer& keys, const SensorGeometry& geometry,
+              const Deskew& deskew = {}) const;
 
  private:
   gpu::ComputePipeline pipeline_;

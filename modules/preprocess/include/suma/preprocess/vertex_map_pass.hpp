@@ -14,9 +14,11 @@ class VertexMapPass {
  public:
   explicit VertexMapPass(const gpu::Context& ctx);
 
-  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& keys,
-              gpu::Buffer& vertices, gpu::Buffer& indices, const SensorGeometry& geometry,
-              const Deskew& deskew = {}) const;
+  /// Records: each pixel's winning point (deskewed as the projection did; `times` one float per
+  /// point) into `vertices` and its index into `indices`.
+  void record(gpu::CommandBuffer& cmd, const gpu::Buffer& points, const gpu::Buffer& times,
+              const gpu::Buffer& keys, gpu::Buffer& vertices, gpu::Buffer& indices,
+              const SensorGeometry& geometry, const Deskew& deskew = {}) const;
 
  private:
   gpu::ComputePipeline pipeline_;
