@@ -47,7 +47,7 @@ function(suma_add_test name)
 endfunction()
 
 suma_add_test(test_core SOURCES core/test_sensor.cpp core/test_sensor_fit.cpp core/test_png.cpp core/test_json.cpp core/test_units.cpp
-              core/test_se3.cpp LIBS suma::core)
+              core/test_se3.cpp core/test_trajectory.cpp LIBS suma::core)
 suma_add_test(test_config SOURCES config/test_sensor_yaml.cpp LIBS suma::config)
 suma_add_test(test_gpu SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_validation.cpp
               LIBS suma::gpu)
@@ -64,7 +64,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/eval/evo.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/cli.cmake)
 suma_add_test(test_odometry SOURCES odometry/test_icp.cpp LIBS suma::odometry suma::preprocess suma::sim suma::io)
 suma_add_test(test_mapping SOURCES mapping/test_map.cpp mapping/test_update_cpu.cpp mapping/test_offload.cpp LIBS suma::mapping suma::preprocess suma::sim suma::io)
-suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp pipeline/test_map_export.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
+suma_add_test(test_pipeline SOURCES pipeline/test_pipeline.cpp pipeline/test_pose_graph_link.cpp pipeline/test_map_export.cpp
+              pipeline/test_deskew_drive.cpp LIBS suma::pipeline suma::sim suma::io suma::eval)
 suma_add_test(test_graph SOURCES graph/test_graph.cpp graph/test_position_priors.cpp LIBS suma::graph)
 # The simulated drives take 3-5 minutes each on lavapipe (320-330 HDL-64E scans with loop closure),
 # up to 12 minutes on a loaded machine.

@@ -275,15 +275,18 @@ void writeOutputs(OutputDir& out, const Trajectory& trajectory,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
                   const gpu::Context& ctx, RunSummary& summary,
                   const std::function<void(OutputDir&)>& after_map) {
-  out.write("poses_kitti.txt", [&](const std::string& p) { io::writeKittiPoses(p, trajectory); });
+  // KITTI pose files have one pose per scan at the scan's time; a deskewed pose is at its sweep's
+  // middle (decision 113), so they get the poses at the scans' times (the same poses without deskew).
+  const Trajectory at_scans = posesAtTimes(trajectory, suma.scanTimes());
+  out.write("poses_kitti.txt", [&](const std::string& p) { io::writeKittiPoses(p, at_scans); });
   if (const auto& Tr = T_cam0_velo) {
     io::KittiWriteOptions o;
     o.T_cam0_velo = *Tr;
-    out.write("poses_kitti_cam0.txt", [&](const std::string& p) { io::writeKittiPoses(p, trajectory, o); });
+    out.write("poses_kitti_cam0.txt", [&](const std::string& p) { io::writeKittiPoses(p, at_scans, o); });
   }
   out.write("poses_tum.txt", [&](const std::string& p) { io::writeTumTrajectory(p, trajectory); });
   for (GroundTruth gt : references) {  // the references, for `suma eval`
-    gt.poses.resize(std::min(gt.poses.size(), trajectory.size()));
+    gt.poses.resize(std::min(gt.poses.size(), at_scans.size()));
     out.write("ground_truth_" + gt.name + ".txt",
               [&](const std::string& p) { io::writeKittiPoses(p, gt.poses); });
   }
@@ -300,7 +303,7 @@ void writeOutputs(OutputDir& out, const Trajectory& trajectory,
   }
   if (!summary.timing.ms.empty() && !summary.timing.ms[0].values.empty())
     out.write("timing.svg", [&](const std::string& p) { writeTimingSvg(p, summary); });
-  writeGroundTruthPlots(out.path(), trajectory, references);
+  writeGroundTruthPlots(out.path(), at_scans, references);
   std::vector<std::string> notes;  // suma-view's perspective picture (a child process: decision 69)
   if (const std::string why = renderPerspective(out.path()); !why.empty()) {
     notes.push_back(why);

@@ -159,14 +159,8 @@ std::optional<Eigen::Isometry3d> interpolatePose(const Trajectory& poses, double
   if (it->timestamp_s == t) return it->T_world_sensor;
   const StampedPose& p1 = *it;
   const StampedPose& p0 = *(it - 1);
-  const double dt = p1.timestamp_s - p0.timestamp_s;
-  if (dt > max_gap_s) return std::nullopt;
-  const double s = (t - p0.timestamp_s) / dt;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Quaterniond q0(p0.T_world_sensor.linear()), q1(p1.T_world_sensor.linear());
-  T.linear() = q0.slerp(s, q1).toRotationMatrix();
-  T.translation() = (1.0 - s) * p0.T_world_sensor.translation() + s * p1.T_world_sensor.translation();
-  return T;
+  if (p1.timestamp_s - p0.timestamp_s > max_gap_s) return std::nullopt;
+  return suma::interpolatePose(p0, p1, t);
 }
 
 Georeference estimateGeoreference(const Trajectory& map_poses, const std::vector<GnssFix>& fixes,

@@ -95,8 +95,8 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.index = next_;
   r.timestamp_s = scan.timestamp_s;
   timestamps_.push_back(scan.timestamp_s);
-  scan_interval_s_ = next_ > 0 ? scan.timestamp_s - last_scan_time_s_ : 0.0;
-  last_scan_time_s_ = scan.timestamp_s;
+  scan_interval_s_ = scan_times_.empty() ? 0.0 : scan.timestamp_s - scan_times_.back();
+  scan_times_.push_back(scan.timestamp_s);
   applyCorrections();  // step 1
   if (const std::optional<MapStepResult> c = compactIfDue()) {
     r.gpu_ms.set(Stage::Compact, c->gpu_ms);
@@ -185,7 +185,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   r.timestamp_s = timestamp_s;
   r.status = TrackingStatus::Skipped;
   timestamps_.push_back(timestamp_s);
-  last_scan_time_s_ = timestamp_s;
+  scan_times_.push_back(timestamp_s);
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);

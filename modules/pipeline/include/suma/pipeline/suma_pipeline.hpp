@@ -125,8 +125,11 @@ class SumaPipeline {
   /// behind the link; nullptr: none) is idle, moves the map by its last corrections and returns
   /// every scan's final pose (the optimised ones, as the map holds them).
   Trajectory finish(OptimiserLink* optimiser);
-  /// Every scan's timestamp and pose as the map holds them now.
+  /// Every scan's pose as the map holds them now, at the pose's time: the scan's, or with deskewing
+  /// the middle of its sweep (decision 113).
   Trajectory trajectory() const;
+  /// Every scan's own time (where a pose per scan at the scan's time is wanted: posesAtTimes()).
+  const std::vector<double>& scanTimes() const { return scan_times_; }
 
   /// Loop-closure decisions so far (empty with loop closure off).
   const std::vector<loop::LoopEvent>& loopEvents() const;
@@ -169,9 +172,9 @@ class SumaPipeline {
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
   preprocess::Deskew deskew_applied_;  ///< how the vertex map of the last preprocess was deskewed
-  double last_scan_time_s_ = 0.0;      ///< the previous scan's time (not its pose's: decision 113)
   double scan_interval_s_ = 0.0;       ///< this scan's time minus the previous one's
   std::vector<double> timestamps_;     ///< of every pose (a deskewed sweep's middle), for trajectory()
+  std::vector<double> scan_times_;     ///< of every scan
   PoseGraphLink* link_ = nullptr;
 };
 
