@@ -128,4 +128,26 @@ TEST(PipelineYaml, UnknownLoopKeyNamesItsLine) {
   }
 }
 
+TEST(PipelineYaml, DeskewIsOffOnOrAuto) {
+  using D = odometry::OdometryConfig::Deskew;
+  EXPECT_EQ(pipeline::PipelineConfig{}.odometry.deskew, D::Auto);
+  const std::pair<const char*, D> cases[] = {
+      {"auto", D::Auto}, {"on", D::On}, {"off", D::Off}, {"true", D::On}, {"false", D::Off}};
+  for (const auto& [text, want] : cases) {
+    pipeline::PipelineConfig c;
+    loadPipelineYaml(writeYaml("deskew.yaml", std::string("odometry:\n  deskew: ") + text + "\n"), c);
+    EXPECT_EQ(c.odometry.deskew, want) << text;
+  }
+  const auto bad = writeYaml("bad_deskew.yaml", "odometry:\n  huber_k: 0.3\n  deskew: sometimes\n");
+  pipeline::PipelineConfig c;
+  try {
+    loadPipelineYaml(bad, c);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'sometimes'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace suma::config

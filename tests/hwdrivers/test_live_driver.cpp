@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <string>
@@ -25,6 +26,7 @@
 
 #include "netns.hpp"
 #include "pcap_replay.hpp"
+#include "suma/core/trajectory.hpp"
 #include "suma/eval/ate.hpp"
 #include "suma/gnss_t.hpp"
 #include "suma/io/trajectory_io.hpp"
@@ -83,6 +85,23 @@ class Bus {
   std::atomic<bool> done_{false};
   std::thread thread_;
 };
+
+/// A config overlay that deskews (by azimuth: the KITTI layout keeps no per-point times), for
+/// `suma run` on a drive simulated with motion distortion (decision 113).
+std::string deskewOnOverlay(const fs::path& dir) {
+  const fs::path p = dir / "deskew_on.yaml";
+  std::ofstream(p) << "odometry:\n  deskew: on\n";
+  return p.string();
+}
+
+/// The ground truth (one pose per scan, scan i at `t0` + 0.1 i s) at the estimate's pose times: a
+/// deskewed pose is at its sweep's middle.
+suma::Trajectory truthAtTimes(suma::Trajectory gt, double t0, const suma::Trajectory& est) {
+  for (std::size_t i = 0; i < gt.size(); ++i) gt[i].timestamp_s = t0 + 0.1 * static_cast<double>(i);
+  std::vector<double> times;
+  for (const auto& p : est) times.push_back(p.timestamp_s);
+  return suma::posesAtTimes(gt, times);
+}
 
 bool sameScan(const suma::scan_t& a, const suma::scan_t& b) {
   return a.num_points == b.num_points && a.xyz == b.xyz;
@@ -259,19 +278,20 @@ TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollo
   fs::remove_all(work);
   fs::create_directories(work);
   const std::string pcap = (work / "drive.pcap").string();
-  // 80 VLP-16 scans (8 s, 64 m of the block route at 8 m/s), the drive also as the sensor's packets.
+  // 80 VLP-16 scans (8 s, 64 m of the block route at 8 m/s), the drive also as the sensor's packets;
+  // each firing from the pose of its moment, as a real sensor measures (motion distortion).
   ASSERT_EQ(waitExit(spawn({SUMA_BIN, "sim", "--out", (work / "sim").string(), "--sensor", "vlp16", "--scans",
-                            "80", "--pcap", pcap},
+                            "80", "--motion-distortion", "--pcap", pcap},
                            work / "sim.log"),
                      120),
             0)
       << suma::test::readWholeFile(work / "sim.log");
-  ASSERT_EQ(
-      waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out", (work / "run").string(),
-                      "--sensor", "vlp16", "--no-loops", "--gnss-factors", "auto"},
-                     work / "run.log"),
-               300),
-      0)
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out",
+                            (work / "run").string(), "--sensor", "vlp16", "--no-loops", "--gnss-factors",
+                            "auto", "--config", deskewOnOverlay(work)},
+                           work / "run.log"),
+                     300),
+            0)
       << suma::test::readWholeFile(work / "run.log");
   // MRPT 2.5.8 decodes one of the two firing sequences of a block: 900 columns (the shipped config).
   const pid_t odometry =
@@ -293,13 +313,11 @@ TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollo
   const auto est = suma::io::readTumTrajectory((work / "o" / "poses_tum.txt").string());
   const auto gt_all = suma::io::readKittiPoses((work / "run" / "ground_truth_kitti_poses.txt").string());
   ASSERT_EQ(gt_all.size(), 80u);
-  suma::Trajectory gt;
   for (const auto& p : est) {
-    const long i = std::lround((p.timestamp_s - 1577836800.0) / 0.1);
-    ASSERT_TRUE(i >= 0 && i < 80) << p.timestamp_s;
-    gt.push_back(gt_all[static_cast<std::size_t>(i)]);
-    gt.back().timestamp_s = p.timestamp_s;  // associated by time: the estimate's clock
+    const double i = (p.timestamp_s - 1577836800.0) / 0.1;
+    ASSERT_TRUE(i >= 0.0 && i < 80.0) << p.timestamp_s;
   }
+  const suma::Trajectory gt = truthAtTimes(gt_all, 1577836800.0, est);  // associated by time
   // MRPT returns a rotation when the next begins: the last one stays; live, a scan the odometry
   // could not take in time is dropped (counted), and packets the driver missed merge rotations.
   EXPECT_GE(est.size(), 60u) << suma::test::readWholeFile(work / "odometry.log");
@@ -329,8 +347,7 @@ TEST(LiveDriver, SimulatedVlp16DriveReplayedOverUdpThroughDriverAndOdometryFollo
       << suma::test::readWholeFile(work / "driver2.log");
   const auto est2 = suma::io::readTumTrajectory((work / "o2" / "poses_tum.txt").string());
   ASSERT_EQ(est2.size(), 79u);
-  suma::Trajectory gt2(gt_all.begin(), gt_all.begin() + 79);
-  for (std::size_t k = 0; k < 79; ++k) gt2[k].timestamp_s = est2[k].timestamp_s;
+  const suma::Trajectory gt2 = truthAtTimes(gt_all, 1577836800.0, est2);
   const double ate2 = suma::eval::computeAte(est2, gt2).rmse_m;
   std::cout << "the capture through the pcap reader, lossless: " << est2.size() << " poses, ATE " << ate2
             << " m\n";
@@ -355,17 +372,17 @@ TEST(LiveDriver, SimulatedHdl64CaptureThroughMrptsPcapReaderAndOdometryFollowsTh
   const std::string pcap = (work / "drive.pcap").string();
   constexpr int kScans = 40;  // 4 s, 32 m of the block route
   ASSERT_EQ(waitExit(spawn({SUMA_BIN, "sim", "--out", (work / "sim").string(), "--sensor", "kitti_hdl64",
-                            "--scans", std::to_string(kScans), "--pcap", pcap},
+                            "--scans", std::to_string(kScans), "--motion-distortion", "--pcap", pcap},
                            work / "sim.log"),
                      120),
             0)
       << suma::test::readWholeFile(work / "sim.log");
-  ASSERT_EQ(
-      waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out", (work / "run").string(),
-                      "--sensor", "kitti_hdl64", "--no-loops", "--gnss-factors", "off"},
-                     work / "run.log"),
-               300),
-      0)
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out",
+                            (work / "run").string(), "--sensor", "kitti_hdl64", "--no-loops",
+                            "--gnss-factors", "off", "--config", deskewOnOverlay(work)},
+                           work / "run.log"),
+                     300),
+            0)
       << suma::test::readWholeFile(work / "run.log");
   const pid_t odometry =
       spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", (work / "o").string(), "--config",
@@ -392,5 +409,63 @@ TEST(LiveDriver, SimulatedHdl64CaptureThroughMrptsPcapReaderAndOdometryFollowsTh
   std::cout << "simulated HDL-64E capture through MRPT (32 of 64 lasers), lossless: " << est.size()
             << " poses, ATE " << ate << " m (suma run on the simulated 64-beam scans: " << ate_run << " m)\n";
   EXPECT_LT(ate, std::max(0.05, 2.0 * ate_run));
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+// Raw sweeps on the live path (decision 113): a VLP-16 drive simulated with motion distortion (each
+// firing from the pose of its moment, as a real sensor measures), read by MRPT's pcap reader, whose
+// per-point times reach the odometry over LCM: with odometry.deskew auto the odometry deskews by
+// them and follows the ground truth more closely than with deskewing off.
+TEST(LiveDriver, RawVlp16SweepsAreDeskewedByTheirPerPointTimes) {
+  std::string why;
+  if (!suma::test::enterLoopbackNamespace(why)) {
+    if (suma::test::inCi()) FAIL() << why << "; CI=true, so this is a failure";
+    GTEST_SKIP() << why << ": the live driver test runs only where it is";
+  }
+  const fs::path work = fs::temp_directory_path() / ("suma_live_raw_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string pcap = (work / "drive.pcap").string();
+  constexpr int kScans = 60;  // 6 s, 48 m of the block route at 8 m/s, from its first corner on
+  ASSERT_EQ(waitExit(spawn({SUMA_BIN, "sim", "--out", (work / "sim").string(), "--sensor", "vlp16", "--scans",
+                            std::to_string(kScans), "--motion-distortion", "--pcap", pcap},
+                           work / "sim.log"),
+                     120),
+            0)
+      << suma::test::readWholeFile(work / "sim.log");
+  // suma run on the drive's KITTI layout writes its ground truth in the velodyne frame.
+  ASSERT_EQ(
+      waitExit(spawn({SUMA_BIN, "run", (work / "sim/sequences/00").string(), "--out", (work / "run").string(),
+                      "--sensor", "vlp16", "--no-loops", "--gnss-factors", "off"},
+                     work / "run.log"),
+               300),
+      0)
+      << suma::test::readWholeFile(work / "run.log");
+  const auto gt_all = suma::io::readKittiPoses((work / "run" / "ground_truth_kitti_poses.txt").string());
+  ASSERT_EQ(gt_all.size(), static_cast<std::size_t>(kScans));
+  const std::string sensor =
+      suma::test::readWholeFile(fs::path(SUMA_SOURCE_DIR) / "docs/sensor-vlp16-mrpt.yaml");
+  auto odometryAte = [&](const std::string& deskew) {
+    const fs::path config = work / ("deskew_" + deskew + ".yaml");
+    std::ofstream(config) << sensor << "odometry:\n  deskew: " << deskew << "\n";
+    const fs::path out = work / ("o_" + deskew);
+    const pid_t odometry = spawn({SUMA_BIN, "odometry", "--lcm", kUrl, "--out", out.string(), "--config",
+                                  config.string(), "--no-loops", "--lossless"},
+                                 work / ("odometry_" + deskew + ".log"));
+    const pid_t driver =
+        spawn({SUMA_BIN, "driver", "--velodyne-pcap", pcap, "--rate", "0", "--lossless", "--lcm", kUrl},
+              work / ("driver_" + deskew + ".log"));
+    EXPECT_EQ(waitExit(driver, 120), 0) << suma::test::readWholeFile(work / ("driver_" + deskew + ".log"));
+    EXPECT_EQ(waitExit(odometry, 60), 0) << suma::test::readWholeFile(work / ("odometry_" + deskew + ".log"));
+    // poses_kitti.txt: one pose per scan at the scan's time (a deskewed pose is at its sweep's middle).
+    const auto est = suma::io::readKittiPoses((out / "poses_kitti.txt").string());
+    EXPECT_EQ(est.size(), static_cast<std::size_t>(kScans - 1));  // the last rotation stays in MRPT
+    const suma::Trajectory gt(gt_all.begin(), gt_all.begin() + static_cast<std::ptrdiff_t>(est.size()));
+    return suma::eval::computeAte(est, gt).rmse_m;
+  };
+  const double ate_off = odometryAte("off"), ate_auto = odometryAte("auto");
+  std::cout << "raw VLP-16 sweeps through MRPT: ATE deskew off " << ate_off << " m, auto " << ate_auto
+            << " m\n";
+  EXPECT_LT(ate_auto, 0.25 * ate_off);  // measured: off 0.234 m, auto 0.013 m
   if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

@@ -64,7 +64,9 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
                    puts on the wire: a pcap of its UDP data packets (port 2368; per sweep 75 of the
                    VLP-16, 348 of the HDL-64E) and, before each sweep, a position packet (port 8308)
                    with the simulated fix as $GPRMC (status V in outages); the capture's clock is
-                   the simulation's time + 2020-01-01 00:00:00 UTC. The HDL-64E's laser elevations
+                   the simulation's time + 2020-01-01 00:00:00 UTC; with --motion-distortion the
+                   raw sweeps a moving sensor sends (suma odometry deskews them by the packets'
+                   times: odometry.deskew auto). The HDL-64E's laser elevations
                    go to FILE.db.xml (a Velodyne calibration file). Read it with suma driver
                    --velodyne-pcap FILE (HDL-64E: --velodyne-model HDL64 --velodyne-calibration
                    FILE.db.xml; MRPT 2.5.8 decodes 32 of its 64 lasers), or replay a VLP-16 one

@@ -15,12 +15,12 @@ struct OdometryConfig {
   double min_inlier_ratio = 0.1;   ///< fewer inliers / valid data pixels: tracking lost
   double degenerate_ratio = 1e-4;  ///< smallest / largest eigenvalue of J^T W J below: degenerate
   /// Motion-compensate each sweep with the last motion estimate (constant velocity) before
-  /// projection (decision 113). Off: points as given (KITTI's scans are already compensated). Times:
-  /// by each point's time when the scan has them (raw sweeps from a driver, pcap or rawlog), else by
-  /// its azimuth (the sweep starts facing forward at the scan's time, turning clockwise). Auto: Times
-  /// for scans with per-point times, Off for scans without.
+  /// projection (decision 113). Off: points as given. On: by each point's time where the scan has
+  /// them (raw sweeps from a driver, pcap or rawlog), else by its azimuth (the sweep starts facing
+  /// forward at the scan's time, turning clockwise). Auto: on for scans with per-point times, off for
+  /// scans without (KITTI's files, which are already compensated).
   enum class Deskew { Off, On, Auto };
-  Deskew deskew = Deskew::Off;
+  Deskew deskew = Deskew::Auto;
 };
 
 }  // namespace suma::odometry
