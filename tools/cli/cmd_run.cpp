@@ -38,9 +38,10 @@ const char* kHelp = R"(usage: suma run INPUT --out DIR [options]
 
 Runs surfel-based SLAM (odometry, mapping, loop closure) over INPUT: a KITTI odometry sequence
 directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
-  poses_kitti.txt       one 3x4 pose per input scan, velodyne frame, first scan at identity
+  poses_kitti.txt       one 3x4 pose per input scan at the scan's time, velodyne frame, first scan at identity
   poses_kitti_cam0.txt  the same in the cam0 frame (KITTI devkit convention), when a calibration is known
-  poses_tum.txt         timestamp x y z qx qy qz qw
+  poses_tum.txt         timestamp x y z qx qy qz qw (a deskewed scan's pose at its sweep's middle:
+                        odometry.deskew, docs/configuration.md)
   ground_truth_*.txt    the input's ground-truth references (KITTI format, velodyne frame), if any
   map.ply               surfels (position, normal, radius, stability) in the world frame
   map_top.png           top view of the map with the trajectory (red)
