@@ -327,12 +327,16 @@ TrackResult SumaPipeline::track() {
   }
   t.icp_iterations = res.iterations;
   t.information = t.status == TrackingStatus::Lost ? Matrix6d::Zero() : res.information;
+  adoptAlignment(t, res);
+  return t;
+}
+
+void SumaPipeline::adoptAlignment(TrackResult& t, const odometry::IcpResult& res) const {
   t.inliers = res.inliers;
   t.valid_pixels = res.valid;
   t.rms_residual_m = res.rms_residual_m;
   t.T_view_scan = res.T_model_data;
   t.T_world_sensor = orthonormalised(last_pose_ * res.T_model_data);
-  return t;
 }
 
 double SumaPipeline::redeskew(const Scan& scan, TrackResult& tracked) {
@@ -354,11 +358,7 @@ double SumaPipeline::redeskew(const Scan& scan, TrackResult& tracked) {
     return ms;  // keep the first alignment
   tracked.icp_iterations += res.iterations;
   tracked.information = res.information;
-  tracked.inliers = res.inliers;
-  tracked.valid_pixels = res.valid;
-  tracked.rms_residual_m = res.rms_residual_m;
-  tracked.T_view_scan = res.T_model_data;
-  tracked.T_world_sensor = orthonormalised(last_pose_ * res.T_model_data);
+  adoptAlignment(tracked, res);
   return ms;
 }
 

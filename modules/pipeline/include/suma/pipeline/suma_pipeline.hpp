@@ -154,6 +154,8 @@ class SumaPipeline {
   TrackResult track();
   /// Deskews again with the tracked motion and refines the alignment (GPU ms of the preprocessing).
   double redeskew(const Scan& scan, TrackResult& tracked);
+  /// The alignment's pose and figures into `t` (not its status, iterations or information).
+  void adoptAlignment(TrackResult& t, const odometry::IcpResult& res) const;
   loop::LoopOutput closeLoops(const Eigen::Isometry3d& T, const TrackResult& tracked);
   MapStepResult updateMap();
 
