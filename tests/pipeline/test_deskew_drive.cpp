@@ -108,6 +108,14 @@ TEST_F(GpuTest, RawSweepsAreDeskewedByTimesAndByAzimuth) {
   EXPECT_NEAR(times.results[10].timestamp_s, 1.05, 1e-9);
   EXPECT_DOUBLE_EQ(raw.results[10].timestamp_s, 1.0);
   EXPECT_DOUBLE_EQ(times.at_scans[10].timestamp_s, 1.0);
+  // What is stamped with the scan's time (the LCM pose) is the pose at the scan's time.
+  for (const std::size_t i : {std::size_t{1}, std::size_t{10}, std::size_t{39}}) {
+    EXPECT_TRUE(times.results[i].T_world_sensor_at_scan.isApprox(times.at_scans[i].T_world_sensor, 1e-9))
+        << i;
+    EXPECT_FALSE(times.results[i].T_world_sensor_at_scan.isApprox(times.results[i].T_world_sensor, 1e-6))
+        << i;
+    EXPECT_TRUE(raw.results[i].T_world_sensor_at_scan.isApprox(raw.results[i].T_world_sensor, 1e-15)) << i;
+  }
 }
 
 }  // namespace suma::pipeline

@@ -231,7 +231,8 @@ int cmdOdometry(const std::vector<std::string>& argv) {
         ++summary.skipped;
       }
       fit.after(r, in->seq);
-      node.done(*in, r.T_world_sensor, deploy::poseStatusCode(r.status));
+      node.done(*in, r.T_world_sensor_at_scan,
+                deploy::poseStatusCode(r.status));  // stamped with the scan's time
       // As suma run hands fixes to its graph: those whose time this scan reached, after the scan;
       // over LCM they ride on the next edge.
       if (online_gnss) forward(node.takeFixesUpTo(r.timestamp_s));

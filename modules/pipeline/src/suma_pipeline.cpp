@@ -123,9 +123,12 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   }
   if (next_ > 0) pre_ms += redeskew(scan, tracked);
   // A deskewed sweep is in the frame of its middle: so is its pose, and the time it is at.
+  r.T_world_sensor_at_scan = tracked.T_world_sensor;
   if (deskew_applied_.mode != preprocess::Deskew::Mode::Off) {
     r.timestamp_s += 0.5 * deskew_applied_.interval_s;
     timestamps_.back() = r.timestamp_s;
+    r.T_world_sensor_at_scan = interpolatePose({timestamps_[next_ - 1], last_pose_},
+                                               {r.timestamp_s, tracked.T_world_sensor}, scan.timestamp_s);
   }
   r.gpu_ms.set(Stage::Preprocess, pre_ms);
   const Eigen::Isometry3d& T = tracked.T_world_sensor;
@@ -187,6 +190,7 @@ ScanResult SumaPipeline::skip(double timestamp_s) {
   timestamps_.push_back(timestamp_s);
   scan_times_.push_back(timestamp_s);
   r.T_world_sensor = next_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * last_increment_;
+  r.T_world_sensor_at_scan = r.T_world_sensor;
   r.surfels = map_.size();
   map_.setPose(next_, r.T_world_sensor);
   if (loops_) loops_->skip(next_, next_ > 0 ? last_increment_.translation().norm() : 0.0);

@@ -55,8 +55,11 @@ class StageTimes {
 /// What happened to one scan: its pose and the figures of every stage.
 struct ScanResult {
   std::uint32_t index = 0;
-  double timestamp_s = 0.0;
+  double timestamp_s = 0.0;  ///< the pose's time: the scan's, or a deskewed sweep's middle (decision 113)
   Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();
+  /// The pose at the scan's own time (the pose above unless the sweep was deskewed: then between the
+  /// previous pose and this one), for what is stamped with the scan's time (the LCM pose).
+  Eigen::Isometry3d T_world_sensor_at_scan = Eigen::Isometry3d::Identity();
   TrackingStatus status = TrackingStatus::Initialized;
   std::uint32_t icp_iterations = 0;
   double inliers = 0.0;
