@@ -118,6 +118,11 @@ suma_sim_usage_test(origin_three "option --origin expects 2 numbers separated by
                     --origin 49,8.4,3)
 suma_sim_usage_test(origin_bad "option --origin expects numbers separated by commas, got 'x' in '49,x'"
                     --origin 49,x)
+suma_sim_usage_test(beam_errors_negative "--beam-errors EL,AZ,R are 1-sigma sizes: none may be negative"
+                    --beam-errors -0.1,0,0)
+suma_sim_usage_test(beam_errors_two "option --beam-errors expects 3 numbers separated by commas"
+                    --beam-errors 0.1,0)
+suma_sim_usage_test(range_noise_three "--range-noise expects S or S,K" --range-noise 0.02,0,1)
 
 # suma graph: the optimiser process (its behaviour: tests/deploy).
 add_test(NAME cli.graph_help COMMAND ${SUMA_BIN} graph --help)
