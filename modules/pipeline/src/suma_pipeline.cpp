@@ -95,7 +95,6 @@ ScanResult SumaPipeline::process(const Scan& scan) {
   r.index = next_;
   r.timestamp_s = scan.timestamp_s;
   timestamps_.push_back(scan.timestamp_s);
-  scan_interval_s_ = scan_times_.empty() ? 0.0 : scan.timestamp_s - scan_times_.back();
   scan_times_.push_back(scan.timestamp_s);
   applyCorrections();  // step 1
   if (const std::optional<MapStepResult> c = compactIfDue()) {
@@ -277,7 +276,8 @@ preprocess::Deskew SumaPipeline::deskewFor(const Scan& scan, const Eigen::Isomet
   deskew.translation_m = motion.translation();
   deskew.rotation_rad = aa.axis() * aa.angle();
   // The motion spans the last scan interval; 0.1 s where the times do not say (equal times).
-  deskew.interval_s = scan_interval_s_ > 1e-4 ? scan_interval_s_ : 0.1;
+  const double dt = scan_times_[next_] - scan_times_[next_ - 1];
+  deskew.interval_s = dt > 1e-4 ? dt : 0.1;
   return deskew;
 }
 

@@ -85,10 +85,22 @@ void drawUnitErrors(LidarModel& m, const UnitErrorSizes& sizes, std::uint64_t se
   }
 }
 
-Eigen::Vector3d beamDirection(const LidarModel& m, int row, int col) {
-  const double el = deg2rad(m.elevations_deg[static_cast<std::size_t>(row)]);
-  const double az = deg2rad(180.0 - (col + 0.5) * m.azimuthStepDeg());
+namespace {
+
+/// The unit vector at elevation `el` and azimuth `az` (radians; sensor frame).
+Eigen::Vector3d direction(double el, double az) {
   return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+}
+
+/// Column `col`'s azimuth (radians): column 0 backwards, then clockwise.
+double columnAzimuth(const LidarModel& m, int col) {
+  return deg2rad(180.0 - (col + 0.5) * m.azimuthStepDeg());
+}
+
+}  // namespace
+
+Eigen::Vector3d beamDirection(const LidarModel& m, int row, int col) {
+  return direction(deg2rad(m.elevations_deg[static_cast<std::size_t>(row)]), columnAzimuth(m, col));
 }
 
 double columnSweepFraction(const LidarModel& m, int col) {
@@ -149,8 +161,7 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
         deg2rad(m.elevations_deg[static_cast<std::size_t>(r)] + beam_error(m.elevation_error_deg, r));
     const double az_error = deg2rad(beam_error(m.azimuth_error_deg, r));
     const double range_offset = beam_error(m.range_offset_m, r);
-    const bool miscalibrated =
-        el_true != deg2rad(m.elevations_deg[static_cast<std::size_t>(r)]) || az_error != 0.0;
+    const bool miscalibrated = !m.elevation_error_deg.empty() || !m.azimuth_error_deg.empty();
     std::mt19937_64 rng(mixHash(scan_key ^ static_cast<std::uint64_t>(r)));
     std::normal_distribution<double> noise(0.0, 1.0);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -161,11 +172,7 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
     for (int c = 0; c < m.columns; ++c) {
       const auto cu = static_cast<std::size_t>(c);
       const Eigen::Vector3d d_s = beamDirection(m, r, c);
-      Eigen::Vector3d d_cast = d_s;
-      if (miscalibrated) {
-        const double az = deg2rad(180.0 - (c + 0.5) * m.azimuthStepDeg()) + az_error;
-        d_cast = {std::cos(el_true) * std::cos(az), std::cos(el_true) * std::sin(az), std::sin(el_true)};
-      }
+      const Eigen::Vector3d d_cast = miscalibrated ? direction(el_true, columnAzimuth(m, c) + az_error) : d_s;
       const Eigen::Vector3d& from = distort ? col_origin[cu] : origin;
       const Eigen::Vector3d d_w = distort ? Eigen::Vector3d(col_R[cu] * d_cast) : Eigen::Vector3d(R * d_cast);
       const std::uint64_t key =

@@ -177,7 +177,6 @@ class SumaPipeline {
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_increment_ = Eigen::Isometry3d::Identity();
   preprocess::Deskew deskew_applied_;  ///< how the vertex map of the last preprocess was deskewed
-  double scan_interval_s_ = 0.0;       ///< this scan's time minus the previous one's
   std::vector<double> timestamps_;     ///< of every pose (a deskewed sweep's middle), for trajectory()
   std::vector<double> scan_times_;     ///< of every scan
   PoseGraphLink* link_ = nullptr;
