@@ -6,6 +6,13 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/convert.cmake)
 # The option parser on its own (compiled from tools/cli).
 suma_add_test(test_cli_args SOURCES test_args.cpp ${PROJECT_SOURCE_DIR}/tools/cli/args.cpp)
 target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli)
+# The capacity warnings of suma run / suma odometry (decision 114), with the outputs they live in.
+suma_add_test(test_cli_capacity SOURCES test_capacity_warnings.cpp ${PROJECT_SOURCE_DIR}/tools/cli/run_outputs.cpp
+              ${PROJECT_SOURCE_DIR}/tools/cli/run_report.cpp ${PROJECT_SOURCE_DIR}/tools/cli/stop_signal.cpp
+              ${PROJECT_SOURCE_DIR}/tools/cli/output_dir.cpp ${PROJECT_SOURCE_DIR}/tools/cli/georef_export.cpp
+              ${PROJECT_SOURCE_DIR}/tools/cli/args.cpp
+              LIBS suma::pipeline suma::eval suma::io suma::geo)
+target_include_directories(test_cli_capacity PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli)
 
 add_test(NAME cli.help COMMAND ${SUMA_BIN} --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: suma <command>")

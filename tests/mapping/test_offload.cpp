@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -468,19 +469,38 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
 }
 
 // A map too small to take the old map back: returns that do not fit stay on the host (reported),
-// the GPU never exceeds its capacity and nothing is lost.
+// the GPU never exceeds its capacity and nothing is lost. What comes back is the nearest old map:
+// every pose whose surfels returned is nearer to the sensor than every pose left waiting (decision
+// 114), and the nearest waiting one's distance is reported.
 TEST_F(GpuTest, ReturnRespectsCapacity) {
   const auto scene = sim::AnalyticScene::courtyard();
   MapConfig config = smallArea();
-  config.capacity = 8 * 900 * 64 + 20000;  // 8 scans of headroom + 20,000: far less than the old map
+  config.capacity = 8 * 900 * 64 + 140000;  // 8 scans of headroom + 140,000: part of the old map fits
   Drive d(ctx(), config);
   const auto r = route();
-  std::uint32_t deferred = 0, returned = 0, offloaded = 0;
+  std::uint32_t deferred = 0, returned = 0, offloaded = 0, partial_returns = 0;
   for (std::size_t i = 0; i < r.size(); ++i) {
     bool nothing_lost = false;
+    std::map<std::uint32_t, std::size_t> held;
+    for (const std::uint32_t id : d.map.hostStore().poseIds()) held[id] = d.map.hostStore().groupSize(id);
     const UpdateStats c = d.compact(&nothing_lost);
     if (c.compacted) {
       EXPECT_TRUE(nothing_lost) << "scan " << i;
+    }
+    if (c.return_deferred > 0) {
+      const Eigen::Vector3d sensor = d.map.pose(d.map.numPoses() - 1).translation();
+      double farthest_back = 0.0, nearest_waiting = 1e9;
+      for (const auto& [id, n] : held) {
+        const double dist = (d.map.pose(id).translation() - sensor).norm();
+        if (dist > config.active_area_radius_m) continue;  // not near: neither returns nor waits
+        if (d.map.hostStore().groupSize(id) < n) farthest_back = std::max(farthest_back, dist);
+        if (d.map.hostStore().groupSize(id) == n) nearest_waiting = std::min(nearest_waiting, dist);
+      }
+      EXPECT_NEAR(c.return_deferred_nearest_m, nearest_waiting, 1e-9) << "scan " << i;
+      if (c.returned > 0) {
+        ++partial_returns;
+        EXPECT_LE(farthest_back, nearest_waiting) << "scan " << i << ": a farther pose returned first";
+      }
     }
     deferred += c.return_deferred;
     returned += c.returned;
@@ -492,6 +512,7 @@ TEST_F(GpuTest, ReturnRespectsCapacity) {
             << deferred << ", host at the end " << d.map.offloaded() << "\n";
   EXPECT_GT(offloaded, 0u);
   EXPECT_GT(deferred, 0u) << "the old map must not fit";
+  EXPECT_GT(partial_returns, 0u) << "no compaction returned part of the old map and deferred the rest";
   EXPECT_GT(d.map.offloaded(), 0u);
 }
 

@@ -210,7 +210,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   summary.output_dir = *out_dir;
   {
     StatsCsv stats(out);
-    CapacityWarnings capacity(config.map.capacity);
+    CapacityWarnings capacity(config.map.capacity, config.loops.search_radius_m);
     SensorFitCheck fit(config.sensor, "LCM SUMA_SCAN seq");
     while (!stopRequested()) {
       const auto in = node.next(0.05);

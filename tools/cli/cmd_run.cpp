@@ -151,7 +151,7 @@ void runScans(pipeline::SumaPipeline& suma, const io::ScanSource& source, std::s
   StatsCsv stats(out);
   Progress progress(n);
   io::Prefetcher prefetch(source, 4, 0, n);
-  CapacityWarnings capacity(o.config.map.capacity);
+  CapacityWarnings capacity(o.config.map.capacity, o.config.loops.search_radius_m);
   SensorFitCheck fit(o.config.sensor, o.input);
   for (std::size_t i = 0; i < n && !stopRequested(); ++i) {
     pipeline::ScanResult r;

@@ -115,6 +115,9 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"spill_file_mib\": " << num(s.spill_file_mib) << ",\n"
     << "  \"map_surfels\": " << s.map_surfels << ",\n"
     << "  \"host_surfels_peak\": " << s.host_surfels_peak << ",\n"
+    << "  \"return_deferred_scans\": " << s.return_deferred_scans << ",\n"
+    << "  \"return_deferred_nearest_m\": "
+    << (s.return_deferred_scans > 0 ? num(s.return_deferred_nearest_m) : std::string("null")) << ",\n"
     << "  \"median_gpu_ms\": {";
   for (std::size_t i = 0; i < s.gpu_ms.size(); ++i) {
     j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": "
@@ -243,8 +246,9 @@ void warn(RunSummary& summary, const std::string& w) {
   std::cerr << "\nwarning: " << w << "\n";
 }
 
-CapacityWarnings::CapacityWarnings(std::uint32_t capacity)
-    : capacity_("surfel capacity (" + std::to_string(capacity) + ")") {}
+CapacityWarnings::CapacityWarnings(std::uint32_t capacity, double loop_search_radius_m)
+    : capacity_("surfel capacity (" + std::to_string(capacity) + ")"),
+      loop_search_radius_m_(loop_search_radius_m) {}
 
 void CapacityWarnings::check(RunSummary& summary, const pipeline::ScanResult& r) {
   const std::string& capacity = capacity_;
@@ -253,11 +257,22 @@ void CapacityWarnings::check(RunSummary& summary, const pipeline::ScanResult& r)
     warn(summary, capacity + " reached at scan " + std::to_string(r.index) +
                       ": the oldest surfels are evicted (raise map.capacity to keep them)");
   }
-  if (r.return_deferred > 0 && !warned_return_) {
+  if (r.return_deferred == 0) return;
+  summary.return_deferred_nearest_m =
+      summary.return_deferred_scans == 0
+          ? r.return_deferred_nearest_m
+          : std::min(summary.return_deferred_nearest_m, r.return_deferred_nearest_m);
+  ++summary.return_deferred_scans;
+  // The nearest poses return first: what waits lies at the edge of the active area, outside the
+  // loop search, unless the map is full of what is near (decision 114).
+  if (r.return_deferred_nearest_m < loop_search_radius_m_ && !warned_return_) {
     warned_return_ = true;
+    std::ostringstream d;
+    d << std::fixed << std::setprecision(1) << r.return_deferred_nearest_m;
     warn(summary, capacity + " full at scan " + std::to_string(r.index) + ": " +
-                      std::to_string(r.return_deferred) +
-                      " surfels of the old map stay in host memory (raise map.capacity)");
+                      std::to_string(r.return_deferred) + " surfels of the old map from " + d.str() +
+                      " m away stay in host memory, within the loop search radius (raise map.capacity "
+                      "where the device allows, or lower map.offload_hysteresis_m)");
   }
 }
 

@@ -52,6 +52,10 @@ struct RunSummary {
   double spill_file_mib = 0.0;              ///< the host store's spill file at the end (decision 37)
   std::size_t map_surfels = 0;
   std::uint64_t host_surfels_peak = 0;  ///< most surfels held in host memory (outside the active area)
+  /// Scans whose compaction left part of the old map near the sensor on the host (the map full),
+  /// and the nearest of those surfels' poses to the sensor over the run (decision 114).
+  std::size_t return_deferred_scans = 0;
+  double return_deferred_nearest_m = 0.0;
   std::vector<std::string> warnings;
   std::size_t lost = 0, recovered = 0, degenerate = 0;
   bool loops_enabled = false;
@@ -76,11 +80,14 @@ void warn(RunSummary& summary, const std::string& w);
 /// The map-capacity warnings, once each per run.
 class CapacityWarnings {
  public:
-  explicit CapacityWarnings(std::uint32_t capacity);
+  /// loop_search_radius_m: a return deferred nearer than this to the sensor is warned about (the
+  /// loop closer's candidate could be among them); farther ones are counted in the report only.
+  CapacityWarnings(std::uint32_t capacity, double loop_search_radius_m);
   void check(RunSummary& summary, const pipeline::ScanResult& r);
 
  private:
   std::string capacity_;
+  double loop_search_radius_m_;
   bool warned_capacity_ = false, warned_return_ = false;
 };
 

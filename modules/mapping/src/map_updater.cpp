@@ -245,23 +245,38 @@ void MapUpdater::returnToGpu(SurfelMap& map, UpdateStats& stats) {
   if (near.empty()) return;
   const std::uint64_t limit = returnLimit(map);
   std::uint64_t room = limit > map.size() ? limit - map.size() : 0;
-  std::vector<GpuSurfel> back;
+  // Which groups come back when not all fit: the nearest poses first (the loop closer's view of
+  // the old map is centred on a candidate near the sensor), the farthest wait on the host; those
+  // that come back are appended by ascending pose id, as when all fit (docs/decisions.md 114).
+  const Eigen::Vector3d sensor = map.pose(map.numPoses() - 1).translation();
+  std::vector<std::pair<double, std::size_t>> by_distance;
+  by_distance.reserve(near.size());
+  for (std::size_t k = 0; k < near.size(); ++k)
+    by_distance.emplace_back((map.pose(near[k]).translation() - sensor).norm(), k);
+  std::sort(by_distance.begin(), by_distance.end());
+  std::vector<std::vector<GpuSurfel>> going(near.size());
   bool full = false;
-  for (const std::uint32_t id : near) {
+  for (const auto& [distance, k] : by_distance) {
+    const std::uint32_t id = near[k];
     std::vector<GpuSurfel> group = store.take(id);
     // Surfels older than the eviction age would be removed by the next maintain pass: they stay.
     std::vector<GpuSurfel> go, stay;
     for (const GpuSurfel& s : group) (s.updated >= evict_before_ ? go : stay).push_back(s);
     if (full || go.size() > room) {
+      if (!full) stats.return_deferred_nearest_m = distance;
       full = true;
       stats.return_deferred += static_cast<std::uint32_t>(go.size());
       store.put(id, std::move(group));  // the whole group stays, as it was
       continue;
     }
     room -= go.size();
-    if (!go.empty() && id < may_hold_.size()) may_hold_[id] = 1;
-    back.insert(back.end(), go.begin(), go.end());
     store.put(id, std::move(stay));
+    going[k] = std::move(go);
+  }
+  std::vector<GpuSurfel> back;
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    if (!going[k].empty() && near[k] < may_hold_.size()) may_hold_[near[k]] = 1;
+    back.insert(back.end(), going[k].begin(), going[k].end());
   }
   if (back.empty()) return;
   map.append(back);

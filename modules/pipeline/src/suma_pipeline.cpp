@@ -102,6 +102,7 @@ ScanResult SumaPipeline::process(const Scan& scan) {
     r.surfels_offloaded = c->stats.offloaded;
     r.surfels_returned = c->stats.returned;
     r.return_deferred = c->stats.return_deferred;
+    r.return_deferred_nearest_m = c->stats.return_deferred_nearest_m;
     r.surfels_compact = c->stats.compacted_slots;
   }
 

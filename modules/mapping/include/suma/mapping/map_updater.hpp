@@ -37,8 +37,10 @@ struct UpdateStats {
   std::uint32_t returned = 0;         ///< host-held surfels uploaded back by this compaction
   std::uint32_t return_deferred = 0;  ///< host-held surfels back in the area that did not fit (capacity):
                                       ///< the caller decides whether to warn
-  std::uint64_t host_surfels = 0;     ///< surfels held on the host after this step (SurfelMap::offloaded())
-  std::uint64_t host_bytes = 0;       ///< their payload bytes (SurfelMap::offloadedBytes())
+  double return_deferred_nearest_m = 0.0;  ///< with return_deferred: the nearest deferred pose's
+                                           ///< distance from the sensor (nearest return first)
+  std::uint64_t host_surfels = 0;  ///< surfels held on the host after this step (SurfelMap::offloaded())
+  std::uint64_t host_bytes = 0;    ///< their payload bytes (SurfelMap::offloadedBytes())
 };
 
 class MapUpdater {

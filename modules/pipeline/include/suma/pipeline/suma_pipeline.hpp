@@ -73,8 +73,9 @@ struct ScanResult {
   std::uint32_t surfels_offloaded = 0;  ///< moved to host memory by this scan's compaction
   std::uint32_t surfels_returned = 0;   ///< brought back to the GPU by this scan's compaction
   std::uint32_t return_deferred = 0;    ///< back in the area but kept on the host (capacity)
-  bool loop_searched = false;           ///< step 4 found a candidate and tried it
-  std::uint32_t loop_edges = 0;         ///< verified loop edges handed to the pose graph at this scan
+  double return_deferred_nearest_m = 0.0;  ///< with return_deferred: the nearest such pose's distance
+  bool loop_searched = false;              ///< step 4 found a candidate and tried it
+  std::uint32_t loop_edges = 0;            ///< verified loop edges handed to the pose graph at this scan
   // The slots each pass ran over (cost per surfel, issue 14); 0 where the pass did not run:
   std::uint32_t surfels_render_model = 0;  ///< in the blocks the model render drew (after block culling)
   std::uint32_t surfels_map_update = 0;    ///< slots in use that the update's dispatches cover
