@@ -27,8 +27,12 @@ struct MapConfig {
   /// lies farther than active_area_radius_m + offload_hysteresis_m (3D, current poses) from the
   /// sensor move to host memory; they come back when that pose is within active_area_radius_m
   /// again. 0 disables offload (every surfel stays on the GPU, the oldest are evicted under pressure).
-  double active_area_radius_m = 150.0;
-  double offload_hysteresis_m = 10.0;  ///< no back-and-forth of poses on the border
+  /// The loop search radius (loops.search_radius_m): the old map around every candidate stays on the
+  /// GPU, and revisits fit the capacity (was 150 m; docs/decisions.md 114).
+  double active_area_radius_m = 50.0;
+  /// No back-and-forth of poses on the border: what came back stays until twice the radius (a city
+  /// block driven in laps never leaves; was 10 m, decision 114).
+  double offload_hysteresis_m = 50.0;
   /// Offload period (scans; at every compaction while the map is more than half full; decision 97):
   /// the offload visits only the blocks that can hold a far surfel and leaves their slots empty
   /// until a compaction needs the room (decision 112); returns are checked at every compaction.
