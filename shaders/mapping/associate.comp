@@ -15,17 +15,18 @@
 layout(local_size_x = SUMA_WG_1D) in;
 layout(push_constant) uniform Push { UpdateParams p; } pc;
 
-// Read-only inputs as texels (texels.glsl); binding 8 is the surfel buffer of binding 3 again,
-// read as texels (positions and normals, which no invocation writes here).
+// Read-only inputs as texels (texels.glsl). The index map (rendered at the new pose, points_only)
+// holds each pixel's surfel centre and normal in the view frame, the normal's w its radius: two
+// texels per pixel instead of the surfel's position, normal, meta and its pose's four.
 layout(binding = 0) uniform usamplerBuffer data_vertices;
 layout(binding = 1) uniform usamplerBuffer data_normals;
 layout(binding = 2) uniform usamplerBuffer model_indices;
-layout(std430, binding = 3) buffer Surfels { Surfel surfels[]; };  // pose_id read, flags |= penalty
-layout(binding = 4) uniform usamplerBuffer view_poses;  // mat4 T_view_scan[]
+layout(std430, binding = 3) buffer Surfels { Surfel surfels[]; };  // flags |= penalty
+layout(binding = 4) uniform usamplerBuffer model_vertices;  // vec4[]: centre (view frame), range
 layout(std430, binding = 5) buffer Claims { uint64_t claims[]; };  // cleared to ~0
 layout(std430, binding = 6) writeonly buffer Assoc { uint assoc[]; };
-layout(binding = 7) uniform usamplerBuffer constants;  // MapConstants
-layout(binding = 8) uniform usamplerBuffer surfel_texels;
+layout(binding = 7) uniform usamplerBuffer constants;      // MapConstants
+layout(binding = 8) uniform usamplerBuffer model_normals;  // vec4[]: normal (view frame), radius
 
 // The surfel centred in one of the 8 neighbouring pixels (horizontal wrap-around) that is compatible
 // with measurement (v, n) and whose disc covers v (in-plane distance within its radius); the one with
@@ -47,16 +48,15 @@ uint coveringNeighbour(uint pix, vec3 v, vec3 n, MapConstants k, out float best_
       uint q = uint(row * W + (u0 + dx + W) % W);
       uint si = sumaTexelUint(model_indices, q);
       if (si == SUMA_INVALID_INDEX) continue;
-      vec4 position = sumaSurfelPosition(surfel_texels, si);
-      if (position.w > r) continue;  // first, before the pose's four texels: the common rejection
-      mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
-      vec3 c = (T * vec4(position.xyz, 1.0)).xyz;
-      vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
+      vec4 model_n = sumaTexelVec4(model_normals, q);  // w: the surfel's radius
+      if (model_n.w > r) continue;  // first, before the centre: the common rejection
+      vec3 c = sumaTexelVec4(model_vertices, q).xyz;
+      vec3 ns = model_n.xyz;
       vec3 e = v - c;
       float along = dot(ns, e);
       float d = abs(along);
       if (!(d < best_d) || dot(ns, n) < k.min_normal_cos) continue;
-      if (dot(e, e) - along * along > position.w * position.w) continue;
+      if (dot(e, e) - along * along > model_n.w * model_n.w) continue;
       best = si;
       best_d = d;
     }
@@ -91,10 +91,8 @@ void main() {
     assoc[pix] = SUMA_ASSOC_CREATE;
     return;
   }
-  // surfel frame -> view
-  mat4 T = sumaTexelMat4(view_poses, sumaSurfelMeta(surfel_texels, si).SUMA_META_POSE_ID);
-  vec3 c = (T * vec4(sumaSurfelPosition(surfel_texels, si).xyz, 1.0)).xyz;
-  vec3 ns = mat3(T) * sumaSurfelNormal(surfel_texels, si).xyz;
+  vec3 c = sumaTexelVec4(model_vertices, pix).xyz;  // the surfel in the view frame
+  vec3 ns = sumaTexelVec4(model_normals, pix).xyz;
   float d = abs(dot(ns, v.xyz - c));
   if (d < k.max_distance_m && dot(ns, n.xyz) >= k.min_normal_cos) {
     atomicMin(claims[si], (uint64_t(floatBitsToUint(d)) << 32) | uint64_t(pix));

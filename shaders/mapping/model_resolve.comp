@@ -36,9 +36,15 @@ void main() {
   vec3 n = mat3(T) * sumaSurfelNormal(surfels, i).xyz;
   float t = uintBitsToFloat(key.y);
   vec3 x = t * sumaTexelVec4(rays, pix).xyz;
-  // the centre itself
-  if (pc.p.points_only != 0u) x = (T * vec4(sumaSurfelPosition(surfels, i).xyz, 1.0)).xyz;
+  // The index map (points_only): the centre itself, and the disc's radius in the normal's w, which
+  // the update's association reads instead of the surfel and its pose.
+  float w = 1.0;
+  if (pc.p.points_only != 0u) {
+    vec4 position = sumaSurfelPosition(surfels, i);
+    x = (T * vec4(position.xyz, 1.0)).xyz;
+    w = position.w;
+  }
   vertices[pix] = vec4(x, t);
-  normals[pix] = vec4(n, 1.0);
+  normals[pix] = vec4(n, w);
   indices[pix] = i;
 }

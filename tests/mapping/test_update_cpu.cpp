@@ -354,8 +354,8 @@ TEST_F(GpuTest, KittiUpdatePassesMatchCpuPassByPass) {
     // associate
     const std::vector<GpuSurfel> s0 = m.slots();
     m.submit([&](gpu::CommandBuffer& cmd) {
-      associate.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.view.indices, m.map.surfels(),
-                       m.view.viewPoses(), work);
+      associate.record(cmd, p, m.pre.vertexMap(), m.pre.normalMap(), m.view.indices, m.view.vertices,
+                       m.view.normals, m.map.surfels(), work);
     });
     const std::vector<GpuSurfel> s1 = m.slots();
     const auto gpu_assoc = work.assoc.downloadVector<std::uint32_t>(pixels);

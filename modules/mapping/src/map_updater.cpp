@@ -328,8 +328,8 @@ void MapUpdater::recordUpdate(gpu::CommandBuffer& cmd, SurfelMap& map, std::uint
   p.evict_before = evict_before_;
   p.skip_below = maintainSkipBelow(scan);
   scope(UpdatePass::Associate);
-  associate_.record(cmd, p, data_vertices, data_normals, view.indices, map.surfels(), view.viewPoses(),
-                    work_);
+  associate_.record(cmd, p, data_vertices, data_normals, view.indices, view.vertices, view.normals,
+                    map.surfels(), work_);
   done();
   scope(UpdatePass::Update);
   update_.record(cmd, p, data_vertices, data_normals, map.surfels(), view.viewPoses(), map.blockBounds(),

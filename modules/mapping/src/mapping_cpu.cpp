@@ -101,7 +101,8 @@ RangeImage renderCpu(const std::vector<GpuSurfel>& surfels, const std::vector<Ei
     std::memcpy(&t, &tb, 4);
     const Eigen::Vector3f x = req.points_only ? c : Eigen::Vector3f(t * rays[pix].head<3>());
     img.vertices[pix] = Eigen::Vector4f(x.x(), x.y(), x.z(), t);
-    img.normals[pix] = Eigen::Vector4f(n.x(), n.y(), n.z(), 1.0f);
+    // the index map (points_only): the radius in w, as model_resolve.comp writes it
+    img.normals[pix] = Eigen::Vector4f(n.x(), n.y(), n.z(), req.points_only ? surfels[i].position.w : 1.0f);
     img.indices[pix] = i;
   }
   return img;

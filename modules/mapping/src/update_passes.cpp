@@ -49,12 +49,13 @@ AssociatePass::AssociatePass(const gpu::Context& ctx)
 
 void AssociatePass::record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
                            const gpu::Buffer& data_normals, const gpu::Buffer& model_indices,
-                           gpu::Buffer& surfels, const gpu::Buffer& poses, UpdateBuffers& work) const {
+                           const gpu::Buffer& model_vertices, const gpu::Buffer& model_normals,
+                           gpu::Buffer& surfels, UpdateBuffers& work) const {
   cmd.fill(work.claims, 0xFFFFFFFFu, 0, VkDeviceSize(p.num_surfels) * 8);
   cmd.barrier();
   pipeline_.dispatch(cmd,
-                     {&data_vertices, &data_normals, &model_indices, &surfels, &poses, &work.claims,
-                      &work.assoc, &work.constants, &surfels},
+                     {&data_vertices, &data_normals, &model_indices, &surfels, &model_vertices, &work.claims,
+                      &work.assoc, &work.constants, &model_normals},
                      p, pixelGroups(p));
 }
 

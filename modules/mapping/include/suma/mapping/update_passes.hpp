@@ -50,9 +50,12 @@ class GroupScan {
 class AssociatePass {
  public:
   explicit AssociatePass(const gpu::Context& ctx);
+  /// model_*: the index map (ModelView indices, vertices, normals; rendered points_only, so the
+  /// normals' w holds the radius).
   void record(gpu::CommandBuffer& cmd, const UpdateParams& p, const gpu::Buffer& data_vertices,
-              const gpu::Buffer& data_normals, const gpu::Buffer& model_indices, gpu::Buffer& surfels,
-              const gpu::Buffer& poses, UpdateBuffers& work) const;
+              const gpu::Buffer& data_normals, const gpu::Buffer& model_indices,
+              const gpu::Buffer& model_vertices, const gpu::Buffer& model_normals, gpu::Buffer& surfels,
+              UpdateBuffers& work) const;
 
  private:
   gpu::ComputePipeline pipeline_;
