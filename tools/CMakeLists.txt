@@ -1,6 +1,6 @@
 # The `suma` command line: thin mains over the modules.
 add_executable(suma
-  cli/main.cpp cli/args.cpp cli/cmd_info.cpp cli/cmd_preprocess.cpp cli/cmd_bench.cpp cli/bench_graph.cpp
+  cli/main.cpp cli/args.cpp cli/cmd_info.cpp cli/cmd_preprocess.cpp cli/cmd_bench.cpp cli/bench_graph.cpp cli/bench_render.cpp
   cli/scan_input.cpp cli/cmd_convert.cpp cli/cmd_eval.cpp cli/cmd_run.cpp cli/run_outputs.cpp cli/cmd_sim.cpp
   cli/cmd_graph.cpp cli/cmd_driver.cpp cli/cmd_odometry.cpp cli/lcm_process.cpp cli/stop_signal.cpp cli/output_dir.cpp cli/sensor_choice.cpp cli/cmd_up.cpp
   cli/cmd_export.cpp cli/georef_export.cpp cli/run_report.cpp cli/cmd_view.cpp cli/view_stream.cpp)

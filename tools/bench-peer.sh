@@ -10,6 +10,15 @@
 # does for a folder of .bin files), timed around each KissICP.register_frame call, the reading
 # excluded, as its own pipeline times it. The whole-process wall time of each is printed too.
 #
+# Accuracy, where the drive has OXTS ground truth (what `suma run` writes as ground_truth_oxts_gps.txt
+# and ground_truth_oxts_ins.txt): both systems' poses against both references with `suma eval
+# --short` (10-50 m segments starting at every scan, as the peer's figures in ../shared/data/README.md),
+# t_err % and r_err deg/100 m, and the ratio suma / KISS-ICP (< 1: suma is more accurate); suma as
+# `suma run --no-gnss-factors` (the timed run fuses the drive's GNSS fixes by default, which would
+# measure the references against themselves; loop closure stays on). The last line of each drive is
+# the GPS reference against the INS one with the same metric: how far apart the references
+# themselves are, below which no difference between the systems can be told.
+#
 # Installs kiss-icp==1.3.0 from PyPI into BUILD/venv-kiss-icp the first time (about a minute;
 # a second when it is there). Environment: SUMA_BUILD_DIR (default build), PYTHON (default python3,
 # needs its venv module), BENCH_PEER_OUT (default BUILD/bench-peer), BENCH_PEER_MAX_SCANS (all).
@@ -36,8 +45,19 @@ if ! installed; then
   installed || { echo "bench-peer: kiss-icp $version did not install into $venv" >&2; exit 1; }
 fi
 
+# segment_errors EST GT: "t_err r_err" of `suma eval --short` (all segments), or "n/a n/a".
+segment_errors() {
+  local row
+  row=$("$suma" eval "$1" "$2" --short 2>/dev/null | awk '$1 == "all" { print $3, $4 }')
+  echo "${row:-n/a n/a}"
+}
+
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a + 0 == a && b + 0 == b && b > 0) printf "%.2f", a / b; else printf "n/a" }'; }
+
 mkdir -p "$out"
 summary=()
+accuracy=()
+floors=()
 for drive in "$@"; do
   drive=${drive%/}
   [ -d "$drive/velodyne_points/data" ] || { echo "bench-peer: $drive has no velodyne_points/data" >&2; exit 1; }
@@ -50,11 +70,24 @@ for drive in "$@"; do
   "$suma" run "$drive" --out "$dir/suma" "${limit[@]}" > "$dir/suma.log" 2>&1 ||
     { cat "$dir/suma.log" >&2; exit 1; }
   t1=$(date +%s%N)
-  "$venv/bin/python" "$root/tools/bench_peer_kiss.py" "$drive" "$dir/kiss_icp_ms.txt" ${max_scans:+--max-scans "$max_scans"}
+  "$venv/bin/python" "$root/tools/bench_peer_kiss.py" "$drive" "$dir/kiss_icp_ms.txt" \
+    --poses "$dir/kiss_icp_poses_kitti.txt" ${max_scans:+--max-scans "$max_scans"}
   t2=$(date +%s%N)
   line=$("$venv/bin/python" "$root/tools/bench_peer_kiss.py" --compare "$dir/suma/stats.csv" \
     "$dir/kiss_icp_ms.txt" "$((t1 - t0))" "$((t2 - t1))")
   summary+=("$name $line")
+  if [ -f "$dir/suma/ground_truth_oxts_ins.txt" ]; then
+    rm -rf "$dir/suma-odometry"
+    "$suma" run "$drive" --out "$dir/suma-odometry" --no-gnss-factors "${limit[@]}" > "$dir/suma-odometry.log" 2>&1 ||
+      { cat "$dir/suma-odometry.log" >&2; exit 1; }
+    for ref in gps ins; do
+      gt=$dir/suma-odometry/ground_truth_oxts_$ref.txt
+      s=$(segment_errors "$dir/suma-odometry/poses_kitti.txt" "$gt")
+      k=$(segment_errors "$dir/kiss_icp_poses_kitti.txt" "$gt")
+      accuracy+=("$name $ref $s $k")
+    done
+    floors+=("$name $(segment_errors "$dir/suma-odometry/ground_truth_oxts_gps.txt" "$dir/suma-odometry/ground_truth_oxts_ins.txt")")
+  fi
 done
 
 printf '%-28s %6s | %-23s | %-23s | %s\n' drive scans "suma median / p95 ms" "KISS-ICP median / p95" \
@@ -64,4 +97,18 @@ for row in "${summary[@]}"; do
   set -- $row
   printf '%-28s %6s | %9s / %9s  | %9s / %9s  | %sx, %sx; suma %s s, KISS-ICP %s s\n' "$1" "$2" "$3" "$4" "$5" \
     "$6" "$7" "$8" "$9" "${10}"
+done
+[ ${#accuracy[@]} -eq 0 ] && exit 0
+printf '\naccuracy, 10-50 m segments (suma eval --short): t_err %%, r_err deg/100 m\n'
+printf '%-28s %-9s | %-17s | %-17s | %s\n' drive reference "suma t / r" "KISS-ICP t / r" "ratio suma / KISS-ICP (t, r)"
+for row in "${accuracy[@]}"; do
+  # shellcheck disable=SC2086
+  set -- $row
+  printf '%-28s %-9s | %7s / %7s | %7s / %7s | %s, %s\n' "$1" "$2" "$3" "$4" "$5" "$6" "$(ratio "$3" "$5")" \
+    "$(ratio "$4" "$6")"
+done
+for row in "${floors[@]}"; do
+  # shellcheck disable=SC2086
+  set -- $row
+  printf '%-28s %-9s | %7s / %7s | (the references apart: the resolution of the figures above)\n' "$1" "gps v ins" "$2" "$3"
 done

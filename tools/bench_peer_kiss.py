@@ -1,8 +1,10 @@
 """Helper of bench-peer.sh (run in the kiss-icp venv).
 
-bench_peer_kiss.py DRIVE OUT_MS [--max-scans N]
+bench_peer_kiss.py DRIVE OUT_MS [--max-scans N] [--poses OUT_POSES]
     KISS-ICP 1.3.0, default configuration, over DRIVE/velodyne_points/data/*.bin in order; writes
-    the milliseconds of each KissICP.register_frame call to OUT_MS, one per line.
+    the milliseconds of each KissICP.register_frame call to OUT_MS, one per line, and with --poses
+    its pose after each scan (velodyne frame, the first at identity) as a KITTI pose file (12
+    values of the 3x4 matrix a line, row-major), what `suma eval` reads.
 bench_peer_kiss.py --compare STATS_CSV OUT_MS SUMA_NS PEER_NS
     Prints "scans suma_median suma_p95 peer_median peer_p95 ratio_median ratio_p95 suma_s peer_s"
     (ratio = peer / suma) from suma's stats.csv (wall_ms) and OUT_MS.
@@ -21,7 +23,7 @@ def quantile(values, q):
     return float(np.quantile(np.asarray(values, dtype=np.float64), q))
 
 
-def run_peer(drive, out_ms, max_scans):
+def run_peer(drive, out_ms, max_scans, out_poses=None):
     from kiss_icp.config import load_config
     from kiss_icp.kiss_icp import KissICP
 
@@ -34,12 +36,17 @@ def run_peer(drive, out_ms, max_scans):
     # without per-point times, as its loader of KITTI .bin files gives none, it does nothing).
     odometry = KissICP(config=load_config(None))
     ms = []
+    poses = []
     for f in files:
         points = np.fromfile(f, dtype=np.float32).reshape(-1, 4)[:, :3].astype(np.float64)
         t0 = time.perf_counter_ns()
         odometry.register_frame(points, np.array([]))
         ms.append((time.perf_counter_ns() - t0) / 1e6)
+        poses.append(np.array(odometry.last_pose))
     Path(out_ms).write_text("".join(f"{v:.3f}\n" for v in ms))
+    if out_poses is not None:
+        Path(out_poses).write_text(
+            "".join(" ".join(f"{x:.9e}" for x in pose[:3, :].reshape(-1)) + "\n" for pose in poses))
 
 
 def compare(stats_csv, out_ms, suma_ns, peer_ns):
@@ -58,12 +65,14 @@ def main(argv):
     if argv and argv[0] == "--compare":
         compare(*argv[1:5])
         return
-    max_scans = None
-    if "--max-scans" in argv:
-        i = argv.index("--max-scans")
-        max_scans = int(argv[i + 1])
-        del argv[i:i + 2]
-    run_peer(argv[0], argv[1], max_scans)
+    options = {}
+    for name in ("--max-scans", "--poses"):
+        if name in argv:
+            i = argv.index(name)
+            options[name] = argv[i + 1]
+            del argv[i:i + 2]
+    max_scans = int(options["--max-scans"]) if "--max-scans" in options else None
+    run_peer(argv[0], argv[1], max_scans, options.get("--poses"))
 
 
 if __name__ == "__main__":

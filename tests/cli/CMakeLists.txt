@@ -143,5 +143,15 @@ set_tests_properties(cli.graph_needs_journal PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.bench_lcm_kitti_raw COMMAND ${SUMA_NEEDS_DATA} ${_drive} ${SUMA_BIN} bench lcm ${_drive} --max-scans 2 --repeat 1)
 set_tests_properties(cli.bench_lcm_kitti_raw PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data
   PASS_REGULAR_EXPRESSION "round-trips bit-identical.*encode +median.*decode +median.*message +median 1\\.[0-9]+ MiB")
+# suma bench render: the renders of paper steps 3a / 5a on a real drive's map, after the model view
+# is checked against the CPU reference; the validation layer on (any message fails the command).
+add_test(NAME cli.bench_render_kitti_raw
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} ${SUMA_BIN} bench render ${_drive} --max-scans 6 --repeat 2 --validation)
+set_tests_properties(cli.bench_render_kitti_raw PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data
+  PASS_REGULAR_EXPRESSION "map of the first 6 scans.*CPU reference: (99|100)\\.[0-9]+ % same winner.*model view +median.*slots [1-9][0-9]*.*index map +median")
+add_test(NAME cli.bench_render_one_scan
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} bench render ${_drive} --max-scans 1 2>&1; test $? -eq 2")
+set_tests_properties(cli.bench_render_one_scan PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data
+  PASS_REGULAR_EXPRESSION "at least 2 scans: .*0048_sync has 22, --max-scans 1")
 include(${CMAKE_CURRENT_SOURCE_DIR}/georef.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)

@@ -8,6 +8,7 @@
 
 #include "args.hpp"
 #include "bench_graph.hpp"
+#include "bench_render.hpp"
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "scan_input.hpp"
@@ -28,6 +29,7 @@ namespace {
 const char* kHelp = R"(usage: suma bench preprocess INPUT [options]
        suma bench graph [options]
        suma bench lcm SOURCE [--max-scans N] [--repeat N]
+       suma bench render INPUT [--max-scans N] [--repeat N] [--config FILE]
 
 Times paper step 2 (projection, vertex map, normal map) per scan on the GPU: per-pass GPU time from
 timestamp queries and the wall time of upload + dispatch + wait. INPUT as for 'suma preprocess'.
@@ -57,6 +59,14 @@ and prints time (factorisation apart), cost, error against the truth and the BLA
 'lcm' times the deployment's scan messages per scan of SOURCE (what `suma driver` reads): Scan ->
 scan_t -> bytes (what the driver does) and bytes -> scan_t -> Scan (what the odometry does), after
 checking that the first scan comes back bit-identical; and the message size.
+
+'render' builds the map of INPUT's first scans (--max-scans, default 300; odometry and mapping as
+'suma run --no-loops', settings by --config), then renders it at the last pose --repeat times
+(default 20) as tracking does (model view: active stable surfels as discs, paper step 3a) and as the
+map update does (index map: points, step 5a), interleaved, and prints each render's GPU time and the
+surfel slots it covered. The same map each time: what compares two builds of a pass, which the
+per-scan figures of 'suma run' (the machine wanders by 30 %) cannot. The first model view is checked
+against the CPU reference.
 )";
 
 void printRow(const std::string& name, const std::vector<double>& v) {
@@ -173,7 +183,7 @@ int benchLcm(const Args& args) {
 
 int cmdBench(const std::vector<std::string>& argv) {
   Args args(argv,
-            {"--sensor", "--repeat", "--warmup", "--max-scans", "--device", "--poses", "--loops",
+            {"--sensor", "--config", "--repeat", "--warmup", "--max-scans", "--device", "--poses", "--loops",
              "--outliers", "--seed", "--kernel", "--phi", "--cauchy", "--anneal", "--iterations"},
             {"--validation", "--help", "--verbose"});
   if (args.flag("--help") || args.positionals().empty()) {
@@ -183,7 +193,9 @@ int cmdBench(const std::vector<std::string>& argv) {
   if (args.positionals()[0] == "preprocess") return benchPreprocess(args);
   if (args.positionals()[0] == "graph") return benchGraph(args);
   if (args.positionals()[0] == "lcm") return benchLcm(args);
-  throw UsageError("unknown benchmark '" + args.positionals()[0] + "' (known: preprocess, graph, lcm)");
+  if (args.positionals()[0] == "render") return benchRender(args);
+  throw UsageError("unknown benchmark '" + args.positionals()[0] +
+                   "' (known: preprocess, graph, lcm, render)");
 }
 
 }  // namespace suma::cli
