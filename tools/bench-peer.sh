@@ -13,7 +13,9 @@
 # Accuracy, where the drive has OXTS ground truth (what `suma run` writes as ground_truth_oxts_gps.txt
 # and ground_truth_oxts_ins.txt): both systems' poses against both references with `suma eval
 # --short` (10-50 m segments starting at every scan, as the peer's figures in ../shared/data/README.md),
-# t_err % and r_err deg/100 m, and the ratio suma / KISS-ICP (< 1: suma is more accurate); suma as
+# t_err % and r_err deg/100 m, and the ratio suma / KISS-ICP (< 1: suma is more accurate); KISS-ICP
+# both as timed (the .bin files as they are) and with its own KITTI vertical correction (what its
+# kitti_raw dataloader does; suma's KITTI reader corrects by default, decision 116); suma as
 # `suma run --no-gnss-factors` (the timed run fuses the drive's GNSS fixes by default, which would
 # measure the references against themselves; loop closure stays on). The last line of each drive is
 # the GPS reference against the INS one with the same metric: how far apart the references
@@ -80,11 +82,14 @@ for drive in "$@"; do
     rm -rf "$dir/suma-odometry"
     "$suma" run "$drive" --out "$dir/suma-odometry" --no-gnss-factors "${limit[@]}" > "$dir/suma-odometry.log" 2>&1 ||
       { cat "$dir/suma-odometry.log" >&2; exit 1; }
+    "$venv/bin/python" "$root/tools/bench_peer_kiss.py" "$drive" "$dir/kiss_icp_corrected_ms.txt" \
+      --poses "$dir/kiss_icp_corrected_poses_kitti.txt" --kitti-correction ${max_scans:+--max-scans "$max_scans"}
     for ref in gps ins; do
       gt=$dir/suma-odometry/ground_truth_oxts_$ref.txt
       s=$(segment_errors "$dir/suma-odometry/poses_kitti.txt" "$gt")
       k=$(segment_errors "$dir/kiss_icp_poses_kitti.txt" "$gt")
-      accuracy+=("$name $ref $s $k")
+      c=$(segment_errors "$dir/kiss_icp_corrected_poses_kitti.txt" "$gt")
+      accuracy+=("$name $ref $s $k $c")
     done
     floors+=("$name $(segment_errors "$dir/suma-odometry/ground_truth_oxts_gps.txt" "$dir/suma-odometry/ground_truth_oxts_ins.txt")")
   fi
@@ -99,13 +104,14 @@ for row in "${summary[@]}"; do
     "$6" "$7" "$8" "$9" "${10}"
 done
 [ ${#accuracy[@]} -eq 0 ] && exit 0
-printf '\naccuracy, 10-50 m segments (suma eval --short): t_err %%, r_err deg/100 m\n'
-printf '%-28s %-9s | %-17s | %-17s | %s\n' drive reference "suma t / r" "KISS-ICP t / r" "ratio suma / KISS-ICP (t, r)"
+printf '\naccuracy, 10-50 m segments (suma eval --short): t_err %%, r_err deg/100 m; KISS-ICP as timed / with its KITTI correction\n'
+printf '%-28s %-9s | %-17s | %-17s | %-17s | %s\n' drive reference "suma t / r" "KISS-ICP t / r" "KISS-ICP corr. t / r" \
+  "ratio suma / KISS-ICP (t, r; corr. t, r)"
 for row in "${accuracy[@]}"; do
   # shellcheck disable=SC2086
   set -- $row
-  printf '%-28s %-9s | %7s / %7s | %7s / %7s | %s, %s\n' "$1" "$2" "$3" "$4" "$5" "$6" "$(ratio "$3" "$5")" \
-    "$(ratio "$4" "$6")"
+  printf '%-28s %-9s | %7s / %7s | %7s / %7s | %7s / %7s | %s, %s; %s, %s\n' "$1" "$2" "$3" "$4" "$5" "$6" "$7" "$8" \
+    "$(ratio "$3" "$5")" "$(ratio "$4" "$6")" "$(ratio "$3" "$7")" "$(ratio "$4" "$8")"
 done
 for row in "${floors[@]}"; do
   # shellcheck disable=SC2086

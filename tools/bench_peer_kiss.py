@@ -1,10 +1,12 @@
 """Helper of bench-peer.sh (run in the kiss-icp venv).
 
-bench_peer_kiss.py DRIVE OUT_MS [--max-scans N] [--poses OUT_POSES]
+bench_peer_kiss.py DRIVE OUT_MS [--max-scans N] [--poses OUT_POSES] [--kitti-correction]
     KISS-ICP 1.3.0, default configuration, over DRIVE/velodyne_points/data/*.bin in order; writes
     the milliseconds of each KissICP.register_frame call to OUT_MS, one per line, and with --poses
     its pose after each scan (velodyne frame, the first at identity) as a KITTI pose file (12
-    values of the 3x4 matrix a line, row-major), what `suma eval` reads.
+    values of the 3x4 matrix a line, row-major), what `suma eval` reads. --kitti-correction: each
+    scan through KISS-ICP's own KITTI vertical correction first, as its kitti and kitti_raw
+    dataloaders do (the generic loader of a folder of .bin files does not).
 bench_peer_kiss.py --compare STATS_CSV OUT_MS SUMA_NS PEER_NS
     Prints "scans suma_median suma_p95 peer_median peer_p95 ratio_median ratio_p95 suma_s peer_s"
     (ratio = peer / suma) from suma's stats.csv (wall_ms) and OUT_MS.
@@ -23,9 +25,10 @@ def quantile(values, q):
     return float(np.quantile(np.asarray(values, dtype=np.float64), q))
 
 
-def run_peer(drive, out_ms, max_scans, out_poses=None):
+def run_peer(drive, out_ms, max_scans, out_poses=None, kitti_correction=False):
     from kiss_icp.config import load_config
     from kiss_icp.kiss_icp import KissICP
+    from kiss_icp.pybind import kiss_icp_pybind
 
     files = sorted((Path(drive) / "velodyne_points" / "data").glob("*.bin"))
     if max_scans is not None:
@@ -39,6 +42,8 @@ def run_peer(drive, out_ms, max_scans, out_poses=None):
     poses = []
     for f in files:
         points = np.fromfile(f, dtype=np.float32).reshape(-1, 4)[:, :3].astype(np.float64)
+        if kitti_correction:
+            points = np.asarray(kiss_icp_pybind._correct_kitti_scan(kiss_icp_pybind._Vector3dVector(points)))
         t0 = time.perf_counter_ns()
         odometry.register_frame(points, np.array([]))
         ms.append((time.perf_counter_ns() - t0) / 1e6)
@@ -65,6 +70,9 @@ def main(argv):
     if argv and argv[0] == "--compare":
         compare(*argv[1:5])
         return
+    kitti_correction = "--kitti-correction" in argv
+    if kitti_correction:
+        argv.remove("--kitti-correction")
     options = {}
     for name in ("--max-scans", "--poses"):
         if name in argv:
@@ -72,7 +80,7 @@ def main(argv):
             options[name] = argv[i + 1]
             del argv[i:i + 2]
     max_scans = int(options["--max-scans"]) if "--max-scans" in options else None
-    run_peer(argv[0], argv[1], max_scans, options.get("--poses"))
+    run_peer(argv[0], argv[1], max_scans, options.get("--poses"), kitti_correction)
 
 
 if __name__ == "__main__":

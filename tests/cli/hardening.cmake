@@ -35,12 +35,29 @@ set_tests_properties(cli.run_kitti_wrong_sensor PROPERTIES SKIP_RETURN_CODE 77 F
   "2011_09_26_drive_0048_sync \\(frame 0\\): [0-9]+ of [0-9]+ points in range lie outside the vertical field of view of sensor 'looking_up'.*--sensor.*refused")
 
 # A simulated VLP-16 drive is a KITTI layout, whose preset (HDL-64E) it does not fit: without --sensor
-# the run stops at frame 0 naming --sensor, instead of running on nonsense.
+# and without the sensor.txt that suma sim writes (a drive from elsewhere in this layout) the run stops
+# at frame 0 naming --sensor, instead of running on nonsense.
 add_test(NAME cli.run_sim_vlp16_needs_sensor
          COMMAND sh -c "rm -rf ${_hard}/sim16 && ${SUMA_BIN} sim --out ${_hard}/sim16 --scans 2 --sensor vlp16 > /dev/null && \
+rm ${_hard}/sim16/sequences/00/sensor.txt && \
 ${SUMA_BIN} run ${_hard}/sim16/sequences/00 --out ${_hard}/sim16/run 2>&1; test $? -eq 1 && echo refused")
 set_tests_properties(cli.run_sim_vlp16_needs_sensor PROPERTIES PASS_REGULAR_EXPRESSION
   "sensor kitti_hdl64 from the data \\(KITTI layout.*sequences/00 \\(frame 0\\): .*sensor 'kitti_hdl64'.*--sensor.*refused")
+# With suma sim's sensor.txt the same drive names its sensor (and its elevation offset, 0 for the
+# VLP-16: decision 116), and runs without --sensor.
+add_test(NAME cli.run_sim_vlp16_names_its_sensor
+         COMMAND sh -c "rm -rf ${_hard}/sim16n && ${SUMA_BIN} sim --out ${_hard}/sim16n --scans 3 --sensor vlp16 > /dev/null && \
+grep -qx 'sensor: vlp16' ${_hard}/sim16n/sequences/00/sensor.txt && grep -qx 'elevation_offset_deg: 0' ${_hard}/sim16n/sequences/00/sensor.txt && \
+${SUMA_BIN} run ${_hard}/sim16n/sequences/00 --out ${_hard}/sim16n/run --no-loops 2>&1 && echo ran")
+set_tests_properties(cli.run_sim_vlp16_names_its_sensor PROPERTIES PASS_REGULAR_EXPRESSION
+  "sensor vlp16 from the data \\(suma sim's .*sim16n/sequences/00/sensor.txt.*ran")
+# A sensor.txt that says nothing suma knows stops the run naming the file and the line.
+add_test(NAME cli.run_bad_sensor_txt
+         COMMAND sh -c "rm -rf ${_hard}/simbad && ${SUMA_BIN} sim --out ${_hard}/simbad --scans 2 > /dev/null && \
+printf 'sensor: kitti_hdl64\\nelevation_offset_deg: lots\\n' > ${_hard}/simbad/sequences/00/sensor.txt && \
+${SUMA_BIN} run ${_hard}/simbad/sequences/00 --out ${_hard}/simbad/run 2>&1; test $? -eq 1 && echo refused")
+set_tests_properties(cli.run_bad_sensor_txt PROPERTIES PASS_REGULAR_EXPRESSION
+  "simbad/sequences/00/sensor.txt.*line 2.*refused")
 
 # Hostile output places, each in a private mount namespace (tmpfs mounts; skipped where unshare -m is
 # refused): read-only, not writable for the user, full disk (map, stats), spill directory gone,

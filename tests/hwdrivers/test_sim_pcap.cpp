@@ -22,6 +22,7 @@
 #include "netns.hpp"
 #include "suma/hwdrivers/velodyne_source.hpp"
 #include "suma/io/kitti_bin.hpp"
+#include "suma/io/scan_source.hpp"
 #include "suma/sim/lidar_model.hpp"
 
 namespace {
@@ -144,11 +145,11 @@ int hdl64Laser(int row) { return row / 32 * 32 + row % 2 * 16 + row % 32 / 2; }
 }  // namespace
 
 // The HDL-64E (--sensor kitti_hdl64): its S2/S3 packets (upper and lower bank blocks) and a db.xml of
-// the simulated elevations, read back by MRPT's CVelodyneScanner as an HDL64 with that calibration.
-// Every point MRPT gives is a simulated return of the same beam and column: range within the 2 mm
-// quantum's half (plus float rounding), azimuth within the 0.01 deg rounding of the block's rotation
-// (0.005 deg) and MRPT's lookup table (up to 0.01 deg, see below); MRPT 2.5.8 decodes 16 of each block's 32
-// returns: lasers 0-15 and 32-47, the even rows. Measured, asserted exactly.
+// the simulated elevations (the unit's common offset included), read back by MRPT's CVelodyneScanner as an
+// HDL64 with that calibration. Every point MRPT gives is a simulated return of the same beam and column:
+// range within the 2 mm quantum's half (plus float rounding), azimuth within the 0.01 deg rounding of the
+// block's rotation (0.005 deg) and MRPT's lookup table (up to 0.01 deg, see below); MRPT 2.5.8 decodes 16 of
+// each block's 32 returns: lasers 0-15 and 32-47, the even rows. Measured, asserted exactly.
 TEST(SimPcap, SimulatedHdl64DriveReadBackByMrptGivesTheDecodedHalfOfTheScans) {
   const fs::path work = fs::temp_directory_path() / ("suma_sim_pcap64_" + std::to_string(::getpid()));
   fs::remove_all(work);
@@ -178,13 +179,16 @@ TEST(SimPcap, SimulatedHdl64DriveReadBackByMrptGivesTheDecodedHalfOfTheScans) {
     }
   }
 
-  const std::vector<double> elev = suma::sim::LidarModel::preset("kitti_hdl64").elevations_deg;
+  // The db.xml holds the table raised by the unit's common offset (decision 116): MRPT's points are
+  // where suma's KITTI reader puts the simulated scans, the .bin points raised by that offset.
+  const suma::sim::LidarModel hdl64 = suma::sim::LidarModel::preset("kitti_hdl64");
+  std::vector<double> elev = hdl64.elevations_deg;
+  for (double& e : elev) e += hdl64.elevation_bias_deg;
+  const auto sequence = suma::io::openSource((work / "sequences/00").string());
   const double step = 360.0 / 2083.0;
   std::set<int> lasers;
   for (std::size_t i = 0; i < read.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06zu.bin", i);
-    const suma::Scan sim = suma::io::readKittiBin((work / "sequences/00/velodyne" / name).string());
+    const suma::Scan sim = sequence->read(i);
     EXPECT_NEAR(read[i].timestamp_s, 1577836800.0 + 0.1 * static_cast<double>(i), 1e-5);
     auto column = [&](const suma::Point& p) {  // the simulator's column (its centre: (c + 0.5) step - 180)
       const double az = std::fmod(360.0 - std::atan2(p.y, p.x) * 180.0 / M_PI, 360.0);

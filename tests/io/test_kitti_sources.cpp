@@ -283,9 +283,11 @@ TEST(Sources, UnknownPathsAndLayouts) {
 
 TEST(KittiRaw, VerticalCorrectionRaisesElevationKeepsRange) {
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
-  SourceOptions opt;
-  opt.kitti_vertical_correction = true;
-  const Scan plain = openSource(drive)->read(0), corrected = openSource(drive, opt)->read(0);
+  SourceOptions as_recorded;
+  as_recorded.kitti_vertical_correction = false;
+  const Scan plain = openSource(drive, as_recorded)->read(0),
+             corrected = openSource(drive)->read(0);       // the default
+  EXPECT_TRUE(SourceOptions{}.kitti_vertical_correction);  // decision 116
   ASSERT_EQ(plain.points.size(), corrected.points.size());
   for (std::size_t i = 0; i < plain.points.size(); i += 97) {
     const Point& a = plain.points[i];

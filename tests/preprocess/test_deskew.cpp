@@ -51,6 +51,7 @@ struct Moving {
 
 Moving movingSweep() {
   sim::LidarModel m = sim::LidarModel::preset("kitti_hdl64");
+  m.elevation_bias_deg = 0.0;  // points where they are: what is measured here is the sweep's motion
   m.range_noise_m = 0.0;
   m.dropout = 0.0;
   Moving r;

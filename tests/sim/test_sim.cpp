@@ -136,7 +136,9 @@ double elevationDeg(const Point& p) {
 // points beyond 4 m); the former linear two-block table is off by up to 0.2 deg and fails it.
 TEST(SimLidar, KittiElevationTableMatchesRealScan) {
   SUMA_REQUIRE_KITTI_DRIVE(drive, "2011_09_26_drive_0048_sync");
-  const auto src = io::openSource(drive);
+  io::SourceOptions as_recorded;  // the table is where KITTI places its points (decision 116)
+  as_recorded.kitti_vertical_correction = false;
+  const auto src = io::openSource(drive, as_recorded);
   const std::vector<double> table = LidarModel::preset("kitti_hdl64").elevations_deg;
   ASSERT_EQ(table.size(), 64u);
   for (std::size_t i : {std::size_t{0}, src->size() - 1}) {
@@ -388,7 +390,7 @@ TEST(SimDataset, OpensWithGroundTruth) {
   ro.scans = 4;
   const Trajectory poses = sampleRoute(builtinWaypoints("block", c.pitch()), c.ground, ro);
   const LidarModel m = LidarModel::preset("vlp16");
-  KittiDatasetWriter w(out);
+  KittiDatasetWriter w(out, m);
   std::vector<Scan> scans;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     ScanOptions so;

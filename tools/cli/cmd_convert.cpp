@@ -26,7 +26,9 @@ MRPT .rawlog. See docs/io-rawlog.md.
   --out FILE                   the rawlog to write (its name must contain .rawlog)
   --force                      replace FILE if it exists
   --sensor-label L             rawlog INPUT: the LiDAR to convert (needed when it has several)
-  --kitti-vertical-correction  KITTI INPUT: raise every point's elevation by 0.205 deg
+  --no-kitti-vertical-correction  KITTI INPUT as its files hold it: by default every point's
+                               elevation is raised by 0.205 deg (KITTI's HDL-64E intrinsic error,
+                               decision 116), as suma run reads KITTI
 )";
 
 std::string humanSize(std::uintmax_t bytes) {
@@ -54,7 +56,8 @@ io::RawlogProgressFn terminalProgress() {
 }  // namespace
 
 int cmdConvert(const std::vector<std::string>& argv) {
-  Args args(argv, {"--out", "--sensor-label"}, {"--force", "--kitti-vertical-correction", "--help"});
+  Args args(argv, {"--out", "--sensor-label"},
+            {"--force", "--kitti-vertical-correction", "--no-kitti-vertical-correction", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -72,7 +75,7 @@ int cmdConvert(const std::vector<std::string>& argv) {
 
   io::SourceOptions options;
   options.sensor_label = args.value("--sensor-label", "");
-  options.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  options.kitti_vertical_correction = !args.flag("--no-kitti-vertical-correction");
   const auto src = io::openSource(args.positionals()[0], options);
   std::cout << "input:   " << src->describe() << "\n" << std::flush;
 

@@ -46,7 +46,8 @@ answers, at most --end-timeout seconds).
   --end-timeout S        how long to repeat the end of the stream without an answer (default 30)
   --max-scans N          publish at most N scans
   --sensor-label L       MRPT rawlogs: which LiDAR
-  --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (as suma run's option)
+  --no-kitti-vertical-correction  KITTI input as the files hold it (default: elevations raised by
+                         0.205 deg, as suma run reads KITTI; decision 116)
   --no-gnss              publish no gnss_t
   --status-period S      seconds between two status_t (default 1)
   --quiet                no start and stop lines on stderr
@@ -113,11 +114,11 @@ bool wantsLiveSource(const std::vector<std::string>& argv) {
 int cmdDriver(const std::vector<std::string>& argv) {
   if (wantsLiveSource(argv) && std::find(argv.begin(), argv.end(), "--help") == argv.end())
     execHwDriver(argv);
-  const Args args(
-      argv,
-      {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans", "--sensor-label",
-       "--status-period"},
-      {"--lossless", "--no-resume", "--no-gnss", "--kitti-vertical-correction", "--quiet", "--help"});
+  const Args args(argv,
+                  {"--lcm", "--rate", "--window", "--resend-timeout", "--end-timeout", "--max-scans",
+                   "--sensor-label", "--status-period"},
+                  {"--lossless", "--no-resume", "--no-gnss", "--kitti-vertical-correction",
+                   "--no-kitti-vertical-correction", "--quiet", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;
@@ -150,7 +151,7 @@ int cmdDriver(const std::vector<std::string>& argv) {
 
   io::SourceOptions so;
   so.sensor_label = args.value("--sensor-label", "");
-  so.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  so.kitti_vertical_correction = !args.flag("--no-kitti-vertical-correction");
   const auto source = deploy::openDriverSource(args.positionals()[0], so);
 
   const auto lcm = openLcm(args.value("--lcm", ""), "suma driver", !quiet);

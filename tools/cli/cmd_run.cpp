@@ -86,7 +86,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --skip-bad-scans             a scan that cannot be read is skipped with a warning and counted
                                (default: stop with an error naming the file and frame)
   --sensor-label L             MRPT rawlogs: which LiDAR
-  --kitti-vertical-correction  raise KITTI elevations by 0.205 deg (off by default)
+  --no-kitti-vertical-correction  KITTI input as the files hold it: by default every point's
+                               elevation is raised by 0.205 deg, KITTI's HDL-64E intrinsic error
+                               (decision 116; --kitti-vertical-correction, the default, is accepted)
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
   --view                       watch the run: starts suma-view live and feeds it over LCM (poses, the
                                map stream; docs/viewer.md); the poses are the same as without
@@ -123,7 +125,7 @@ RunOptions parseOptions(const Args& args) {
   if (!out_dir) throw UsageError("--out DIR is required");
   o.out_dir = *out_dir;
   o.source.sensor_label = args.value("--sensor-label", "");
-  o.source.kitti_vertical_correction = args.flag("--kitti-vertical-correction");
+  o.source.kitti_vertical_correction = !args.flag("--no-kitti-vertical-correction");
   o.max_scans = args.intValue("--max-scans", -1);
   o.skip_bad_scans = args.flag("--skip-bad-scans");
   o.geo = geoExportOptions(args, true);
@@ -227,8 +229,8 @@ int cmdRun(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--out", "--sensor", "--config", "--max-scans", "--sensor-label", "--device", "--geo-origin",
              "--lever-arm", "--gnss-factors", "--gnss-odometry-sigma", "--view-lcm"},
-            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-loops", "--validation",
-             "--no-gnss-factors", "--view", "--help"});
+            {"--skip-bad-scans", "--kitti-vertical-correction", "--no-kitti-vertical-correction",
+             "--no-loops", "--validation", "--no-gnss-factors", "--view", "--help"});
   if (args.flag("--help")) {
     std::cout << kHelp;
     return 0;

@@ -57,6 +57,9 @@ rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   --moving-vehicles N  N car-sized boxes driving along the streets at 3-7 m/s (default 0)
   --beam-errors EL,AZ,R  the unit's calibration residuals, 1-sigma per beam: elevation and azimuth
                    in degrees, range offset in metres (fixed per --seed; default 0,0,0)
+  --elevation-bias DEG  the unit's common elevation error: every beam cast DEG higher than its
+                   table, its point placed on the table (default: kitti_hdl64 0.205, KITTI's
+                   HDL-64E, which suma's KITTI readers correct; the other sensors 0; 0: exact)
   --range-noise S[,K]  range noise, 1-sigma: S metres plus K per metre of range (default 0.02,0)
   --rawlog FILE    also write the drive as an MRPT rawlog (the name must contain .rawlog), as
                    suma convert would: every scan and every GNSS fix
@@ -107,7 +110,9 @@ int estimateElevations(const std::string& list) {
   std::vector<std::vector<double>> el(64), off(64);
   std::size_t used = 0, skipped = 0;
   for (const auto& dir : dirs) {
-    const auto src = io::openSource(dir);
+    io::SourceOptions as_recorded;  // the table of where the data places its points (decision 116)
+    as_recorded.kitti_vertical_correction = false;
+    const auto src = io::openSource(dir, as_recorded);
     for (std::size_t i = 0; i < src->size(); ++i) {
       const Scan scan = src->read(i);
       const auto rings = sim::splitRings(scan, 0.0);  // KITTI's rings start and end straight ahead
@@ -194,6 +199,10 @@ SimOptions simOptions(const Args& args) {
     if (sizes.elevation_deg < 0.0 || sizes.azimuth_deg < 0.0 || sizes.range_offset_m < 0.0)
       throw UsageError("--beam-errors EL,AZ,R are 1-sigma sizes: none may be negative");
     sim::drawUnitErrors(o.model, sizes, o.seed);
+  }
+  if (const auto b = args.doubleList("--elevation-bias", 1)) {
+    if (!(std::abs((*b)[0]) <= 5.0)) throw UsageError("--elevation-bias DEG: at most 5 degrees either way");
+    o.model.elevation_bias_deg = (*b)[0];
   }
   if (const auto n = args.doubleList("--range-noise")) {
     if (n->empty() || n->size() > 2 || (*n)[0] < 0.0 || (n->size() == 2 && (*n)[1] < 0.0))
@@ -320,6 +329,7 @@ int cmdSim(const std::vector<std::string>& argv) {
              "--gnss-outliers",
              "--pcap",
              "--beam-errors",
+             "--elevation-bias",
              "--range-noise"},
             {"--identical-blocks", "--motion-distortion", "--gnss-only", "--help"});
   if (args.flag("--help")) {
@@ -360,7 +370,7 @@ int cmdSim(const std::vector<std::string>& argv) {
   if (o.distortion) std::cout << ", motion distortion";
   std::cout << std::endl;
 
-  const sim::KittiDatasetWriter writer(o.out_dir);
+  const sim::KittiDatasetWriter writer(o.out_dir, o.model);
   std::optional<sim::VelodynePcapWriter> pcap;
   if (o.pcap) {
     pcap.emplace(*o.pcap, o.model);

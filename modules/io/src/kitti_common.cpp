@@ -2,13 +2,17 @@
 
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "suma/core/errors.hpp"
 #include "suma/io/kitti_bin.hpp"
 
 namespace suma::io::detail {
+
+namespace fs = std::filesystem;
 
 std::vector<std::string> readLines(const std::string& path, const std::string& what_file) {
   std::ifstream in(path);
@@ -115,15 +119,50 @@ void applyVerticalCorrection(Scan& scan, double angle_rad) {
   }
 }
 
-Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s,
-                    bool vertical_correction) {
+Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s, double correction_deg) {
   Scan s = readKittiBin(file, static_cast<std::int64_t>(frame));
   if (s.points.empty()) {
     throw InputError(file, static_cast<std::int64_t>(frame), "empty scan (0 points): nothing to register");
   }
   s.timestamp_s = timestamp_s;
-  if (vertical_correction) applyVerticalCorrection(s, kKittiVerticalCorrectionDeg * M_PI / 180.0);
+  if (correction_deg != 0.0) applyVerticalCorrection(s, correction_deg * M_PI / 180.0);
   return s;
+}
+
+void KittiScanSource::readSensorFile(const std::string& dir) {
+  const fs::path path = fs::path(dir) / "sensor.txt";
+  if (!fs::exists(path)) return;
+  const std::string file = path.string();
+  std::optional<std::string> sensor;
+  std::optional<double> offset;
+  const auto lines = readLines(file, "sensor.txt (suma sim: sensor and elevation offset)");
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    if (line.empty() || line[0] == '#') continue;
+    const auto colon = line.find(':');
+    const std::string key = colon == std::string::npos ? line : line.substr(0, colon);
+    std::string value = colon == std::string::npos ? "" : line.substr(colon + 1);
+    value.erase(0, value.find_first_not_of(" \t"));
+    value.erase(value.find_last_not_of(" \t\r") + 1);
+    if (key == "sensor" && !value.empty()) {
+      sensor = value;
+    } else if (key == "elevation_offset_deg") {
+      const auto v = parseNumbers(value, file, i);
+      if (v.size() != 1 || !(std::abs(v[0]) <= 5.0)) {
+        throw InputError(file, static_cast<std::int64_t>(i),
+                         "elevation_offset_deg: expected one number of degrees within +-5");
+      }
+      offset = v[0];
+    } else {
+      throw InputError(file, static_cast<std::int64_t>(i),
+                       "expected 'sensor: NAME' or 'elevation_offset_deg: DEG', got '" + line + "'");
+    }
+  }
+  if (!sensor || !offset) {
+    throw InputError(file, InputError::kNoFrame, "needs both 'sensor: NAME' and 'elevation_offset_deg: DEG'");
+  }
+  elevation_offset_deg_ = *offset;
+  hint_ = SensorHint{*sensor, "suma sim's " + file};
 }
 
 void checkMonotonic(const std::vector<double>& t, const std::string& path) {

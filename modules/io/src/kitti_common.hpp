@@ -26,8 +26,9 @@ Eigen::Isometry3d isometryFrom3x4(const std::vector<double>& v, const std::strin
 /// The value of key `key` ("Tr", "R", "T", ...) in a KITTI calibration file "key: v v v ...".
 std::vector<double> calibValues(const std::string& path, const std::string& key, std::size_t count);
 
-/// Reads a KITTI .bin scan of a source; an empty scan is an InputError (nothing to track).
-Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s, bool vertical_correction);
+/// Reads a KITTI .bin scan of a source, every point's elevation raised by `correction_deg` (0:
+/// none); an empty scan is an InputError (nothing to track).
+Scan readSourceScan(const std::string& file, std::size_t frame, double timestamp_s, double correction_deg);
 
 /// Raises every point's elevation by `angle_rad` (KITTI's 0.205 deg intrinsic correction).
 void applyVerticalCorrection(Scan& scan, double angle_rad);
@@ -35,28 +36,36 @@ void applyVerticalCorrection(Scan& scan, double angle_rad);
 /// Checks that timestamps do not go backwards; throws InputError naming the frame.
 void checkMonotonic(const std::vector<double>& t, const std::string& path);
 
-inline constexpr double kKittiVerticalCorrectionDeg = 0.205;
-
 /// What both KITTI layouts share: one .bin file and one timestamp per scan, label "velodyne".
+/// KITTI's recordings are the HDL-64E's, their points 0.205 deg low (kKittiVerticalCorrectionDeg,
+/// raised by default: SourceOptions). A drive that suma sim wrote in this layout says in the
+/// sequence's sensor.txt which sensor it simulated and how far its beams were cast above the points
+/// it placed (decision 116): the correction is then that offset, and the hint its sensor.
 class KittiScanSource : public ScanSource {
  public:
   std::size_t size() const override { return files_.size(); }
   Scan read(std::size_t i) const override {
-    return readSourceScan(files_.at(i), i, times_.at(i), options_.kitti_vertical_correction);
+    return readSourceScan(files_.at(i), i, times_.at(i),
+                          options_.kitti_vertical_correction ? elevation_offset_deg_ : 0.0);
   }
   double timestamp(std::size_t i) const override { return times_.at(i); }
   std::string sensorLabel() const override { return "velodyne"; }
-  /// KITTI's recordings are the HDL-64E's (a simulated drive of another sensor in this layout is
-  /// caught by the fit check of the first scan: sensor_fit.hpp).
-  std::optional<SensorHint> sensorHint() const override {
-    return SensorHint{"kitti_hdl64", "KITTI layout: Velodyne HDL-64E"};
-  }
+  /// A drive of another sensor in this layout without a sensor.txt is caught by the fit check of
+  /// the first scan (sensor_fit.hpp).
+  std::optional<SensorHint> sensorHint() const override { return hint_; }
+  /// How far below where they are this source's files place the points (degrees of elevation).
+  double elevationOffsetDeg() const { return elevation_offset_deg_; }
 
  protected:
   explicit KittiScanSource(const SourceOptions& options) : options_(options) {}
+  /// Reads DIR/sensor.txt if there is one ("sensor: NAME", "elevation_offset_deg: X"; anything else
+  /// is an InputError naming the file and line).
+  void readSensorFile(const std::string& dir);
   SourceOptions options_;
   std::vector<std::string> files_;
   std::vector<double> times_;
+  double elevation_offset_deg_ = kKittiVerticalCorrectionDeg;
+  SensorHint hint_{"kitti_hdl64", "KITTI layout: Velodyne HDL-64E"};
 };
 
 }  // namespace suma::io::detail

@@ -41,6 +41,7 @@ KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOpt
     : KittiScanSource(options), dir_(dir) {
   files_ = listKittiBins((fs::path(dir) / "velodyne").string());
   if (files_.empty()) throw InputError(dir + "/velodyne", InputError::kNoFrame, "no .bin scans");
+  readSensorFile(dir);
 
   const std::string times_path = (fs::path(dir) / "times.txt").string();
   const auto lines = readLines(times_path, "times.txt (one time in seconds per scan)");

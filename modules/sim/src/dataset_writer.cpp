@@ -109,7 +109,8 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& o,
   return out;
 }
 
-KittiDatasetWriter::KittiDatasetWriter(const std::string& out_dir, const std::string& sequence)
+KittiDatasetWriter::KittiDatasetWriter(const std::string& out_dir, const LidarModel& model,
+                                       const std::string& sequence)
     : out_dir_(out_dir),
       seq_dir_((fs::path(out_dir) / "sequences" / sequence).string()),
       sequence_(sequence) {
@@ -121,6 +122,12 @@ KittiDatasetWriter::KittiDatasetWriter(const std::string& out_dir, const std::st
   for (const auto& e : fs::directory_iterator(fs::path(seq_dir_) / "velodyne")) {  // a fresh sequence
     if (e.path().extension() == ".bin") fs::remove(e.path());
   }
+  auto f = openOut((fs::path(seq_dir_) / "sensor.txt").string());
+  char offset[64];
+  std::snprintf(offset, sizeof(offset), "%.9g", model.elevation_bias_deg);
+  f << "# suma sim: the simulated sensor, and how far above the points placed here its beams were\n"
+       "# cast (degrees, every beam); suma's KITTI reader raises the points by it (decision 116)\n"
+    << "sensor: " << model.name << "\nelevation_offset_deg: " << offset << "\n";
 }
 
 void KittiDatasetWriter::writeScan(std::size_t i, const Scan& scan) const {

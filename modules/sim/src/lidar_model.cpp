@@ -8,6 +8,7 @@
 
 #include "suma/core/errors.hpp"
 #include "suma/core/units.hpp"
+#include "suma/io/scan_source.hpp"
 
 namespace suma::sim {
 
@@ -50,6 +51,7 @@ LidarModel LidarModel::preset(const std::string& name) {
     m.elevations_deg = kKittiHdl64ElevationsDeg;
     m.columns = 2083;  // 0.1728 deg: the 10 Hz resolution, ~120k points per KITTI scan
     m.max_range_m = 120.0;
+    m.elevation_bias_deg = io::kKittiVerticalCorrectionDeg;
   } else if (name == "vlp16") {
     m.elevations_deg = linear(15.0, -15.0, 16);
     m.columns = 1800;  // 0.2 deg at 10 Hz
@@ -157,11 +159,12 @@ Scan simulateScan(const Scene& scene, const LidarModel& m, const Eigen::Isometry
   auto run_row = [&](int r) {
     // The unit's residuals: the beam is cast where it really points, its point placed where the
     // calibration (the table) says it points.
-    const double el_true =
-        deg2rad(m.elevations_deg[static_cast<std::size_t>(r)] + beam_error(m.elevation_error_deg, r));
+    const double el_true = deg2rad(m.elevations_deg[static_cast<std::size_t>(r)] + m.elevation_bias_deg +
+                                   beam_error(m.elevation_error_deg, r));
     const double az_error = deg2rad(beam_error(m.azimuth_error_deg, r));
     const double range_offset = beam_error(m.range_offset_m, r);
-    const bool miscalibrated = !m.elevation_error_deg.empty() || !m.azimuth_error_deg.empty();
+    const bool miscalibrated =
+        m.elevation_bias_deg != 0.0 || !m.elevation_error_deg.empty() || !m.azimuth_error_deg.empty();
     std::mt19937_64 rng(mixHash(scan_key ^ static_cast<std::uint64_t>(r)));
     std::normal_distribution<double> noise(0.0, 1.0);
     std::uniform_real_distribution<double> uni(0.0, 1.0);

@@ -324,7 +324,8 @@ void VelodynePcapWriter::writeCalibration(const std::string& path) const {
        "<!DOCTYPE boost_serialization>\n"
        "<boost_serialization signature=\"serialization::archive\" version=\"4\">\n"
        "<!-- suma sim: the simulated HDL-64E (kitti_hdl64), row r of the simulator as laser id\n"
-       "     (r / 32) * 32 + (r % 2) * 16 + (r % 32) / 2; elevations only, no other correction -->\n"
+       "     (r / 32) * 32 + (r % 2) * 16 + (r % 32) / 2; elevations only (the table raised by the\n"
+       "     unit's common offset, as suma corrects KITTI's data), no other correction -->\n"
        "<DB class_id=\"0\" tracking_level=\"0\" version=\"0\">\n"
        "\t<distLSB_>0.2</distLSB_>\n"
        "\t<enabled_ class_id=\"1\" tracking_level=\"0\" version=\"0\">\n"
@@ -339,7 +340,8 @@ void VelodynePcapWriter::writeCalibration(const std::string& path) const {
   for (int id = 0; id < kHdlBeams; ++id) {
     char el[32];
     std::snprintf(el, sizeof(el), "%.6f",
-                  model_.elevations_deg[static_cast<std::size_t>(row_of[static_cast<std::size_t>(id)])]);
+                  model_.elevations_deg[static_cast<std::size_t>(row_of[static_cast<std::size_t>(id)])] +
+                      model_.elevation_bias_deg);
     f << "\t\t<item class_id=\"3\" tracking_level=\"0\" version=\"1\">\n"
       << "\t\t\t<px class_id=\"4\" tracking_level=\"1\" version=\"1\" object_id=\"_" << id << "\">\n"
       << "\t\t\t\t<id_>" << id << "</id_>\n"

@@ -15,12 +15,18 @@
 
 namespace suma::io {
 
+/// KITTI's HDL-64E places its points this much below where they are (degrees of elevation, every
+/// beam): what SourceOptions::kitti_vertical_correction raises them by, and what the simulator's
+/// kitti_hdl64 casts its beams above its table by (decision 116).
+inline constexpr double kKittiVerticalCorrectionDeg = 0.205;
+
 struct SourceOptions {
   /// MRPT rawlogs: the sensor label of the LiDAR to use; empty picks the only one (several: error).
   std::string sensor_label;
-  /// KITTI: raise every point's elevation by 0.205 deg (the intrinsic correction several KITTI
-  /// evaluations apply). Off by default: docs/decisions.md (24).
-  bool kitti_vertical_correction = false;
+  /// KITTI: raise every point's elevation by kKittiVerticalCorrectionDeg (the intrinsic error of
+  /// KITTI's HDL-64E that the field's KITTI loaders correct). On by default: docs/decisions.md 116
+  /// (off before, decision 24).
+  bool kitti_vertical_correction = true;
   /// KITTI odometry: ground-truth pose file; empty looks for <seq>/../../poses/<seq>.txt.
   std::string kitti_poses_file;
 };

@@ -15,6 +15,7 @@
 #include "suma/core/gnss.hpp"
 #include "suma/core/scan.hpp"
 #include "suma/core/trajectory.hpp"
+#include "suma/sim/lidar_model.hpp"
 
 namespace suma::sim {
 
@@ -41,8 +42,10 @@ std::vector<GnssFix> simulateGnss(const Trajectory& poses, const GnssOptions& op
 
 class KittiDatasetWriter {
  public:
-  /// Creates OUT/sequences/SEQ/velodyne (existing scans there are replaced).
-  KittiDatasetWriter(const std::string& out_dir, const std::string& sequence = "00");
+  /// Creates OUT/sequences/SEQ/velodyne (existing scans there are replaced) and SEQ/sensor.txt:
+  /// `model`'s name and its common elevation offset (LidarModel::elevation_bias_deg), which the
+  /// KITTI reader takes as the sensor hint and the elevation correction (decision 116).
+  KittiDatasetWriter(const std::string& out_dir, const LidarModel& model, const std::string& sequence = "00");
   std::string sequenceDir() const { return seq_dir_; }
   /// Scan i as velodyne/%06d.bin.
   void writeScan(std::size_t i, const Scan& scan) const;

@@ -29,6 +29,10 @@ struct LidarModel {
   std::vector<double> elevation_error_deg;
   std::vector<double> azimuth_error_deg;
   std::vector<double> range_offset_m;
+  /// The unit's common elevation error: every beam is cast this much higher than the table, its
+  /// point placed on the table. kitti_hdl64: io::kKittiVerticalCorrectionDeg, as KITTI's data (what
+  /// suma's KITTI readers correct by default, decision 116); the other presets 0.
+  double elevation_bias_deg = 0.0;
 
   double azimuthStepDeg() const { return 360.0 / columns; }
 
