@@ -58,6 +58,12 @@ printf 'sensor: kitti_hdl64\\nelevation_offset_deg: lots\\n' > ${_hard}/simbad/s
 ${SUMA_BIN} run ${_hard}/simbad/sequences/00 --out ${_hard}/simbad/run 2>&1; test $? -eq 1 && echo refused")
 set_tests_properties(cli.run_bad_sensor_txt PROPERTIES PASS_REGULAR_EXPRESSION
   "simbad/sequences/00/sensor.txt.*line 2.*refused")
+add_test(NAME cli.run_unknown_sensor_txt
+         COMMAND sh -c "rm -rf ${_hard}/simunk && ${SUMA_BIN} sim --out ${_hard}/simunk --scans 2 > /dev/null && \
+printf 'sensor: hdl99\\nelevation_offset_deg: 0\\n' > ${_hard}/simunk/sequences/00/sensor.txt && \
+${SUMA_BIN} run ${_hard}/simunk/sequences/00 --out ${_hard}/simunk/run 2>&1; test $? -eq 1 && echo refused")
+set_tests_properties(cli.run_unknown_sensor_txt PROPERTIES PASS_REGULAR_EXPRESSION
+  "simunk/sequences/00/sensor.txt.*line 1.*'hdl99' is not a sensor preset \\(kitti_hdl64.*refused")
 
 # Hostile output places, each in a private mount namespace (tmpfs mounts; skipped where unshare -m is
 # refused): read-only, not writable for the user, full disk (map, stats), spill directory gone,

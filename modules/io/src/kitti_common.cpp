@@ -1,5 +1,6 @@
 #include "kitti_common.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "suma/core/errors.hpp"
+#include "suma/core/sensor.hpp"
 #include "suma/io/kitti_bin.hpp"
 
 namespace suma::io::detail {
@@ -136,6 +138,7 @@ void KittiScanSource::readSensorFile(const std::string& dir) {
   std::optional<std::string> sensor;
   std::optional<double> offset;
   const auto lines = readLines(file, "sensor.txt (suma sim: sensor and elevation offset)");
+  auto lineNo = [](std::size_t i) { return "line " + std::to_string(i + 1) + ": "; };
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::string& line = lines[i];
     if (line.empty() || line[0] == '#') continue;
@@ -144,18 +147,26 @@ void KittiScanSource::readSensorFile(const std::string& dir) {
     std::string value = colon == std::string::npos ? "" : line.substr(colon + 1);
     value.erase(0, value.find_first_not_of(" \t"));
     value.erase(value.find_last_not_of(" \t\r") + 1);
-    if (key == "sensor" && !value.empty()) {
+    if (key == "sensor") {
+      const auto names = SensorGeometry::presetNames();
+      if (std::find(names.begin(), names.end(), value) == names.end()) {
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        throw InputError(file, InputError::kNoFrame,
+                         lineNo(i) + "sensor '" + value + "' is not a sensor preset (" + known + ")");
+      }
       sensor = value;
     } else if (key == "elevation_offset_deg") {
       const auto v = parseNumbers(value, file, i);
       if (v.size() != 1 || !(std::abs(v[0]) <= 5.0)) {
-        throw InputError(file, static_cast<std::int64_t>(i),
-                         "elevation_offset_deg: expected one number of degrees within +-5");
+        throw InputError(file, InputError::kNoFrame,
+                         lineNo(i) + "elevation_offset_deg: expected one number of degrees within +-5");
       }
       offset = v[0];
     } else {
-      throw InputError(file, static_cast<std::int64_t>(i),
-                       "expected 'sensor: NAME' or 'elevation_offset_deg: DEG', got '" + line + "'");
+      throw InputError(
+          file, InputError::kNoFrame,
+          lineNo(i) + "expected 'sensor: NAME' or 'elevation_offset_deg: DEG', got '" + line + "'");
     }
   }
   if (!sensor || !offset) {

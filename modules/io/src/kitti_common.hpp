@@ -53,13 +53,11 @@ class KittiScanSource : public ScanSource {
   /// A drive of another sensor in this layout without a sensor.txt is caught by the fit check of
   /// the first scan (sensor_fit.hpp).
   std::optional<SensorHint> sensorHint() const override { return hint_; }
-  /// How far below where they are this source's files place the points (degrees of elevation).
-  double elevationOffsetDeg() const { return elevation_offset_deg_; }
 
  protected:
   explicit KittiScanSource(const SourceOptions& options) : options_(options) {}
-  /// Reads DIR/sensor.txt if there is one ("sensor: NAME", "elevation_offset_deg: X"; anything else
-  /// is an InputError naming the file and line).
+  /// Reads DIR/sensor.txt if there is one ("sensor: NAME" of a SensorGeometry preset,
+  /// "elevation_offset_deg: X"; anything else is an InputError naming the file and line).
   void readSensorFile(const std::string& dir);
   SourceOptions options_;
   std::vector<std::string> files_;
