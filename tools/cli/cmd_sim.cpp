@@ -36,6 +36,7 @@ Generates a procedural city (street grid, facades with recesses, doors and balco
 signs, parked cars, trees and hedges on sloped ground), drives a route through it and simulates a
 rotating LiDAR at 10 Hz. Writes the KITTI odometry layout (docs/simulator.md):
   DIR/sequences/00/velodyne/NNNNNN.bin, times.txt, calib.txt   the scans (suma run DIR/sequences/00)
+  DIR/sequences/00/sensor.txt      the sensor and its elevation offset, which suma's reader corrects
   DIR/poses/00.txt                 ground truth (KITTI: cam0 frame, first pose identity)
   DIR/poses_world_velodyne.txt     the simulated poses, velodyne frame, city frame
   DIR/gnss.csv                     simulated GNSS fixes (noise, bias, an outage)
