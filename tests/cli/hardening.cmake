@@ -24,7 +24,7 @@ python3 -c \"import json,sys; r=json.load(open(sys.argv[1])); sys.exit(not (r['m
            COMMAND sh -c "${SUMA_BIN} run ${_vlp16_rawlog} --out ${_hard}/vlp16_wrong --sensor kitti_hdl64 2>&1; \
 test $? -eq 1 && test ! -e ${_hard}/vlp16_wrong/report.json && echo wrong-sensor-refused")
   set_tests_properties(cli.run_vlp16_rawlog_wrong_sensor PROPERTIES PASS_REGULAR_EXPRESSION
-    "test_velodyne_VLP16\\.rawlog \\(frame 0\\): the points fall on 11 of the 42 image rows of sensor 'kitti_hdl64'.*choose its sensor with --sensor.*wrong-sensor-refused")
+    "test_velodyne_VLP16\\.rawlog \\(frame 0\\): the points fall on 10 of the 42 image rows of sensor 'kitti_hdl64'.*choose its sensor with --sensor.*wrong-sensor-refused")
 endif()
 
 # A KITTI drive forced onto a sensor whose field of view misses the beams (a YAML sensor looking up).

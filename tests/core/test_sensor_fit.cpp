@@ -50,8 +50,10 @@ TEST(SensorFit, SixteenBeamsInSixtyFourRowsDoNotFit) {
 }
 
 TEST(SensorFit, SixtyFourBeamsFitTheirPreset) {
+  // The span of KITTI's measured elevation table (+1.937 .. -25.002 deg, docs/simulator.md) as the
+  // reader delivers it, raised by the 0.205 deg elevation correction.
   const SensorGeometry hdl = SensorGeometry::preset("kitti_hdl64");
-  const SensorFit fit = measureSensorFit(rings(spaced(-24.8, 2.0, 64)), hdl);
+  const SensorFit fit = measureSensorFit(rings(spaced(-24.797, 2.142, 64)), hdl);
   EXPECT_EQ(fit.in_fov, fit.in_range);
   EXPECT_GE(fit.rows_hit, 60);
   EXPECT_FALSE(sensorMisfit(fit, hdl).has_value());

@@ -1,6 +1,7 @@
 // Paper step 4: loop-closure candidates, the composed view, and whole drives through the simulator
 // with exact ground truth: true loops are found and close the drift; an aliasing city gives no
 // false loop.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -215,9 +216,25 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
   EXPECT_GE(d.optimisations, 1u);
   const double ate_odometry = eval::computeAte(d.odometry_chain, d.truth).rmse_m;
   const double ate_slam = eval::computeAte(d.final_estimate, d.truth).rmse_m;
-  std::printf("block drive: ATE odometry %.3f m, with loop closure %.3f m; %zu loop edges\n", ate_odometry,
-              ate_slam, d.loop_edges.size());
-  EXPECT_LT(ate_slam, 0.5 * ate_odometry);
+  // Across the seam (each loop edge's two scans, a lap apart), the error of their relative pose.
+  const auto seam = [&](const Trajectory& est) {
+    double worst = 0;
+    for (const auto& e : d.loop_edges) {
+      const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
+      const Eigen::Isometry3d rel = est[e.from].T_world_sensor.inverse() * est[e.to].T_world_sensor;
+      worst = std::max(worst, (truth.inverse() * rel).translation().norm());
+    }
+    return worst;
+  };
+  const double seam_odometry = seam(d.odometry_chain), seam_slam = seam(d.final_estimate);
+  std::printf("block drive: ATE odometry %.3f m, with loop closure %.3f m; %zu loop edges; seam %.3f -> %.3f m\n",
+              ate_odometry, ate_slam, d.loop_edges.size(), seam_odometry, seam_slam);
+  // What loop closure closes is the seam: the odometry carries a lap's drift into it (0.176 m
+  // measured at decision 118), the closed graph the loop edges' own error (0.041 m). Over the whole
+  // drive the ATE improves less (0.079 -> 0.039 m), since most of it is the first lap, which has
+  // no loop to correct it.
+  EXPECT_LT(seam_slam, 0.35 * seam_odometry);
+  EXPECT_LT(ate_slam, 0.75 * ate_odometry);
   expectBoundedLoopScans(d);
 }
 

@@ -11,8 +11,8 @@ struct SensorGeometry {
   std::string name = "kitti_hdl64";
   int width = 900;
   int height = 64;
-  double fov_up_deg = 3.0;
-  double fov_down_deg = -25.0;
+  double fov_up_deg = 3.2;  // the paper's +3 .. -25 deg raised with KITTI's corrected beams
+  double fov_down_deg = -24.8;
   double min_range_m = 2.0;
   double max_range_m = 75.0;
 
