@@ -57,7 +57,8 @@ add_test(NAME cli.run_bad_sensor_txt
 printf 'sensor: kitti_hdl64\\nelevation_offset_deg: lots\\n' > ${_hard}/simbad/sequences/00/sensor.txt && \
 ${SUMA_BIN} run ${_hard}/simbad/sequences/00 --out ${_hard}/simbad/run 2>&1; test $? -eq 1 && echo refused")
 set_tests_properties(cli.run_bad_sensor_txt PROPERTIES PASS_REGULAR_EXPRESSION
-  "simbad/sequences/00/sensor.txt.*line 2.*refused")
+  "simbad/sequences/00/sensor.txt: line 2: not a finite number near 'lots'.*refused"
+  FAIL_REGULAR_EXPRESSION "sensor.txt \\(frame")  # a line of sensor.txt is no scan
 add_test(NAME cli.run_unknown_sensor_txt
          COMMAND sh -c "rm -rf ${_hard}/simunk && ${SUMA_BIN} sim --out ${_hard}/simunk --scans 2 > /dev/null && \
 printf 'sensor: hdl99\\nelevation_offset_deg: 0\\n' > ${_hard}/simunk/sequences/00/sensor.txt && \

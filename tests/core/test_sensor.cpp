@@ -9,13 +9,14 @@ namespace suma {
 
 TEST(SensorGeometry, KittiDefaultsAreTheReferenceParameters) {
   // docs/suma-method.md: 900 x 64, +3 .. -25 deg, depth 2 .. 75 m; the field of view raised by
-  // 0.2 deg with the beams the KITTI elevation correction raises (decision 118), its span kept.
+  // the 0.205 deg by which the KITTI reader's elevation correction raises the beams (decision 118).
   const SensorGeometry g;
   EXPECT_EQ(g.name, "kitti_hdl64");
   EXPECT_EQ(g.width, 900);
   EXPECT_EQ(g.height, 64);
-  EXPECT_DOUBLE_EQ(g.fov_up_deg, 3.2);
-  EXPECT_DOUBLE_EQ(g.fov_down_deg, -24.8);
+  EXPECT_DOUBLE_EQ(kKittiHdl64ElevationCorrectionDeg, 0.205);
+  EXPECT_NEAR(g.fov_up_deg, 3.205, 1e-12);
+  EXPECT_NEAR(g.fov_down_deg, -24.795, 1e-12);
   EXPECT_NEAR(g.fovDeg(), 28.0, 1e-12);
   EXPECT_DOUBLE_EQ(g.min_range_m, 2.0);
   EXPECT_DOUBLE_EQ(g.max_range_m, 75.0);

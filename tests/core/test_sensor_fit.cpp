@@ -51,10 +51,11 @@ TEST(SensorFit, SixteenBeamsInSixtyFourRowsDoNotFit) {
 
 TEST(SensorFit, SixtyFourBeamsFitTheirPreset) {
   // The span of KITTI's measured elevation table (+1.937 .. -25.002 deg, docs/simulator.md) as the
-  // reader delivers it, raised by the 0.205 deg elevation correction.
+  // reader delivers it, raised by the 0.205 deg elevation correction: its lowest ring lies 0.002 deg
+  // below the image (-24.795 deg), as the table's lay below the paper's -25 deg.
   const SensorGeometry hdl = SensorGeometry::preset("kitti_hdl64");
   const SensorFit fit = measureSensorFit(rings(spaced(-24.797, 2.142, 64)), hdl);
-  EXPECT_EQ(fit.in_fov, fit.in_range);
+  EXPECT_EQ(fit.in_fov, fit.in_range - 2000);
   EXPECT_GE(fit.rows_hit, 60);
   EXPECT_FALSE(sensorMisfit(fit, hdl).has_value());
 }

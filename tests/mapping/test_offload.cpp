@@ -379,7 +379,9 @@ TEST_F(GpuTest, DriveLeavesAreaAndComesBack) {
       // In place: the offload empties the slots it takes surfels from and moves nothing else, so
       // unless a compaction needed the room, the emptied slots are still in use (decision 112).
       if (c.offloaded > 0 && d.map.size() > d.map.liveOnGpu()) ++offloads_leaving_holes;
-      if (c.offloaded > 0 && c.compacted_slots < slots_before) ++offloads_visiting_part;
+      // The offload visits only the blocks that can hold a movable surfel (a plain compaction in the
+      // same call may still run over the rest).
+      if (c.offloaded > 0 && c.offload_slots < slots_before) ++offloads_visiting_part;
       EXPECT_EQ(c.host_surfels, d.map.offloaded());
       EXPECT_EQ(c.host_bytes, d.map.offloaded() * sizeof(GpuSurfel));
     }

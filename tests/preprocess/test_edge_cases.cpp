@@ -60,13 +60,13 @@ TEST_F(GpuTest, TiesGoToTheLowerIndex) {
 }
 
 TEST_F(GpuTest, RangeAndFieldOfViewLimitsDropPoints) {
-  const SensorGeometry g;  // 2 .. 75 m, +3.2 .. -24.8 deg
+  const SensorGeometry g;  // 2 .. 75 m, +3.205 .. -24.795 deg
   Scan scan;
   scan.points = {
       along(sim::pixelCentreRay(g, 300, 30), 1.5),                           // closer than min_range_m
       along(sim::pixelCentreRay(g, 301, 30), 80.0),                          // farther than max_range_m
-      along(Eigen::Vector3d(1.0, 0.0, std::tan(10.0 * M_PI / 180)), 20.0),   // above +3.2 deg
-      along(Eigen::Vector3d(1.0, 0.0, -std::tan(30.0 * M_PI / 180)), 20.0),  // below -24.8 deg
+      along(Eigen::Vector3d(1.0, 0.0, std::tan(10.0 * M_PI / 180)), 20.0),   // above +3.205 deg
+      along(Eigen::Vector3d(1.0, 0.0, -std::tan(30.0 * M_PI / 180)), 20.0),  // below -24.795 deg
       along(sim::pixelCentreRay(g, 302, 30), 74.9),                          // inside: kept
   };
   const RangeImage img = runBoth(ctx(), scan, g);

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <string>
 
+#include "bench_rows.hpp"
 #include "gpu_options.hpp"
 #include "sensor_choice.hpp"
 #include "suma/config/pipeline_yaml.hpp"
@@ -25,17 +26,6 @@
 #include "suma/preprocess/compare.hpp"
 
 namespace suma::cli {
-
-namespace {
-
-void row(const char* name, const std::vector<double>& v, std::uint32_t slots) {
-  std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
-            << " median " << std::setw(8) << eval::quantile(v, 0.5) << " ms   p5 " << std::setw(8)
-            << eval::quantile(v, 0.05) << "   p95 " << std::setw(8) << eval::quantile(v, 0.95) << "   slots "
-            << slots << "\n";
-}
-
-}  // namespace
 
 int benchRender(const Args& args) {
   if (args.positionals().size() != 2) throw UsageError("expected: suma bench render INPUT");
@@ -108,8 +98,8 @@ int benchRender(const Args& args) {
             << "  check        model view vs CPU reference: " << std::fixed << std::setprecision(3)
             << 100.0 * agreement.indexAgreement() << " % same winner per pixel\n"
             << "GPU time per render (timestamp queries, " << repeat << " of each, interleaved):\n";
-  row("model view", model_ms, model_slots);
-  row("index map", index_ms, index_slots);
+  printQuantileRow("model view", model_ms, "slots " + std::to_string(model_slots));
+  printQuantileRow("index map", index_ms, "slots " + std::to_string(index_slots));
   return ctx.validationMessageCount() == 0 ? 0 : 1;
 }
 

@@ -5,10 +5,12 @@
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "args.hpp"
 #include "bench_graph.hpp"
 #include "bench_render.hpp"
+#include "bench_rows.hpp"
 #include "commands.hpp"
 #include "gpu_options.hpp"
 #include "scan_input.hpp"
@@ -70,10 +72,9 @@ against the CPU reference.
 )";
 
 void printRow(const std::string& name, const std::vector<double>& v) {
-  std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
-            << " median " << std::setw(8) << eval::quantile(v, 0.5) << " ms   p5 " << std::setw(8)
-            << eval::quantile(v, 0.05) << "   p95 " << std::setw(8) << eval::quantile(v, 0.95) << "   max "
-            << std::setw(8) << eval::quantile(v, 1.0) << "\n";
+  std::ostringstream max;
+  max << "max " << std::fixed << std::setprecision(3) << std::setw(8) << eval::quantile(v, 1.0);
+  printQuantileRow(name, v, max.str());
 }
 
 int benchPreprocess(const Args& args) {

@@ -29,7 +29,8 @@ std::vector<std::string> readLines(const std::string& path, const std::string& w
   return lines;
 }
 
-std::vector<double> parseNumbers(const std::string& line, const std::string& path, std::size_t line_no) {
+std::vector<double> parseNumbers(const std::string& line, const std::string& path, std::size_t line_no,
+                                 std::int64_t frame) {
   std::vector<double> out;
   const char* p = line.c_str();
   while (*p) {
@@ -38,7 +39,7 @@ std::vector<double> parseNumbers(const std::string& line, const std::string& pat
     char* end = nullptr;
     const double v = std::strtod(p, &end);
     if (end == p || !std::isfinite(v)) {
-      throw InputError(path, static_cast<std::int64_t>(line_no),
+      throw InputError(path, frame,
                        "line " + std::to_string(line_no + 1) + ": not a finite number near '" +
                            std::string(p).substr(0, 20) + "'");
     }
@@ -96,7 +97,7 @@ std::vector<double> calibValues(const std::string& path, const std::string& key,
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::string& l = lines[i];
     if (l.compare(0, key.size() + 1, key + ":") != 0) continue;
-    auto v = parseNumbers(l.substr(key.size() + 1), path, i);
+    auto v = parseNumbers(l.substr(key.size() + 1), path, i, InputError::kNoFrame);
     if (v.size() != count) {
       throw InputError(
           path, static_cast<std::int64_t>(i),
@@ -157,7 +158,7 @@ void KittiScanSource::readSensorFile(const std::string& dir) {
       }
       sensor = value;
     } else if (key == "elevation_offset_deg") {
-      const auto v = parseNumbers(value, file, i);
+      const auto v = parseNumbers(value, file, i, InputError::kNoFrame);
       if (v.size() != 1 || !(std::abs(v[0]) <= 5.0)) {
         throw InputError(file, InputError::kNoFrame,
                          lineNo(i) + "elevation_offset_deg: expected one number of degrees within +-5");

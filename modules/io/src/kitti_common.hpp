@@ -1,5 +1,6 @@
 #pragma once
 // Parsing shared by the KITTI odometry and raw sources (internal to io).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,11 @@ namespace suma::io::detail {
 /// Lines of a text file; throws InputError if it cannot be opened (`what_file` says what it is).
 std::vector<std::string> readLines(const std::string& path, const std::string& what_file);
 
-/// Whitespace-separated doubles of `line`; throws InputError(path, line_no) on a bad number.
-std::vector<double> parseNumbers(const std::string& line, const std::string& path, std::size_t line_no);
+/// Whitespace-separated doubles of `line` (0-based `line_no` of `path`); a bad number throws
+/// InputError naming the file, the line and `frame` (the scan it belongs to, or InputError::kNoFrame
+/// for a file of no one scan: a calibration, sensor.txt).
+std::vector<double> parseNumbers(const std::string& line, const std::string& path, std::size_t line_no,
+                                 std::int64_t frame);
 
 /// "2011-09-26 14:14:10.901404805" (UTC) -> Unix seconds; throws InputError(path, line_no).
 double parseKittiRawTime(const std::string& text, const std::string& path, std::size_t line_no);

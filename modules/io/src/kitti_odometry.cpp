@@ -51,7 +51,7 @@ KittiOdometrySource::KittiOdometrySource(const std::string& dir, const SourceOpt
                          " scans in velodyne/: they must match one to one");
   }
   for (std::size_t i = 0; i < lines.size(); ++i) {
-    const auto v = parseNumbers(lines[i], times_path, i);
+    const auto v = parseNumbers(lines[i], times_path, i, static_cast<std::int64_t>(i));
     if (v.size() != 1)
       throw InputError(times_path, static_cast<std::int64_t>(i), "expected one number per line");
     times_.push_back(v[0]);
@@ -95,7 +95,7 @@ void KittiOdometrySource::loadPoses(const std::string& path) {
       "kitti_poses", "KITTI odometry ground truth (" + path + "), moved to the velodyne frame", {}};
   const Eigen::Isometry3d Tr_inv = Tr_.inverse();
   for (std::size_t i = 0; i < lines.size(); ++i) {
-    const auto v = parseNumbers(lines[i], path, i);
+    const auto v = parseNumbers(lines[i], path, i, static_cast<std::int64_t>(i));
     if (v.size() != 12) {
       throw InputError(
           path, static_cast<std::int64_t>(i),

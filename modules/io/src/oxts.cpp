@@ -49,7 +49,7 @@ std::vector<OxtsRecord> readOxts(const std::string& oxts_dir) {
   for (std::size_t i = 0; i < files.size(); ++i) {
     const auto lines = readLines(files[i], "OXTS record");
     if (lines.empty()) throw InputError(files[i], static_cast<std::int64_t>(i), "empty OXTS record");
-    const auto v = parseNumbers(lines[0], files[i], 0);
+    const auto v = parseNumbers(lines[0], files[i], 0, static_cast<std::int64_t>(i));
     if (v.size() != 30) {
       throw InputError(files[i], static_cast<std::int64_t>(i),
                        std::to_string(v.size()) + " values, an OXTS record has 30 (oxts/dataformat.txt)");

@@ -366,6 +366,7 @@ UpdateStats MapUpdater::finish(SurfelMap& map) {
     offload_pending_ = false;
     stats.compacted = true;
     stats.compacted_slots = offload_slots_;
+    stats.offload_slots = offload_slots_;
   }
   if (compaction_pending_ && compact_pending_) {
     const std::uint32_t count = CompactPass::compactedCount(work_, compaction_input_, compaction_first_);

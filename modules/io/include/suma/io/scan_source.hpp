@@ -11,14 +11,16 @@
 
 #include "suma/core/gnss.hpp"
 #include "suma/core/scan.hpp"
+#include "suma/core/sensor.hpp"
 #include "suma/core/trajectory.hpp"
 
 namespace suma::io {
 
 /// KITTI's HDL-64E places its points this much below where they are (degrees of elevation, every
 /// beam): what SourceOptions::kitti_vertical_correction raises them by, and what the simulator's
-/// kitti_hdl64 casts its beams above its table by (decision 116).
-inline constexpr double kKittiVerticalCorrectionDeg = 0.205;
+/// kitti_hdl64 casts its beams above its table by (decision 116; defined in core, whose kitti_hdl64
+/// image rows are raised by it, decision 118).
+inline constexpr double kKittiVerticalCorrectionDeg = kKittiHdl64ElevationCorrectionDeg;
 
 struct SourceOptions {
   /// MRPT rawlogs: the sensor label of the LiDAR to use; empty picks the only one (several: error).

@@ -32,6 +32,7 @@ struct UpdateStats {
   std::uint32_t evict_before = 0;  ///< > 0: capacity pressure evicted surfels not updated since this scan
   bool compacted = false;
   std::uint32_t compacted_slots = 0;  ///< slots the compaction ran over (its input), when compacted
+  std::uint32_t offload_slots = 0;    ///< of those, the slots of the blocks the offload visited
   // Active area (MapConfig::active_area_radius_m), decided at compaction:
   std::uint32_t offloaded = 0;        ///< surfels moved to host memory by this compaction
   std::uint32_t returned = 0;         ///< host-held surfels uploaded back by this compaction
