@@ -227,8 +227,9 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
     return worst;
   };
   const double seam_odometry = seam(d.odometry_chain), seam_slam = seam(d.final_estimate);
-  std::printf("block drive: ATE odometry %.3f m, with loop closure %.3f m; %zu loop edges; seam %.3f -> %.3f m\n",
-              ate_odometry, ate_slam, d.loop_edges.size(), seam_odometry, seam_slam);
+  std::printf(
+      "block drive: ATE odometry %.3f m, with loop closure %.3f m; %zu loop edges; seam %.3f -> %.3f m\n",
+      ate_odometry, ate_slam, d.loop_edges.size(), seam_odometry, seam_slam);
   // What loop closure closes is the seam: the odometry carries a lap's drift into it (0.176 m
   // measured at decision 118), the closed graph the loop edges' own error (0.021 m). Over the whole
   // drive the ATE improves less (0.075 -> 0.039 m): most of it is the first lap, which no loop

@@ -10,11 +10,12 @@
 
 namespace suma::cli {
 
-inline void printQuantileRow(const std::string& name, const std::vector<double>& ms, const std::string& last) {
+inline void printQuantileRow(const std::string& name, const std::vector<double>& ms,
+                             const std::string& last) {
   std::cout << "  " << std::left << std::setw(12) << name << std::right << std::fixed << std::setprecision(3)
             << " median " << std::setw(8) << eval::quantile(ms, 0.5) << " ms   p5 " << std::setw(8)
-            << eval::quantile(ms, 0.05) << "   p95 " << std::setw(8) << eval::quantile(ms, 0.95) << "   " << last
-            << "\n";
+            << eval::quantile(ms, 0.05) << "   p95 " << std::setw(8) << eval::quantile(ms, 0.95) << "   "
+            << last << "\n";
 }
 
 }  // namespace suma::cli

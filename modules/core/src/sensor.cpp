@@ -20,8 +20,11 @@ struct Preset {
 // (decision 118), so that every beam falls in the row the paper's image gives it. Widths: KITTI 900 as
 // the original SuMa (0.4 deg, about 4 returns per pixel); Velodyne 1800 (0.2 deg at 10 Hz); Ouster 1024 mode.
 constexpr Preset kPresets[] = {
-    {"kitti_hdl64", 900, 64, 3.0 + kKittiHdl64ElevationCorrectionDeg, -25.0 + kKittiHdl64ElevationCorrectionDeg, 2.0, 75.0}, {"vlp16", 1800, 16, 16.0, -16.0, 0.5, 75.0},
-    {"vlp32c", 1800, 32, 15.5, -25.5, 0.5, 75.0},    {"os1_64", 1024, 64, 16.9, -16.9, 0.5, 75.0},
+    {"kitti_hdl64", 900, 64, 3.0 + kKittiHdl64ElevationCorrectionDeg,
+     -25.0 + kKittiHdl64ElevationCorrectionDeg, 2.0, 75.0},
+    {"vlp16", 1800, 16, 16.0, -16.0, 0.5, 75.0},
+    {"vlp32c", 1800, 32, 15.5, -25.5, 0.5, 75.0},
+    {"os1_64", 1024, 64, 16.9, -16.9, 0.5, 75.0},
     {"os1_128", 1024, 128, 22.7, -22.7, 0.5, 75.0},
 };
 }  // namespace
