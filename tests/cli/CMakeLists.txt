@@ -68,6 +68,7 @@ for f in poses_kitti.txt poses_kitti_cam0.txt poses_tum.txt map.ply stats.csv re
 test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/stats.csv) -eq 7 && \
 grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
 grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && \
+grep -q '\"sensor\": {\"name\": \"kitti_hdl64\", \"width\": 900, \"height\": 64, \"fov_up_deg\": 3.205, \"fov_down_deg\": -24.795,' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',rss_mib,' && grep -q '\"peak_rss_before_export_mib\": [1-9]' ${_run_out}/report.json && \
 grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',gpu_compact_ms,surfels_render_model,surfels_map_update,surfels_compact$' && \
@@ -94,6 +95,13 @@ add_test(NAME cli.run_bad_scan_skipped
 test $(wc -l < ${CMAKE_CURRENT_BINARY_DIR}/run_skip/poses_kitti.txt) -eq 6 && grep -q ',skipped,' ${CMAKE_CURRENT_BINARY_DIR}/run_skip/stats.csv && echo skip-ok")
 set_tests_properties(cli.run_bad_scan_skipped PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED bad_drive
   PASS_REGULAR_EXPRESSION "6 scans \\(1 skipped.*skip-ok")
+# The files as they are, in the paper's image (docs/sensor-kitti-as-recorded.yaml, decision 118).
+add_test(NAME cli.run_kitti_as_recorded
+         COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_drive} --out ${CMAKE_CURRENT_BINARY_DIR}/run_as_recorded --max-scans 3 --no-loops \
+--no-kitti-vertical-correction --config ${PROJECT_SOURCE_DIR}/docs/sensor-kitti-as-recorded.yaml && \
+grep -q '\"fov_up_deg\": 3, \"fov_down_deg\": -25,' ${CMAKE_CURRENT_BINARY_DIR}/run_as_recorded/report.json && echo as-recorded-ok")
+set_tests_properties(cli.run_kitti_as_recorded PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED kitti_data ENVIRONMENT "${_env}"
+  PASS_REGULAR_EXPRESSION "3 scans \\(0 skipped, 0 lost.*as-recorded-ok")
 add_test(NAME cli.run_no_loops
          COMMAND ${SUMA_NEEDS_DATA} ${_drive} sh -c "${SUMA_BIN} run ${_drive} --out ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops --max-scans 3 --no-loops && \
 grep -q '\"loop_closure\": {\"enabled\": false' ${CMAKE_CURRENT_BINARY_DIR}/run_no_loops/report.json && echo no-loops-ok")

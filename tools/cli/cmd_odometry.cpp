@@ -206,6 +206,7 @@ int cmdOdometry(const std::vector<std::string>& argv) {
   RunSummary summary;
   summary.input = "LCM " + args.value("--lcm", std::string("(default URL)")) + " SUMA_SCAN";
   summary.device = ctx.info().name;
+  summary.sensor = config.sensor;
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = *out_dir;
   {

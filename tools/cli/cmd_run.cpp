@@ -88,7 +88,9 @@ scans' surfels go to an unlinked temporary file in TMPDIR (read back on revisits
   --sensor-label L             MRPT rawlogs: which LiDAR
   --no-kitti-vertical-correction  KITTI input as the files hold it: by default every point's
                                elevation is raised by 0.205 deg, KITTI's HDL-64E intrinsic error
-                               (decision 116; --kitti-vertical-correction, the default, is accepted)
+                               (decision 116; --kitti-vertical-correction, the default, is accepted);
+                               the kitti_hdl64 image is raised with it (+3.205 .. -24.795 deg), so
+                               add --config docs/sensor-kitti-as-recorded.yaml for the paper's rows
   --no-loops                   odometry only: no loop closure, no pose graph (for comparison)
   --view                       watch the run: starts suma-view live and feeds it over LCM (poses, the
                                map stream; docs/viewer.md); the poses are the same as without
@@ -264,6 +266,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   RunSummary summary;
   summary.input = source->describe();
   summary.device = ctx.info().name;
+  summary.sensor = o.config.sensor;
   summary.driver = ctx.info().driver_name + " " + ctx.info().driver_info;
   summary.output_dir = o.out_dir;
   summary.scans_in_input = n;

@@ -101,6 +101,10 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"scans_processed\": " << s.wall_ms.size() << ",\n"
     << "  \"device\": " << jsonString(s.device) << ",\n"
     << "  \"driver\": " << jsonString(s.driver) << ",\n"
+    << "  \"sensor\": {\"name\": " << jsonString(s.sensor.name) << ", \"width\": " << s.sensor.width
+    << ", \"height\": " << s.sensor.height << ", \"fov_up_deg\": " << num(s.sensor.fov_up_deg)
+    << ", \"fov_down_deg\": " << num(s.sensor.fov_down_deg) << ", \"min_range_m\": " << num(s.sensor.min_range_m)
+    << ", \"max_range_m\": " << num(s.sensor.max_range_m) << "},\n"
     << "  \"frames\": " << s.frames << ",\n"
     << "  \"skipped_frames\": " << s.skipped << ",\n"
     << "  \"lost_frames\": " << s.lost << ",\n"

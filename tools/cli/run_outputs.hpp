@@ -14,6 +14,7 @@
 #include "georef_export.hpp"
 #include "output_dir.hpp"
 #include "suma/core/gnss.hpp"
+#include "suma/core/sensor.hpp"
 #include "suma/core/trajectory.hpp"
 #include "suma/eval/timing_plot.hpp"
 #include "suma/gpu/context.hpp"
@@ -43,6 +44,7 @@ class StatsCsv {
 
 struct RunSummary {
   std::string input, device, driver, output_dir;
+  SensorGeometry sensor;  ///< the image the run projected into (report.json "sensor")
   std::size_t frames = 0, skipped = 0;
   std::vector<double> wall_ms;
   std::vector<std::pair<std::string, std::vector<double>>> gpu_ms;  ///< per stage over scans
