@@ -91,6 +91,39 @@ TEST_F(GpuTest, SyntheticDriveIsTrackedToCentimetres) {
   }
 }
 
+// Decision 119: a frame-to-model alignment with fewer inliers than odometry.weak_inlier_ratio of
+// the valid pixels is checked against frame-to-frame, which replaces it only where more of its
+// pixels agree. With the ratio above 1 every alignment of the courtyard drive is checked: the
+// frame-to-model ones are the better supported, and the poses are those of the check off.
+TEST_F(GpuTest, WeakAlignmentsAreKeptWhereFrameToFrameIsNoBetter) {
+  const auto scene = sim::AnalyticScene::courtyard();
+  const SensorGeometry g;
+  std::vector<Trajectory> runs;
+  for (const double weak : {0.0, 1.01}) {
+    PipelineConfig config;
+    config.odometry.weak_inlier_ratio = weak;
+    SumaPipeline suma(ctx(), config);
+    Trajectory t;
+    for (int i = 0; i < 12; ++i) {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(-12.0 + 0.5 * i, -2.0 + 0.004 * i * i, 1.73);
+      T.rotate(Eigen::AngleAxisd(0.008 * i, Eigen::Vector3d::UnitZ()));
+      Scan scan = scene.renderPixelCentres(g, T, 120.0);
+      scan.timestamp_s = 0.1 * i;
+      const ScanResult r = suma.process(scan);
+      EXPECT_EQ(r.status, i == 0 ? TrackingStatus::Initialized : TrackingStatus::Tracking) << "scan " << i;
+      t.push_back({r.timestamp_s, r.T_world_sensor});
+    }
+    runs.push_back(t);
+  }
+  for (std::size_t i = 0; i < runs[0].size(); ++i) {
+    EXPECT_EQ(
+        std::memcmp(runs[0][i].T_world_sensor.data(), runs[1][i].T_world_sensor.data(), 16 * sizeof(double)),
+        0)
+        << "scan " << i;
+  }
+}
+
 // The viewers' map stream (decision 106): what takeNewSurfelCentres hands out, taken every third
 // scan of a drive with compactions, is every live surfel created since the previous take (the map's
 // own createdSince over all its slots), and an immediate second take is empty.

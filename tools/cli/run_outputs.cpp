@@ -103,7 +103,8 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << "  \"driver\": " << jsonString(s.driver) << ",\n"
     << "  \"sensor\": {\"name\": " << jsonString(s.sensor.name) << ", \"width\": " << s.sensor.width
     << ", \"height\": " << s.sensor.height << ", \"fov_up_deg\": " << num(s.sensor.fov_up_deg)
-    << ", \"fov_down_deg\": " << num(s.sensor.fov_down_deg) << ", \"min_range_m\": " << num(s.sensor.min_range_m)
+    << ", \"fov_down_deg\": " << num(s.sensor.fov_down_deg)
+    << ", \"min_range_m\": " << num(s.sensor.min_range_m)
     << ", \"max_range_m\": " << num(s.sensor.max_range_m) << "},\n"
     << "  \"frames\": " << s.frames << ",\n"
     << "  \"skipped_frames\": " << s.skipped << ",\n"

@@ -123,6 +123,7 @@ static void loadPipelineYamlUnchecked(const std::string& path, pipeline::Pipelin
                     {"fallback_translation_m", field(o.fallback_translation_m)},
                     {"fallback_rotation_rad", field(o.fallback_rotation_rad)},
                     {"min_inlier_ratio", field(o.min_inlier_ratio)},
+                    {"weak_inlier_ratio", field(o.weak_inlier_ratio)},
                     {"degenerate_ratio", field(o.degenerate_ratio)},
                     {"deskew", deskewField(o.deskew, path)}},
                    path);

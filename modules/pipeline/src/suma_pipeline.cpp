@@ -309,8 +309,12 @@ TrackResult SumaPipeline::track() {
   t.status = res.status == IcpStatus::Degenerate ? TrackingStatus::Degenerate : TrackingStatus::Tracking;
   // The jump test needs a velocity: the second scan has none (its prediction is "no motion").
   const bool check_jump = next_ >= 2;
-  if (res.status == IcpStatus::Lost ||
-      (check_jump && jumped(predicted, res.T_model_data, config_.odometry))) {
+  const bool jump = check_jump && jumped(predicted, res.T_model_data, config_.odometry);
+  // A weak alignment (few of the data pixels agree with the model: a sparse scene, a map that the
+  // last scans' failures left thin) is checked like a jump (decision 119).
+  const bool weak = res.status != IcpStatus::Lost && res.valid > 0.0 &&
+                    res.inliers < config_.odometry.weak_inlier_ratio * res.valid;
+  if (res.status == IcpStatus::Lost || jump || weak) {
     // Fall back to frame-to-frame against the previous scan. When both alignments agree, the
     // prediction was wrong (a sharp turn begins). A car cannot change its motion by more than the
     // jump thresholds within one scan otherwise, so when frame-to-frame jumps too, keep the prediction.
@@ -318,11 +322,15 @@ TrackResult SumaPipeline::track() {
                                          prev_normals_, predicted);
     t.icp_ms += f2f.gpu_ms;
     const bool f2f_ok = f2f.status != IcpStatus::Lost;
+    const bool f2f_steady = !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry));
+    const auto ratio = [](const odometry::IcpResult& r) { return r.valid > 0.0 ? r.inliers / r.valid : 0.0; };
     if (res.status != IcpStatus::Lost && f2f_ok &&
         agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
       // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins):
       // the prediction was wrong, not the map. Keep the frame-to-model result.
-    } else if (f2f_ok && !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry))) {
+    } else if (weak && !jump && !(f2f_ok && f2f_steady && ratio(f2f) > ratio(res))) {
+      // Weak, but frame-to-frame is no better supported: keep the frame-to-model result.
+    } else if (f2f_ok && f2f_steady) {
       res = f2f;
       t.status = TrackingStatus::RecoveredFrameToFrame;
     } else {

@@ -12,7 +12,10 @@ struct OdometryConfig {
   double huber_k = 0.5;                 ///< Huber threshold, metres
   double fallback_translation_m = 0.4;  ///< result this far from the prediction: try frame-to-frame
   double fallback_rotation_rad = 0.1;
-  double min_inlier_ratio = 0.1;   ///< fewer inliers / valid data pixels: tracking lost
+  double min_inlier_ratio = 0.1;  ///< fewer inliers / valid data pixels: tracking lost
+  /// Fewer inliers / valid data pixels than this: a weak frame-to-model alignment, checked against
+  /// frame-to-frame as a jump is (decision 119; tracking keeps 0.29 or more on the real drives).
+  double weak_inlier_ratio = 0.25;
   double degenerate_ratio = 1e-4;  ///< smallest / largest eigenvalue of J^T W J below: degenerate
   /// Motion-compensate each sweep with the last motion estimate (constant velocity) before
   /// projection (decision 113). Off: points as given. On: by each point's time where the scan has
