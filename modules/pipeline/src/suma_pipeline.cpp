@@ -324,18 +324,20 @@ TrackResult SumaPipeline::track() {
     const bool f2f_ok = f2f.status != IcpStatus::Lost;
     const bool f2f_steady = !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry));
     const auto ratio = [](const odometry::IcpResult& r) { return r.valid > 0.0 ? r.inliers / r.valid : 0.0; };
-    if (res.status != IcpStatus::Lost && f2f_ok &&
-        agree(res.T_model_data, f2f.T_model_data, config_.odometry)) {
-      // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins):
-      // the prediction was wrong, not the map. Keep the frame-to-model result.
-    } else if (weak && !jump && !(f2f_ok && f2f_steady && ratio(f2f) > ratio(res))) {
-      // Weak, but frame-to-frame is no better supported: keep the frame-to-model result.
-    } else if (f2f_ok && f2f_steady) {
-      res = f2f;
-      t.status = TrackingStatus::RecoveredFrameToFrame;
-    } else {
-      res.T_model_data = predicted;
-      t.status = TrackingStatus::Lost;
+    // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins): the
+    // prediction was wrong, not the map. Or weak, but frame-to-frame is no better supported.
+    // Either way the frame-to-model result stays.
+    const bool agreed = res.status != IcpStatus::Lost && f2f_ok &&
+                        agree(res.T_model_data, f2f.T_model_data, config_.odometry);
+    const bool weak_but_best = weak && !jump && !(f2f_ok && f2f_steady && ratio(f2f) > ratio(res));
+    if (!agreed && !weak_but_best) {
+      if (f2f_ok && f2f_steady) {
+        res = f2f;
+        t.status = TrackingStatus::RecoveredFrameToFrame;
+      } else {
+        res.T_model_data = predicted;
+        t.status = TrackingStatus::Lost;
+      }
     }
   }
   t.icp_iterations = res.iterations;
