@@ -169,11 +169,16 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
   return out;
 }
 
+/// How far `T_from_to` is from the true relative pose of the edge's two scans.
+Eigen::Isometry3d truthError(const DriveResult& d, const PoseGraphEdge& e, const Eigen::Isometry3d& T_from_to) {
+  const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
+  return truth.inverse() * T_from_to;
+}
+
 /// Every loop edge agrees with the ground truth (else it is a false loop).
 void expectTrueLoops(const DriveResult& d, double max_m, double max_deg) {
   for (const auto& e : d.loop_edges) {
-    const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
-    const Eigen::Isometry3d err = truth.inverse() * e.T_from_to;
+    const Eigen::Isometry3d err = truthError(d, e, e.T_from_to);
     EXPECT_LT(err.translation().norm(), max_m) << "false loop " << e.from << " -> " << e.to;
     EXPECT_LT(angleDeg(err), max_deg) << "false loop " << e.from << " -> " << e.to;
   }
@@ -220,9 +225,8 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
   const auto seam = [&](const Trajectory& est) {
     double worst = 0;
     for (const auto& e : d.loop_edges) {
-      const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
       const Eigen::Isometry3d rel = est[e.from].T_world_sensor.inverse() * est[e.to].T_world_sensor;
-      worst = std::max(worst, (truth.inverse() * rel).translation().norm());
+      worst = std::max(worst, truthError(d, e, rel).translation().norm());
     }
     return worst;
   };

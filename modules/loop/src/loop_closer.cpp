@@ -158,7 +158,7 @@ LoopCloser::Alignment LoopCloser::align(const LoopInput& in, const Eigen::Isomet
   cost_.align_ms += a.icp.gpu_ms;
   a.scores.guess = guess;
   a.scores.iterations = a.icp.iterations;
-  a.scores.inlier_ratio = a.icp.valid > 0.0 ? a.icp.inliers / a.icp.valid : 0.0;
+  a.scores.inlier_ratio = a.icp.inlierRatio();
   a.scores.rms_m = a.icp.rms_residual_m;
   return a;
 }

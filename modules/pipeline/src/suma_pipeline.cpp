@@ -323,13 +323,12 @@ TrackResult SumaPipeline::track() {
     t.icp_ms += f2f.gpu_ms;
     const bool f2f_ok = f2f.status != IcpStatus::Lost;
     const bool f2f_steady = !(check_jump && jumped(predicted, f2f.T_model_data, config_.odometry));
-    const auto ratio = [](const odometry::IcpResult& r) { return r.valid > 0.0 ? r.inliers / r.valid : 0.0; };
     // Both alignments agree on a motion the prediction did not foresee (a sharp turn begins): the
     // prediction was wrong, not the map. Or weak, but frame-to-frame is no better supported.
     // Either way the frame-to-model result stays.
     const bool agreed = res.status != IcpStatus::Lost && f2f_ok &&
                         agree(res.T_model_data, f2f.T_model_data, config_.odometry);
-    const bool weak_but_best = weak && !jump && !(f2f_ok && f2f_steady && ratio(f2f) > ratio(res));
+    const bool weak_but_best = weak && !jump && !(f2f_ok && f2f_steady && f2f.inlierRatio() > res.inlierRatio());
     if (!agreed && !weak_but_best) {
       if (f2f_ok && f2f_steady) {
         res = f2f;

@@ -27,6 +27,9 @@ struct IcpResult {
   double condition = 0.0;                   ///< conditionRatio() of the last system
   Matrix6d information = Matrix6d::Zero();  ///< J^T W J of the last linearisation (left perturbation)
   double gpu_ms = 0.0;                      ///< sum of the linearisation dispatches
+
+  /// Inliers per valid data pixel (0 without any): how much of the scan supports the alignment.
+  [[nodiscard]] double inlierRatio() const { return valid > 0.0 ? inliers / valid : 0.0; }
 };
 
 class IcpSolver {
