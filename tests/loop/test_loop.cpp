@@ -170,7 +170,8 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
 }
 
 /// How far `T_from_to` is from the true relative pose of the edge's two scans.
-Eigen::Isometry3d truthError(const DriveResult& d, const PoseGraphEdge& e, const Eigen::Isometry3d& T_from_to) {
+Eigen::Isometry3d truthError(const DriveResult& d, const PoseGraphEdge& e,
+                             const Eigen::Isometry3d& T_from_to) {
   const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
   return truth.inverse() * T_from_to;
 }

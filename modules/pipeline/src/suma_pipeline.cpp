@@ -328,7 +328,8 @@ TrackResult SumaPipeline::track() {
     // Either way the frame-to-model result stays.
     const bool agreed = res.status != IcpStatus::Lost && f2f_ok &&
                         agree(res.T_model_data, f2f.T_model_data, config_.odometry);
-    const bool weak_but_best = weak && !jump && !(f2f_ok && f2f_steady && f2f.inlierRatio() > res.inlierRatio());
+    const bool weak_but_best =
+        weak && !jump && !(f2f_ok && f2f_steady && f2f.inlierRatio() > res.inlierRatio());
     if (!agreed && !weak_but_best) {
       if (f2f_ok && f2f_steady) {
         res = f2f;
