@@ -381,6 +381,37 @@ TEST(SimRoutes, ConstantSpeedNoJumps) {
   EXPECT_THROW(builtinWaypoints("nowhere", 74.0), ConfigError);
 }
 
+// A pose file's two passes over one road at heights 4 m apart (KITTI 02 has 4.4 m) meet halfway;
+// a road passed once keeps its heights bit for bit.
+TEST(SimRoutes, RevisitHeightsBecomeOneSurface) {
+  auto pose = [](double x, double y, double z) {
+    StampedPose p;
+    p.T_world_sensor.translation() = Eigen::Vector3d(x, y, z);
+    return p;
+  };
+  auto hill = [](double x) { return 0.01 * x + 0.5 * std::sin(x / 20.0); };
+  Trajectory once;
+  for (int i = 0; i <= 300; ++i) once.push_back(pose(i, 0.0, hill(i)));
+  Trajectory twice = once;
+  for (int i = 300; i >= 0; --i) twice.push_back(pose(i, 0.3, hill(i) + 4.0));  // back, 0.3 m beside
+
+  const Trajectory before = once;
+  EXPECT_EQ(reconcileRevisitHeights(once), 0.0);
+  for (std::size_t i = 0; i < once.size(); ++i)
+    ASSERT_EQ(once[i].T_world_sensor.translation().z(), before[i].T_world_sensor.translation().z()) << i;
+
+  const double moved = reconcileRevisitHeights(twice);
+  EXPECT_GT(moved, 1.8);
+  EXPECT_LT(moved, 2.2);
+  for (int x = 50; x <= 200; x += 10) {  // more than 100 m apart along the route
+    const double out = twice[static_cast<std::size_t>(x)].T_world_sensor.translation().z();
+    const double back = twice[static_cast<std::size_t>(601 - x)].T_world_sensor.translation().z();
+    EXPECT_NEAR(out, back, 0.05) << "x " << x;
+    EXPECT_NEAR(out, hill(x) + 2.0, 0.1) << "x " << x;
+  }
+  EXPECT_THROW(reconcileRevisitHeights(twice, 0.0), ConfigError);
+}
+
 TEST(SimDataset, OpensWithGroundTruth) {
   const std::string out = (std::filesystem::temp_directory_path() / "suma_test_sim_dataset").string();
   std::filesystem::remove_all(out);

@@ -244,6 +244,12 @@ Trajectory routePoses(const SimOptions& o, sim::CityOptions& city) {
   Trajectory poses;
   if (o.from_file) {
     poses = sim::kittiFileRoute(o.route, o.scans);
+    const double moved = sim::reconcileRevisitHeights(poses);
+    if (moved > 0.05) {
+      std::cerr << "suma sim: the route's passes over the same places differ in height; heights blended "
+                   "where it comes back (at most "
+                << moved << " m; the written ground truth has them)\n";
+    }
     city.ground = sim::groundUnderRoute(poses);
     for (const auto& p : poses) city.corridor.push_back(p.T_world_sensor.translation().head<2>());
   } else {

@@ -1,6 +1,7 @@
 // Built-in routes (rounded street polygons) and KITTI pose-file routes.
 #include "suma/sim/routes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -171,6 +172,50 @@ Trajectory kittiFileRoute(const std::string& path, std::size_t scans) {
     out.push_back({static_cast<double>(i) * kScanPeriodS, Tr_inv * cam[i].T_world_sensor * Tr});
   }
   return out;
+}
+
+double reconcileRevisitHeights(Trajectory& route, double sigma_m, double min_track_gap_m) {
+  if (!(sigma_m > 0.0)) throw ConfigError("reconcileRevisitHeights: sigma must be positive");
+  const std::size_t n = route.size();
+  const double cell = 3.0 * sigma_m;
+  std::vector<double> along(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) {
+    along[i] =
+        along[i - 1] +
+        (route[i].T_world_sensor.translation() - route[i - 1].T_world_sensor.translation()).head<2>().norm();
+  }
+  auto cellOf = [cell](double v) { return static_cast<long>(std::floor(v / cell)); };
+  auto key = [](long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffll); };
+  std::unordered_map<long long, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d t = route[i].T_world_sensor.translation();
+    cells[key(cellOf(t.x()), cellOf(t.y()))].push_back(i);
+  }
+  std::vector<double> z(n);
+  for (std::size_t i = 0; i < n; ++i) z[i] = route[i].T_world_sensor.translation().z();
+  const double r2 = cell * cell, inv2s2 = 1.0 / (2.0 * sigma_m * sigma_m);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d t = route[i].T_world_sensor.translation();
+    const long cx = cellOf(t.x()), cy = cellOf(t.y());
+    double wsum = 0.0, dzsum = 0.0;  // the other passes' pull, so a single pass stays bit for bit
+    for (long a = cx - 1; a <= cx + 1; ++a)
+      for (long b = cy - 1; b <= cy + 1; ++b) {
+        const auto it = cells.find(key(a, b));
+        if (it == cells.end()) continue;
+        for (const std::size_t j : it->second) {
+          const double d2 = (route[j].T_world_sensor.translation() - t).head<2>().squaredNorm();
+          if (d2 > r2) continue;
+          const double w = std::exp(-d2 * inv2s2);
+          wsum += w;
+          if (std::abs(along[j] - along[i]) > min_track_gap_m) dzsum += w * (z[j] - z[i]);
+        }
+      }
+    const double zi = z[i] + dzsum / wsum;  // wsum >= 1: the pose itself
+    largest = std::max(largest, std::abs(zi - z[i]));
+    route[i].T_world_sensor.translation().z() = zi;
+  }
+  return largest;
 }
 
 GroundHeight groundUnderRoute(const Trajectory& route, double sensor_height_m) {

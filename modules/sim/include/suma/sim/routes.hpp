@@ -44,6 +44,16 @@ Eigen::Isometry3d simTrVeloToCam0();
 /// file has is a ConfigError. Timestamps are i * 0.1 s (KITTI poses are already 10 Hz).
 Trajectory kittiFileRoute(const std::string& path, std::size_t scans);
 
+/// A pose file's heights made one surface where the route passes a place again. Survey trajectories
+/// (KITTI's GPS/INS poses among them) disagree in height between passes: KITTI 02's pass at scan 4200
+/// is 4.4 m above its pass at scan 924, 0.3 m beside it, 08's 6.3 m. A simulated city has one ground,
+/// which such a route would have as a cliff under the road. Each pose's height becomes a Gaussian
+/// (`sigma_m`, out to 3 sigma in xy) blend of its own height and those of the poses nearby that are
+/// more than `min_track_gap_m` away along the route (another pass): each neighbour on its own pass
+/// adds the pose's own height with its weight, so a place passed once keeps its heights exactly and
+/// two passes meet halfway. Orientations are kept. Returns the largest height change, metres.
+double reconcileRevisitHeights(Trajectory& route, double sigma_m = 5.0, double min_track_gap_m = 100.0);
+
 /// The ground under a trajectory that does not follow the city's ground: the height of the nearest
 /// pose minus `sensor_height_m`.
 GroundHeight groundUnderRoute(const Trajectory& route, double sensor_height_m = kSensorHeightM);
