@@ -68,6 +68,7 @@ for f in poses_kitti.txt poses_kitti_cam0.txt poses_tum.txt map.ply stats.csv re
 test $(wc -l < ${_run_out}/poses_kitti.txt) -eq 6 && test $(wc -l < ${_run_out}/stats.csv) -eq 7 && \
 grep -q '\"frames\": 6' ${_run_out}/report.json && grep -q llvmpipe ${_run_out}/report.json && head -c 3 ${_run_out}/map.ply | grep -q ply && \
 grep -q '\"loop_closure\": {\"enabled\": true' ${_run_out}/report.json && \
+grep -q '\"against_ground_truth\": {\"reference\": \"oxts_ins\", \"checked\": 0, \"off\": 0,' ${_run_out}/report.json && \
 grep -q '\"sensor\": {\"name\": \"kitti_hdl64\", \"width\": 900, \"height\": 64, \"fov_up_deg\": 3.205, \"fov_down_deg\": -24.795,' ${_run_out}/report.json && \
 head -1 ${_run_out}/stats.csv | grep -q ',rss_mib,' && grep -q '\"peak_rss_before_export_mib\": [1-9]' ${_run_out}/report.json && \
 grep -q '\"spill_file_mib\": 0,' ${_run_out}/report.json && \

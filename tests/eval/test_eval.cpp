@@ -9,6 +9,7 @@
 
 #include "eval_test_util.hpp"
 #include "suma/eval/evaluate.hpp"
+#include "suma/eval/loop_truth.hpp"
 #include "suma/eval/report.hpp"
 #include "suma/eval/statistics.hpp"
 #include "suma/eval/svg_plot.hpp"
@@ -335,6 +336,41 @@ TEST(EvalDrift, EndPointAfterAligningTheFirstPoses) {
 }
 
 // ---- pairing ----
+
+// A loop's relative pose against the reference's: exact, 1 m off, 3 deg off, and one whose scan the
+// reference does not have (left out).
+TEST(EvalLoopTruth, CountsTheLoopsOffTheReference) {
+  Trajectory truth;
+  for (int i = 0; i < 40; ++i) {  // a circle of 20 m radius, the sensor looking along it
+    const double a = 0.15 * i;
+    StampedPose p;
+    p.timestamp_s = 0.1 * i;
+    p.T_world_sensor = Eigen::Translation3d(20.0 * std::cos(a), 20.0 * std::sin(a), 0.01 * i) *
+                       Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ());
+    truth.push_back(p);
+  }
+  auto rel = [&](std::size_t from, std::size_t to) {
+    return truth[from].T_world_sensor.inverse() * truth[to].T_world_sensor;
+  };
+  std::vector<RelativePose> loops = {
+      {2, 38, rel(2, 38)},
+      {3, 39, rel(3, 39) * Eigen::Translation3d(0.0, 1.0, 0.0)},
+      {1, 37, rel(1, 37) * Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX())},
+      {5, 40, Eigen::Isometry3d::Identity()},
+  };
+  const RelativePoseCheck c = checkRelativePoses(loops, truth);
+  EXPECT_EQ(c.checked, 3u);
+  EXPECT_EQ(c.off, 2u);
+  EXPECT_NEAR(c.worst_m, 1.0, 1e-9);
+  EXPECT_EQ(c.worst_from, 3u);
+  EXPECT_EQ(c.worst_to, 39u);
+  EXPECT_NEAR(c.worst_deg, 3.0, 1e-9);
+  loops.resize(1);
+  const RelativePoseCheck exact = checkRelativePoses(loops, truth);
+  EXPECT_EQ(exact.off, 0u);
+  EXPECT_LT(exact.worst_m, 1e-9);
+  EXPECT_EQ(checkRelativePoses(loops, truth, 0.5, 2.0).checked, 1u);
+}
 
 TEST(EvalAssociation, ByIndexNeedsEqualLengthsAndNamesBothFiles) {
   const Trajectory a = straightLine(10, 1.0), b = straightLine(12, 1.0);

@@ -51,7 +51,9 @@ directory, a KITTI raw drive directory, or an MRPT .rawlog. Writes to DIR:
                         surfels_compact: 0 without a compaction)
   timing.svg            per-scan wall time over the drive, the GPU stage times stacked under it, surfels below
   report.json           device, frames, median / p95 per-scan time, Hz, peak memory, warnings, and
-                        every loop-closure decision (scan pair, transform, scores, accepted or why not)
+                        every loop-closure decision (scan pair, transform, scores, accepted or why not);
+                        with ground truth, the confirmed loops against it (against_ground_truth:
+                        the worst errors, and how many are off by more than 0.5 m or 2 deg: false)
   map_view.png          perspective view of the map and trajectory, rendered offscreen by suma-view
                         (when it is beside suma; map_view.json: its camera; docs/viewer.md)
   trajectory.svg, trajectory_error.svg   with ground truth: top view of both, error over distance

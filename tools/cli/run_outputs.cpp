@@ -137,7 +137,15 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected
     << ", \"loop_edges\": " << s.loop_edges << ", \"optimisations\": " << s.optimisations
     << ", \"optimiser_ms\": " << num(s.optimiser_ms)
-    << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"events\": [";
+    << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"against_ground_truth\": ";
+  if (const auto& t = s.loop_truth) {
+    j << "{\"reference\": " << jsonString(s.loop_truth_reference) << ", \"checked\": " << t->checked
+      << ", \"off\": " << t->off << ", \"off_means\": \"more than 0.5 m or 2 deg from the reference\""
+      << ", \"worst_m\": " << num(t->worst_m) << ", \"worst_deg\": " << num(t->worst_deg) << "}";
+  } else {
+    j << "null";
+  }
+  j << ",\n    \"events\": [";
   for (std::size_t i = 0; i < s.loops.size(); ++i) {
     j << (i ? ",\n      " : "\n      ");
     writeLoopEvent(j, s.loops[i]);
@@ -290,6 +298,23 @@ void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& grap
     summary.optimiser_message = graph::toString(last->stop);
 }
 
+void checkLoopsAgainstTruth(RunSummary& summary, const std::vector<GroundTruth>& references) {
+  if (!summary.loops_enabled || references.empty()) return;
+  const GroundTruth* ref = &references.front();
+  for (const char* preferred : {"oxts_ins", "kitti_poses"}) {
+    for (const GroundTruth& g : references) {
+      if (g.name == preferred) ref = &g;
+    }
+  }
+  std::vector<eval::RelativePose> measured;
+  for (const loop::LoopEvent& e : summary.loops) {
+    if (e.kind == loop::LoopEvent::Kind::Confirmed)
+      measured.push_back({e.candidate, e.scan, e.T_candidate_scan});
+  }
+  summary.loop_truth = eval::checkRelativePoses(measured, ref->poses);
+  summary.loop_truth_reference = ref->name;
+}
+
 void writeOutputs(OutputDir& out, const Trajectory& trajectory,
                   const std::optional<Eigen::Isometry3d>& T_cam0_velo,
                   const std::vector<GroundTruth>& references, const pipeline::SumaPipeline& suma,
@@ -310,6 +335,7 @@ void writeOutputs(OutputDir& out, const Trajectory& trajectory,
     out.write("ground_truth_" + gt.name + ".txt",
               [&](const std::string& p) { io::writeKittiPoses(p, gt.poses); });
   }
+  checkLoopsAgainstTruth(summary, references);
   summary.peak_rss_before_export_mib = peakRssMib();
   summary.spill_file_mib = static_cast<double>(suma.map().hostStore().spillFileBytes()) / (1024.0 * 1024.0);
   out.write("map.ply",
@@ -347,6 +373,20 @@ void printSummary(const std::string& command, const RunSummary& summary) {
             << "  median " << eval::quantile(summary.wall_ms, 0.5) << " ms/scan, p95 "
             << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
             << summary.map_surfels << " surfels\n";
+  if (summary.loops_enabled) {
+    std::size_t confirmed = 0;
+    for (const auto& e : summary.loops) confirmed += e.kind == loop::LoopEvent::Kind::Confirmed;
+    std::cout << "  loop closure: " << confirmed << " loops confirmed";
+    if (const auto& t = summary.loop_truth; t && t->checked > 0) {
+      char worst[64];
+      std::snprintf(worst, sizeof worst, "%.3f m, %.2f deg", t->worst_m, t->worst_deg);
+      std::cout << "; against ground_truth_" << summary.loop_truth_reference << ".txt: worst " << worst
+                << "; "
+                << (t->off == 0 ? std::string("none false")
+                                : std::to_string(t->off) + " FALSE (more than 0.5 m or 2 deg off)");
+    }
+    std::cout << "\n";
+  }
   if (!summary.georeference.empty()) std::cout << "  " << summary.georeference << "\n";
   if (summary.stop_signal) {
     std::cout << "  interrupted by " << signalName(summary.stop_signal) << " after " << summary.wall_ms.size()

@@ -16,6 +16,7 @@
 #include "suma/core/gnss.hpp"
 #include "suma/core/sensor.hpp"
 #include "suma/core/trajectory.hpp"
+#include "suma/eval/loop_truth.hpp"
 #include "suma/eval/timing_plot.hpp"
 #include "suma/gpu/context.hpp"
 #include "suma/loop/loop_closer.hpp"
@@ -66,6 +67,10 @@ struct RunSummary {
   std::size_t optimisations = 0;
   double optimiser_ms = 0.0;      ///< total time in the background optimiser
   std::string optimiser_message;  ///< of the last optimisation
+  /// The confirmed loops against the input's ground truth, if it has one (report.json
+  /// loop_closure.against_ground_truth; the summary's loop line).
+  std::optional<eval::RelativePoseCheck> loop_truth;
+  std::string loop_truth_reference;
   /// suma odometry: the LCM side's counters (report.json "deployment"; empty for suma run).
   std::vector<std::pair<std::string, std::int64_t>> deployment;
   std::string georeference;          ///< one line: the georeferencing's result, or why there is none
@@ -97,6 +102,9 @@ class CapacityWarnings {
 void summarizeOptimiser(RunSummary& summary, const pipeline::OptimiserLink& graph);
 /// georef.json's reason and the summary's line for online GNSS factors (cmd_run.cpp).
 std::string describeOnlineGnss(const pipeline::OnlineGnssStats& s);
+/// The confirmed loops of `summary.loops` against the reference that serves relative poses best
+/// (KITTI odometry poses, else the INS solution, else the first): summary.loop_truth.
+void checkLoopsAgainstTruth(RunSummary& summary, const std::vector<GroundTruth>& references);
 /// Poses (three conventions; cam0 only with T_cam0_velo), the references, map, top view, timing.svg
 /// and report.json; `after_map` (suma run: the georeferenced outputs) runs once map.ply is written,
 /// before report.json.

@@ -1,0 +1,31 @@
+#include "suma/eval/loop_truth.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "suma/core/units.hpp"
+
+namespace suma::eval {
+
+RelativePoseCheck checkRelativePoses(const std::vector<RelativePose>& measured, const Trajectory& truth,
+                                     double off_m, double off_deg) {
+  RelativePoseCheck c;
+  for (const RelativePose& m : measured) {
+    if (m.from >= truth.size() || m.to >= truth.size()) continue;
+    const Eigen::Isometry3d T_truth = truth[m.from].T_world_sensor.inverse() * truth[m.to].T_world_sensor;
+    const Eigen::Isometry3d err = T_truth.inverse() * m.T_from_to;
+    const double e_m = err.translation().norm();
+    const double e_deg = rad2deg(Eigen::AngleAxisd(err.linear()).angle());
+    ++c.checked;
+    if (e_m > off_m || e_deg > off_deg) ++c.off;
+    if (e_m > c.worst_m || c.checked == 1) {
+      c.worst_m = e_m;
+      c.worst_from = m.from;
+      c.worst_to = m.to;
+    }
+    c.worst_deg = std::max(c.worst_deg, e_deg);
+  }
+  return c;
+}
+
+}  // namespace suma::eval
