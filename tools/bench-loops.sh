@@ -1,48 +1,63 @@
 #!/usr/bin/env bash
-# bench-loops.sh [SCANS]: the loop-closure benchmark (docs/benchmarks.md). Simulates the real KITTI 00
-# trajectory (from ../shared/data, or SUMA_DATA_DIR) through the procedural city, runs `suma run` with
-# and without loop closure, and prints ATE, KITTI metric, loops and per-scan time of both.
-# SCANS: how many scans of the 4,541 (default 1700: 1.2 km, the first revisit, ~35 min on 2
-# cores; 0 for all 3.7 km: about 2 hours, the two runs in parallel). Outputs in build/bench-loops. Needs a build (tools/suma setup).
+# bench-loops.sh [SEQ ...]: the loop-closure benchmark (issue 19; docs/benchmarks.md). For each KITTI
+# odometry trajectory SEQ (default: 00 02 05, the ones with revisits in the same direction) from
+# ../shared/data's kitti_odometry_poses_00-10.tar.xz (or SUMA_DATA_DIR), simulates the drive through
+# the procedural city (`suma sim --route`), runs `suma run` on it with and without loop closure, one
+# after the other, and prints per trajectory: the ATE of both and their ratio, t_err, the loops
+# confirmed and how many of them are false against the ground truth (report.json
+# loop_closure.against_ground_truth), lost scans, and the per-scan median / p95.
+# Both runs take --no-gnss-factors: the figure is what loop closure does, not the simulated receiver.
+# SUMA_BENCH_SCANS=N: the first N scans of each trajectory only. A 4,500-scan trajectory takes about
+# 20 minutes on 2 cores; its scans (about 2 MB each) are deleted after its runs. Outputs in
+# build/bench-loops/SEQ/{loops,no_loops}. Needs a build (tools/suma setup).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SUMA_BUILD_DIR:-$root/build}
 data=${SUMA_DATA_DIR:-$root/../shared/data}
-scans=${1:-1700}
+scans=${SUMA_BENCH_SCANS:-0}
 out=$build/bench-loops
 suma=$build/bin/suma
-[ -x "$suma" ] || { echo "bench-loops: $suma not built (tools/suma setup)"; exit 1; }
+[ -x "$suma" ] || { echo "bench-loops: $suma not built (tools/suma setup)" >&2; exit 1; }
+[ -f "$data/kitti_odometry_poses_00-10.tar.xz" ] ||
+  { echo "bench-loops: $data/kitti_odometry_poses_00-10.tar.xz not found (set SUMA_DATA_DIR)" >&2; exit 1; }
+[ $# -gt 0 ] || set -- 00 02 05
 mkdir -p "$out"
-if [ ! -f "$out/poses/00.txt" ]; then
-  tar -xJf "$data/kitti_odometry_poses_00-10.tar.xz" -C "$out" --wildcards '*/00.txt'
-  mkdir -p "$out/poses" && mv "$out"/kitti_odometry_poses/00.txt "$out/poses/00.txt"
-fi
-if [ ! -f "$out/sim/.done-$scans" ]; then
-  "$suma" sim --out "$out/sim" --route "$out/poses/00.txt" --scans "$scans"
-  touch "$out/sim/.done-$scans"
-fi
-# The map of a 1-4 km drive outgrows the default capacity (2M); 2.75M is the most one lavapipe
-# storage buffer holds (maxStorageBufferRange 128 MiB); the active-area offload keeps the rest in host
-# memory (docs/benchmarks.md).
-printf 'map:\n  capacity: 2750000\n' > "$out/capacity.yaml"
-"$suma" run "$out/sim/sequences/00" --out "$out/loops" --config "$out/capacity.yaml" &
-"$suma" run "$out/sim/sequences/00" --out "$out/no_loops" --config "$out/capacity.yaml" --no-loops &
-wait
-for v in loops no_loops; do
-  "$suma" eval "$out/$v/poses_kitti.txt" "$out/$v/ground_truth_kitti_poses.txt" --json "$out/$v/eval.json" \
-    > "$out/$v/eval.txt"
+[ -d "$out/kitti_odometry_poses" ] || tar -xJf "$data/kitti_odometry_poses_00-10.tar.xz" -C "$out"
+for seq in "$@"; do
+  route=$out/kitti_odometry_poses/$seq.txt
+  [ -f "$route" ] || { echo "bench-loops: no trajectory $seq in the archive" >&2; exit 1; }
+  dir=$out/$seq
+  rm -rf "$dir" && mkdir -p "$dir"
+  limit=()
+  [ "$scans" -gt 0 ] && limit=(--scans "$scans")
+  echo "bench-loops: $seq: simulating (${limit[*]:-all $(wc -l < "$route") poses})" >&2
+  "$suma" sim --out "$dir/sim" --route "$route" "${limit[@]}" > "$dir/sim.log" 2>&1 ||
+    { cat "$dir/sim.log" >&2; exit 1; }
+  for v in loops no_loops; do
+    echo "bench-loops: $seq: suma run, $v" >&2
+    extra=()
+    [ "$v" = no_loops ] && extra=(--no-loops)
+    "$suma" run "$dir/sim/sequences/00" --out "$dir/$v" --no-gnss-factors "${extra[@]}" > "$dir/$v.log" 2>&1 ||
+      { cat "$dir/$v.log" >&2; exit 1; }
+    "$suma" eval "$dir/$v/poses_kitti.txt" "$dir/$v/ground_truth_kitti_poses.txt" --json "$dir/$v/eval.json" \
+      > "$dir/$v/eval.txt"
+  done
+  rm -rf "$dir/sim/sequences"
 done
-python3 - "$out" <<'PY'
+python3 - "$out" "$@" <<'PY'
 import json, sys
-out = sys.argv[1]
-rows = {}
-for v in ("no_loops", "loops"):
-    r = json.load(open(f"{out}/{v}/report.json"))
-    e = json.load(open(f"{out}/{v}/eval.json"))
-    rows[v] = (r, e)
-    lc = r["loop_closure"]
-    print(f"{v:9s} frames {r['frames']}  median {r['median_scan_ms']:.0f} ms  p95 {r['p95_scan_ms']:.0f} ms  "
-          f"peak RSS {r['peak_rss_mib']:.0f} MiB  loops confirmed {lc['confirmed']} rejected {lc['rejected']} "
-          f"edges {lc['loop_edges']} optimisations {lc['optimisations']} ({lc['optimiser_ms']:.0f} ms)")
-    print(f"          {json.dumps({k: e[k] for k in e if k in ('ate', 'kitti', 'drift')})[:400]}")
+out, seqs = sys.argv[1], sys.argv[2:]
+print(f"{'trajectory':10s} {'scans':>6s} | {'ATE no loops':>12s} {'with loops':>10s} {'ratio':>6s} | "
+      f"{'t_err % no / with':>17s} | {'loops':>5s} {'false':>5s} {'worst m':>7s} | {'lost':>4s} | median / p95 ms (with loops)")
+for s in seqs:
+    r = {v: json.load(open(f"{out}/{s}/{v}/report.json")) for v in ("no_loops", "loops")}
+    e = {v: json.load(open(f"{out}/{s}/{v}/eval.json")) for v in ("no_loops", "loops")}
+    ate = {v: e[v]["ate"]["rmse_m"] for v in e}
+    terr = {v: e[v]["kitti"]["t_err_percent"] for v in e}
+    lc = r["loops"]["loop_closure"]
+    truth = lc.get("against_ground_truth") or {}
+    print(f"{s:10s} {r['loops']['frames']:6d} | {ate['no_loops']:10.3f} m {ate['loops']:8.3f} m "
+          f"{ate['no_loops'] / max(ate['loops'], 1e-9):5.2f}x | {terr['no_loops']:7.3f} / {terr['loops']:7.3f} | "
+          f"{lc['confirmed']:5d} {truth.get('off', '?'):>5} {truth.get('worst_m', float('nan')):7.3f} | "
+          f"{r['loops']['lost_frames']:4d} | {r['loops']['median_scan_ms']:.1f} / {r['loops']['p95_scan_ms']:.1f}")
 PY
