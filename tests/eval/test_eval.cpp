@@ -365,11 +365,11 @@ TEST(EvalLoopTruth, CountsTheLoopsOffTheReference) {
   EXPECT_EQ(c.worst_from, 3u);
   EXPECT_EQ(c.worst_to, 39u);
   EXPECT_NEAR(c.worst_deg, 3.0, 1e-9);
+  EXPECT_EQ(checkRelativePoses(loops, truth, 1.5, 5.0).off, 0u);  // the thresholds are the caller's
   loops.resize(1);
   const RelativePoseCheck exact = checkRelativePoses(loops, truth);
   EXPECT_EQ(exact.off, 0u);
   EXPECT_LT(exact.worst_m, 1e-9);
-  EXPECT_EQ(checkRelativePoses(loops, truth, 0.5, 2.0).checked, 1u);
 }
 
 TEST(EvalAssociation, ByIndexNeedsEqualLengthsAndNamesBothFiles) {

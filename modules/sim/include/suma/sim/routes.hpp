@@ -45,7 +45,7 @@ Eigen::Isometry3d simTrVeloToCam0();
 Trajectory kittiFileRoute(const std::string& path, std::size_t scans);
 
 /// A pose file's heights made one surface where the route passes a place again. Survey trajectories
-/// (KITTI's GPS/INS poses among them) disagree in height between passes: KITTI 02's pass at scan 4200
+/// (KITTI's GPS/INS poses among them) disagree in height between passes: KITTI 02's pass at scan 4194
 /// is 4.4 m above its pass at scan 924, 0.3 m beside it, 08's 6.3 m. A simulated city has one ground,
 /// which such a route would have as a cliff under the road. Each pose's height becomes a Gaussian
 /// (`sigma_m`, out to 3 sigma in xy) blend of its own height and those of the poses nearby that are
