@@ -14,6 +14,10 @@ namespace suma::sim {
 
 namespace {
 
+/// The xy cell of a point on a grid of `cell` metres, and one key for a hash map of such cells.
+long cellIndex(double v, double cell) { return static_cast<long>(std::floor(v / cell)); }
+long long cellKey(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffll); }
+
 /// A line or a circular arc of the rounded polygon.
 struct Piece {
   bool arc = false;
@@ -184,12 +188,10 @@ double reconcileRevisitHeights(Trajectory& route, double sigma_m, double min_tra
         along[i - 1] +
         (route[i].T_world_sensor.translation() - route[i - 1].T_world_sensor.translation()).head<2>().norm();
   }
-  auto cellOf = [cell](double v) { return static_cast<long>(std::floor(v / cell)); };
-  auto key = [](long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffll); };
   std::unordered_map<long long, std::vector<std::size_t>> cells;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d t = route[i].T_world_sensor.translation();
-    cells[key(cellOf(t.x()), cellOf(t.y()))].push_back(i);
+    cells[cellKey(cellIndex(t.x(), cell), cellIndex(t.y(), cell))].push_back(i);
   }
   std::vector<double> z(n);
   for (std::size_t i = 0; i < n; ++i) z[i] = route[i].T_world_sensor.translation().z();
@@ -197,11 +199,11 @@ double reconcileRevisitHeights(Trajectory& route, double sigma_m, double min_tra
   double largest = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d t = route[i].T_world_sensor.translation();
-    const long cx = cellOf(t.x()), cy = cellOf(t.y());
+    const long cx = cellIndex(t.x(), cell), cy = cellIndex(t.y(), cell);
     double wsum = 0.0, dzsum = 0.0;  // the other passes' pull, so a single pass stays bit for bit
     for (long a = cx - 1; a <= cx + 1; ++a)
       for (long b = cy - 1; b <= cy + 1; ++b) {
-        const auto it = cells.find(key(a, b));
+        const auto it = cells.find(cellKey(a, b));
         if (it == cells.end()) continue;
         for (const std::size_t j : it->second) {
           const double d2 = (route[j].T_world_sensor.translation() - t).head<2>().squaredNorm();
@@ -223,21 +225,19 @@ GroundHeight groundUnderRoute(const Trajectory& route, double sensor_height_m) {
   constexpr double kCell = 10.0;
   using Cells = std::unordered_map<long long, std::vector<Eigen::Vector3d>>;
   auto cells = std::make_shared<Cells>();
-  auto key = [](long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffll); };
   for (const auto& p : route) {
     const Eigen::Vector3d t = p.T_world_sensor.translation();
-    (*cells)[key(static_cast<long>(std::floor(t.x() / kCell)), static_cast<long>(std::floor(t.y() / kCell)))]
-        .push_back(t);
+    (*cells)[cellKey(cellIndex(t.x(), kCell), cellIndex(t.y(), kCell))].push_back(t);
   }
   const Eigen::Vector3d fallback = route.front().T_world_sensor.translation();
-  return [cells, key, fallback, sensor_height_m](double x, double y) {
-    const long cx = static_cast<long>(std::floor(x / kCell)), cy = static_cast<long>(std::floor(y / kCell));
+  return [cells, fallback, sensor_height_m](double x, double y) {
+    const long cx = cellIndex(x, kCell), cy = cellIndex(y, kCell);
     double best = std::numeric_limits<double>::infinity(), z = fallback.z();
     for (long ring = 0; ring < 14; ++ring) {
       for (long i = cx - ring; i <= cx + ring; ++i)
         for (long j = cy - ring; j <= cy + ring; ++j) {
           if (std::max(std::abs(i - cx), std::abs(j - cy)) != ring) continue;
-          auto it = cells->find(key(i, j));
+          auto it = cells->find(cellKey(i, j));
           if (it == cells->end()) continue;
           for (const auto& t : it->second) {
             const double d = (t.x() - x) * (t.x() - x) + (t.y() - y) * (t.y() - y);
