@@ -9,6 +9,7 @@
 
 #include "gpu_test.hpp"
 #include "suma/eval/ate.hpp"
+#include "suma/eval/loop_truth.hpp"
 #include "suma/gpu/commands.hpp"
 #include "suma/loop/candidate_search.hpp"
 #include "suma/loop/compose_pass.hpp"
@@ -169,17 +170,10 @@ DriveResult drive(const gpu::Context& ctx, const std::string& route, const sim::
   return out;
 }
 
-/// How far `T_from_to` is from the true relative pose of the edge's two scans.
-Eigen::Isometry3d truthError(const DriveResult& d, const PoseGraphEdge& e,
-                             const Eigen::Isometry3d& T_from_to) {
-  const Eigen::Isometry3d truth = d.truth[e.from].T_world_sensor.inverse() * d.truth[e.to].T_world_sensor;
-  return truth.inverse() * T_from_to;
-}
-
 /// Every loop edge agrees with the ground truth (else it is a false loop).
 void expectTrueLoops(const DriveResult& d, double max_m, double max_deg) {
   for (const auto& e : d.loop_edges) {
-    const Eigen::Isometry3d err = truthError(d, e, e.T_from_to);
+    const Eigen::Isometry3d err = eval::relativePoseError(d.truth, e.from, e.to, e.T_from_to);
     EXPECT_LT(err.translation().norm(), max_m) << "false loop " << e.from << " -> " << e.to;
     EXPECT_LT(angleDeg(err), max_deg) << "false loop " << e.from << " -> " << e.to;
   }
@@ -227,7 +221,7 @@ TEST_F(GpuTest, BlockDriveClosesItsLoopAndTheDrift) {
     double worst = 0;
     for (const auto& e : d.loop_edges) {
       const Eigen::Isometry3d rel = est[e.from].T_world_sensor.inverse() * est[e.to].T_world_sensor;
-      worst = std::max(worst, truthError(d, e, rel).translation().norm());
+      worst = std::max(worst, eval::relativePoseError(d.truth, e.from, e.to, rel).translation().norm());
     }
     return worst;
   };

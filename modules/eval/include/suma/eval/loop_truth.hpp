@@ -23,6 +23,10 @@ struct RelativePoseCheck {
   std::size_t worst_from = 0, worst_to = 0;  ///< the measurement with the largest translation error
 };
 
+/// (truth[from]^-1 truth[to])^-1 T_from_to: identity when the measurement is the truth's relative pose.
+Eigen::Isometry3d relativePoseError(const Trajectory& truth, std::size_t from, std::size_t to,
+                                    const Eigen::Isometry3d& T_from_to);
+
 /// Compares each measurement with truth[from]^-1 truth[to] (truth: one pose per scan); a scan the
 /// reference does not have is left out of `checked`.
 RelativePoseCheck checkRelativePoses(const std::vector<RelativePose>& measured, const Trajectory& truth,
