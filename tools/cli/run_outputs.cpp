@@ -28,6 +28,11 @@ namespace {
 /// The report's numbers: 6 significant digits, NaN and infinities as null.
 std::string num(double v) { return jsonNumber(v, 6); }
 
+std::size_t countLoops(const std::vector<loop::LoopEvent>& events, loop::LoopEvent::Kind kind) {
+  return static_cast<std::size_t>(std::count_if(events.begin(), events.end(),
+                                                [kind](const loop::LoopEvent& e) { return e.kind == kind; }));
+}
+
 void writeLoopEvent(std::ostringstream& j, const loop::LoopEvent& e) {
   const Eigen::Vector3d t = e.T_candidate_scan.translation();
   const Eigen::Quaterniond q(e.T_candidate_scan.linear());
@@ -128,13 +133,9 @@ void writeReportJson(const std::string& path, const RunSummary& s) {
     j << (i ? ", " : "") << jsonString(s.gpu_ms[i].first) << ": "
       << num(eval::quantile(s.gpu_ms[i].second, 0.5));
   }
-  std::size_t confirmed = 0, rejected = 0;
-  for (const auto& e : s.loops) {
-    confirmed += e.kind == loop::LoopEvent::Kind::Confirmed;
-    rejected += e.kind == loop::LoopEvent::Kind::Rejected;
-  }
   j << "},\n  \"loop_closure\": {\"enabled\": " << (s.loops_enabled ? "true" : "false")
-    << ", \"confirmed\": " << confirmed << ", \"rejected\": " << rejected
+    << ", \"confirmed\": " << countLoops(s.loops, loop::LoopEvent::Kind::Confirmed)
+    << ", \"rejected\": " << countLoops(s.loops, loop::LoopEvent::Kind::Rejected)
     << ", \"loop_edges\": " << s.loop_edges << ", \"optimisations\": " << s.optimisations
     << ", \"optimiser_ms\": " << num(s.optimiser_ms)
     << ", \"optimiser_last\": " << jsonString(s.optimiser_message) << ",\n    \"against_ground_truth\": ";
@@ -374,9 +375,8 @@ void printSummary(const std::string& command, const RunSummary& summary) {
             << eval::quantile(summary.wall_ms, 0.95) << " ms, peak RSS " << summary.peak_rss_mib << " MiB, "
             << summary.map_surfels << " surfels\n";
   if (summary.loops_enabled) {
-    std::size_t confirmed = 0;
-    for (const auto& e : summary.loops) confirmed += e.kind == loop::LoopEvent::Kind::Confirmed;
-    std::cout << "  loop closure: " << confirmed << " loops confirmed";
+    std::cout << "  loop closure: " << countLoops(summary.loops, loop::LoopEvent::Kind::Confirmed)
+              << " loops confirmed";
     if (const auto& t = summary.loop_truth; t && t->checked > 0) {
       char worst[64];
       std::snprintf(worst, sizeof worst, "%.3f m, %.2f deg", t->worst_m, t->worst_deg);
